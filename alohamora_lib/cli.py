@@ -1,0 +1,95 @@
+"""Command line: ``python -m alohamora_lib {estimate,report,synthesize}``."""
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from .errors import AlohamoraDataError
+from .filters import DEFAULT_ALPHA
+
+
+def _estimate(args) -> None:
+    from .align import prepare
+    from .data import load_dataset
+    from .pipeline import run_estimators
+
+    prep = prepare(load_dataset(args.set, args.data))
+    estimates = run_estimators(prep, args.alpha)
+    arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
+    if prep.truth is not None:
+        arrays["vicon"] = prep.truth.as_quat()
+    out = Path(args.out)
+    if out.parent and not out.parent.is_dir():
+        raise AlohamoraDataError(f"{out}: folder {out.parent} does not exist")
+    np.savez(out, **arrays)
+    print(f"wrote {out}: {len(prep)} samples, keys {sorted(arrays)}")
+
+
+def _report(args) -> None:
+    from .report import make_report
+
+    results = make_report(args.out, args.data, args.alpha, force=args.force)
+    print(f"wrote {args.out}: {len(results)} scored set(s); see errors.md")
+
+
+def _synthesize(args) -> None:
+    from .synthetic import write_default_data
+
+    written = write_default_data(args.out, seed=args.seed, force=args.force)
+    print(f"wrote {len(written)} files to {args.out}")
+
+
+def _alpha(text: str) -> float:
+    value = float(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"alpha must lie in [0, 1], got {value}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m alohamora_lib",
+                                     description="IMU attitude estimation against Vicon.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    data_help = "data folder in the course layout (default: $ALOHAMORA_DATA, data/course/, then the default data)"
+
+    est = sub.add_parser("estimate", help="estimate one set's attitude and write it as quaternions (.npz)")
+    est.add_argument("--data", help=data_help)
+    est.add_argument("--set", type=int, required=True, help="set number (imuRawN.mat)")
+    est.add_argument("--out", required=True, help="output .npz: t, gyro, accel, complementary[, vicon] as [x y z w]")
+    est.add_argument("--alpha", type=_alpha, default=DEFAULT_ALPHA, help=f"gyro weight (default {DEFAULT_ALPHA})")
+    est.set_defaults(run=_estimate)
+
+    rep = sub.add_parser("report", help="every method on every set: Euler figures and error tables")
+    rep.add_argument("--data", help=data_help)
+    rep.add_argument("--out", required=True, help="output folder")
+    rep.add_argument("--alpha", type=_alpha, default=DEFAULT_ALPHA, help=f"gyro weight (default {DEFAULT_ALPHA})")
+    rep.add_argument("--force", action="store_true", help="write into a non-empty folder not made by report")
+    rep.set_defaults(run=_report)
+
+    syn = sub.add_parser("synthesize", help="regenerate the default data in the course's file format")
+    syn.add_argument("--out", required=True, help="output folder (the repository's default data: data/)")
+    syn.add_argument("--seed", type=int, default=None, help="base seed (default: the one the shipped data uses)")
+    syn.add_argument("--force", action="store_true", help="write into a non-empty folder not made by synthesize")
+    syn.set_defaults(run=_synthesize)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if getattr(args, "seed", 0) is None:
+        from .synthetic import DEFAULT_SEED
+        args.seed = DEFAULT_SEED
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        warnings.showwarning = lambda msg, *a, **k: tqdm.write(f"warning: {msg}", file=sys.stderr)
+        try:
+            args.run(args)
+        except AlohamoraDataError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    return 0

@@ -1,0 +1,131 @@
+"""Raw ADC counts of the ArduIMU+ V2 to physical units.
+
+The course files store six rows of 10-bit counts in the order
+``[ax, ay, az, wz, wx, wy]``. This module turns them into
+
+* specific force in m/s², body frame, ``(N, 3)`` as ``[ax, ay, az]``;
+* angular rate in rad/s, body frame, ``(N, 3)`` as ``[wx, wy, wz]``.
+
+Accelerometer
+-------------
+The handout writes ``a = (raw + b) / s``; with the values in ``IMUParams.mat``
+that gives about 60 000 at rest. What fits the data is
+
+.. math:: a_g = \\text{raw}\\cdot s + b \\quad [g], \\qquad a = 9.81\\,a_g \\quad [m/s^2]
+
+which gives :math:`|a| \\approx 0.99\\,g` at rest on every set.
+
+Gyro
+----
+Per the handout (3.3 V reference, 10-bit ADC, 0.3 scale of the rate sensor, degrees):
+
+.. math:: \\omega = \\frac{3300}{1023}\\,\\frac{\\pi}{180}\\,0.3\\,(\\text{raw} - b_g) \\quad [rad/s]
+
+with the bias :math:`b_g` taken as the mean of the first samples, while the rig lies still.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import AlohamoraDataError
+
+#: Standard gravity, m/s².
+GRAVITY = 9.81
+#: Gyro sensitivity of the handout, rad/s per count.
+GYRO_RAD_PER_COUNT = 3300.0 / 1023.0 * np.pi / 180.0 * 0.3
+#: Rows of the raw ``vals`` array holding ``[ax, ay, az]``.
+ACCEL_ROWS = (0, 1, 2)
+#: Rows of the raw ``vals`` array holding ``[wx, wy, wz]`` (the file stores wz first).
+GYRO_ROWS = (4, 5, 3)
+#: Samples at the start of a set used for the gyro bias (the rig is at rest there).
+DEFAULT_BIAS_SAMPLES = 200
+
+
+def _check_vals(vals: np.ndarray) -> np.ndarray:
+    vals = np.asarray(vals)
+    if vals.ndim != 2 or vals.shape[0] != 6:
+        raise AlohamoraDataError(f"raw IMU values must be 6xN, got shape {vals.shape}")
+    return vals.astype(float)
+
+
+def _check_params(params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    params = np.asarray(params, dtype=float)
+    if params.shape != (2, 3):
+        raise AlohamoraDataError(f"IMUParams must be 2x3 (scale row, bias row), got shape {params.shape}")
+    return params[0], params[1]
+
+
+def accel_to_mps2(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """Accelerometer counts to specific force.
+
+    Parameters
+    ----------
+    vals : (6, N) array
+        Raw counts in the file's row order ``[ax, ay, az, wz, wx, wy]``.
+    params : (2, 3) array
+        ``IMUParams``: row 0 the scale (g per count), row 1 the bias (g), per axis.
+
+    Returns
+    -------
+    (N, 3) array
+        Specific force ``[ax, ay, az]`` in m/s², body frame. At rest it points
+        up: ``+9.81`` on the axis that points away from the ground.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> params = np.array([[-0.0094, -0.0094, 0.0089], [4.82, 4.73, -4.42]])
+    >>> vals = np.array([[511], [501], [605], [370], [374], [376]])
+    >>> accel_to_mps2(vals, params).round(2)
+    array([[0.16, 0.2 , 9.46]])
+    """
+    scale, bias = _check_params(params)
+    raw = _check_vals(vals)[list(ACCEL_ROWS)].T
+    return GRAVITY * (raw * scale + bias)
+
+
+def accel_handout(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """The handout's formula ``(raw + b) / s``, in g, ``(N, 3)``: kept to show that it fails."""
+    scale, bias = _check_params(params)
+    raw = _check_vals(vals)[list(ACCEL_ROWS)].T
+    return (raw + bias) / scale
+
+
+def gyro_bias(vals: np.ndarray, n: int = DEFAULT_BIAS_SAMPLES) -> np.ndarray:
+    """Gyro bias in counts, ``(3,)`` as ``[wx, wy, wz]``: the mean of the first ``n`` samples."""
+    raw = _check_vals(vals)[list(GYRO_ROWS)].T
+    if n < 1:
+        raise AlohamoraDataError(f"the gyro bias needs at least 1 sample, got n={n}")
+    if raw.shape[0] < n:
+        raise AlohamoraDataError(f"the gyro bias needs {n} samples at rest, the data has {raw.shape[0]}")
+    return raw[:n].mean(axis=0)
+
+
+def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
+                 bias: np.ndarray | None = None) -> np.ndarray:
+    """Gyro counts to angular rate.
+
+    Parameters
+    ----------
+    vals : (6, N) array
+        Raw counts in the file's row order ``[ax, ay, az, wz, wx, wy]``.
+    bias_samples : int
+        Number of samples at the start (rig at rest) whose mean is the bias.
+    bias : (3,) array, optional
+        Bias in counts as ``[wx, wy, wz]``; overrides ``bias_samples``.
+
+    Returns
+    -------
+    (N, 3) array
+        Body angular rate ``[wx, wy, wz]`` in rad/s.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> vals = np.zeros((6, 3)); vals[4] = [374, 374, 384]  # wx row
+    >>> gyro_to_rads(vals, bias_samples=2)[:, 0].round(4)
+    array([0.    , 0.    , 0.1689])
+    """
+    raw = _check_vals(vals)[list(GYRO_ROWS)].T
+    b = gyro_bias(vals, bias_samples) if bias is None else np.asarray(bias, dtype=float)
+    return GYRO_RAD_PER_COUNT * (raw - b)

@@ -1,0 +1,202 @@
+"""Attitude estimators: gyro integration, accelerometer tilt and complementary filters.
+
+Every estimator takes time ``t`` ``(N,)`` in s, body rates ``gyro`` ``(N, 3)`` in rad/s
+and/or specific force ``accel`` ``(N, 3)`` in m/s², and returns a body-to-world
+:class:`~scipy.spatial.transform.Rotation` of length N.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.signal import lfilter
+from scipy.spatial.transform import Rotation
+
+from .errors import AlohamoraDataError
+from .rotations import UP, align_vectors_minimal, cumulative_product, euler_zyx, from_euler_zyx, up_in_body
+
+#: Weight of the gyro path in :func:`complementary`, one value for every set.
+#:
+#: Chosen on the six course training sets: the mean tilt error against Vicon over
+#: alpha = 0.90 ... 0.97 is 1.72, 1.67, 1.64, 1.61, 1.59, **1.57**, 1.59 degrees
+#: (``python benchmarks/accuracy.py --sweep``). At the IMU's 100 Hz, alpha = 0.96 is a
+#: time constant of 0.24 s: short, because the raw gyro is poor (its scale is off by up to
+#: 9 % and it drops out for seconds at a time), so the filter leans on gravity early.
+DEFAULT_ALPHA = 0.96
+
+
+def _check_inputs(t, *arrays):
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 1:
+        raise AlohamoraDataError(f"t must be a non-empty 1-D array of seconds, got shape {t.shape}")
+    if np.any(np.diff(t) <= 0):
+        raise AlohamoraDataError("t must increase strictly")
+    out = []
+    for name, a in arrays:
+        a = np.asarray(a, dtype=float)
+        if a.shape != (t.size, 3):
+            raise AlohamoraDataError(f"{name} must have shape ({t.size}, 3) to match t, got {a.shape}")
+        out.append(a)
+    return t, out
+
+
+def _check_alpha(alpha):
+    if not 0.0 <= alpha <= 1.0:
+        raise AlohamoraDataError(f"alpha is the gyro weight and must lie in [0, 1], got {alpha}")
+
+
+def time_constant(alpha: float, dt: float = 0.01) -> float:
+    """Time constant tau = alpha*dt/(1-alpha), s, of a complementary filter at sample period ``dt``."""
+    return np.inf if alpha >= 1 else alpha * dt / (1 - alpha)
+
+
+def alpha_for(tau: float, dt: float = 0.01) -> float:
+    """The alpha whose time constant at sample period ``dt`` is ``tau`` s (inverse of :func:`time_constant`)."""
+    return tau / (tau + dt)
+
+
+def _increments(t: np.ndarray, gyro: np.ndarray) -> np.ndarray:
+    """``(N, 4)`` quaternions: identity, then the body rotation over each step (trapezoidal rate)."""
+    dt = np.diff(t)
+    mean_rate = 0.5 * (gyro[1:] + gyro[:-1])
+    steps = Rotation.from_rotvec(mean_rate * dt[:, None]).as_quat()
+    return np.vstack([[0.0, 0.0, 0.0, 1.0], steps])
+
+
+def integrate_gyro(t, gyro, initial: Rotation | None = None) -> Rotation:
+    """Attitude from body rates alone, by exact composition of small rotations.
+
+    .. math:: R_k = R_{k-1}\\,\\exp\\!\\big(\\bar\\omega_k\\,\\Delta t_k\\big),
+              \\quad \\bar\\omega_k = (\\omega_{k-1} + \\omega_k)/2
+
+    The increment multiplies on the right because the gyro measures in the body frame.
+
+    Parameters
+    ----------
+    t : (N,) array, s
+    gyro : (N, 3) array, rad/s, body frame ``[wx, wy, wz]``
+    initial : Rotation, optional
+        Body-to-world attitude at ``t[0]``; identity by default.
+    """
+    t, (gyro,) = _check_inputs(t, ("gyro", gyro))
+    start = Rotation.identity() if initial is None else _single(initial)
+    steps = _increments(t, gyro)
+    steps[0] = start.as_quat()
+    return Rotation.from_quat(cumulative_product(steps))
+
+
+def integrate_gyro_euler(t, gyro, initial: Rotation | None = None) -> Rotation:
+    """The naive method: add the body rates to the ZYX Euler angles as if they were Euler-angle rates.
+
+    ``roll += wx dt``, ``pitch += wy dt``, ``yaw += wz dt``. Correct only for rotation
+    about a single axis from level; kept for the lesson that shows why it is wrong.
+    """
+    t, (gyro,) = _check_inputs(t, ("gyro", gyro))
+    start = euler_zyx(Rotation.identity() if initial is None else _single(initial))[0]
+    dt = np.diff(t, prepend=t[0])
+    angles = start + np.cumsum(gyro * dt[:, None], axis=0)
+    return from_euler_zyx(*angles.T)
+
+
+def accel_tilt(accel, yaw=0.0) -> Rotation:
+    """Roll and pitch from the direction of gravity; yaw is not observable and is held.
+
+    For ZYX angles the still accelerometer reads
+    :math:`a/g = (-\\sin\\theta,\\ \\sin\\phi\\cos\\theta,\\ \\cos\\phi\\cos\\theta)`, so
+
+    .. math:: \\phi = \\operatorname{atan2}(a_y, a_z), \\qquad
+              \\theta = \\operatorname{atan2}\\!\\big(-a_x, \\sqrt{a_y^2 + a_z^2}\\big)
+
+    Parameters
+    ----------
+    accel : (N, 3) array, m/s² (any unit: only the direction matters)
+    yaw : float or (N,) array, rad
+        The heading to report, since gravity says nothing about it.
+    """
+    accel = np.atleast_2d(np.asarray(accel, dtype=float))
+    if accel.ndim != 2 or accel.shape[1] != 3:
+        raise AlohamoraDataError(f"accel must have shape (N, 3), got {accel.shape}")
+    ax, ay, az = accel.T
+    roll = np.arctan2(ay, az)
+    pitch = np.arctan2(-ax, np.hypot(ay, az))
+    return from_euler_zyx(roll, pitch, yaw)
+
+
+def _single(rot: Rotation) -> Rotation:
+    return rot if rot.single else rot[0]
+
+
+def _initial(initial, accel):
+    return accel_tilt(accel[:1])[0] if initial is None else _single(initial)
+
+
+def complementary(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotation | None = None) -> Rotation:
+    """Complementary filter on the rotation: gyro for fast motion, gravity for slow tilt.
+
+    The direction of gravity in the body frame, :math:`h_k`, is filtered:
+
+    .. math:: h_k = \\alpha\\,A_k\\,h_{k-1} + (1 - \\alpha)\\,\\frac{a_k}{\\lVert a_k\\rVert}
+
+    where :math:`A_k` carries :math:`h` along with the gyro's rotation over the step.
+    ``alpha`` is the weight of the **gyro path**: alpha = 1 is pure gyro integration,
+    alpha = 0 is pure accelerometer tilt. Its time constant is
+    tau = alpha*dt/(1-alpha) (0.24 s for alpha = 0.96 at 100 Hz). The seed report
+    names alpha the other way round (its alpha is the accelerometer weight, 1 - ours).
+
+    The attitude is the gyro-integrated one, :math:`P_k`, turned by the smallest
+    rotation that makes its "up" agree with :math:`h_k`; heading comes from the gyro,
+    because gravity does not see it.
+
+    In the gyro's world frame the recursion becomes a plain exponential moving
+    average of :math:`u_k = P_k\\,a_k/\\lVert a_k\\rVert`, which is what the code computes
+    (one ``lfilter`` call, no loop over samples). A zero accelerometer reading (free
+    fall) contributes nothing: the correction is skipped there.
+
+    Parameters
+    ----------
+    t : (N,) array, s
+    gyro : (N, 3) array, rad/s, body frame
+    accel : (N, 3) array, m/s², body frame
+    alpha : float in [0, 1]
+        Gyro weight per sample.
+    initial : Rotation, optional
+        Attitude at ``t[0]``; by default the accelerometer tilt of the first sample, yaw 0.
+    """
+    t, (gyro, accel) = _check_inputs(t, ("gyro", gyro), ("accel", accel))
+    _check_alpha(alpha)
+    gyro_only = integrate_gyro(t, gyro, _initial(initial, accel))
+    return complementary_from_gyro(gyro_only, accel, alpha)
+
+
+def complementary_from_gyro(gyro_only: Rotation, accel: np.ndarray, alpha: float) -> Rotation:
+    """:func:`complementary` given the gyro-integrated attitude ``(N,)``: lets a caller reuse it across alphas."""
+    _check_alpha(alpha)
+    norm = np.linalg.norm(accel, axis=1, keepdims=True)
+    measured = np.divide(accel, norm, out=np.zeros_like(accel), where=norm > 1e-9)
+    u_world = gyro_only.apply(measured)
+    # h_world_k = alpha*h_world_(k-1) + (1-alpha)*u_k, starting from the initial attitude's up (UP)
+    h_world = lfilter([1.0 - alpha], [1.0, -alpha], u_world, axis=0, zi=alpha * UP[None, :])[0]
+    h_body = gyro_only.inv().apply(h_world)
+    h_body /= np.linalg.norm(h_body, axis=1, keepdims=True)
+    gyro_up = up_in_body(gyro_only)
+    return gyro_only * align_vectors_minimal(h_body, gyro_up)
+
+
+def complementary_euler(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotation | None = None) -> Rotation:
+    """The seed's per-axis form: each Euler angle filtered on its own.
+
+    .. math:: \\phi_k = \\alpha(\\phi_{k-1} + \\omega_x\\Delta t) + (1-\\alpha)\\,\\phi^{acc}_k,
+              \\quad \\theta_k \\text{ likewise with } \\omega_y, \\quad \\psi_k = \\psi_{k-1} + \\omega_z\\Delta t
+
+    It treats body rates as Euler-angle rates and ignores that roll wraps at ±180°,
+    so it fails under large, combined rotations; kept for comparison.
+    """
+    t, (gyro, accel) = _check_inputs(t, ("gyro", gyro), ("accel", accel))
+    _check_alpha(alpha)
+    start = euler_zyx(_initial(initial, accel))[0]
+    tilt = euler_zyx(accel_tilt(accel))
+    dt = np.diff(t, prepend=t[0])
+    angles = np.empty((t.size, 3))
+    drive = alpha * gyro[:, :2] * dt[:, None] + (1 - alpha) * tilt[:, :2]
+    drive[0] = start[:2]
+    angles[:, :2] = lfilter([1.0], [1.0, -alpha], drive, axis=0)  # y_k = alpha*y_(k-1) + drive_k
+    angles[:, 2] = start[2] + np.cumsum(gyro[:, 2] * dt)
+    return from_euler_zyx(*angles.T)

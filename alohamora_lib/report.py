@@ -1,0 +1,86 @@
+"""The ``report`` command: every method on every set, as figures and error tables."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+
+from .align import prepare
+from .data import find_datasets, load_dataset, resolve_root
+from .errors import AlohamoraDataError
+from .filters import DEFAULT_ALPHA
+from .pipeline import METHODS, euler_degrees, run_estimators, score
+
+MARKER = ".alohamora-report"
+
+
+def _output_folder(out: Path, force: bool) -> Path:
+    if out.exists() and not out.is_dir():
+        raise AlohamoraDataError(f"{out}: exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).is_file() and not force:
+        raise AlohamoraDataError(f"{out}: not empty and not made by 'report'; choose another folder or pass --force")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / MARKER).write_text("Written by 'python -m alohamora_lib report'; safe to overwrite.\n")
+    return out
+
+
+def markdown_table(results: dict, alpha: float) -> str:
+    """Markdown tables of mean tilt error, mean rotation error and Euler RMSE per set and method."""
+    names = {"gyro": "gyro", "accel": "accel", "complementary": "compl."}
+    lines = [f"Errors against Vicon in degrees, complementary alpha = {alpha:g}; "
+             "samples inside Vicon gaps are left out.", "",
+             "| set | samples | tilt: " + " | tilt: ".join(names[m] for m in METHODS)
+             + " | rotation: " + " | rotation: ".join(names[m] for m in METHODS) + " |",
+             "|---:|---:|" + "---:|" * (2 * len(METHODS))]
+    for n, r in results.items():
+        tilt = [r["errors"][m]["tilt_mean"] for m in METHODS]
+        rot = [r["errors"][m]["rotation_mean"] for m in METHODS]
+        best = int(np.argmin(tilt))
+        cells = [f"**{v:.2f}**" if i == best else f"{v:.2f}" for i, v in enumerate(tilt)]
+        lines.append(f"| {n} | {r['samples']} | " + " | ".join(cells) + " | "
+                     + " | ".join(f"{v:.1f}" for v in rot) + " |")
+    if results:
+        mean_tilt = [np.mean([r["errors"][m]["tilt_mean"] for r in results.values()]) for m in METHODS]
+        mean_rot = [np.mean([r["errors"][m]["rotation_mean"] for r in results.values()]) for m in METHODS]
+        lines.append("| mean | | " + " | ".join(f"{v:.2f}" for v in mean_tilt) + " | "
+                     + " | ".join(f"{v:.1f}" for v in mean_rot) + " |")
+    lines += ["", "ZYX Euler-angle RMSE (deg; misleading near pitch ±90°, see the lessons):", "",
+              "| set | " + " | ".join(f"{names[m]} roll / pitch / yaw" for m in METHODS) + " |",
+              "|---:|" + "---|" * len(METHODS)]
+    for n, r in results.items():
+        cells = [" / ".join(f"{r['errors'][m][a + '_rmse']:.1f}" for a in ("roll", "pitch", "yaw")) for m in METHODS]
+        lines.append(f"| {n} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = False, progress: bool = True) -> dict:
+    """Write ``setN-euler.png`` for every set and ``errors.md`` / ``errors.json`` for the training sets.
+
+    Returns the results: ``{set number: {'samples', 'repairs', 'errors': {method: summary}}}``.
+    """
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from tqdm.auto import tqdm
+
+    from .plotting import plot_euler
+
+    base = resolve_root(root).path
+    out = _output_folder(Path(out), force)
+    results = {}
+    infos = find_datasets(base)
+    for info in tqdm(infos, desc="sets", unit="set", disable=not progress):
+        prep = prepare(load_dataset(info.number, base))
+        estimates = run_estimators(prep, alpha)
+        series = {"vicon": euler_degrees(prep.truth)} if prep.truth is not None else {}
+        series.update({m: euler_degrees(estimates[m]) for m in METHODS})
+        kind = "training set, against Vicon" if prep.truth is not None else "test set, no ground truth"
+        fig = plot_euler(prep.t, series, title=f"Set {info.number} ({kind}), alpha = {alpha:g}")
+        fig.savefig(out / f"set{info.number}-euler.png", dpi=90)
+        plt.close(fig)
+        if prep.truth is not None:
+            results[info.number] = {"samples": len(prep), "repairs": prep.repairs, "errors": score(prep, estimates)}
+    (out / "errors.json").write_text(json.dumps({"alpha": alpha, "data": str(base), "sets": results}, indent=2))
+    (out / "errors.md").write_text(markdown_table(results, alpha))
+    return results

@@ -1,0 +1,74 @@
+"""Rotation helpers shared by the estimators, metrics and plots.
+
+Conventions (the same everywhere in the library):
+
+* a rotation maps **body to world**: ``v_world = R.apply(v_body)``;
+* world z points **up**; the accelerometer at rest reads ``+g`` along the body's "up";
+* Euler angles are intrinsic **ZYX** (yaw, then pitch, then roll), returned as
+  ``[roll, pitch, yaw]`` in radians;
+* quaternions are scipy's scalar-last ``[x, y, z, w]``.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def euler_zyx(rot: Rotation) -> np.ndarray:
+    """``(N, 3)`` ``[roll, pitch, yaw]`` in rad (ZYX intrinsic) of a body-to-world rotation."""
+    import warnings
+    with warnings.catch_warnings():  # gimbal lock warning: the angles are still returned
+        warnings.simplefilter("ignore", UserWarning)
+        yaw_pitch_roll = np.atleast_2d(rot.as_euler("ZYX"))
+    return yaw_pitch_roll[:, ::-1]
+
+
+def from_euler_zyx(roll, pitch, yaw) -> Rotation:
+    """Body-to-world rotation from ZYX angles in rad (scalars or ``(N,)`` arrays)."""
+    roll, pitch, yaw = np.broadcast_arrays(np.asarray(roll, float), np.asarray(pitch, float), np.asarray(yaw, float))
+    return Rotation.from_euler("ZYX", np.stack([yaw, pitch, roll], axis=-1))
+
+
+def up_in_body(rot: Rotation) -> np.ndarray:
+    """``(N, 3)`` unit vector of world up expressed in the body frame: what a still accelerometer measures."""
+    return np.atleast_2d(rot.inv().apply(UP))
+
+
+def align_vectors_minimal(src: np.ndarray, dst: np.ndarray) -> Rotation:
+    """Per row, the smallest rotation taking unit vector ``src`` to unit vector ``dst`` (both ``(N, 3)``).
+
+    Axis ``src x dst``, angle ``atan2(|src x dst|, src . dst)``.
+    """
+    cross = np.cross(src, dst)
+    sin = np.linalg.norm(cross, axis=-1)
+    cos = np.einsum("ij,ij->i", src, dst)
+    angle = np.arctan2(sin, cos)
+    axis = np.divide(cross, sin[:, None], out=np.zeros_like(cross), where=sin[:, None] > 1e-12)
+    return Rotation.from_rotvec(axis * angle[:, None])
+
+
+def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Hamilton product of scalar-last quaternions, ``(..., 4)``: ``p * q`` (apply ``q`` first, then ``p``)."""
+    px, py, pz, pw = np.moveaxis(p, -1, 0)
+    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
+    return np.stack([
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+        pw * qw - px * qx - py * qy - pz * qz,
+    ], axis=-1)
+
+
+def cumulative_product(quats: np.ndarray) -> np.ndarray:
+    """Running products ``q_0 q_1 ... q_k`` of ``(N, 4)`` scalar-last quaternions, for every k.
+
+    A Hillis-Steele scan: ``log2(N)`` vectorised multiplications instead of a loop of N.
+    """
+    out = np.array(quats, dtype=float, copy=True)
+    shift = 1
+    while shift < len(out):
+        out[shift:] = quat_multiply(out[:-shift], out[shift:])
+        shift *= 2
+    return out / np.linalg.norm(out, axis=1, keepdims=True)

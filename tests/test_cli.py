@@ -1,0 +1,73 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from alohamora_lib.cli import main
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "alohamora_lib", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
+    out = tmp_path / "set1.npz"
+    assert main(["estimate", "--data", str(default_root), "--set", "1", "--out", str(out), "--alpha", "0.9"]) == 0
+    result = np.load(out)
+    assert sorted(result.files) == ["accel", "complementary", "gyro", "t", "vicon"]
+    n = result["t"].size
+    assert all(result[k].shape == (n, 4) for k in ("accel", "complementary", "gyro", "vicon"))
+    assert result["t"][0] > 1e9  # the file's own timestamps
+    assert np.allclose(np.linalg.norm(result["gyro"], axis=1), 1)
+    assert Rotation.from_quat(result["vicon"][:1]).magnitude()[0] < np.pi
+
+
+def test_estimate_on_a_test_set_has_no_vicon(tmp_path, default_root):
+    out = tmp_path / "set3.npz"
+    assert main(["estimate", "--data", str(default_root), "--set", "3", "--out", str(out)]) == 0
+    assert "vicon" not in np.load(out).files
+
+
+def test_report_writes_figures_and_tables(tmp_path, default_root):
+    out = tmp_path / "report"
+    assert main(["report", "--data", str(default_root), "--out", str(out)]) == 0
+    assert {p.name for p in out.glob("*.png")} == {"set1-euler.png", "set2-euler.png", "set3-euler.png"}
+    table = json.loads((out / "errors.json").read_text())
+    assert set(table["sets"]) == {"1", "2"}
+    assert table["sets"]["1"]["errors"]["complementary"]["tilt_mean"] > 0
+    assert "| 1 |" in (out / "errors.md").read_text()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["estimate", "--set", "42", "--out", "x.npz"], "no set 42"),
+    (["estimate", "--data", "no/such/folder", "--set", "1", "--out", "x.npz"], "does not exist"),
+    (["report", "--data", "no/such/folder", "--out", "r"], "does not exist"),
+])
+def test_bad_input_is_one_clear_line_and_exit_code_2(tmp_path, default_root, args, message):
+    if "--data" not in args:
+        args = args[:1] + ["--data", str(default_root)] + args[1:]
+    proc = run(*args, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("error: ") and message in proc.stderr
+    assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_bad_alpha_is_an_argument_error(tmp_path, default_root):
+    proc = run("estimate", "--data", str(default_root), "--set", "1", "--out", "x.npz", "--alpha", "2", cwd=tmp_path)
+    assert proc.returncode == 2 and "alpha must lie in [0, 1]" in proc.stderr
+
+
+def test_report_and_synthesize_refuse_a_folder_they_did_not_make(tmp_path, default_root):
+    (tmp_path / "notes.txt").write_text("mine")
+    assert main(["report", "--data", str(default_root), "--out", str(tmp_path)]) == 2
+    assert main(["synthesize", "--out", str(tmp_path)]) == 2
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
+def test_synthesize_regenerates_the_default_data(tmp_path):
+    assert main(["synthesize", "--out", str(tmp_path / "d")]) == 0
+    assert (tmp_path / "d" / "Train" / "IMU" / "imuRaw1.mat").is_file()
+    assert (tmp_path / "d" / "Test" / "IMU" / "imuRaw3.mat").is_file()

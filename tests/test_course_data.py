@@ -1,0 +1,52 @@
+"""The claims of the README and the lessons, checked on the real course data (skipped without it)."""
+import warnings
+
+import numpy as np
+import pytest
+
+from alohamora_lib import DEFAULT_ALPHA, DataRepairWarning, data, metrics, prepare
+from alohamora_lib.pipeline import run_estimators
+
+TRAINING = [1, 2, 3, 4, 5, 6]
+
+
+@pytest.fixture(scope="module")
+def prepared(course_root):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataRepairWarning)
+        return {n: prepare(data.load_dataset(n, course_root)) for n in TRAINING}
+
+
+def test_the_course_layout_is_found(course_root):
+    found = data.find_datasets(course_root)
+    assert [d.number for d in found if d.has_vicon] == TRAINING
+    assert [d.number for d in found if d.split == "Test"] == [7, 8, 9, 10]
+
+
+@pytest.mark.parametrize("number", TRAINING)
+def test_the_fixed_accel_formula_reads_one_g_at_rest(prepared, number):
+    at_rest = np.linalg.norm(prepared[number].accel[:150], axis=1) / 9.81
+    assert at_rest.mean() == pytest.approx(0.99, abs=0.02)
+
+
+def test_set_6_has_129_nan_vicon_frames_dropped_loudly(course_root):
+    with pytest.warns(DataRepairWarning, match="dropped 129 of 3081 Vicon frames"):
+        prep = prepare(data.load_dataset(6, course_root))
+    assert prep.repairs["vicon_dropped"] == 129 and prep.in_gap.sum() > 100
+
+
+@pytest.mark.parametrize("number", TRAINING)
+def test_complementary_beats_gyro_and_accel_on_every_training_set(prepared, number):
+    prep = prepared[number]
+    errors = {m: metrics.tilt_error(e, prep.truth, prep.in_gap).mean()
+              for m, e in run_estimators(prep, DEFAULT_ALPHA).items()}
+    assert errors["complementary"] < min(errors["gyro"], errors["accel"]), errors
+    assert errors["complementary"] < 2.0, errors
+
+
+def test_the_accelerometer_agrees_with_vicon_on_the_quiet_start(prepared):
+    for prep in prepared.values():
+        from alohamora_lib.filters import accel_tilt
+        quiet = slice(0, 150)
+        err = metrics.tilt_error(accel_tilt(prep.accel[quiet]), prep.truth[quiet]).mean()
+        assert err < 1.0

@@ -1,0 +1,134 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from scipy.spatial.transform import Rotation
+
+from alohamora_lib import filters, metrics
+from alohamora_lib.errors import AlohamoraDataError
+from alohamora_lib.rotations import euler_zyx, from_euler_zyx, up_in_body
+
+
+def jittered_time(n=500, seed=0):
+    rng = np.random.default_rng(seed)
+    return np.concatenate([[0.0], np.cumsum(0.0095 + rng.exponential(0.0005, n - 1))])
+
+
+def moving_session(n=800, seed=1):
+    """A smooth tumbling motion: true attitude, body rates (central differences) and still-accel readings."""
+    t = jittered_time(n, seed)
+
+    def att(tt):
+        return from_euler_zyx(0.6 * np.sin(1.3 * tt), 0.4 * np.sin(0.9 * tt + 1), 0.8 * np.sin(0.5 * tt))
+
+    h = 1e-5
+    gyro = (att(t - h / 2).inv() * att(t + h / 2)).as_rotvec() / h
+    truth = att(t)
+    accel = 9.81 * up_in_body(truth)
+    return t, gyro, accel, truth
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3))
+def test_constant_rate_integrates_to_the_exact_rotation(wx, wy, wz):
+    t = jittered_time(300)
+    w = np.array([wx, wy, wz])
+    start = Rotation.from_euler("xyz", [0.3, -0.2, 1.0])
+    est = filters.integrate_gyro(t, np.tile(w, (t.size, 1)), start)
+    exact = start * Rotation.from_rotvec(np.outer(t, w))
+    assert metrics.rotation_error(est, exact).max() < 1e-6
+
+
+def test_integration_tracks_a_tumbling_motion_and_the_naive_euler_form_does_not():
+    t, gyro, _, truth = moving_session()
+    exact = filters.integrate_gyro(t, gyro, truth[0])
+    naive = filters.integrate_gyro_euler(t, gyro, truth[0])
+    assert metrics.rotation_error(exact, truth).max() < 0.05
+    assert metrics.rotation_error(naive, truth).max() > 5
+
+
+def test_naive_euler_integration_is_right_about_a_single_axis_from_level():
+    t = jittered_time(200)
+    gyro = np.tile([0.0, 0.0, 0.7], (t.size, 1))
+    naive = filters.integrate_gyro_euler(t, gyro)
+    assert np.allclose(euler_zyx(naive)[:, 2], 0.7 * t)
+
+
+@settings(max_examples=30)
+@given(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(0.1, 30))
+def test_accel_tilt_recovers_roll_and_pitch_from_gravity(roll, pitch, g):
+    still = g * up_in_body(from_euler_zyx(roll, pitch, 0.4))
+    est = euler_zyx(filters.accel_tilt(still, yaw=0.25))[0]
+    assert np.allclose(est, [roll, pitch, 0.25], atol=1e-9)
+
+
+def test_alpha_one_is_gyro_integration_and_alpha_zero_is_accel_tilt():
+    t, gyro, accel, truth = moving_session()
+    rng = np.random.default_rng(3)
+    noisy_accel = accel + rng.normal(0, 0.5, accel.shape)
+    biased_gyro = gyro + 0.02
+    one = filters.complementary(t, biased_gyro, noisy_accel, alpha=1.0, initial=truth[0])
+    assert metrics.rotation_error(one, filters.integrate_gyro(t, biased_gyro, truth[0])).max() < 1e-9
+    zero = filters.complementary(t, biased_gyro, noisy_accel, alpha=0.0, initial=truth[0])
+    assert metrics.tilt_error(zero, filters.accel_tilt(noisy_accel)).max() < 1e-6
+
+
+def test_complementary_beats_both_inputs_when_gyro_is_biased_and_accel_is_noisy():
+    t, gyro, accel, truth = moving_session(n=3000)
+    rng = np.random.default_rng(4)
+    gyro = gyro + [0.03, -0.02, 0.01]
+    accel = accel + rng.normal(0, 1.0, accel.shape)
+    err = {name: metrics.tilt_error(est, truth).mean() for name, est in {
+        "gyro": filters.integrate_gyro(t, gyro, truth[0]),
+        "accel": filters.accel_tilt(accel),
+        "complementary": filters.complementary(t, gyro, accel, initial=truth[0]),
+    }.items()}
+    assert err["complementary"] < 0.6 * min(err["gyro"], err["accel"]), err
+
+
+def test_complementary_keeps_the_gyro_heading_and_its_default_start_is_level_yaw_zero():
+    t, gyro, accel, truth = moving_session()
+    comp = filters.complementary(t, gyro, accel, initial=truth[0])
+    assert np.abs(metrics.heading_error(comp, truth)).max() < 0.5
+    default = filters.complementary(t, gyro, accel)
+    assert euler_zyx(default[0])[0, 2] == pytest.approx(0.0)
+    assert metrics.tilt_error(default[:1], truth[:1])[0] < 1e-6
+
+
+def test_a_zero_accel_sample_skips_the_correction_instead_of_dividing_by_zero():
+    t, gyro, accel, truth = moving_session()
+    accel[300:310] = 0.0
+    comp = filters.complementary(t, gyro, accel, initial=truth[0])
+    assert np.all(np.isfinite(comp.as_quat()))
+    assert metrics.tilt_error(comp, truth).max() < 1.0
+
+
+def test_euler_form_matches_the_rotation_form_for_small_tilts_and_holds_its_limits():
+    t, gyro, accel, truth = moving_session()
+    small = filters.complementary_euler(t, gyro * 0.05, accel, alpha=0.0)
+    assert metrics.tilt_error(small, filters.accel_tilt(accel)).max() < 1e-6
+    gyro_only = filters.complementary_euler(t, gyro, accel, alpha=1.0, initial=truth[0])
+    assert metrics.rotation_error(gyro_only, filters.integrate_gyro_euler(t, gyro, truth[0])).max() < 1e-6
+
+
+def test_time_constant_and_alpha_are_inverse():
+    assert filters.time_constant(0.99, 0.01) == pytest.approx(0.99)
+    assert filters.alpha_for(filters.time_constant(0.96)) == pytest.approx(0.96)
+    assert filters.time_constant(1.0) == np.inf
+    assert 0 < filters.DEFAULT_ALPHA < 1
+
+
+@pytest.mark.parametrize("alpha", [-0.1, 1.5])
+def test_alpha_outside_the_unit_interval_is_refused(alpha):
+    t, gyro, accel, _ = moving_session(50)
+    with pytest.raises(AlohamoraDataError, match="alpha"):
+        filters.complementary(t, gyro, accel, alpha)
+
+
+def test_mismatched_inputs_are_refused():
+    t, gyro, accel, _ = moving_session(50)
+    with pytest.raises(AlohamoraDataError, match="shape"):
+        filters.complementary(t, gyro[:-1], accel)
+    with pytest.raises(AlohamoraDataError, match="increase"):
+        filters.integrate_gyro(t[::-1], gyro)
+    with pytest.raises(AlohamoraDataError, match=r"\(N, 3\)"):
+        filters.accel_tilt(np.zeros((4, 2)))
