@@ -33,7 +33,8 @@ def _estimate(args) -> None:
 def _report(args) -> None:
     from .report import make_report
 
-    results = make_report(args.out, args.data, args.alpha, force=args.force)
+    results = make_report(args.out, args.data, args.alpha, force=args.force, animation=not args.no_animation,
+                          numbers=args.sets)
     print(f"wrote {args.out}: {len(results)} scored set(s); see errors.md")
 
 
@@ -69,6 +70,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", required=True, help="output folder")
     rep.add_argument("--alpha", type=_alpha, default=DEFAULT_ALPHA, help=f"gyro weight (default {DEFAULT_ALPHA})")
     rep.add_argument("--force", action="store_true", help="write into a non-empty folder not made by report")
+    rep.add_argument("--sets", type=int, nargs="+", metavar="N", help="only these sets (default: all found)")
+    rep.add_argument("--no-animation", action="store_true", help="skip the rotplot animations (the slow part)")
     rep.set_defaults(run=_report)
 
     syn = sub.add_parser("synthesize", help="regenerate the default data in the course's file format")

@@ -103,7 +103,10 @@ def resolve_root(root: str | os.PathLike | None = None, report: bool = True) -> 
     if root is not None:
         chosen = DataRoot(Path(root).expanduser(), "given as argument")
     elif os.environ.get(ENV_VAR):
-        chosen = DataRoot(Path(os.environ[ENV_VAR]).expanduser(), f"from ${ENV_VAR}")
+        path = Path(os.environ[ENV_VAR]).expanduser()
+        if not path.is_absolute() and not path.is_dir() and (REPO_DATA.parent / path).is_dir():
+            path = REPO_DATA.parent / path  # relative to the repository, e.g. from a notebook's folder
+        chosen = DataRoot(path, f"from ${ENV_VAR}")
     elif (COURSE_DROP / "IMUParams.mat").is_file():
         chosen = DataRoot(COURSE_DROP, "course data found in data/course/")
     else:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import matplotlib
@@ -55,8 +56,12 @@ def markdown_table(results: dict, alpha: float) -> str:
     return "\n".join(lines) + "\n"
 
 
-def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = False, progress: bool = True) -> dict:
+def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = False, progress: bool = True,
+                animation: bool = True, numbers=None) -> dict:
     """Write ``setN-euler.png`` for every set and ``errors.md`` / ``errors.json`` for the training sets.
+
+    With ``animation``, also ``setN-rotplot.mp4`` (``.gif`` without ffmpeg): the four-panel
+    rotplot animation of the whole set at twice real time. ``numbers`` limits the sets.
 
     Returns the results: ``{set number: {'samples', 'repairs', 'errors': {method: summary}}}``.
     """
@@ -64,12 +69,18 @@ def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = Fals
     import matplotlib.pyplot as plt
     from tqdm.auto import tqdm
 
-    from .plotting import plot_euler
+    from .plotting import LABELS, plot_euler
 
     base = resolve_root(root).path
     out = _output_folder(Path(out), force)
     results = {}
+    animations = []
     infos = find_datasets(base)
+    if numbers:
+        unknown = sorted(set(numbers) - {d.number for d in infos})
+        if unknown:
+            raise AlohamoraDataError(f"no set(s) {unknown} in {base}; available sets: {[d.number for d in infos]}")
+        infos = [d for d in infos if d.number in numbers]
     for info in tqdm(infos, desc="sets", unit="set", disable=not progress):
         prep = prepare(load_dataset(info.number, base))
         estimates = run_estimators(prep, alpha)
@@ -79,8 +90,19 @@ def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = Fals
         fig = plot_euler(prep.t, series, title=f"Set {info.number} ({kind}), alpha = {alpha:g}")
         fig.savefig(out / f"set{info.number}-euler.png", dpi=90)
         plt.close(fig)
+        if animation:
+            from .animation import animate, export
+            shown = {LABELS[m]: estimates[m] for m in METHODS}
+            if prep.truth is not None:
+                shown["Vicon"] = prep.truth
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # "no ffmpeg: GIF instead" is said once below
+                written = export(animate(prep.t, shown, fps=10, speed=2), out / f"set{info.number}-rotplot.mp4")
+            animations.append(written.name)
         if prep.truth is not None:
             results[info.number] = {"samples": len(prep), "repairs": prep.repairs, "errors": score(prep, estimates)}
     (out / "errors.json").write_text(json.dumps({"alpha": alpha, "data": str(base), "sets": results}, indent=2))
     (out / "errors.md").write_text(markdown_table(results, alpha))
+    if animations and animations[0].endswith(".gif"):
+        print("animations written as GIF: no ffmpeg found (pip install imageio-ffmpeg, or install ffmpeg, for MP4)")
     return results

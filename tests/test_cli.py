@@ -25,6 +25,16 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     assert Rotation.from_quat(result["vicon"][:1]).magnitude()[0] < np.pi
 
 
+def test_report_writes_each_sets_animation(tmp_path, default_root):
+    from PIL import Image
+
+    assert main(["report", "--data", str(default_root), "--out", str(tmp_path), "--sets", "3"]) == 0
+    movie = [p for p in tmp_path.iterdir() if p.stem == "set3-rotplot"]
+    assert len(movie) == 1
+    if movie[0].suffix == ".gif":  # the whole 30 s set at twice real time and 10 fps
+        assert 148 <= Image.open(movie[0]).n_frames <= 152
+
+
 def test_estimate_on_a_test_set_has_no_vicon(tmp_path, default_root):
     out = tmp_path / "set3.npz"
     assert main(["estimate", "--data", str(default_root), "--set", "3", "--out", str(out)]) == 0
@@ -33,7 +43,7 @@ def test_estimate_on_a_test_set_has_no_vicon(tmp_path, default_root):
 
 def test_report_writes_figures_and_tables(tmp_path, default_root):
     out = tmp_path / "report"
-    assert main(["report", "--data", str(default_root), "--out", str(out)]) == 0
+    assert main(["report", "--data", str(default_root), "--out", str(out), "--no-animation"]) == 0
     assert {p.name for p in out.glob("*.png")} == {"set1-euler.png", "set2-euler.png", "set3-euler.png"}
     table = json.loads((out / "errors.json").read_text())
     assert set(table["sets"]) == {"1", "2"}
@@ -45,6 +55,7 @@ def test_report_writes_figures_and_tables(tmp_path, default_root):
     (["estimate", "--set", "42", "--out", "x.npz"], "no set 42"),
     (["estimate", "--data", "no/such/folder", "--set", "1", "--out", "x.npz"], "does not exist"),
     (["report", "--data", "no/such/folder", "--out", "r"], "does not exist"),
+    (["report", "--out", "r", "--sets", "7"], "no set(s) [7]"),
 ])
 def test_bad_input_is_one_clear_line_and_exit_code_2(tmp_path, default_root, args, message):
     if "--data" not in args:
@@ -62,7 +73,7 @@ def test_bad_alpha_is_an_argument_error(tmp_path, default_root):
 
 def test_report_and_synthesize_refuse_a_folder_they_did_not_make(tmp_path, default_root):
     (tmp_path / "notes.txt").write_text("mine")
-    assert main(["report", "--data", str(default_root), "--out", str(tmp_path)]) == 2
+    assert main(["report", "--data", str(default_root), "--out", str(tmp_path), "--no-animation"]) == 2
     assert main(["synthesize", "--out", str(tmp_path)]) == 2
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
 

@@ -1,0 +1,87 @@
+"""The rig drawn as a box with coloured faces, for any attitude (our take on the course's ``rotplot``).
+
+The box is long along body x (the "nose", red face), medium along y (green faces) and
+flat along z (blue top). It is drawn in world coordinates, z up, so a level rig at yaw 0
+shows its red nose pointing along world x.
+"""
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+from scipy.spatial.transform import Rotation
+
+#: Half-lengths of the box along body x, y, z.
+HALF_SIZE = np.array([1.0, 0.55, 0.2])
+#: Faces as corner indices into the 8 corners (sign patterns), with their colours.
+_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+_FACES = {  # name: (corner indices in order around the face, colour)
+    "+x (nose)": ([4, 5, 7, 6], "#d62728"),
+    "-x": ([0, 2, 3, 1], "#f4b6b6"),
+    "+y": ([2, 6, 7, 3], "#2ca02c"),
+    "-y": ([0, 1, 5, 4], "#b7e3b7"),
+    "+z (top)": ([1, 3, 7, 5], "#1f77b4"),
+    "-z": ([0, 4, 6, 2], "#aec7e8"),
+}
+FACE_COLORS = [c for _, c in _FACES.values()]
+
+
+def box_faces(rot: Rotation) -> np.ndarray:
+    """``(6, 4, 3)`` world coordinates of the box's faces for one body-to-world attitude."""
+    corners = rot.apply(_CORNERS * HALF_SIZE)
+    return np.stack([corners[idx] for idx, _ in _FACES.values()])
+
+
+def draw_box(ax, rot: Rotation, title: str = "") -> Poly3DCollection:
+    """Draw the box for ``rot`` on a 3-D axes (world axes for reference); returns the faces' artist."""
+    faces = Poly3DCollection(box_faces(rot), facecolors=FACE_COLORS, edgecolors="k", linewidths=0.6)
+    ax.add_collection3d(faces)
+    for axis, color in zip(np.eye(3), ("#d62728", "#2ca02c", "#1f77b4")):
+        ax.plot(*np.stack([np.zeros(3), 1.35 * axis]).T, color=color, lw=0.8, alpha=0.5)
+    lim = 1.1
+    ax.set(xlim=(-lim, lim), ylim=(-lim, lim), zlim=(-lim, lim))
+    ax.set_box_aspect((1, 1, 1))
+    ax.view_init(elev=22, azim=-60)
+    ax.set_axis_off()
+    if title:
+        ax.set_title(title, fontsize=10)
+    return faces
+
+
+def update_box(faces: Poly3DCollection, rot: Rotation) -> None:
+    """Turn an existing box (from :func:`draw_box`) to ``rot`` in place."""
+    faces.set_verts(box_faces(rot))
+
+
+def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6):
+    """Draw one box per attitude, side by side.
+
+    Parameters
+    ----------
+    rotations : Rotation or dict of str to Rotation
+        Single attitudes (body to world); a dict's keys are the panel titles.
+    titles : list of str, optional
+        Titles when ``rotations`` is a single Rotation or a sequence.
+    fig : Figure, optional
+        Figure to draw on (cleared first).
+
+    Returns
+    -------
+    fig, dict of title to Poly3DCollection
+        The figure and each panel's box artist (for :func:`update_box`).
+    """
+    if isinstance(rotations, Rotation):
+        rotations = [rotations] if rotations.single else list(rotations)
+    if not isinstance(rotations, dict):
+        rotations = dict(zip(titles or [f"{i}" for i in range(len(rotations))], rotations))
+    n = len(rotations)
+    if fig is None:
+        fig = plt.figure(figsize=(panel_size * n, panel_size + 0.3))
+    else:
+        fig.clear()
+    boxes = {}
+    for i, (name, rot) in enumerate(rotations.items()):
+        ax = fig.add_subplot(1, n, i + 1, projection="3d")
+        boxes[name] = draw_box(ax, rot if rot.single else rot[0], name)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.9, wspace=0)
+    return fig, boxes

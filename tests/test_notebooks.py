@@ -1,0 +1,53 @@
+"""The lessons: stored without outputs, navigation up to date, and every notebook run by nbval
+on the generated default data and on the course data (when it is found)."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from paths import DEFAULT_DATA, REPO, course_data_root
+
+NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebooks_are_stored_without_outputs(path):
+    nb = json.loads(path.read_text())
+    code = [c for c in nb["cells"] if c["cell_type"] == "code"]
+    assert not [i for i, c in enumerate(code) if c.get("outputs") or c.get("execution_count")], \
+        f"{path.name} has outputs: clear them before committing (jupyter nbconvert --clear-output --inplace)"
+
+
+def test_navigation_is_generated_and_no_link_is_dead():
+    proc = subprocess.run([sys.executable, str(REPO / "tools" / "nav.py"), "--check"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_every_lesson_has_exercises_with_solutions():
+    for path in NOTEBOOKS:
+        if path.name.startswith("00-"):
+            continue
+        text = "".join("".join(c["source"]) for c in json.loads(path.read_text())["cells"])
+        assert text.count("### BEGIN SOLUTION") >= 2 and text.count("### BEGIN SOLUTION") == text.count(
+            "### END SOLUTION"), path.name
+
+
+def data_roots():
+    course = course_data_root()
+    return [pytest.param(DEFAULT_DATA, id="default-data"),
+            pytest.param(course, id="course-data", marks=pytest.mark.skipif(
+                course is None and not os.environ.get("ALOHAMORA_REQUIRE_COURSE_DATA"),
+                reason="course data not found: set ALOHAMORA_DATA or put it in ../shared/course-data"))]
+
+
+@pytest.mark.parametrize("root", data_roots())
+def test_every_notebook_runs_under_nbval(root, tmp_path):
+    assert root is not None, "ALOHAMORA_REQUIRE_COURSE_DATA is set but the course data was not found"
+    env = dict(os.environ, ALOHAMORA_DATA=str(root), MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider",
+                           "--rootdir", str(tmp_path), *map(str, NOTEBOOKS)],
+                          capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-2000:]
