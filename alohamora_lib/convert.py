@@ -9,7 +9,7 @@ The course files store six rows of 10-bit counts in the order
 Accelerometer
 -------------
 The handout writes ``a = (raw + b) / s``; with the values in ``IMUParams.mat``
-that gives about 60 000 at rest. What fits the data is
+that gives a magnitude of about 100 000 g at rest. What fits the data is
 
 .. math:: a_g = \\text{raw}\\cdot s + b \\quad [g], \\qquad a = 9.81\\,a_g \\quad [m/s^2]
 

@@ -172,6 +172,7 @@ def complementary_from_gyro(gyro_only: Rotation, accel: np.ndarray, alpha: float
     norm = np.linalg.norm(accel, axis=1, keepdims=True)
     measured = np.divide(accel, norm, out=np.zeros_like(accel), where=norm > 1e-9)
     u_world = gyro_only.apply(measured)
+    u_world[0] = UP  # the start attitude is given: the first correction comes with the second sample
     # h_world_k = alpha*h_world_(k-1) + (1-alpha)*u_k, starting from the initial attitude's up (UP)
     h_world = lfilter([1.0 - alpha], [1.0, -alpha], u_world, axis=0, zi=alpha * UP[None, :])[0]
     h_body = gyro_only.inv().apply(h_world)

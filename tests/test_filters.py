@@ -69,7 +69,8 @@ def test_alpha_one_is_gyro_integration_and_alpha_zero_is_accel_tilt():
     one = filters.complementary(t, biased_gyro, noisy_accel, alpha=1.0, initial=truth[0])
     assert metrics.rotation_error(one, filters.integrate_gyro(t, biased_gyro, truth[0])).max() < 1e-9
     zero = filters.complementary(t, biased_gyro, noisy_accel, alpha=0.0, initial=truth[0])
-    assert metrics.tilt_error(zero, filters.accel_tilt(noisy_accel)).max() < 1e-6
+    assert metrics.tilt_error(zero[1:], filters.accel_tilt(noisy_accel[1:])).max() < 1e-6
+    assert metrics.rotation_error(zero[:1], truth[:1])[0] < 1e-9  # the given start
 
 
 def test_complementary_beats_both_inputs_when_gyro_is_biased_and_accel_is_noisy():
