@@ -49,6 +49,8 @@ class Prepared:
         Vicon body-to-world attitude SLERPed onto ``timestamps``; None for test sets.
     in_gap : (N,) bool ndarray
         True where the sample lies inside a Vicon gap longer than :data:`MAX_GAP`.
+    imu_index : (N,) int ndarray
+        Index of each kept sample in the raw file (``dataset.vals[:, imu_index]``).
     repairs : dict
         What was repaired, with counts (``vicon_dropped``, ``vicon_reorthonormalised``,
         ``imu_outside_vicon``, ``in_gap``).
@@ -61,6 +63,7 @@ class Prepared:
     accel: np.ndarray
     truth: Rotation | None
     in_gap: np.ndarray
+    imu_index: np.ndarray
     repairs: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
@@ -151,7 +154,8 @@ def prepare(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES) -> Prepa
     ts = dataset.imu_ts
     repairs = {"vicon_dropped": 0, "vicon_reorthonormalised": 0, "imu_outside_vicon": 0, "in_gap": 0}
     if not dataset.has_vicon:
-        return Prepared(dataset.number, ts - ts[0], ts, gyro, accel, None, np.zeros(ts.size, bool), repairs)
+        return Prepared(dataset.number, ts - ts[0], ts, gyro, accel, None, np.zeros(ts.size, bool),
+                        np.arange(ts.size), repairs)
     source = str(dataset.paths.get("vicon", "Vicon"))
     vicon, vts, counts = clean_vicon(dataset.rots, dataset.vicon_ts, source)
     repairs.update(counts)
@@ -165,4 +169,4 @@ def prepare(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES) -> Prepa
     in_gap = gap_mask(vts, tk)
     repairs["in_gap"] = int(in_gap.sum())
     return Prepared(dataset.number, tk - tk[0], tk, gyro[keep], accel[keep],
-                    slerp_vicon(vicon, vts, tk), in_gap, repairs)
+                    slerp_vicon(vicon, vts, tk), in_gap, np.flatnonzero(keep), repairs)
