@@ -106,21 +106,20 @@ class Explorer:
         self.set_select.observe(lambda change: self.show_set(change["new"]), names="value")
         self.tau_slider.observe(lambda change: self.set_tau(change["new"]), names="value")
         self.time_slider.observe(lambda change: self.set_time(change["new"]), names="value")
+        self._layout_frozen = False
         self.show_set(numbers[0])
-        self.fig.canvas.draw()  # the first full draw lays the figure out; then the layout is frozen
-        self.fig.set_layout_engine("none")
         controls = w.VBox([w.HBox([self.set_select, self.tau_slider]), w.HBox([self.play, self.time_slider]),
                            self.readout])
+        # An ipympl canvas draws when the browser shows it (a draw before that breaks its first
+        # image); any other canvas shows a static image, drawn now.
         self.widget = w.VBox([controls, self._view(self.fig), self._view(self.boxes_fig)])
-        self._redraw(self.fig)
-        self._redraw(self.boxes_fig)
 
     # -- figures ---------------------------------------------------------------------------
     def _build_figures(self):
         with plt.ioff():
-            self.fig = plt.figure(figsize=(11, 7.2), layout="constrained")
+            self.fig = plt.figure(figsize=(9.0, 6.4), layout="constrained")  # fits a notebook's width
             self.boxes_fig, self.boxes = rotplot({LABELS[n] if n != "vicon" else "Vicon": _identity()
-                                                  for n in PANELS}, panel_size=2.5)
+                                                  for n in PANELS}, panel_size=2.2)
         self.clock = self.boxes_fig.text(0.01, 0.03, "", fontsize=10, family="monospace")
         grid = self.fig.add_gridspec(4, 3)
         self.axes = [self.fig.add_subplot(grid[i, :2]) for i in range(4)]
@@ -168,6 +167,7 @@ class Explorer:
             return canvas
         out = w.Output()  # any other backend: show a static image, re-displayed on change
         self._outputs[fig] = out
+        fig.canvas.draw()
         self._show_in_output(fig)
         return out
 
@@ -179,13 +179,24 @@ class Explorer:
             display(fig)
 
     def _on_draw(self, event):
-        """After every full draw: keep the background, then draw the moving artists on it."""
+        """After every full draw: keep the background, then draw the moving artists on it.
+
+        The first draw lays the figure out (constrained layout); the layout is then frozen,
+        which makes every later draw several times cheaper.
+        """
+        if not self._layout_frozen:
+            self.fig.set_layout_engine("none")
+            self._layout_frozen = True
         self._background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
         for artist in self.animated:
             self.fig.draw_artist(artist)
 
     def _redraw(self, fig, fast=False):
         """Full draw, or (``fast``, plots figure) restore the background and redraw only what moves."""
+        if getattr(fig.canvas, "syncing_data_url", False):
+            # an ipympl canvas whose browser view has not started yet (or never will, as under
+            # nbval): drawing now would break its first image; the view asks for a draw itself
+            return
         if fast and fig is self.fig and self._background is not None and fig not in self._outputs:
             fig.canvas.restore_region(self._background)
             for artist in self.animated:

@@ -38,6 +38,9 @@ def main():
     largest = max(sizes, key=sizes.get)
     start = time.perf_counter()
     explorer = Explorer(args.data, numbers=[largest])
+    for fig in (explorer.fig, explorer.boxes_fig):  # act as if a browser showed the canvases
+        fig.canvas.syncing_data_url = False
+        fig.canvas.draw()
     print(f"set {largest} ({sizes[largest]} IMU samples); explorer built in {time.perf_counter() - start:.2f} s")
     taus = np.geomspace(0.05, 3.0, args.steps)
 

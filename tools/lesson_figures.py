@@ -1,0 +1,54 @@
+"""Regenerate the README's lesson figures: execute each lesson and keep its ``readme-figure``.
+
+    python tools/lesson_figures.py --data PATH/TO/course-data
+
+Each lesson tags exactly one code cell ``readme-figure``; its first PNG output becomes
+``docs/img/lesson-NN.png`` (downscaled to 900 px wide). Then run ``python tools/nav.py``.
+"""
+import argparse
+import base64
+import io
+import json
+import os
+import sys
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+from PIL import Image
+
+REPO = Path(__file__).resolve().parent.parent
+WIDTH = 900
+
+
+def figure_of(path: Path, data: str) -> bytes:
+    nb = nbformat.read(path, as_version=4)
+    os.environ["ALOHAMORA_DATA"] = data
+    NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
+    tagged = [c for c in nb.cells if "readme-figure" in c.get("metadata", {}).get("tags", [])]
+    if len(tagged) != 1:
+        raise SystemExit(f"{path.name}: needs exactly one cell tagged readme-figure, found {len(tagged)}")
+    for out in tagged[0].get("outputs", []):
+        if "image/png" in out.get("data", {}):
+            return base64.b64decode(out["data"]["image/png"])
+    raise SystemExit(f"{path.name}: its readme-figure cell shows no image")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", required=True, help="data folder the lessons run on (the course data)")
+    parser.add_argument("lessons", nargs="*", help="only these notebooks (default: all)")
+    args = parser.parse_args()
+    paths = [Path(p).resolve() for p in args.lessons] or sorted((REPO / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+    for path in paths:
+        image = Image.open(io.BytesIO(figure_of(path, str(Path(args.data).resolve()))))
+        if image.width > WIDTH:
+            image = image.resize((WIDTH, round(image.height * WIDTH / image.width)), Image.LANCZOS)
+        out = REPO / "docs" / "img" / f"lesson-{path.name[:2]}.png"
+        image.convert("RGB").save(out, optimize=True)
+        print(f"{out.relative_to(REPO)}: {image.width}x{image.height}, {out.stat().st_size / 1e3:.0f} kB")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
