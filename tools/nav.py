@@ -33,8 +33,10 @@ def lessons() -> list[Path]:
 
 
 def short_title(path: Path) -> str:
+    """``NN · `` and the lesson's heading up to its colon (the file name's words if it has none)."""
     number, words = NAME.match(path.name).groups()
-    return f"{number} · {words.replace('-', ' ').capitalize()}"
+    title = heading(json.loads(path.read_text())).split(":")[0].strip()
+    return f"{number} · {title or words.replace('-', ' ').capitalize()}"
 
 
 def heading(nb: dict) -> str:
@@ -78,7 +80,8 @@ def render_readme(paths: list[Path]) -> str:
         number = path.name[:2]
         img = REPO / "docs" / "img" / f"lesson-{number}.png"
         fig = f'<img src="docs/img/{img.name}" width="260">' if img.is_file() else ""
-        rows.append(f"| [{short_title(path)}](notebooks/{path.name}) | {heading(nb)} | {fig} |")
+        rest = heading(nb).partition(":")[2].strip() or heading(nb)
+        rows.append(f"| [{short_title(path)}](notebooks/{path.name}) | {rest} | {fig} |")
     text = README.read_text()
     pattern = re.compile(r"(<!-- lessons:start -->\n).*?(<!-- lessons:end -->)", re.S)
     if not pattern.search(text):

@@ -31,7 +31,7 @@ def main():
     parser.add_argument("--data", required=True, help="the course data folder")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        make_report(tmp, args.data)
+        make_report(tmp, args.data, animation=False, progress=False)
         table = (Path(tmp) / "errors.md").read_text()
         shutil.copy(Path(tmp) / f"set{FIGURE_SET}-euler.png", REPO / "docs" / "img" / "course-set4-euler.png")
     README.write_text(splice(README.read_text(), "accuracy", table))
