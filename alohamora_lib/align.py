@@ -53,7 +53,7 @@ class Prepared:
         Index of each kept sample in the raw file (``dataset.vals[:, imu_index]``).
     repairs : dict
         What was repaired, with counts (``vicon_dropped``, ``vicon_reorthonormalised``,
-        ``imu_outside_vicon``, ``in_gap``).
+        ``imu_outside_vicon``, ``in_gap``, and the loader's, see :class:`~alohamora_lib.data.Dataset`).
     """
 
     number: int
@@ -149,10 +149,16 @@ def prepare(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES) -> Prepa
         For a training set, the IMU samples inside the Vicon range with the truth
         SLERPed onto them; for a test set, every sample and ``truth=None``.
     """
+    saturated = np.any((dataset.vals == 0) | (dataset.vals >= 1023), axis=0)
+    if saturated.any():
+        warnings.warn(f"{dataset.paths.get('imu', 'IMU')}: {saturated.sum()} of {saturated.size} samples have a "
+                      "channel at the ADC's limit (0 or 1023 counts): the motion there exceeded the sensor's "
+                      "range and its readings are clipped", DataRepairWarning, stacklevel=2)
     gyro = gyro_to_rads(dataset.vals, bias_samples)
     accel = accel_to_mps2(dataset.vals, dataset.params)
     ts = dataset.imu_ts
-    repairs = {"vicon_dropped": 0, "vicon_reorthonormalised": 0, "imu_outside_vicon": 0, "in_gap": 0}
+    repairs = {"vicon_dropped": 0, "vicon_reorthonormalised": 0, "imu_outside_vicon": 0, "in_gap": 0,
+               "imu_saturated": int(saturated.sum()), **dataset.repairs}
     if not dataset.has_vicon:
         return Prepared(dataset.number, ts - ts[0], ts, gyro, accel, None, np.zeros(ts.size, bool),
                         np.arange(ts.size), repairs)

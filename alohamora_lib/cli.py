@@ -18,20 +18,37 @@ def _estimate(args) -> None:
     from .data import load_dataset
     from .pipeline import run_estimators
 
+    out = Path(args.out)
+    if out.suffix != ".npz":
+        raise AlohamoraDataError(f"{out}: the output must be a .npz file")
+    if not out.parent.is_dir():
+        raise AlohamoraDataError(f"{out}: folder {out.parent} does not exist")
+    if out.exists() and not args.force:
+        raise AlohamoraDataError(f"{out}: exists; pass --force to overwrite it")
+    outside_data(out, args.data)
     prep = prepare(load_dataset(args.set, args.data))
     estimates = run_estimators(prep, args.alpha)
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
     if prep.truth is not None:
         arrays["vicon"] = prep.truth.as_quat()
-    out = Path(args.out)
-    if out.parent and not out.parent.is_dir():
-        raise AlohamoraDataError(f"{out}: folder {out.parent} does not exist")
     np.savez(out, **arrays)
     print(f"wrote {out}: {len(prep)} samples, keys {sorted(arrays)}")
 
 
+def outside_data(out: Path, data) -> None:
+    """Refuse an output path inside the data folder: nothing is ever written into the user's data."""
+    from .data import DEFAULT_ROOT, resolve_root
+
+    root = resolve_root(data, report=False).path.resolve()
+    target = out.resolve()
+    if root != DEFAULT_ROOT.resolve() and (target == root or root in target.parents):
+        raise AlohamoraDataError(f"{out}: inside the data folder {root}; write the output somewhere else")
+
+
 def _report(args) -> None:
     from .report import make_report
+
+    outside_data(Path(args.out), args.data)
 
     results = make_report(args.out, args.data, args.alpha, force=args.force, animation=not args.no_animation,
                           numbers=args.sets)
@@ -63,6 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
     est.add_argument("--set", type=int, required=True, help="set number (imuRawN.mat)")
     est.add_argument("--out", required=True, help="output .npz: t, gyro, accel, complementary[, vicon] as [x y z w]")
     est.add_argument("--alpha", type=_alpha, default=DEFAULT_ALPHA, help=f"gyro weight (default {DEFAULT_ALPHA})")
+    est.add_argument("--force", action="store_true", help="overwrite an existing output file")
     est.set_defaults(run=_estimate)
 
     rep = sub.add_parser("report", help="every method on every set: Euler figures and error tables")

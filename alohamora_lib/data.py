@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import scipy.io
 
-from .errors import AlohamoraDataError
+from .errors import AlohamoraDataError, DataRepairWarning, DataRootWarning
 
 ENV_VAR = "ALOHAMORA_DATA"
 #: The repository's ``data/`` folder: generated default data, and ``course/`` for the real data.
@@ -75,6 +76,9 @@ class Dataset:
         Vicon timestamps, unix seconds.
     paths : dict
         Source file of each array: keys ``'imu'``, ``'params'`` and ``'vicon'``.
+    repairs : dict
+        What loading repaired, with counts: ``imu_not_finite`` and ``imu_repeated`` (samples
+        dropped), ``vicon_repeated`` (frames dropped), ``imu_time_jumps`` (steps over 0.1 s).
     """
 
     number: int
@@ -84,6 +88,7 @@ class Dataset:
     rots: np.ndarray | None = None
     vicon_ts: np.ndarray | None = None
     paths: dict = field(default_factory=dict)
+    repairs: dict = field(default_factory=dict)
 
     @property
     def has_vicon(self) -> bool:
@@ -102,22 +107,49 @@ def resolve_root(root: str | os.PathLike | None = None, report: bool = True) -> 
     """
     if root is not None:
         chosen = DataRoot(Path(root).expanduser(), "given as argument")
-    elif os.environ.get(ENV_VAR):
-        path = Path(os.environ[ENV_VAR]).expanduser()
-        if not path.is_absolute() and not path.is_dir() and (REPO_DATA.parent / path).is_dir():
-            path = REPO_DATA.parent / path  # relative to the repository, e.g. from a notebook's folder
-        chosen = DataRoot(path, f"from ${ENV_VAR}")
-    elif (COURSE_DROP / "IMUParams.mat").is_file():
-        chosen = DataRoot(COURSE_DROP, "course data found in data/course/")
+        if not chosen.path.is_dir():
+            raise AlohamoraDataError(f"data folder {chosen.path} ({chosen.reason}) does not exist")
     else:
-        chosen = DataRoot(DEFAULT_ROOT, f"generated default data; set ${ENV_VAR} or fill data/course/ for the course data")
-    if not chosen.path.is_dir():
-        raise AlohamoraDataError(f"data folder {chosen.path} ({chosen.reason}) does not exist")
+        chosen = _implicit_root()
     key = str(chosen.path.resolve())
     if report and key not in _reported:
         _reported.add(key)
         print(chosen)
     return chosen
+
+
+def _layout_problem(path: Path) -> str | None:
+    """Why ``path`` is not a data folder in the course layout, or None if it is one."""
+    if not path.is_dir():
+        return "no such folder"
+    if not ((path / "Train" / "IMU").is_dir() or (path / "Test" / "IMU").is_dir()):
+        held = sorted(p.name for p in path.iterdir())[:8]
+        return f"no Train/IMU or Test/IMU in it (it holds {held or 'nothing'})"
+    return None
+
+
+def _implicit_root() -> DataRoot:
+    """``$ALOHAMORA_DATA``, then ``data/course/``, then the default data; a wrong folder falls back loudly."""
+    fallback = f"generated default data; set ${ENV_VAR} or fill data/course/ for the course data"
+    if os.environ.get(ENV_VAR):
+        path = Path(os.environ[ENV_VAR]).expanduser()
+        if not path.is_absolute() and not path.is_dir() and (REPO_DATA.parent / path).is_dir():
+            path = REPO_DATA.parent / path  # relative to the repository, e.g. from a notebook's folder
+        problem = _layout_problem(path)
+        if problem is None:
+            return DataRoot(path, f"from ${ENV_VAR}")
+        warnings.warn(f"${ENV_VAR}={os.environ[ENV_VAR]} ({path.resolve()}): {problem}; "
+                      "using the generated default data instead", DataRootWarning, stacklevel=3)
+        return DataRoot(DEFAULT_ROOT, f"fallback: ${ENV_VAR} is not a data folder")
+    if COURSE_DROP.is_dir() and any(COURSE_DROP.iterdir()):
+        candidates = [COURSE_DROP] + sorted(p for p in COURSE_DROP.iterdir() if p.is_dir())
+        for path in candidates:  # the course folder itself, or dropped in as a subfolder
+            if _layout_problem(path) is None:
+                return DataRoot(path, "course data found in data/course/")
+        warnings.warn(f"data/course/ ({COURSE_DROP}): {_layout_problem(COURSE_DROP)}; "
+                      "using the generated default data instead", DataRootWarning, stacklevel=3)
+        return DataRoot(DEFAULT_ROOT, "fallback: data/course/ holds no data sets")
+    return DataRoot(DEFAULT_ROOT, fallback)
 
 
 def find_datasets(root: str | os.PathLike | None = None) -> list[DatasetInfo]:
@@ -154,9 +186,17 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
         raise AlohamoraDataError(f"{path}: file not found; its folder holds {siblings or 'nothing'}")
     with open(path, "rb") as fh:
         head = fh.read(128)
+    if not head:
+        raise AlohamoraDataError(f"{path}: the file is empty (0 bytes); copy it again from the course data")
     if head.startswith(b"\x89HDF") or b"MATLAB 7.3" in head:
         raise AlohamoraDataError(
-            f"{path}: a MATLAB v7.3 (HDF5) file; re-save it in MATLAB with save(name, '-v7')")
+            f"{path}: a MATLAB v7.3 (HDF5) file, which this library does not read; re-save it in MATLAB "
+            "with save(name, 'vals', 'ts', '-v7') (or 'rots', 'ts' / 'IMUParams')")
+    if not head.startswith(b"MATLAB") and all(32 <= b < 127 or b in b"\r\n\t" for b in head):
+        first = head.decode("ascii").splitlines()[0][:40]
+        raise AlohamoraDataError(
+            f"{path}: a text file (it starts with {first!r}), not a MATLAB .mat file; save the arrays "
+            "with MATLAB's save or scipy.io.savemat")
     try:
         content = scipy.io.loadmat(path)
     except Exception as exc:  # scipy raises many kinds for broken files
@@ -168,23 +208,42 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     out = {}
     for k in keys:
         arr = np.asarray(content[k])
-        if not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+        if arr.dtype.kind not in "iuf":  # not bool, complex, text, cell or struct
             raise AlohamoraDataError(f"{path}: '{k}' must be real numbers, got dtype {arr.dtype}")
         out[k] = arr
     return out
 
 
+#: A step between IMU timestamps longer than this (s) is reported as a jump.
+MAX_IMU_STEP = 0.1
+
+
 def _timestamps(path: Path, ts: np.ndarray, n: int) -> np.ndarray:
+    """``ts`` as ``(n,)`` seconds, refusing NaN/Inf, a wrong length and time that runs backwards."""
     ts = np.asarray(ts, dtype=float).ravel()
     if ts.size != n:
-        raise AlohamoraDataError(f"{path}: 'ts' has {ts.size} timestamps for {n} samples")
+        raise AlohamoraDataError(f"{path}: 'ts' has {ts.size} timestamps for {n} samples; they must match")
+    if n < 2:
+        raise AlohamoraDataError(f"{path}: needs at least 2 samples, has {n}")
     if not np.all(np.isfinite(ts)):
         raise AlohamoraDataError(f"{path}: 'ts' holds {np.sum(~np.isfinite(ts))} NaN/Inf timestamps")
-    bad = np.flatnonzero(np.diff(ts) <= 0)
-    if bad.size:
+    back = np.flatnonzero(np.diff(ts) < 0)
+    if back.size:
         raise AlohamoraDataError(
-            f"{path}: timestamps must increase strictly; {bad.size} step(s) do not, first at sample {bad[0] + 1}")
+            f"{path}: time runs backwards at {back.size} step(s), first from sample {back[0]} to {back[0] + 1} "
+            f"({ts[back[0]]:.3f} -> {ts[back[0] + 1]:.3f} s); the samples' order cannot be trusted")
     return ts
+
+
+def _keep_samples(path: Path, what: str, keep: np.ndarray, repairs: dict, key: str, why: str) -> np.ndarray:
+    """Record and announce the samples a repair drops; refuse when almost nothing would be left."""
+    dropped = int(np.sum(~keep))
+    if dropped:
+        if keep.sum() < 2 or dropped > 0.5 * keep.size:
+            raise AlohamoraDataError(f"{path}: {dropped} of {keep.size} {what} are {why}: too many to repair")
+        warnings.warn(f"{path}: dropped {dropped} of {keep.size} {what} ({why})", DataRepairWarning, stacklevel=3)
+    repairs[key] = repairs.get(key, 0) + dropped
+    return keep
 
 
 def load_params(root: str | os.PathLike | None = None) -> np.ndarray:
@@ -193,6 +252,8 @@ def load_params(root: str | os.PathLike | None = None) -> np.ndarray:
     params = np.asarray(read_mat(path, ("IMUParams",))["IMUParams"], dtype=float)
     if params.shape != (2, 3):
         raise AlohamoraDataError(f"{path}: IMUParams must be 2x3 (scale row, bias row), got {params.shape}")
+    if not np.all(np.isfinite(params)) or np.any(params[0] == 0):
+        raise AlohamoraDataError(f"{path}: IMUParams must be finite with non-zero scales, got {params.tolist()}")
     return params
 
 
@@ -216,18 +277,30 @@ def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
     vals = imu["vals"]
     if vals.ndim != 2 or vals.shape[0] != 6:
         raise AlohamoraDataError(f"{imu_path}: 'vals' must be 6xN [ax ay az wz wx wy], got shape {vals.shape}")
-    if not np.all(np.isfinite(vals)):
-        raise AlohamoraDataError(f"{imu_path}: 'vals' holds {np.sum(~np.isfinite(vals))} NaN/Inf counts")
     imu_ts = _timestamps(imu_path, imu["ts"], vals.shape[1])
+    repairs: dict = {}
+    keep = _keep_samples(imu_path, "IMU samples", np.all(np.isfinite(vals), axis=0), repairs, "imu_not_finite",
+                         "NaN/Inf counts")
+    keep &= _keep_samples(imu_path, "IMU samples", np.r_[True, np.diff(imu_ts) > 0], repairs, "imu_repeated",
+                          "repeated timestamps")
+    vals, imu_ts = vals[:, keep], imu_ts[keep]
+    jumps = np.diff(imu_ts) > MAX_IMU_STEP
+    repairs["imu_time_jumps"] = int(jumps.sum())
+    if jumps.any():
+        warnings.warn(f"{imu_path}: the IMU clock jumps by up to {np.diff(imu_ts).max():.2f} s at {jumps.sum()} "
+                      f"place(s): the gyro is integrated across them", DataRepairWarning, stacklevel=2)
     params_path = base / "IMUParams.mat"
-    ds = Dataset(number, vals, imu_ts, load_params(base), paths={"imu": imu_path, "params": params_path})
+    ds = Dataset(number, vals, imu_ts, load_params(base), paths={"imu": imu_path, "params": params_path},
+                 repairs=repairs)
     if info.has_vicon:
         vicon_path = base / info.split / "Vicon" / f"viconRot{number}.mat"
         vic = read_mat(vicon_path, ("rots", "ts"))
         rots = np.asarray(vic["rots"], dtype=float)
         if rots.ndim != 3 or rots.shape[:2] != (3, 3):
             raise AlohamoraDataError(f"{vicon_path}: 'rots' must be 3x3xM, got shape {rots.shape}")
-        ds.rots = rots
-        ds.vicon_ts = _timestamps(vicon_path, vic["ts"], rots.shape[2])
+        vicon_ts = _timestamps(vicon_path, vic["ts"], rots.shape[2])
+        keep = _keep_samples(vicon_path, "Vicon frames", np.r_[True, np.diff(vicon_ts) > 0], repairs,
+                             "vicon_repeated", "repeated timestamps")
+        ds.rots, ds.vicon_ts = rots[:, :, keep], vicon_ts[keep]
         ds.paths["vicon"] = vicon_path
     return ds

@@ -11,3 +11,7 @@ class AlohamoraDataError(ValueError):
 
 class DataRepairWarning(UserWarning):
     """The data needed a repair (frames dropped, matrices re-orthonormalised); the text says how much."""
+
+
+class DataRootWarning(UserWarning):
+    """The data folder asked for (``$ALOHAMORA_DATA``, ``data/course/``) is not usable: the default data is used."""

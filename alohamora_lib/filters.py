@@ -10,6 +10,7 @@ import numpy as np
 from scipy.signal import lfilter
 from scipy.spatial.transform import Rotation
 
+from .convert import GYRO_RAD_PER_COUNT
 from .errors import AlohamoraDataError
 from .rotations import UP, align_vectors_minimal, cumulative_product, euler_zyx, from_euler_zyx, up_in_body
 
@@ -23,23 +24,41 @@ from .rotations import UP, align_vectors_minimal, cumulative_product, euler_zyx,
 DEFAULT_ALPHA = 0.96
 
 
+#: Largest body rate (rad/s) accepted: the whole 10-bit range of the sensor, 1023 counts.
+GYRO_LIMIT = 1023 * GYRO_RAD_PER_COUNT
+
+
 def _check_inputs(t, *arrays):
-    t = np.asarray(t, dtype=float)
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise AlohamoraDataError("t must be real numbers (s)") from None
     if t.ndim != 1 or t.size < 1:
         raise AlohamoraDataError(f"t must be a non-empty 1-D array of seconds, got shape {t.shape}")
     if np.any(np.diff(t) <= 0):
         raise AlohamoraDataError("t must increase strictly")
+    if not np.all(np.isfinite(t)):
+        raise AlohamoraDataError("t holds NaN/Inf")
     out = []
     for name, a in arrays:
-        a = np.asarray(a, dtype=float)
+        try:
+            a = np.asarray(a, dtype=float)
+        except (TypeError, ValueError):
+            raise AlohamoraDataError(f"{name} must be real numbers") from None
         if a.shape != (t.size, 3):
             raise AlohamoraDataError(f"{name} must have shape ({t.size}, 3) to match t, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise AlohamoraDataError(f"{name} holds {np.sum(~np.isfinite(a))} NaN/Inf values")
+        if name == "gyro" and a.size and np.abs(a).max() > GYRO_LIMIT:
+            raise AlohamoraDataError(
+                f"gyro reaches {np.abs(a).max():.1f} rad/s, beyond anything the 10-bit sensor can report "
+                f"({GYRO_LIMIT:.1f} rad/s): are the rates in deg/s? The estimators take rad/s")
         out.append(a)
     return t, out
 
 
 def _check_alpha(alpha):
-    if not 0.0 <= alpha <= 1.0:
+    if not isinstance(alpha, (int, float, np.floating, np.integer)) or not 0.0 <= alpha <= 1.0:
         raise AlohamoraDataError(f"alpha is the gyro weight and must lie in [0, 1], got {alpha}")
 
 
@@ -111,9 +130,14 @@ def accel_tilt(accel, yaw=0.0) -> Rotation:
     yaw : float or (N,) array, rad
         The heading to report, since gravity says nothing about it.
     """
-    accel = np.atleast_2d(np.asarray(accel, dtype=float))
+    try:
+        accel = np.atleast_2d(np.asarray(accel, dtype=float))
+    except (TypeError, ValueError):
+        raise AlohamoraDataError("accel must be real numbers") from None
     if accel.ndim != 2 or accel.shape[1] != 3:
         raise AlohamoraDataError(f"accel must have shape (N, 3), got {accel.shape}")
+    if not np.all(np.isfinite(accel)):
+        raise AlohamoraDataError(f"accel holds {np.sum(~np.isfinite(accel))} NaN/Inf values")
     ax, ay, az = accel.T
     roll = np.arctan2(ay, az)
     pitch = np.arctan2(-ax, np.hypot(ay, az))

@@ -53,6 +53,13 @@ def markdown_table(results: dict, alpha: float) -> str:
     for n, r in results.items():
         cells = [" / ".join(f"{r['errors'][m][a + '_rmse']:.1f}" for a in ("roll", "pitch", "yaw")) for m in METHODS]
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
+    repaired = sorted({k for r in results.values() for k, v in r["repairs"].items() if v})
+    if repaired:
+        lines += ["", "Repairs made before scoring (counts; see the lessons for what each means):", "",
+                  "| set | " + " | ".join(k.replace("_", " ") for k in repaired) + " |",
+                  "|---:|" + "---:|" * len(repaired)]
+        for n, r in results.items():
+            lines.append(f"| {n} | " + " | ".join(str(r["repairs"].get(k, 0)) for k in repaired) + " |")
     return "\n".join(lines) + "\n"
 
 

@@ -35,12 +35,11 @@ def test_root_order_argument_then_environment_then_course_drop_then_default(tmp_
     assert data.resolve_root().path == data.DEFAULT_ROOT
     assert "generated default data" in capsys.readouterr().out
     drop = tmp_path / "drop"
-    drop.mkdir()
-    (drop / "IMUParams.mat").write_bytes(b"")
+    (drop / "Train" / "IMU").mkdir(parents=True)
     monkeypatch.setattr(data, "COURSE_DROP", drop)
     assert data.resolve_root().reason.startswith("course data found")
-    monkeypatch.setenv(data.ENV_VAR, str(tmp_path))
-    assert data.resolve_root().path == tmp_path and "ALOHAMORA_DATA" in data.resolve_root().reason
+    monkeypatch.setenv(data.ENV_VAR, str(drop))
+    assert data.resolve_root().path == drop and "ALOHAMORA_DATA" in data.resolve_root().reason
     assert data.resolve_root(drop).reason == "given as argument"
 
 
@@ -66,7 +65,7 @@ def test_missing_params_file_names_the_file_and_lists_the_folder(copy_of_default
 @pytest.mark.parametrize("content, message", [
     ({"vals": np.zeros((5, 10)), "ts": np.zeros((1, 10))}, r"6xN"),
     ({"vals": np.zeros((6, 10)), "ts": np.arange(9.0)[None]}, r"9 timestamps for 10 samples"),
-    ({"vals": np.zeros((6, 3)), "ts": np.array([[0.0, 1.0, 1.0]])}, r"increase strictly"),
+    ({"vals": np.zeros((6, 3)), "ts": np.array([[0.0, 1.0, 0.5]])}, r"time runs backwards at 1 step"),
     ({"vals": np.zeros((6, 3))}, r"missing key\(s\) \['ts'\]"),
     ({"vals": np.full((6, 3), 1j), "ts": np.arange(3.0)[None]}, r"real numbers"),
 ])
