@@ -51,3 +51,20 @@ def test_every_notebook_runs_under_nbval(root, tmp_path):
                            "--rootdir", str(tmp_path), *map(str, NOTEBOOKS)],
                           capture_output=True, text=True, env=env, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-2000:]
+
+
+def test_a_lesson_pointed_at_a_wrong_folder_says_so_and_falls_back(tmp_path):
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(REPO / "notebooks" / "00-start-here.ipynb", as_version=4)
+    old = os.environ.get("ALOHAMORA_DATA")
+    os.environ["ALOHAMORA_DATA"] = str(tmp_path / "not-the-course-data")
+    try:
+        NotebookClient(nb, timeout=120, kernel_name="python3",
+                       resources={"metadata": {"path": str(REPO / "notebooks")}}).execute()
+    finally:
+        os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)
+    text = "\n".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    assert "not-the-course-data" in text and "no such folder" in text
+    assert "using the generated default data instead" in text and "fallback" in text
