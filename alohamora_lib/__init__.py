@@ -8,10 +8,10 @@ from .align import Prepared, prepare
 from .data import Dataset, find_datasets, load_dataset, resolve_root
 from .errors import AlohamoraDataError, DataRepairWarning
 from .filters import (DEFAULT_ALPHA, accel_tilt, complementary, complementary_euler, integrate_gyro,
-                      integrate_gyro_euler)
+                      integrate_gyro_euler, madgwick, mahony)
 
 __version__ = "0.1.0"
 
 __all__ = ["AlohamoraDataError", "DataRepairWarning", "Dataset", "Prepared", "DEFAULT_ALPHA",
            "accel_tilt", "complementary", "complementary_euler", "find_datasets", "integrate_gyro",
-           "integrate_gyro_euler", "load_dataset", "prepare", "resolve_root"]
+           "integrate_gyro_euler", "load_dataset", "madgwick", "mahony", "prepare", "resolve_root"]

@@ -16,7 +16,8 @@ from .filters import DEFAULT_ALPHA
 def _estimate(args) -> None:
     from .align import prepare
     from .data import load_dataset
-    from .pipeline import run_estimators
+    from .filters import madgwick, mahony
+    from .pipeline import initial_attitude, run_estimators
 
     out = Path(args.out)
     if out.suffix != ".npz":
@@ -28,6 +29,9 @@ def _estimate(args) -> None:
     outside_data(out, args.data)
     prep = prepare(load_dataset(args.set, args.data))
     estimates = run_estimators(prep, args.alpha)
+    start = initial_attitude(prep)
+    estimates["madgwick"] = madgwick(prep.t, prep.gyro, prep.accel, initial=start)
+    estimates["mahony"] = mahony(prep.t, prep.gyro, prep.accel, initial=start)
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
     if prep.truth is not None:
         arrays["vicon"] = prep.truth.as_quat()
@@ -78,7 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     est = sub.add_parser("estimate", help="estimate one set's attitude and write it as quaternions (.npz)")
     est.add_argument("--data", help=data_help)
     est.add_argument("--set", type=int, required=True, help="set number (imuRawN.mat)")
-    est.add_argument("--out", required=True, help="output .npz: t, gyro, accel, complementary[, vicon] as [x y z w]")
+    est.add_argument("--out", required=True, help="output .npz: t, gyro, accel, complementary, madgwick, mahony[, vicon] as [x y z w]")
     est.add_argument("--alpha", type=_alpha, default=DEFAULT_ALPHA, help=f"gyro weight (default {DEFAULT_ALPHA})")
     est.add_argument("--force", action="store_true", help="overwrite an existing output file")
     est.set_defaults(run=_estimate)

@@ -225,3 +225,9 @@ def complementary_euler(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: R
     angles[:, :2] = lfilter([1.0], [1.0, -alpha], drive, axis=0)  # y_k = alpha*y_(k-1) + drive_k
     angles[:, 2] = start[2] + np.cumsum(gyro[:, 2] * dt)
     return from_euler_zyx(*angles.T)
+
+
+# The gradient-descent and PI-correction filters live in their own modules (one filter a
+# module, each with its derivation) and are part of this module's interface too.
+from .madgwick import DEFAULT_BETA, madgwick  # noqa: E402
+from .mahony import DEFAULT_KI, DEFAULT_KP, mahony  # noqa: E402

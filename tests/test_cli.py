@@ -17,9 +17,9 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     out = tmp_path / "set1.npz"
     assert main(["estimate", "--data", str(default_root), "--set", "1", "--out", str(out), "--alpha", "0.9"]) == 0
     result = np.load(out)
-    assert sorted(result.files) == ["accel", "complementary", "gyro", "t", "vicon"]
+    assert sorted(result.files) == ["accel", "complementary", "gyro", "madgwick", "mahony", "t", "vicon"]
     n = result["t"].size
-    assert all(result[k].shape == (n, 4) for k in ("accel", "complementary", "gyro", "vicon"))
+    assert all(result[k].shape == (n, 4) for k in ("accel", "complementary", "gyro", "madgwick", "mahony", "vicon"))
     assert result["t"][0] > 1e9  # the file's own timestamps
     assert np.allclose(np.linalg.norm(result["gyro"], axis=1), 1)
     assert Rotation.from_quat(result["vicon"][:1]).magnitude()[0] < np.pi

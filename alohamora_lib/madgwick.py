@@ -1,0 +1,182 @@
+"""Madgwick's gradient-descent attitude filter (IMU form: gyro and accelerometer, no magnetometer).
+
+S. O. H. Madgwick, *An efficient orientation filter for inertial and inertial/magnetic
+sensor arrays* (2010); Madgwick, Harrison & Vaidyanathan, ICORR 2011.
+
+Conventions (as everywhere in the library): the quaternion :math:`q` maps **body to
+world**, world z points **up**, and a still accelerometer reads :math:`+g` along the
+body's "up". The code works on Hamilton quaternions written scalar-first,
+:math:`q = (w, x, y, z)`, because that is how the algebra below is written; the result is
+handed back as a scipy :class:`~scipy.spatial.transform.Rotation` (scalar-last ``[x, y, z, w]``).
+
+The idea
+--------
+The gyro alone gives the quaternion rate
+
+.. math:: \\dot q_\\omega = \\tfrac12\\, q \\otimes (0, \\omega)
+
+(:math:`\\omega` in the body frame, so it multiplies on the right), which drifts. Gravity
+fixes roll and pitch: if :math:`q` were right, world up :math:`g = (0, 0, 0, 1)` seen in the
+body, :math:`q^* \\otimes g \\otimes q`, would equal the measured direction
+:math:`\\hat a = a / \\lVert a \\rVert`. Madgwick measures the disagreement with
+
+.. math::
+
+    f(q) = q^* \\otimes g \\otimes q - \\hat a =
+    \\begin{pmatrix}
+        2(xz - wy) - \\hat a_x \\\\
+        2(wx + yz) - \\hat a_y \\\\
+        2(\\tfrac12 - x^2 - y^2) - \\hat a_z
+    \\end{pmatrix}
+
+(the first term is the third row of the rotation matrix: world up in body coordinates),
+whose Jacobian with respect to :math:`(w, x, y, z)` is
+
+.. math::
+
+    J(q) = \\begin{pmatrix}
+        -2y &  2z & -2w & 2x \\\\
+         2x &  2w &  2z & 2y \\\\
+          0 & -4x & -4y &  0
+    \\end{pmatrix}
+
+so that the gradient of :math:`\\tfrac12 \\lVert f \\rVert^2` is :math:`\\nabla f = J^T f`
+(four numbers). One gradient-descent step per sample, of fixed length, is blended into
+the gyro rate:
+
+.. math::
+
+    \\dot q = \\tfrac12\\, q \\otimes (0, \\omega) \\;-\\; \\beta\\, \\frac{\\nabla f}{\\lVert \\nabla f \\rVert}
+
+:math:`\\beta` (rad/s) is how fast gravity may turn the estimate; Madgwick relates it to
+the gyro's error rate :math:`\\tilde\\omega` by :math:`\\beta = \\sqrt{3/4}\\,\\tilde\\omega`.
+:math:`\\beta = 0` is pure gyro integration. The gradient has no component about world
+up, so heading is never corrected: it comes from the gyro, as in the complementary filter.
+
+Discretisation (what the code does at sample :math:`k`, :math:`\\Delta t_k = t_k - t_{k-1}`):
+
+1. **predict** with the gyro, exactly as :func:`~alohamora_lib.filters.integrate_gyro`
+   does: :math:`q^- = q_{k-1} \\otimes \\exp\\big(\\tfrac12 \\bar\\omega_k \\Delta t_k\\big)`,
+   :math:`\\bar\\omega_k = (\\omega_{k-1} + \\omega_k)/2` (the closed form of the gyro term
+   for a constant rate over the step);
+2. **correct** with gravity: :math:`q_k = \\operatorname{normalise}\\big(q^- - \\beta\\,\\Delta t_k\\,
+   \\nabla f(q^-) / \\lVert \\nabla f(q^-) \\rVert\\big)`, with :math:`\\hat a = \\hat a_k`.
+
+This is Madgwick's Euler step split in two (identical to first order in
+:math:`\\Delta t`); the split makes :math:`\\beta = 0` reproduce ``integrate_gyro`` to
+rounding error. The correction is skipped at a zero accelerometer sample (free fall:
+no gravity direction) and when :math:`\\nabla f = 0` (the estimate already agrees).
+Because the step has a fixed length, the estimate never settles exactly: at rest it
+chatters within about :math:`2\\beta\\,\\Delta t` rad of the accelerometer's tilt
+(0.2 deg at the default beta and 100 Hz).
+
+The default gain
+----------------
+:data:`DEFAULT_BETA` was chosen by ``python benchmarks/tuning.py`` on the six course
+training sets (start = Vicon's first attitude; score = mean tilt error against Vicon,
+Vicon gaps left out; beta = 0 ... 2 rad/s). Leave-one-set-out (tune on five sets, score
+the sixth) chose beta = 0.175, 0.15, 0.2, 0.175, 0.175, 0.15 for held-out sets 1-6 and
+scored them 1.52, 1.72, 1.51, 1.50, 1.94, 1.95 deg (mean 1.69). Tuned on all six, the best
+beta is **0.175 rad/s**, mean tilt error 1.66 deg (beta = 0.1: 1.77, 0.3: 1.75, 0.033: 3.24,
+0 i.e. gyro only: 12.98). By Madgwick's rule that is a gyro error of
+0.175 / sqrt(3/4) = 0.2 rad/s (12 deg/s), four times his suggested beta = 0.041 for a good
+gyro: this IMU's raw gyro scale is off by up to 9 % and it drops out for seconds at a time.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .errors import AlohamoraDataError
+from .filters import _check_inputs, _increments, _initial
+
+#: Gain of the gravity step, rad/s: the rate at which the accelerometer may turn the estimate.
+#: Tuned on the six course training sets (see the module docstring and ``benchmarks/tuning.py``):
+#: mean tilt error 1.66 deg; leave-one-set-out chose 0.15-0.2, mean held-out error 1.69 deg.
+DEFAULT_BETA = 0.175
+
+
+def _check_beta(beta):
+    if not (np.isfinite(beta) and beta >= 0):
+        raise AlohamoraDataError(f"beta is a rate in rad/s and must be finite and >= 0, got {beta}")
+
+
+def madgwick(t, gyro, accel, beta: float = DEFAULT_BETA, initial: Rotation | None = None) -> Rotation:
+    """Madgwick's gradient-descent filter: gyro prediction, one fixed-length gravity step per sample.
+
+    .. math:: \\dot q = \\tfrac12\\, q \\otimes (0, \\omega) - \\beta\\,\\nabla f / \\lVert \\nabla f \\rVert,
+              \\qquad f(q) = q^* \\otimes g \\otimes q - a / \\lVert a \\rVert
+
+    See the module docstring for the derivation, the Jacobian and the discretisation.
+
+    Parameters
+    ----------
+    t : (N,) array, s
+        Sample times, strictly increasing.
+    gyro : (N, 3) array, rad/s
+        Body angular rate ``[wx, wy, wz]``, body frame.
+    accel : (N, 3) array, m/s²
+        Specific force, body frame; points **up** at rest (+g along the body's up). Only its
+        direction is used; a zero sample skips the correction.
+    beta : float >= 0, rad/s
+        Gravity gain; 0 is pure gyro integration.
+    initial : Rotation, optional
+        Body-to-world attitude at ``t[0]``; by default the accelerometer tilt of the first
+        sample with yaw 0 (:func:`~alohamora_lib.filters.accel_tilt`).
+
+    Returns
+    -------
+    Rotation of length N
+        Body-to-world attitude at every sample; the first is ``initial``.
+
+    Raises
+    ------
+    AlohamoraDataError
+        If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
+        ``(N, 3)``, ``(N, 3)``, or ``beta`` is negative or not finite.
+    """
+    t, (gyro, accel) = _check_inputs(t, ("gyro", gyro), ("accel", accel))
+    _check_beta(beta)
+    start = _initial(initial, accel).as_quat()
+    steps = _increments(t, gyro)            # (N, 4) scalar-last exp(w_bar dt / 2), vectorised
+    norm = np.linalg.norm(accel, axis=1)
+    ok = norm > 1e-9
+    unit = np.zeros_like(accel)
+    unit[ok] = accel[ok] / norm[ok, None]
+    step_len = np.zeros(t.size)
+    step_len[1:] = beta * np.diff(t)        # length of the gravity step at each sample
+    step_len[~ok] = 0.0
+    x, y, z, w = (float(c) for c in start)
+    out = [(x, y, z, w)]
+    # Plain Python floats: a per-sample loop over lists is several times faster than numpy indexing.
+    for (sx, sy, sz, sw), (ax, ay, az), h in zip(steps[1:].tolist(), unit[1:].tolist(), step_len[1:].tolist()):
+        # 1. predict: q <- q (x) exp(w_bar dt / 2)   (Hamilton product, body increment on the right)
+        w, x, y, z = (w * sw - x * sx - y * sy - z * sz,
+                      w * sx + x * sw + y * sz - z * sy,
+                      w * sy - x * sz + y * sw + z * sx,
+                      w * sz + x * sy - y * sx + z * sw)
+        if h > 0.0:
+            # 2. correct: f = (world up seen in the body) - measured up; grad = J^T f
+            f1 = 2.0 * (x * z - w * y) - ax
+            f2 = 2.0 * (w * x + y * z) - ay
+            f3 = 1.0 - 2.0 * (x * x + y * y) - az
+            gw = -2.0 * y * f1 + 2.0 * x * f2
+            gx = 2.0 * z * f1 + 2.0 * w * f2 - 4.0 * x * f3
+            gy = -2.0 * w * f1 + 2.0 * z * f2 - 4.0 * y * f3
+            gz = 2.0 * x * f1 + 2.0 * y * f2
+            gn = math.sqrt(gw * gw + gx * gx + gy * gy + gz * gz)
+            if gn > 0.0:
+                s = h / gn
+                w -= s * gw
+                x -= s * gx
+                y -= s * gy
+                z -= s * gz
+        n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
+        w *= n
+        x *= n
+        y *= n
+        z *= n
+        out.append((x, y, z, w))
+    return Rotation.from_quat(np.array(out))

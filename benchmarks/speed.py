@@ -1,0 +1,73 @@
+"""Run time of every filter, ours and the peers', on the largest course set: median of 5 runs.
+
+    python benchmarks/speed.py [--data ROOT] [--set N] [--runs 5]
+
+The input is the **whole** IMU recording of the set (every sample, not only those inside
+the Vicon range: 5,645 samples for course set 1), converted to physical units with the
+library's own conversion; the start is the first accelerometer tilt. Each method is timed
+with ``time.perf_counter`` around one full call, after one warm-up call, and the median
+of ``--runs`` calls is printed with the time per sample. Missing peers print
+``peer not installed: pip install NAME`` and are skipped (see ``benchmarks/peers.py``).
+"""
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+from types import SimpleNamespace
+
+import numpy as np
+
+from alohamora_lib import data
+from alohamora_lib.convert import accel_to_mps2, gyro_to_rads
+from alohamora_lib.filters import accel_tilt, integrate_gyro
+
+from peers import METHODS, available
+
+
+class Recording(SimpleNamespace):
+    """What the filters read from a ``Prepared``: ``t`` (N,) s, ``gyro`` and ``accel`` (N, 3)."""
+
+    def __len__(self):
+        return self.t.size
+
+
+def whole_recording(root, number=None) -> tuple[int, Recording]:
+    """The largest set (or set ``number``), every IMU sample, in s, rad/s and m/s²."""
+    infos = [d for d in data.find_datasets(root) if number is None or d.number == number]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sets = [data.load_dataset(d.number, root) for d in infos]
+    ds = max(sets, key=lambda d: d.vals.shape[1])
+    return ds.number, Recording(t=ds.imu_ts - ds.imu_ts[0], gyro=gyro_to_rads(ds.vals),
+                                accel=accel_to_mps2(ds.vals, ds.params))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data", help="data folder (default: $ALOHAMORA_DATA, data/course/, default data)")
+    parser.add_argument("--set", type=int, help="set number (default: the one with the most samples)")
+    parser.add_argument("--runs", type=int, default=5)
+    args = parser.parse_args()
+    number, rec = whole_recording(args.data, args.set)
+    n = len(rec)
+    start = accel_tilt(rec.accel[:1])[0]
+    methods = {"ours integrate_gyro": lambda p, s: integrate_gyro(p.t, p.gyro, s)}
+    methods.update(available(METHODS))
+    print(f"set {number}: {n} samples, median of {args.runs} runs")
+    print(f"{'method':<22}{'ms':>10}{'us/sample':>11}")
+    for name, fn in methods.items():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            fn(rec, start)  # warm-up (imports, caches)
+            times = []
+            for _ in range(args.runs):
+                t0 = time.perf_counter()
+                fn(rec, start)
+                times.append(time.perf_counter() - t0)
+        ms = 1e3 * float(np.median(times))
+        print(f"{name:<22}{ms:>10.1f}{1e3 * ms / n:>11.2f}")
+
+
+if __name__ == "__main__":
+    main()
