@@ -18,7 +18,10 @@ from .rotations import UP, align_vectors_minimal, cumulative_product, euler_zyx,
 #:
 #: Chosen on the six course training sets: the mean tilt error against Vicon over
 #: alpha = 0.90 ... 0.97 is 1.72, 1.67, 1.64, 1.61, 1.59, **1.57**, 1.59 degrees
-#: (``python benchmarks/accuracy.py --sweep``). At the IMU's 100 Hz, alpha = 0.96 is a
+#: (``python benchmarks/accuracy.py --sweep``). Chosen leave-one-set-out instead (tune on
+#: five sets, score the sixth) alpha is 0.955-0.965 and the held-out mean is 1.59 degrees:
+#: choosing alpha on the sets it is scored on flatters it by only 0.02 degrees.
+#: At the IMU's 100 Hz, alpha = 0.96 is a
 #: time constant of 0.24 s: short, because the raw gyro is poor (its scale is off by up to
 #: 9 % and it drops out for seconds at a time), so the filter leans on gravity early.
 DEFAULT_ALPHA = 0.96

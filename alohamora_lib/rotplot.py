@@ -41,7 +41,7 @@ def draw_box(ax, rot: Rotation, title: str = "") -> Poly3DCollection:
     lim = 1.1
     ax.set(xlim=(-lim, lim), ylim=(-lim, lim), zlim=(-lim, lim))
     ax.set_box_aspect((1, 1, 1))
-    ax.view_init(elev=22, azim=-60)
+    ax.view_init(elev=22, azim=40)  # from the front-left, above: nose, left side and top in view
     ax.set_axis_off()
     if title:
         ax.set_title(title, fontsize=10)

@@ -7,8 +7,11 @@ DEFAULT_DATA = REPO / "data"
 
 
 def course_data_root():
-    """The real course data: ``$ALOHAMORA_DATA``, else ``../shared/course-data`` beside the repository."""
-    candidates = [os.environ.get("ALOHAMORA_DATA"), REPO.parent / "shared" / "course-data"]
+    """The real course data: ``$ALOHAMORA_DATA``, ``data/course/`` (or a folder in it), ``../shared/course-data``."""
+    drop = DEFAULT_DATA / "course"
+    candidates = [os.environ.get("ALOHAMORA_DATA"), drop,
+                  *(sorted(p for p in drop.iterdir() if p.is_dir()) if drop.is_dir() else []),
+                  REPO.parent / "shared" / "course-data"]
     for c in candidates:
         if c and (Path(c) / "Train" / "Vicon").is_dir() and Path(c).resolve() != DEFAULT_DATA.resolve():
             return Path(c)

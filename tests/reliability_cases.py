@@ -53,7 +53,7 @@ def case(group, name, expected):
 
 def copy_default(tmp: Path) -> Path:
     root = tmp / "course"
-    shutil.copytree(DEFAULT_DATA, root)
+    shutil.copytree(DEFAULT_DATA, root, ignore=shutil.ignore_patterns("course"))
     return root
 
 

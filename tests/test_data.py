@@ -11,7 +11,7 @@ from alohamora_lib.errors import AlohamoraDataError
 @pytest.fixture
 def copy_of_default(tmp_path, default_root):
     root = tmp_path / "course"
-    shutil.copytree(default_root, root)
+    shutil.copytree(default_root, root, ignore=shutil.ignore_patterns("course"))
     return root
 
 

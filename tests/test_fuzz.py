@@ -31,7 +31,7 @@ VICON1 = "Train/Vicon/viconRot1.mat"
 @pytest.fixture(scope="module")
 def root(tmp_path_factory):
     path = tmp_path_factory.mktemp("fuzz") / "course"
-    shutil.copytree(DEFAULT_DATA, path)
+    shutil.copytree(DEFAULT_DATA, path, ignore=shutil.ignore_patterns("course"))
     return path
 
 

@@ -9,6 +9,11 @@ from alohamora_lib.errors import AlohamoraDataError
 from alohamora_lib.pipeline import run_estimators
 
 
+def shipped_files(root):
+    """The generated data's files (not a student's course data in data/course/)."""
+    return [root / "IMUParams.mat", *(root / "Train").rglob("*.mat"), *(root / "Test").rglob("*.mat")]
+
+
 def test_generation_is_deterministic():
     a, b = synthetic.simulate(1), synthetic.simulate(1)
     assert np.array_equal(a.vals, b.vals) and np.array_equal(a.imu_ts, b.imu_ts)
@@ -17,7 +22,7 @@ def test_generation_is_deterministic():
 
 def test_the_shipped_default_data_is_what_the_generator_writes(tmp_path, default_root):
     synthetic.write_default_data(tmp_path / "fresh")
-    for f in sorted(default_root.rglob("*.mat")):
+    for f in sorted(shipped_files(default_root)):
         rel = f.relative_to(default_root)
         shipped, fresh = scipy.io.loadmat(f), scipy.io.loadmat(tmp_path / "fresh" / rel)
         for key in (k for k in shipped if not k.startswith("__")):
@@ -33,7 +38,7 @@ def test_files_have_the_course_format(default_root):
     assert vic["rots"].shape[:2] == (3, 3) and vic["ts"].shape == (1, vic["rots"].shape[2])
     assert np.allclose(params, synthetic.IMU_PARAMS)
     assert np.isnan(vic["rots"]).all(axis=(0, 1)).sum() > 0
-    size = sum(f.stat().st_size for f in default_root.rglob("*") if f.is_file())
+    size = sum(f.stat().st_size for f in shipped_files(default_root))
     assert size < 2_000_000
 
 
