@@ -11,6 +11,7 @@ from tqdm import tqdm
 
 from .errors import AlohamoraDataError
 from .filters import DEFAULT_ALPHA
+from .repair import REPAIRED_ALPHA
 
 
 def _estimate(args) -> None:
@@ -27,11 +28,13 @@ def _estimate(args) -> None:
     if out.exists() and not args.force:
         raise AlohamoraDataError(f"{out}: exists; pass --force to overwrite it")
     outside_data(out, args.data)
-    prep = prepare(load_dataset(args.set, args.data))
-    estimates = run_estimators(prep, args.alpha)
+    prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
+    alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else DEFAULT_ALPHA)
+    estimates = run_estimators(prep, alpha)
     start = initial_attitude(prep)
-    estimates["madgwick"] = madgwick(prep.t, prep.gyro, prep.accel, initial=start)
-    estimates["mahony"] = mahony(prep.t, prep.gyro, prep.accel, initial=start)
+    coasted = np.where(prep.gyro_valid[:, None], prep.gyro, 0.0)  # through gyro faults, as run_estimators does
+    estimates["madgwick"] = madgwick(prep.t, coasted, prep.accel, initial=start)
+    estimates["mahony"] = mahony(prep.t, coasted, prep.accel, initial=start)
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
     if prep.truth is not None:
         arrays["vicon"] = prep.truth.as_quat()
@@ -83,7 +86,10 @@ def build_parser() -> argparse.ArgumentParser:
     est.add_argument("--data", help=data_help)
     est.add_argument("--set", type=int, required=True, help="set number (imuRawN.mat)")
     est.add_argument("--out", required=True, help="output .npz: t, gyro, accel, complementary, madgwick, mahony[, vicon] as [x y z w]")
-    est.add_argument("--alpha", type=_alpha, default=DEFAULT_ALPHA, help=f"gyro weight (default {DEFAULT_ALPHA})")
+    est.add_argument("--alpha", type=_alpha, default=None,
+                     help=f"gyro weight (default {DEFAULT_ALPHA}; {REPAIRED_ALPHA} with --repair)")
+    est.add_argument("--repair", action="store_true",
+                     help="repair the inputs first: gyro dropouts, gyro scale, clock offset, Vicon glitches")
     est.add_argument("--force", action="store_true", help="overwrite an existing output file")
     est.set_defaults(run=_estimate)
 

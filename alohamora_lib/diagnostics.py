@@ -8,8 +8,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .align import Prepared
+from typing import TYPE_CHECKING
+
 from .convert import GYRO_ROWS
+from .rotations import body_rates
+
+if TYPE_CHECKING:
+    from .align import Prepared
 
 #: Raw count at which the ArduIMU's three gyro channels freeze during a dropout.
 DROPOUT_LEVEL = 383
@@ -38,10 +43,7 @@ def vicon_body_rate(prep: Prepared) -> np.ndarray:
     """
     if prep.truth is None:
         raise ValueError(f"set {prep.number} has no Vicon")
-    t = prep.t
-    step = (prep.truth[:-1].inv() * prep.truth[1:]).as_rotvec() / np.diff(t)[:, None]
-    mid = 0.5 * (t[:-1] + t[1:])
-    return np.column_stack([np.interp(t, mid, step[:, i]) for i in range(3)])
+    return body_rates(prep.t, prep.truth)
 
 
 def gyro_dropouts(vals: np.ndarray, imu_ts: np.ndarray, level: int = DROPOUT_LEVEL, tol: int = 1,

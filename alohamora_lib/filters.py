@@ -83,7 +83,17 @@ def _increments(t: np.ndarray, gyro: np.ndarray) -> np.ndarray:
     return np.vstack([[0.0, 0.0, 0.0, 1.0], steps])
 
 
-def integrate_gyro(t, gyro, initial: Rotation | None = None) -> Rotation:
+def _coast(gyro: np.ndarray, valid) -> np.ndarray:
+    """The rates with the samples a fault mask marks invalid set to zero: hold, do not integrate a false rate."""
+    if valid is None:
+        return gyro
+    valid = np.asarray(valid, dtype=bool)
+    if valid.shape != (gyro.shape[0],):
+        raise AlohamoraDataError(f"valid must have shape ({gyro.shape[0]},), got {valid.shape}")
+    return np.where(valid[:, None], gyro, 0.0)
+
+
+def integrate_gyro(t, gyro, initial: Rotation | None = None, valid=None) -> Rotation:
     """Attitude from body rates alone, by exact composition of small rotations.
 
     .. math:: R_k = R_{k-1}\\,\\exp\\!\\big(\\bar\\omega_k\\,\\Delta t_k\\big),
@@ -97,8 +107,11 @@ def integrate_gyro(t, gyro, initial: Rotation | None = None) -> Rotation:
     gyro : (N, 3) array, rad/s, body frame ``[wx, wy, wz]``
     initial : Rotation, optional
         Body-to-world attitude at ``t[0]``; identity by default.
+    valid : (N,) bool array, optional
+        False where the gyro is known to be wrong (a dropout): the rate is taken as zero there.
     """
     t, (gyro,) = _check_inputs(t, ("gyro", gyro))
+    gyro = _coast(gyro, valid)
     start = Rotation.identity() if initial is None else _single(initial)
     steps = _increments(t, gyro)
     steps[0] = start.as_quat()
@@ -155,7 +168,8 @@ def _initial(initial, accel):
     return accel_tilt(accel[:1])[0] if initial is None else _single(initial)
 
 
-def complementary(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotation | None = None) -> Rotation:
+def complementary(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotation | None = None,
+                  valid=None) -> Rotation:
     """Complementary filter on the rotation: gyro for fast motion, gravity for slow tilt.
 
     The direction of gravity in the body frame, :math:`h_k`, is filtered:
@@ -186,10 +200,13 @@ def complementary(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotatio
         Gyro weight per sample.
     initial : Rotation, optional
         Attitude at ``t[0]``; by default the accelerometer tilt of the first sample, yaw 0.
+    valid : (N,) bool array, optional
+        False where the gyro is known to be wrong: the filter holds its attitude there and
+        the accelerometer alone steers tilt (it coasts through a dropout).
     """
     t, (gyro, accel) = _check_inputs(t, ("gyro", gyro), ("accel", accel))
     _check_alpha(alpha)
-    gyro_only = integrate_gyro(t, gyro, _initial(initial, accel))
+    gyro_only = integrate_gyro(t, gyro, _initial(initial, accel), valid)
     return complementary_from_gyro(gyro_only, accel, alpha)
 
 

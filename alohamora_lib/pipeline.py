@@ -25,13 +25,15 @@ def run_estimators(prep: Prepared, alpha: float = DEFAULT_ALPHA) -> dict[str, Ro
 
     Returns a dict ``{'gyro', 'accel', 'complementary'}`` of body-to-world rotations of
     length ``len(prep)``. The accelerometer's yaw is held at the start's yaw (it cannot see yaw).
+    Samples that ``prep.gyro_valid`` marks as a gyro fault are coasted through.
     """
     start = initial_attitude(prep)
     start_yaw = euler_zyx(start)[0, 2]
+    valid = None if prep.gyro_valid.all() else prep.gyro_valid
     return {
-        "gyro": integrate_gyro(prep.t, prep.gyro, start),
+        "gyro": integrate_gyro(prep.t, prep.gyro, start, valid),
         "accel": accel_tilt(prep.accel, yaw=start_yaw),
-        "complementary": complementary(prep.t, prep.gyro, prep.accel, alpha, start),
+        "complementary": complementary(prep.t, prep.gyro, prep.accel, alpha, start, valid),
     }
 
 

@@ -49,6 +49,17 @@ def align_vectors_minimal(src: np.ndarray, dst: np.ndarray) -> Rotation:
     return Rotation.from_rotvec(axis * angle[:, None])
 
 
+def body_rates(t: np.ndarray, rot: Rotation) -> np.ndarray:
+    """``(N, 3)`` rad/s: the body rate of an attitude history, at its samples.
+
+    Between samples :math:`\omega \approx \log(R_k^T R_{k+1}) / \Delta t` (body frame); the step
+    rates sit at the steps' midpoints and are interpolated onto ``t``.
+    """
+    step = (rot[:-1].inv() * rot[1:]).as_rotvec() / np.diff(t)[:, None]
+    mid = 0.5 * (t[:-1] + t[1:])
+    return np.column_stack([np.interp(t, mid, step[:, i]) for i in range(3)])
+
+
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton product of scalar-last quaternions, ``(..., 4)``: ``p * q`` (apply ``q`` first, then ``p``)."""
     px, py, pz, pw = np.moveaxis(p, -1, 0)

@@ -52,6 +52,7 @@ class Session:
     vicon_ts: np.ndarray | None
     truth_imu: Rotation       # true attitude at the IMU samples
     dropout: tuple[float, float]  # seconds since the IMU start
+    clock_offset: float = 0.0     # Vicon clock minus IMU clock, s
 
 
 def _envelope(t, start, ramp=1.5):
@@ -139,6 +140,7 @@ def simulate(number: int, duration: float = 30.0, train: bool = True, seed: int 
     vals = np.clip(np.rint(counts), 0, 1023).astype(np.uint16).T
     epoch = 1.30e9 + 86400.0 * number + rng.uniform(0, 3600)
     rots = vicon_ts = None
+    offset = 0.0
     if train:
         offset = rng.uniform(0.005, 0.020)           # the Vicon clock runs ahead by this much
         v0, v1 = rng.uniform(0.2, 0.6), duration - rng.uniform(0.3, 0.9)
@@ -150,7 +152,7 @@ def simulate(number: int, duration: float = 30.0, train: bool = True, seed: int 
         mats[gap_at:gap_at + int(rng.integers(8, 16)) * faults] = np.nan
         rots = np.moveaxis(mats, 0, 2)
         vicon_ts = true_vt + offset + epoch
-    return Session(number, vals, t + epoch, rots, vicon_ts, truth, (start, stop))
+    return Session(number, vals, t + epoch, rots, vicon_ts, truth, (start, stop), offset)
 
 
 def write_session(session: Session, root: Path) -> list[Path]:

@@ -50,3 +50,33 @@ def test_the_accelerometer_agrees_with_vicon_on_the_quiet_start(prepared):
         quiet = slice(0, 150)
         err = metrics.tilt_error(accel_tilt(prep.accel[quiet]), prep.truth[quiet]).mean()
         assert err < 1.0
+
+
+@pytest.fixture(scope="module")
+def repaired(course_root):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataRepairWarning)
+        return {n: prepare(data.load_dataset(n, course_root), repair=True) for n in TRAINING}
+
+
+def test_with_repairs_the_complementary_filter_reaches_1_1_degrees(repaired):
+    from alohamora_lib.repair import REPAIRED_ALPHA
+    tilt = [metrics.tilt_error(run_estimators(p, REPAIRED_ALPHA)["complementary"], p.truth, p.in_gap).mean()
+            for p in repaired.values()]
+    assert np.mean(tilt) <= 1.10, tilt
+
+
+@pytest.mark.parametrize("number", [1, 2, 4, 5])
+def test_repairs_halve_the_rotation_error_on_the_sets_with_dropouts(prepared, repaired, number):
+    from alohamora_lib.repair import REPAIRED_ALPHA
+    before = metrics.rotation_error(run_estimators(prepared[number])["complementary"], prepared[number].truth,
+                                    prepared[number].in_gap).mean()
+    p = repaired[number]
+    after = metrics.rotation_error(run_estimators(p, REPAIRED_ALPHA)["complementary"], p.truth, p.in_gap).mean()
+    assert after < 0.5 * before, (before, after)
+    assert p.repairs["gyro_dropout"] > 100
+
+
+def test_the_clock_offsets_are_a_few_to_25_ms(repaired):
+    offsets = {n: p.clock_offset for n, p in repaired.items()}
+    assert all(0.002 <= o <= 0.030 for o in offsets.values()), offsets
