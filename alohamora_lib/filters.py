@@ -210,8 +210,11 @@ def complementary(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotatio
     return complementary_from_gyro(gyro_only, accel, alpha)
 
 
-def complementary_from_gyro(gyro_only: Rotation, accel: np.ndarray, alpha: float) -> Rotation:
-    """:func:`complementary` given the gyro-integrated attitude ``(N,)``: lets a caller reuse it across alphas."""
+def complementary_from_gyro(gyro_only: Rotation, accel: np.ndarray, alpha: float, offline: bool = False) -> Rotation:
+    """:func:`complementary` given the gyro-integrated attitude ``(N,)``: lets a caller reuse it across alphas.
+
+    With ``offline``, the zero-phase version of :func:`complementary_offline`.
+    """
     _check_alpha(alpha)
     norm = np.linalg.norm(accel, axis=1, keepdims=True)
     measured = np.divide(accel, norm, out=np.zeros_like(accel), where=norm > 1e-9)
@@ -219,10 +222,28 @@ def complementary_from_gyro(gyro_only: Rotation, accel: np.ndarray, alpha: float
     u_world[0] = UP  # the start attitude is given: the first correction comes with the second sample
     # h_world_k = alpha*h_world_(k-1) + (1-alpha)*u_k, starting from the initial attitude's up (UP)
     h_world = lfilter([1.0 - alpha], [1.0, -alpha], u_world, axis=0, zi=alpha * UP[None, :])[0]
+    if offline:  # the same recursion run backwards in time, from the last sample's own reading
+        back = lfilter([1.0 - alpha], [1.0, -alpha], u_world[::-1], axis=0, zi=alpha * u_world[-1:])[0][::-1]
+        h_world = 0.5 * (h_world + back)
     h_body = gyro_only.inv().apply(h_world)
     h_body /= np.linalg.norm(h_body, axis=1, keepdims=True)
     gyro_up = up_in_body(gyro_only)
     return gyro_only * align_vectors_minimal(h_body, gyro_up)
+
+
+def complementary_offline(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotation | None = None,
+                          valid=None) -> Rotation:
+    """The complementary filter for recorded data: forward and backward in time, averaged.
+
+    The forward filter lags: its gravity estimate at sample k averages the *past* readings.
+    Run the same recursion backwards and average the two, and the lag cancels (a zero-phase
+    filter). It needs the whole record, so it is for analysing a flight afterwards, not for
+    flying; same parameters and return value as :func:`complementary`.
+    """
+    t, (gyro, accel) = _check_inputs(t, ("gyro", gyro), ("accel", accel))
+    _check_alpha(alpha)
+    gyro_only = integrate_gyro(t, gyro, _initial(initial, accel), valid)
+    return complementary_from_gyro(gyro_only, accel, alpha, offline=True)
 
 
 def complementary_euler(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotation | None = None) -> Rotation:

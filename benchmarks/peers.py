@@ -1,6 +1,10 @@
 """Our filters beside other open-source IMU attitude filters, on the same inputs, scored the same way.
 
-    python benchmarks/peers.py [--data ROOT]
+    python benchmarks/peers.py [--data ROOT] [--repair]
+
+With ``--repair`` every method gets the same repaired inputs (``prepare(..., repair=True)``:
+gyro dropouts set to zero rate, gyro scale, clock offset, Vicon glitches left out of
+scoring) and our complementary filter runs at ``REPAIRED_ALPHA``.
 
 Peers (each optional; a missing one prints ``peer not installed: pip install NAME`` and is
 skipped): ``ahrs`` (Madgwick, Mahony, Complementary, EKF), ``imufusion`` (x-io's Fusion AHRS)
@@ -40,6 +44,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+from dataclasses import replace
 import time
 import warnings
 
@@ -47,7 +52,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from alohamora_lib import data, metrics, prepare
-from alohamora_lib.filters import complementary
+from alohamora_lib.filters import DEFAULT_ALPHA, complementary, complementary_offline
+from alohamora_lib.repair import REPAIRED_ALPHA
 from alohamora_lib.madgwick import madgwick
 from alohamora_lib.mahony import mahony
 from alohamora_lib.pipeline import initial_attitude
@@ -90,8 +96,15 @@ def _need(package: str):
 
 # --- ours ------------------------------------------------------------------------------------
 
+ALPHA = {"value": DEFAULT_ALPHA}  # REPAIRED_ALPHA with --repair
+
+
 def ours_complementary(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, initial=start)
+    return complementary(prep.t, prep.gyro, prep.accel, ALPHA["value"], initial=start)
+
+
+def ours_complementary_offline(prep, start):
+    return complementary_offline(prep.t, prep.gyro, prep.accel, ALPHA["value"], initial=start)
 
 
 def ours_madgwick(prep, start):
@@ -172,6 +185,7 @@ def vqf_online(prep, start):
 #: name -> (package it needs or None for ours, function(prep, start) -> Rotation)
 METHODS = {
     "ours complementary": (None, ours_complementary),
+    "ours complementary offline": (None, ours_complementary_offline),
     "ours madgwick": (None, ours_madgwick),
     "ours mahony": (None, ours_mahony),
     "ahrs Madgwick": ("ahrs", ahrs_madgwick),
@@ -197,10 +211,13 @@ def available(methods=METHODS) -> dict:
     return out
 
 
-def training_sets(root):
+def training_sets(root, repair=False):
+    """The training sets, prepared; with ``repair``, repaired and with the gyro zeroed in its dropouts."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return [prepare(data.load_dataset(d.number, root)) for d in data.find_datasets(root) if d.has_vicon]
+        sets = [prepare(data.load_dataset(d.number, root), repair=repair)
+                for d in data.find_datasets(root) if d.has_vicon]
+    return [replace(p, gyro=np.where(p.gyro_valid[:, None], p.gyro, 0.0)) for p in sets]
 
 
 def quiet_start_check(prep, est: Rotation) -> float:
@@ -245,9 +262,14 @@ def print_tables(sets, results):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", help="data folder (default: $ALOHAMORA_DATA, data/course/, default data)")
+    parser.add_argument("--repair", action="store_true", help="every method on the same repaired inputs")
     args = parser.parse_args()
     methods = available()
-    sets = training_sets(args.data)
+    if args.repair:
+        ALPHA["value"] = REPAIRED_ALPHA
+    sets = training_sets(args.data, args.repair)
+    print(f"inputs: {'repaired (dropouts, scale, clock, glitches)' if args.repair else 'as the data comes'}; "
+          f"our complementary alpha = {ALPHA['value']}")
     t0 = time.perf_counter()
     results = run_all(sets, methods)
     print_tables(sets, results)
