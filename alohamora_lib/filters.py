@@ -12,7 +12,8 @@ from scipy.spatial.transform import Rotation
 
 from .convert import GYRO_RAD_PER_COUNT
 from .errors import AlohamoraDataError
-from .rotations import UP, align_vectors_minimal, cumulative_product, euler_zyx, from_euler_zyx, up_in_body
+from .rotations import (UP, cumulative_product, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply,
+                        quat_rotate, rotvec_to_quat, up_in_body)
 
 #: Weight of the gyro path in :func:`complementary`, one value for every set.
 #:
@@ -79,8 +80,7 @@ def _increments(t: np.ndarray, gyro: np.ndarray) -> np.ndarray:
     """``(N, 4)`` quaternions: identity, then the body rotation over each step (trapezoidal rate)."""
     dt = np.diff(t)
     mean_rate = 0.5 * (gyro[1:] + gyro[:-1])
-    steps = Rotation.from_rotvec(mean_rate * dt[:, None]).as_quat()
-    return np.vstack([[0.0, 0.0, 0.0, 1.0], steps])
+    return np.vstack([[0.0, 0.0, 0.0, 1.0], rotvec_to_quat(mean_rate * dt[:, None])])
 
 
 def _coast(gyro: np.ndarray, valid) -> np.ndarray:
@@ -218,17 +218,19 @@ def complementary_from_gyro(gyro_only: Rotation, accel: np.ndarray, alpha: float
     _check_alpha(alpha)
     norm = np.linalg.norm(accel, axis=1, keepdims=True)
     measured = np.divide(accel, norm, out=np.zeros_like(accel), where=norm > 1e-9)
-    u_world = gyro_only.apply(measured)
+    q = gyro_only.as_quat()
+    u_world = quat_rotate(q, measured)
     u_world[0] = UP  # the start attitude is given: the first correction comes with the second sample
     # h_world_k = alpha*h_world_(k-1) + (1-alpha)*u_k, starting from the initial attitude's up (UP)
     h_world = lfilter([1.0 - alpha], [1.0, -alpha], u_world, axis=0, zi=alpha * UP[None, :])[0]
     if offline:  # the same recursion run backwards in time, from the last sample's own reading
         back = lfilter([1.0 - alpha], [1.0, -alpha], u_world[::-1], axis=0, zi=alpha * u_world[-1:])[0][::-1]
         h_world = 0.5 * (h_world + back)
-    h_body = gyro_only.inv().apply(h_world)
+    h_body = quat_rotate(q, h_world, inverse=True)
     h_body /= np.linalg.norm(h_body, axis=1, keepdims=True)
-    gyro_up = up_in_body(gyro_only)
-    return gyro_only * align_vectors_minimal(h_body, gyro_up)
+    gyro_up = quat_rotate(q, np.broadcast_to(UP, h_body.shape), inverse=True)
+    # gyro_only * correction, on quaternion arrays: scipy's Rotation objects are much slower here
+    return Rotation.from_quat(quat_multiply(q, minimal_rotation_quat(h_body, gyro_up)))
 
 
 def complementary_offline(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: Rotation | None = None,

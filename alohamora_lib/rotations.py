@@ -41,12 +41,16 @@ def align_vectors_minimal(src: np.ndarray, dst: np.ndarray) -> Rotation:
 
     Axis ``src x dst``, angle ``atan2(|src x dst|, src . dst)``.
     """
+    return Rotation.from_quat(minimal_rotation_quat(src, dst))
+
+
+def minimal_rotation_quat(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
+    """``(N, 4)`` scalar-last quaternions of :func:`align_vectors_minimal` (no Rotation objects: fast)."""
     cross = np.cross(src, dst)
     sin = np.linalg.norm(cross, axis=-1)
-    cos = np.einsum("ij,ij->i", src, dst)
-    angle = np.arctan2(sin, cos)
+    half = 0.5 * np.arctan2(sin, np.einsum("ij,ij->i", src, dst))
     axis = np.divide(cross, sin[:, None], out=np.zeros_like(cross), where=sin[:, None] > 1e-12)
-    return Rotation.from_rotvec(axis * angle[:, None])
+    return np.column_stack([axis * np.sin(half)[:, None], np.cos(half)])
 
 
 def body_rates(t: np.ndarray, rot: Rotation) -> np.ndarray:
@@ -70,6 +74,26 @@ def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
         pw * qz + px * qy - py * qx + pz * qw,
         pw * qw - px * qx - py * qy - pz * qz,
     ], axis=-1)
+
+
+def quat_rotate(q: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """Rotate ``(N, 3)`` vectors by ``(N, 4)`` unit scalar-last quaternions (by their inverses with ``inverse``).
+
+    :math:`v' = v + 2w\,(u \times v) + 2\,u \times (u \times v)`, with :math:`u` the vector part.
+    The same as ``Rotation.from_quat(q).apply(v)``, without building Rotation objects.
+    """
+    u = -q[:, :3] if inverse else q[:, :3]
+    uv = np.cross(u, v)
+    return v + 2.0 * (q[:, 3:4] * uv + np.cross(u, uv))
+
+
+def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
+    """``(N, 4)`` scalar-last quaternions of ``(N, 3)`` rotation vectors (rad), exact for small angles too."""
+    angle = np.linalg.norm(rotvec, axis=1)
+    half = 0.5 * angle
+    # sin(half)/angle, with its limit 1/2 - angle^2/48 near zero
+    scale = np.where(angle > 1e-6, np.sin(half) / np.where(angle > 1e-6, angle, 1.0), 0.5 - angle ** 2 / 48.0)
+    return np.column_stack([rotvec * scale[:, None], np.cos(half)])
 
 
 def cumulative_product(quats: np.ndarray) -> np.ndarray:

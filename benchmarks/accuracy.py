@@ -1,70 +1,111 @@
-"""Accuracy against Vicon of every method on every training set, and the alpha sweep behind DEFAULT_ALPHA.
+"""Accuracy against Vicon of every method of ours on every training set; the alpha choices; the gyro calibration.
 
-    python benchmarks/accuracy.py [--data ROOT] [--sweep]
+    python benchmarks/accuracy.py [--data ROOT] [--sweep] [--repair] [--calibrate]
 
 Prints, per set, the mean tilt error and mean rotation error (degrees) of gyro
-integration, accelerometer tilt, the complementary filter (rotation form) and its
-per-axis Euler form. With ``--sweep``, the mean tilt error of the complementary
-filter for alpha = 0.90 ... 0.995 on every set and on average: one alpha for all sets.
+integration, accelerometer tilt, the complementary filter (rotation form, and offline),
+its per-axis Euler form, Madgwick and Mahony. ``--repair``: the same on repaired inputs
+(``prepare(..., repair=True)``), and alpha chosen leave-one-set-out. ``--sweep``: the
+complementary filter's mean tilt error for a range of alpha on every set. ``--calibrate``:
+the gyro scale fitted against Vicon (the library's ``GYRO_SCALE``), per set and pooled.
+The peers (ahrs, imufusion, vqf) are in ``benchmarks/peers.py``.
 """
 import argparse
 import warnings
 
 import numpy as np
 
-from alohamora_lib import DEFAULT_ALPHA, complementary_euler, data, metrics, prepare
-from alohamora_lib.filters import complementary_from_gyro, time_constant
+from alohamora_lib import DEFAULT_ALPHA, data, metrics, prepare
+from alohamora_lib.filters import (complementary_euler, complementary_from_gyro, complementary_offline, integrate_gyro,
+                                   madgwick, mahony, time_constant)
 from alohamora_lib.pipeline import initial_attitude, run_estimators
+from alohamora_lib.repair import REPAIRED_ALPHA, fit_gyro_scale
+from alohamora_lib.rotations import body_rates
 
-SWEEP = (0.90, 0.92, 0.93, 0.94, 0.95, 0.96, 0.97, 0.98, 0.99, 0.995)
+SWEEP = (0.90, 0.92, 0.93, 0.94, 0.95, 0.96, 0.97, 0.98, 0.985, 0.99, 0.993, 0.995)
+NAMES = ("gyro", "accel", "complementary", "complementary_offline", "complementary_euler", "madgwick", "mahony")
 
 
-def training_sets(root):
+def training_sets(root, repair=None):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return [prepare(data.load_dataset(d.number, root)) for d in data.find_datasets(root) if d.has_vicon]
+        return [prepare(data.load_dataset(d.number, root), repair=repair)
+                for d in data.find_datasets(root) if d.has_vicon]
 
 
-def table(sets):
-    print(f"Mean tilt / rotation error against Vicon (deg), alpha = {DEFAULT_ALPHA}")
-    names = ("gyro", "accel", "complementary", "complementary_euler")
-    print(f"{'set':>4} " + " ".join(f"{n:>22}" for n in names))
+def estimates(prep, alpha):
+    start = initial_attitude(prep)
+    est = run_estimators(prep, alpha)
+    coasted = np.where(prep.gyro_valid[:, None], prep.gyro, 0.0)
+    est["complementary_offline"] = complementary_offline(prep.t, prep.gyro, prep.accel, alpha, start,
+                                                         prep.gyro_valid)
+    est["complementary_euler"] = complementary_euler(prep.t, coasted, prep.accel, alpha, start)
+    est["madgwick"] = madgwick(prep.t, coasted, prep.accel, initial=start)
+    est["mahony"] = mahony(prep.t, coasted, prep.accel, initial=start)
+    return est
+
+
+def table(sets, alpha, title):
+    print(f"{title}: mean tilt / rotation error against Vicon (deg), alpha = {alpha}")
+    print(f"{'set':>4} " + " ".join(f"{n[:15]:>15}" for n in NAMES))
     rows = []
     for prep in sets:
-        est = run_estimators(prep, DEFAULT_ALPHA)
-        est["complementary_euler"] = complementary_euler(prep.t, prep.gyro, prep.accel, DEFAULT_ALPHA,
-                                                         initial_attitude(prep))
+        est = estimates(prep, alpha)
         row = [(metrics.tilt_error(est[n], prep.truth, prep.in_gap).mean(),
-                metrics.rotation_error(est[n], prep.truth, prep.in_gap).mean()) for n in names]
+                metrics.rotation_error(est[n], prep.truth, prep.in_gap).mean()) for n in NAMES]
         rows.append(row)
-        print(f"{prep.number:>4} " + " ".join(f"{a:>12.2f} / {b:>7.1f}" for a, b in row))
-    mean = np.mean(rows, axis=0)
-    print(f"{'mean':>4} " + " ".join(f"{a:>12.2f} / {b:>7.1f}" for a, b in mean))
+        print(f"{prep.number:>4} " + " ".join(f"{a:>7.2f} /{b:>6.1f}" for a, b in row))
+    print(f"{'mean':>4} " + " ".join(f"{a:>7.2f} /{b:>6.1f}" for a, b in np.mean(rows, axis=0)))
 
 
-def sweep(sets):
-    print("\nAlpha sweep: mean tilt error of the complementary filter (deg)")
+def sweep(sets, title):
+    print(f"\n{title}: mean tilt error of the complementary filter (deg) against alpha")
     print(f"{'alpha':>6} {'tau s':>6} " + " ".join(f"{'set ' + str(p.number):>7}" for p in sets) + "    mean")
-    gyro = {p.number: run_estimators(p, 1.0)["gyro"] for p in sets}
-    best = None
-    for alpha in SWEEP:
-        errs = [metrics.tilt_error(complementary_from_gyro(gyro[p.number], p.accel, alpha), p.truth,
-                                   p.in_gap).mean() for p in sets]
-        mean = float(np.mean(errs))
-        best = min(best or (mean, alpha), (mean, alpha))
-        print(f"{alpha:>6} {time_constant(alpha):>6.2f} " + " ".join(f"{e:>7.2f}" for e in errs) + f" {mean:>7.3f}")
-    print(f"best alpha on these sets: {best[1]} (mean {best[0]:.3f} deg); DEFAULT_ALPHA = {DEFAULT_ALPHA}")
+    gyro = {p.number: integrate_gyro(p.t, p.gyro, initial_attitude(p), p.gyro_valid) for p in sets}
+    errors = np.array([[metrics.tilt_error(complementary_from_gyro(gyro[p.number], p.accel, a), p.truth,
+                                           p.in_gap).mean() for p in sets] for a in SWEEP])
+    for a, errs in zip(SWEEP, errors):
+        print(f"{a:>6} {time_constant(a):>6.2f} " + " ".join(f"{e:>7.2f}" for e in errs) + f" {errs.mean():>7.3f}")
+    held = []
+    for i, p in enumerate(sets):  # leave one set out: choose alpha on the others, score this one
+        others = np.delete(errors, i, axis=1).mean(axis=1)
+        k = int(np.argmin(others))
+        held.append(errors[k, i])
+        print(f"  leave set {p.number} out: alpha {SWEEP[k]} -> set {p.number} scores {errors[k, i]:.2f} deg")
+    print(f"  leave-one-set-out mean: {np.mean(held):.3f} deg; "
+          f"best single alpha on all sets: {SWEEP[int(np.argmin(errors.mean(axis=1)))]}")
+
+
+def calibrate(root):
+    sets = training_sets(root, repair={"dropouts", "clock", "glitches"})
+    pairs = [(p.gyro, body_rates(p.t, p.truth), p.t, p.gyro_valid & ~p.in_gap) for p in sets]
+    scale, per_set = fit_gyro_scale(pairs)
+    print("\nGyro scale (true rate / handout rate) fitted against Vicon, [x, y, z]:")
+    for p, s in zip(sets, per_set):
+        print(f"  set {p.number}: {np.round(s, 3)}")
+    print(f"  all sets: {np.round(scale, 3)} (spread x {np.ptp(per_set[:, 0]):.3f}, y {np.ptp(per_set[:, 1]):.3f}, "
+          f"z {np.ptp(per_set[:, 2]):.3f})")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", help="data folder (default: $ALOHAMORA_DATA, data/course/, default data)")
-    parser.add_argument("--sweep", action="store_true", help="also sweep alpha")
+    parser.add_argument("--sweep", action="store_true", help="also sweep alpha (leave-one-set-out choice)")
+    parser.add_argument("--repair", action="store_true", help="also on repaired inputs")
+    parser.add_argument("--calibrate", action="store_true", help="fit the gyro scale against Vicon")
     args = parser.parse_args()
-    sets = training_sets(args.data)
-    table(sets)
+    raw = training_sets(args.data)
+    table(raw, DEFAULT_ALPHA, "Inputs as they come")
     if args.sweep:
-        sweep(sets)
+        sweep(raw, "Inputs as they come")
+    if args.repair:
+        fixed = training_sets(args.data, repair=True)
+        print()
+        table(fixed, REPAIRED_ALPHA, "Repaired inputs (dropouts, scale, clock, glitches)")
+        if args.sweep:
+            sweep(fixed, "Repaired inputs")
+    if args.calibrate:
+        calibrate(args.data)
 
 
 if __name__ == "__main__":

@@ -43,3 +43,17 @@ def test_euler_round_trip_and_up_vector(roll, pitch, yaw):
     assert np.allclose(rotations.euler_zyx(rot)[0], [roll, pitch, yaw], atol=1e-9)
     up = rotations.up_in_body(rot)[0]
     assert np.allclose(up, [-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)])
+
+
+@given(quats, arrays(float, (8, 3), elements=st.floats(-5, 5)))
+def test_quat_rotate_matches_scipy(q, v):
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    rot = Rotation.from_quat(q)
+    assert np.allclose(rotations.quat_rotate(q, v), rot.apply(v), atol=1e-9)
+    assert np.allclose(rotations.quat_rotate(q, v, inverse=True), rot.inv().apply(v), atol=1e-9)
+
+
+@given(arrays(float, (8, 3), elements=st.one_of(st.floats(-3, 3), st.floats(-1e-7, 1e-7))))
+def test_rotvec_to_quat_matches_scipy(v):
+    got = Rotation.from_quat(rotations.rotvec_to_quat(v))
+    assert np.degrees((got.inv() * Rotation.from_rotvec(v)).magnitude()).max() < 1e-7
