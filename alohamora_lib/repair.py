@@ -5,9 +5,9 @@ some of them, so that a lesson can show what each is worth:
 
 * ``"dropouts"``: the gyro's three channels freeze near 383 counts for 1-3 s
   (:func:`~alohamora_lib.diagnostics.gyro_dropouts`); those samples are marked invalid
-  (``Prepared.gyro_valid``) and their rate set to zero, so that a filter holds its
-  attitude and lets the accelerometer steer tilt instead of integrating a false
-  ~10 deg/s;
+  (``Prepared.gyro_valid``; the counts are kept as measured) and the filters take their
+  rate as zero, so that they hold the attitude and let the accelerometer steer tilt
+  instead of integrating a false ~10 deg/s;
 * ``"scale"``: the handout's gyro constant overstates x and y; :data:`GYRO_SCALE`, fitted
   against Vicon on the training sets (:func:`fit_gyro_scale`), corrects it;
 * ``"clock"``: the IMU and Vicon clocks differ by a few to 25 ms; :func:`clock_offset`

@@ -27,6 +27,7 @@ from scipy.spatial.transform import Rotation
 
 from .convert import GRAVITY, GYRO_RAD_PER_COUNT
 from .errors import AlohamoraDataError
+from .repair import GYRO_SCALE
 from .rotations import from_euler_zyx
 
 #: The course's ``IMUParams``: accelerometer scale (g/count) and bias (g) per axis.
@@ -34,8 +35,8 @@ IMU_PARAMS = np.array([[-0.00941012, -0.00944606, 0.00893549],
                        [4.81660203, 4.72727773, -4.42103827]])
 #: Gyro bias in counts, ``[wx, wy, wz]``, near the real sensor's.
 GYRO_BIAS_COUNTS = np.array([373.6, 375.4, 369.7])
-#: True rate / rate by the handout's constant, per axis: the handout overstates x and y like on the rig.
-GYRO_SCALE_ERROR = np.array([0.92, 0.95, 1.0])
+#: True rate / rate by the handout's constant, per axis: the course rig's, as fitted against Vicon.
+GYRO_SCALE_ERROR = GYRO_SCALE
 #: Marker file that says a folder was written by :func:`write_default_data`.
 MARKER = ".alohamora-generated"
 DEFAULT_SEED = 2011
