@@ -34,10 +34,12 @@ GYRO_SCALE = np.array([0.918, 0.948, 1.037])
 #: Largest clock offset searched, s.
 MAX_OFFSET = 0.1
 #: Gyro weight of the complementary filter on repaired inputs: a better gyro earns more
-#: weight. Mean tilt error over the six course sets with every repair on, alpha = 0.96 ...
-#: 0.995: 1.36, 1.27, 1.16, 1.11, **1.09**, 1.11, 1.18 degrees; chosen leave-one-set-out it
-#: is 0.99 for every held-out set (``python benchmarks/accuracy.py --repair``).
-REPAIRED_ALPHA = 0.99
+#: weight (tau = 1.24 s; through dropouts the filter still uses ``filters.FAULT_ALPHA``).
+#: Mean tilt error over the six course sets with every repair on, alpha = 0.96, 0.98, 0.99,
+#: 0.992, 0.994, 0.996: 1.36, 1.14, 1.02, **1.01**, 1.02, 1.07 degrees; chosen
+#: leave-one-set-out, alpha is 0.992-0.994 and the held-out mean 1.03 degrees
+#: (``python benchmarks/accuracy.py --sweep --repair``).
+REPAIRED_ALPHA = 0.992
 #: A Vicon rate this much faster than the gyro's (rad/s) is a glitch, not motion.
 GLITCH_RATE = 5.0
 

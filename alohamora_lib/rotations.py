@@ -54,7 +54,7 @@ def minimal_rotation_quat(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
 
 
 def body_rates(t: np.ndarray, rot: Rotation) -> np.ndarray:
-    """``(N, 3)`` rad/s: the body rate of an attitude history, at its samples.
+    r"""``(N, 3)`` rad/s: the body rate of an attitude history, at its samples.
 
     Between samples :math:`\omega \approx \log(R_k^T R_{k+1}) / \Delta t` (body frame); the step
     rates sit at the steps' midpoints and are interpolated onto ``t``.
@@ -77,7 +77,7 @@ def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 def quat_rotate(q: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.ndarray:
-    """Rotate ``(N, 3)`` vectors by ``(N, 4)`` unit scalar-last quaternions (by their inverses with ``inverse``).
+    r"""Rotate ``(N, 3)`` vectors by ``(N, 4)`` unit scalar-last quaternions (by their inverses with ``inverse``).
 
     :math:`v' = v + 2w\,(u \times v) + 2\,u \times (u \times v)`, with :math:`u` the vector part.
     The same as ``Rotation.from_quat(q).apply(v)``, without building Rotation objects.

@@ -22,7 +22,7 @@ from alohamora_lib.pipeline import initial_attitude, run_estimators
 from alohamora_lib.repair import REPAIRED_ALPHA, fit_gyro_scale
 from alohamora_lib.rotations import body_rates
 
-SWEEP = (0.90, 0.92, 0.93, 0.94, 0.95, 0.96, 0.97, 0.98, 0.985, 0.99, 0.993, 0.995)
+SWEEP = (0.90, 0.92, 0.93, 0.94, 0.95, 0.96, 0.97, 0.98, 0.985, 0.99, 0.992, 0.994, 0.996)
 NAMES = ("gyro", "accel", "complementary", "complementary_offline", "complementary_euler", "madgwick", "mahony")
 
 
@@ -62,8 +62,8 @@ def sweep(sets, title):
     print(f"\n{title}: mean tilt error of the complementary filter (deg) against alpha")
     print(f"{'alpha':>6} {'tau s':>6} " + " ".join(f"{'set ' + str(p.number):>7}" for p in sets) + "    mean")
     gyro = {p.number: integrate_gyro(p.t, p.gyro, initial_attitude(p), p.gyro_valid) for p in sets}
-    errors = np.array([[metrics.tilt_error(complementary_from_gyro(gyro[p.number], p.accel, a), p.truth,
-                                           p.in_gap).mean() for p in sets] for a in SWEEP])
+    errors = np.array([[metrics.tilt_error(complementary_from_gyro(gyro[p.number], p.accel, a, valid=p.gyro_valid),
+                                           p.truth, p.in_gap).mean() for p in sets] for a in SWEEP])
     for a, errs in zip(SWEEP, errors):
         print(f"{a:>6} {time_constant(a):>6.2f} " + " ".join(f"{e:>7.2f}" for e in errs) + f" {errs.mean():>7.3f}")
     held = []

@@ -100,11 +100,12 @@ ALPHA = {"value": DEFAULT_ALPHA}  # REPAIRED_ALPHA with --repair
 
 
 def ours_complementary(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, ALPHA["value"], initial=start)
+    return complementary(prep.t, prep.gyro, prep.accel, ALPHA["value"], initial=start, valid=prep.gyro_valid)
 
 
 def ours_complementary_offline(prep, start):
-    return complementary_offline(prep.t, prep.gyro, prep.accel, ALPHA["value"], initial=start)
+    return complementary_offline(prep.t, prep.gyro, prep.accel, ALPHA["value"], initial=start,
+                                 valid=prep.gyro_valid)
 
 
 def ours_madgwick(prep, start):

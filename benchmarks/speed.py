@@ -26,7 +26,7 @@ from peers import METHODS, available
 
 
 class Recording(SimpleNamespace):
-    """What the filters read from a ``Prepared``: ``t`` (N,) s, ``gyro`` and ``accel`` (N, 3)."""
+    """What the filters read from a ``Prepared``: ``t`` (N,) s, ``gyro`` and ``accel`` (N, 3), ``gyro_valid`` (N,)."""
 
     def __len__(self):
         return self.t.size
@@ -39,8 +39,9 @@ def whole_recording(root, number=None) -> tuple[int, Recording]:
         warnings.simplefilter("ignore")
         sets = [data.load_dataset(d.number, root) for d in infos]
     ds = max(sets, key=lambda d: d.vals.shape[1])
+    n = ds.vals.shape[1]
     return ds.number, Recording(t=ds.imu_ts - ds.imu_ts[0], gyro=gyro_to_rads(ds.vals),
-                                accel=accel_to_mps2(ds.vals, ds.params))
+                                accel=accel_to_mps2(ds.vals, ds.params), gyro_valid=np.ones(n, dtype=bool))
 
 
 def main():

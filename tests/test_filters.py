@@ -133,3 +133,56 @@ def test_mismatched_inputs_are_refused():
         filters.integrate_gyro(t[::-1], gyro)
     with pytest.raises(AlohamoraDataError, match=r"\(N, 3\)"):
         filters.accel_tilt(np.zeros((4, 2)))
+
+
+def reference_complementary(t, gyro, accel, alpha, start, valid=None, fault_alpha=filters.FAULT_ALPHA):
+    """The complementary filter as a readable per-sample loop: what the vectorised library must equal."""
+    from alohamora_lib.rotations import align_vectors_minimal
+    valid = np.ones(len(t), bool) if valid is None else valid
+    gyro_only = filters.integrate_gyro(t, gyro, start, valid)
+    h = up_in_body(start)[0]
+    ups = [h]
+    for k in range(1, len(t)):
+        step = gyro_only[k - 1].inv() * gyro_only[k]          # the body's turn over the step
+        a = alpha if valid[k] else fault_alpha
+        norm = np.linalg.norm(accel[k])
+        measured = accel[k] / norm if norm > 1e-9 else np.zeros(3)
+        h = a * step.inv().apply(h) + (1 - a) * measured
+        ups.append(h / np.linalg.norm(h))
+    return gyro_only * align_vectors_minimal(np.array(ups), up_in_body(gyro_only))
+
+
+def test_the_vectorised_filter_equals_the_reference_loop():
+    t, gyro, accel, truth = moving_session(600)
+    rng = np.random.default_rng(7)
+    accel = accel + rng.normal(0, 0.8, accel.shape)
+    accel[200:205] = 0.0
+    valid = np.ones(len(t), bool)
+    valid[300:380] = False
+    for kwargs in ({}, {"valid": valid}):
+        loop = reference_complementary(t, gyro, accel, 0.97, truth[0], **kwargs)
+        fast = filters.complementary(t, gyro, accel, 0.97, truth[0], **kwargs)
+        assert metrics.rotation_error(loop, fast).max() < 1e-6
+
+
+def test_invalid_gyro_samples_are_coasted_through():
+    t, gyro, accel, truth = moving_session(400)
+    valid = np.ones(len(t), bool)
+    valid[100:200] = False
+    stuck = gyro.copy()
+    stuck[100:200] = 0.5  # a false rate where the gyro froze
+    held = filters.integrate_gyro(t, stuck, truth[0], valid)[100:200]
+    assert np.degrees((held[:-1].inv() * held[1:]).magnitude()).max() < 1e-9
+    coasted = filters.complementary(t, stuck, accel, 0.99, truth[0], valid)
+    fooled = filters.complementary(t, stuck, accel, 0.99, truth[0])
+    assert metrics.tilt_error(coasted, truth).mean() < metrics.tilt_error(fooled, truth).mean()
+
+
+def test_the_offline_filter_is_closer_to_the_truth_than_the_causal_one():
+    t, gyro, accel, truth = moving_session(2000)
+    rng = np.random.default_rng(5)
+    gyro = gyro + [0.02, -0.02, 0.0]
+    accel = accel + rng.normal(0, 1.0, accel.shape)
+    causal = metrics.tilt_error(filters.complementary(t, gyro, accel, 0.98, truth[0]), truth).mean()
+    offline = metrics.tilt_error(filters.complementary_offline(t, gyro, accel, 0.98, truth[0]), truth).mean()
+    assert offline < causal

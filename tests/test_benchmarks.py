@@ -1,0 +1,20 @@
+"""The benchmark scripts run (quickly, on the generated default data) and print their tables."""
+import subprocess
+import sys
+
+import pytest
+
+from paths import DEFAULT_DATA, REPO
+
+
+@pytest.mark.parametrize("script, args, expect", [
+    ("accuracy.py", ["--sweep", "--repair", "--calibrate"], "leave-one-set-out mean"),
+    ("peers.py", ["--repair"], "ours complementary offline"),
+    ("speed.py", ["--runs", "1"], "ours complementary"),
+    ("tuning.py", [], "beta"),
+])
+def test_benchmark_scripts_run_in_a_quick_mode(script, args, expect):
+    proc = subprocess.run([sys.executable, str(REPO / "benchmarks" / script), "--data", str(DEFAULT_DATA), *args],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert expect in proc.stdout
