@@ -5,26 +5,8 @@ from scipy.spatial.transform import Rotation
 
 from alohamora_lib import filters, metrics
 from alohamora_lib.errors import AlohamoraDataError
+from motion import jittered_time, moving_session
 from alohamora_lib.rotations import euler_zyx, from_euler_zyx, up_in_body
-
-
-def jittered_time(n=500, seed=0):
-    rng = np.random.default_rng(seed)
-    return np.concatenate([[0.0], np.cumsum(0.0095 + rng.exponential(0.0005, n - 1))])
-
-
-def moving_session(n=800, seed=1):
-    """A smooth tumbling motion: true attitude, body rates (central differences) and still-accel readings."""
-    t = jittered_time(n, seed)
-
-    def att(tt):
-        return from_euler_zyx(0.6 * np.sin(1.3 * tt), 0.4 * np.sin(0.9 * tt + 1), 0.8 * np.sin(0.5 * tt))
-
-    h = 1e-5
-    gyro = (att(t - h / 2).inv() * att(t + h / 2)).as_rotvec() / h
-    truth = att(t)
-    accel = 9.81 * up_in_body(truth)
-    return t, gyro, accel, truth
 
 
 @settings(max_examples=25, deadline=None)

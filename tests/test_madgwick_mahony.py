@@ -9,14 +9,10 @@ from alohamora_lib import data, filters, metrics, prepare
 from alohamora_lib.errors import AlohamoraDataError
 from alohamora_lib.madgwick import DEFAULT_BETA, madgwick
 from alohamora_lib.mahony import DEFAULT_KI, DEFAULT_KP, mahony
+from motion import jittered_time, moving_session as tumbling
 from alohamora_lib.rotations import from_euler_zyx, up_in_body
 
 G = 9.81
-
-
-def jittered_time(n=500, seed=0):
-    rng = np.random.default_rng(seed)
-    return np.concatenate([[0.0], np.cumsum(0.0095 + rng.exponential(0.0005, n - 1))])
 
 
 def constant(rot: Rotation, n: int) -> Rotation:
@@ -32,19 +28,6 @@ def run_mahony(t, gyro, accel, initial=None, **kw):
 
 
 FILTERS = {"madgwick": run_madgwick, "mahony": run_mahony}
-
-
-def tumbling(n=800, seed=1):
-    """A smooth tumbling motion: true attitude, body rates (central differences), still-accel readings."""
-    t = jittered_time(n, seed)
-
-    def att(tt):
-        return from_euler_zyx(0.6 * np.sin(1.3 * tt), 0.4 * np.sin(0.9 * tt + 1), 0.8 * np.sin(0.5 * tt))
-
-    h = 1e-5
-    gyro = (att(t - h / 2).inv() * att(t + h / 2)).as_rotvec() / h
-    truth = att(t)
-    return t, gyro, G * up_in_body(truth), truth
 
 
 # --- with no gravity correction, both are gyro integration ------------------------------------
