@@ -118,23 +118,24 @@ def ours_mahony(prep, start):
 
 # --- peers -----------------------------------------------------------------------------------
 
-def ahrs_madgwick(prep, start):
+def ahrs_madgwick(prep, start, gain=0.033):
     """``ahrs.filters.Madgwick``, IMU form, default gain 0.033."""
     from ahrs.filters import Madgwick
-    return from_wxyz(Madgwick(gyr=prep.gyro, acc=prep.accel, frequency=_rate(prep), q0=to_wxyz(start)).Q)
+    return from_wxyz(Madgwick(gyr=prep.gyro, acc=prep.accel, frequency=_rate(prep), q0=to_wxyz(start),
+                              gain=gain).Q)
 
 
-def ahrs_mahony(prep, start):
+def ahrs_mahony(prep, start, k_P=1.0):
     """``ahrs.filters.Mahony``, defaults k_P = 1, k_I = 0.3."""
     from ahrs.filters import Mahony
-    return from_wxyz(Mahony(gyr=prep.gyro, acc=prep.accel, frequency=_rate(prep), q0=to_wxyz(start)).Q)
+    return from_wxyz(Mahony(gyr=prep.gyro, acc=prep.accel, frequency=_rate(prep), q0=to_wxyz(start), k_P=k_P).Q)
 
 
-def ahrs_complementary(prep, start):
+def ahrs_complementary(prep, start, gain=0.9):
     """``ahrs.filters.Complementary``, default gyro weight 0.9, per-axis Euler form; start as ZYX angles."""
     from ahrs.filters import Complementary
     from alohamora_lib.rotations import euler_zyx
-    f = Complementary(gyr=prep.gyro, acc=prep.accel, frequency=_rate(prep), w0=euler_zyx(start)[0])
+    f = Complementary(gyr=prep.gyro, acc=prep.accel, frequency=_rate(prep), w0=euler_zyx(start)[0], gain=gain)
     return align_heading(from_wxyz(f.Q), start)  # its yaw is 0 after the first sample: hold the start's
 
 
@@ -144,11 +145,12 @@ def ahrs_ekf(prep, start):
     return from_wxyz(EKF(gyr=prep.gyro, acc=prep.accel, frequency=_rate(prep), q0=to_wxyz(start)).Q)
 
 
-def imufusion_ahrs(prep, start):
+def imufusion_ahrs(prep, start, gain=0.5):
     """x-io ``imufusion.Ahrs`` with its default settings (gain 0.5), NWU, per-sample dt."""
     import imufusion
     ahrs = imufusion.Ahrs()
     settings = imufusion.AhrsSettings()
+    settings.gain = gain
     settings.convention = imufusion.CONVENTION_NWU
     settings.sample_rate = _rate(prep)
     ahrs.set_settings(settings)
@@ -166,19 +168,19 @@ def imufusion_ahrs(prep, start):
     return from_wxyz(out)
 
 
-def vqf_offline(prep, start):
+def vqf_offline(prep, start, tauAcc=3.0):
     """``vqf.offlineVQF`` (acausal, with bias estimation), default parameters; heading aligned to the start."""
     import vqf
     gyr = np.ascontiguousarray(prep.gyro)
     acc = np.ascontiguousarray(prep.accel)
-    out = vqf.offlineVQF(gyr, acc, None, 1.0 / _rate(prep))
+    out = vqf.offlineVQF(gyr, acc, None, 1.0 / _rate(prep), {"tauAcc": tauAcc})
     return align_heading(from_wxyz(out["quat6D"]), start)
 
 
-def vqf_online(prep, start):
+def vqf_online(prep, start, tauAcc=3.0):
     """``vqf.VQF`` (causal, C++), default parameters, ``updateBatch``; heading aligned to the start."""
     import vqf
-    f = vqf.VQF(1.0 / _rate(prep))
+    f = vqf.VQF(1.0 / _rate(prep), tauAcc=tauAcc)
     out = f.updateBatch(np.ascontiguousarray(prep.gyro), np.ascontiguousarray(prep.accel))
     return align_heading(from_wxyz(out["quat6D"]), start)
 
@@ -231,6 +233,41 @@ def quiet_start_check(prep, est: Rotation) -> float:
     return float(metrics.tilt_error(est[:n], prep.truth[:n], prep.in_gap[:n]).mean())
 
 
+#: One gain per peer, swept for leave-one-set-out tuning (``--tune``); the peer's default is in each grid.
+GRIDS = {
+    "ahrs Madgwick": ("gain", (0.01, 0.033, 0.1, 0.2, 0.4)),
+    "ahrs Mahony": ("k_P", (0.3, 1.0, 2.0, 4.0, 8.0)),
+    "ahrs Complementary": ("gain", (0.8, 0.9, 0.95, 0.98, 0.99)),
+    "imufusion Ahrs": ("gain", (0.1, 0.25, 0.5, 1.0, 2.0)),
+    "vqf offline": ("tauAcc", (0.5, 1.0, 2.0, 3.0, 6.0)),
+    "vqf online": ("tauAcc", (0.5, 1.0, 2.0, 3.0, 6.0)),
+}
+
+
+def tune(sets, methods):
+    """Leave one set out over :data:`GRIDS`: ``{name: (held-out tilt per set, chosen value per set, key)}``."""
+    out = {}
+    for name, (key, grid) in GRIDS.items():
+        if name not in methods:
+            continue
+        fn = methods[name]
+        errors = np.empty((len(grid), len(sets)))
+        for j, prep in enumerate(sets):
+            start = initial_attitude(prep)
+            for i, value in enumerate(grid):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    est = fn(prep, start, **{key: value})
+                errors[i, j] = metrics.tilt_error(est, prep.truth, prep.in_gap).mean()
+        held, chosen = [], []
+        for j in range(len(sets)):
+            k = int(np.argmin(np.delete(errors, j, axis=1).mean(axis=1)))
+            held.append(errors[k, j])
+            chosen.append(grid[k])
+        out[name] = (held, chosen, key)
+    return out
+
+
 def run_all(sets, methods):
     """``{name: {set: (tilt_mean, rotation_mean, quiet_tilt)}}`` in degrees."""
     results = {name: {} for name in methods}
@@ -264,6 +301,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", help="data folder (default: $ALOHAMORA_DATA, data/course/, default data)")
     parser.add_argument("--repair", action="store_true", help="every method on the same repaired inputs")
+    parser.add_argument("--tune", action="store_true", help="also tune one gain of each peer, leave one set out")
     args = parser.parse_args()
     methods = available()
     if args.repair:
@@ -274,6 +312,12 @@ def main():
     t0 = time.perf_counter()
     results = run_all(sets, methods)
     print_tables(sets, results)
+    if args.tune:
+        numbers = [p.number for p in sets]
+        print("\nPeers tuned leave-one-set-out (one gain; held-out mean tilt error, deg; value chosen per set)")
+        for name, (held, chosen, key) in tune(sets, methods).items():
+            print(f"{name:<22}" + "".join(f"{h:>8.2f}" for h in held) + f"{np.mean(held):>8.2f}   "
+                  f"{key} = {', '.join(f'{c:g}' for c in chosen)}  (sets {numbers})")
     print(f"\n({len(methods)} methods on {len(sets)} sets in {time.perf_counter() - t0:.1f} s; "
           "ahrs Complementary and vqf headings aligned to Vicon's first heading, see the docstring)")
 
