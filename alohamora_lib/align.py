@@ -171,7 +171,7 @@ def prepare(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES, repair=N
                       "channel at the ADC's limit (0 or 1023 counts): the motion there exceeded the sensor's "
                       "range and its readings are clipped", DataRepairWarning, stacklevel=2)
     asked = repairs_asked(repair)
-    gyro = gyro_to_rads(dataset.vals, bias_samples)
+    gyro = gyro_to_rads(dataset.vals, bias_samples, scale=GYRO_SCALE if "scale" in asked else None)
     accel = accel_to_mps2(dataset.vals, dataset.params)
     ts = dataset.imu_ts
     repairs = {"vicon_dropped": 0, "vicon_reorthonormalised": 0, "imu_outside_vicon": 0, "in_gap": 0,
@@ -181,8 +181,6 @@ def prepare(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES, repair=N
         for d in gyro_dropouts(dataset.vals, ts):
             valid[d.start:d.stop] = False
         repairs["gyro_dropout"] = int(np.sum(~valid))
-    if "scale" in asked:
-        gyro = gyro * GYRO_SCALE
     if not dataset.has_vicon:
         return Prepared(dataset.number, ts - ts[0], ts, gyro, accel, None, np.zeros(ts.size, bool),
                         np.arange(ts.size), repairs, valid)

@@ -102,7 +102,7 @@ def gyro_bias(vals: np.ndarray, n: int = DEFAULT_BIAS_SAMPLES) -> np.ndarray:
 
 
 def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
-                 bias: np.ndarray | None = None) -> np.ndarray:
+                 bias: np.ndarray | None = None, scale: np.ndarray | None = None) -> np.ndarray:
     """Gyro counts to angular rate.
 
     Parameters
@@ -113,6 +113,9 @@ def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
         Number of samples at the start (rig at rest) whose mean is the bias.
     bias : (3,) array, optional
         Bias in counts as ``[wx, wy, wz]``; overrides ``bias_samples``.
+    scale : (3,) array, optional
+        Per-axis correction of the handout's constant (true rate / handout rate), e.g.
+        :data:`alohamora_lib.repair.GYRO_SCALE`, fitted against Vicon.
 
     Returns
     -------
@@ -128,4 +131,5 @@ def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
     """
     raw = _check_vals(vals)[list(GYRO_ROWS)].T
     b = gyro_bias(vals, bias_samples) if bias is None else np.asarray(bias, dtype=float)
-    return GYRO_RAD_PER_COUNT * (raw - b)
+    rate = GYRO_RAD_PER_COUNT * (raw - b)
+    return rate if scale is None else rate * np.asarray(scale, dtype=float)
