@@ -47,8 +47,8 @@ def vicon_body_rate(prep: Prepared) -> np.ndarray:
 
 
 def gyro_dropouts(vals: np.ndarray, imu_ts: np.ndarray, level: int = DROPOUT_LEVEL, tol: int = 1,
-                  min_samples: int = 20) -> list[Dropout]:
-    """Stretches where all three raw gyro channels sit within ``tol`` counts of ``level``.
+                  min_samples: int = 20, min_accel_std: float = 1.0) -> list[Dropout]:
+    """Stretches where all three raw gyro channels sit within ``tol`` counts of ``level`` while the rig moves.
 
     Parameters
     ----------
@@ -61,12 +61,18 @@ def gyro_dropouts(vals: np.ndarray, imu_ts: np.ndarray, level: int = DROPOUT_LEV
     min_samples : int
         Shortest stretch reported (a still rig never sits at 383 on all three axes: the
         resting bias is ~370-376).
+    min_accel_std : float
+        The accelerometer must show motion over the stretch: the standard deviation of at
+        least one raw accelerometer channel, in counts, above this (at rest it is ~0.5;
+        in the course data's dropouts 4-24).
     """
     counts = np.asarray(vals, dtype=float)[list(GYRO_ROWS)].T
     stuck = np.all(np.abs(counts - level) <= tol, axis=1)
     edges = np.flatnonzero(np.diff(np.r_[0, stuck.astype(int), 0]))
+    accel = np.asarray(vals, dtype=float)[:3]
     return [Dropout(int(a), int(b), float(imu_ts[a]), float(imu_ts[b - 1]))
-            for a, b in zip(edges[::2], edges[1::2]) if b - a >= min_samples]
+            for a, b in zip(edges[::2], edges[1::2])
+            if b - a >= min_samples and accel[:, a:b].std(axis=1).max() > min_accel_std]
 
 
 def dropout_mask(prep: Prepared, dropouts: list[Dropout]) -> np.ndarray:

@@ -39,3 +39,11 @@ def test_a_still_rig_has_no_dropout_and_the_mask_covers_the_prepared_samples(def
     mask = diagnostics.dropout_mask(prep, found)
     assert mask.sum() == sum(d.samples for d in found)
     assert np.array_equal(ds.imu_ts[prep.imu_index], prep.timestamps)
+
+
+def test_a_stuck_gyro_on_a_still_rig_is_not_called_a_dropout():
+    session = synthetic.simulate(1)
+    vals = session.vals.copy()
+    vals[3:, 50:150] = 383            # stuck during the rest period: nothing moves, nothing to report
+    found = diagnostics.gyro_dropouts(vals, session.imu_ts)
+    assert all(d.start > 150 for d in found) and len(found) == 1
