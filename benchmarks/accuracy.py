@@ -8,7 +8,8 @@ its per-axis Euler form, Madgwick and Mahony. ``--repair``: the same on repaired
 (``prepare(..., repair=True)``), and alpha chosen leave-one-set-out. ``--sweep``: the
 complementary filter's mean tilt error for a range of alpha on every set. ``--calibrate``:
 the gyro scale fitted against Vicon (the library's ``GYRO_SCALE``), per set and pooled.
-The peers (ahrs, imufusion, vqf) are in ``benchmarks/peers.py``.
+``--peers``: also the peers (ahrs, imufusion, vqf; ``benchmarks/peers.py``) on the same
+inputs, at their defaults and with one gain tuned leave-one-set-out.
 """
 import argparse
 import warnings
@@ -93,6 +94,7 @@ def main():
     parser.add_argument("--sweep", action="store_true", help="also sweep alpha (leave-one-set-out choice)")
     parser.add_argument("--repair", action="store_true", help="also on repaired inputs")
     parser.add_argument("--calibrate", action="store_true", help="fit the gyro scale against Vicon")
+    parser.add_argument("--peers", action="store_true", help="also the peer libraries, on the same inputs")
     args = parser.parse_args()
     raw = training_sets(args.data)
     table(raw, DEFAULT_ALPHA, "Inputs as they come")
@@ -106,6 +108,17 @@ def main():
             sweep(fixed, "Repaired inputs")
     if args.calibrate:
         calibrate(args.data)
+    if args.peers:
+        import peers
+        for repaired in (False, True) if args.repair else (False,):
+            if repaired:
+                peers.ALPHA["value"] = REPAIRED_ALPHA
+            sets = peers.training_sets(args.data, repaired)
+            methods = peers.available()
+            print(f"\nPeers beside ours, {'repaired' if repaired else 'raw'} inputs")
+            peers.print_tables(sets, peers.run_all(sets, methods))
+            for name, (held, chosen, key) in peers.tune(sets, methods).items():
+                print(f"  {name} tuned leave-one-set-out ({key}): held-out mean tilt {np.mean(held):.2f} deg")
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ from paths import DEFAULT_DATA, REPO
 
 
 @pytest.mark.parametrize("script, args, expect", [
-    ("accuracy.py", ["--sweep", "--repair", "--calibrate"], "leave-one-set-out mean"),
+    ("accuracy.py", ["--sweep", "--repair", "--calibrate", "--peers"], "leave-one-set-out mean"),
     ("peers.py", ["--repair"], "ours complementary offline"),
     ("speed.py", ["--runs", "1"], "ours complementary"),
     ("tuning.py", [], "beta"),
