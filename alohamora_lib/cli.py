@@ -17,7 +17,7 @@ from .repair import REPAIRED_ALPHA
 def _estimate(args) -> None:
     from .align import prepare
     from .data import load_dataset
-    from .filters import madgwick, mahony
+    from .filters import complementary_euler, complementary_offline, integrate_gyro_euler, madgwick, mahony
     from .pipeline import initial_attitude, run_estimators
 
     out = Path(args.out)
@@ -35,6 +35,10 @@ def _estimate(args) -> None:
     coasted = np.where(prep.gyro_valid[:, None], prep.gyro, 0.0)  # through gyro faults, as run_estimators does
     estimates["madgwick"] = madgwick(prep.t, coasted, prep.accel, initial=start)
     estimates["mahony"] = mahony(prep.t, coasted, prep.accel, initial=start)
+    estimates["complementary_offline"] = complementary_offline(prep.t, prep.gyro, prep.accel, alpha, start,
+                                                               prep.gyro_valid)
+    estimates["complementary_euler"] = complementary_euler(prep.t, coasted, prep.accel, alpha, start)
+    estimates["gyro_euler"] = integrate_gyro_euler(prep.t, coasted, start)
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
     if prep.truth is not None:
         arrays["vicon"] = prep.truth.as_quat()
@@ -85,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     est = sub.add_parser("estimate", help="estimate one set's attitude and write it as quaternions (.npz)")
     est.add_argument("--data", help=data_help)
     est.add_argument("--set", type=int, required=True, help="set number (imuRawN.mat)")
-    est.add_argument("--out", required=True, help="output .npz: t, gyro, accel, complementary, madgwick, mahony[, vicon] as [x y z w]")
+    est.add_argument("--out", required=True, help="output .npz: t and one (M, 4) [x y z w] array per estimator[, vicon]")
     est.add_argument("--alpha", type=_alpha, default=None,
                      help=f"gyro weight (default {DEFAULT_ALPHA}; {REPAIRED_ALPHA} with --repair)")
     est.add_argument("--repair", action="store_true",

@@ -17,7 +17,8 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     out = tmp_path / "set1.npz"
     assert main(["estimate", "--data", str(default_root), "--set", "1", "--out", str(out), "--alpha", "0.9"]) == 0
     result = np.load(out)
-    assert sorted(result.files) == ["accel", "complementary", "gyro", "madgwick", "mahony", "t", "vicon"]
+    assert sorted(result.files) == ["accel", "complementary", "complementary_euler", "complementary_offline", "gyro",
+                                    "gyro_euler", "madgwick", "mahony", "t", "vicon"]
     n = result["t"].size
     assert all(result[k].shape == (n, 4) for k in ("accel", "complementary", "gyro", "madgwick", "mahony", "vicon"))
     assert result["t"][0] > 1e9  # the file's own timestamps
