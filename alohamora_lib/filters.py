@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 from .convert import GYRO_RAD_PER_COUNT
 from .errors import AlohamoraDataError
 from .rotations import (UP, cumulative_product, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply,
-                        quat_rotate, rotvec_to_quat, up_in_body)
+                        quat_rotate, rotvec_to_quat)
 
 #: Weight of the gyro path in :func:`complementary`, one value for every set.
 #:
@@ -300,5 +300,5 @@ def complementary_euler(t, gyro, accel, alpha: float = DEFAULT_ALPHA, initial: R
 
 # The gradient-descent and PI-correction filters live in their own modules (one filter a
 # module, each with its derivation) and are part of this module's interface too.
-from .madgwick import DEFAULT_BETA, madgwick  # noqa: E402
-from .mahony import DEFAULT_KI, DEFAULT_KP, mahony  # noqa: E402
+from .madgwick import DEFAULT_BETA, madgwick  # noqa: E402,F401
+from .mahony import DEFAULT_KI, DEFAULT_KP, mahony  # noqa: E402,F401

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import ipywidgets as w
 import matplotlib.pyplot as plt
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from . import metrics
 from .align import Prepared, prepare
@@ -118,7 +119,7 @@ class Explorer:
     def _build_figures(self):
         with plt.ioff():
             self.fig = plt.figure(figsize=(9.0, 6.4), layout="constrained")  # fits a notebook's width
-            self.boxes_fig, self.boxes = rotplot({LABELS[n] if n != "vicon" else "Vicon": _identity()
+            self.boxes_fig, self.boxes = rotplot({LABELS[n] if n != "vicon" else "Vicon": Rotation.identity()
                                                   for n in PANELS}, panel_size=2.2)
         self.clock = self.boxes_fig.text(0.01, 0.03, "", fontsize=10, family="monospace")
         grid = self.fig.add_gridspec(4, 3)
@@ -284,8 +285,3 @@ class Explorer:
         if redraw:
             self._redraw(self.fig, fast=True)
             self._redraw(self.boxes_fig)
-
-
-def _identity():
-    from scipy.spatial.transform import Rotation
-    return Rotation.identity()

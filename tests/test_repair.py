@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.io
 
-from alohamora_lib import data, metrics, prepare, repair, synthetic
+from alohamora_lib import data, prepare, repair, synthetic
 from alohamora_lib.cli import main
 from alohamora_lib.pipeline import run_estimators
 from alohamora_lib.rotations import body_rates

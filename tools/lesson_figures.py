@@ -8,7 +8,6 @@ Each lesson tags exactly one code cell ``readme-figure``; its first PNG output b
 import argparse
 import base64
 import io
-import json
 import os
 import sys
 from pathlib import Path

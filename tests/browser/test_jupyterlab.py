@@ -7,7 +7,6 @@ import shutil
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 import urllib.request
 from pathlib import Path
@@ -23,7 +22,7 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-
 
 def _missing():
     try:
-        import playwright  # noqa: F401
+        import playwright  # noqa: F401  (only whether it imports)
     except ImportError:
         return "playwright is not installed"
     if not Path(CHROMIUM).exists():
