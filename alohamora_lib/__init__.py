@@ -1,17 +1,30 @@
-"""alohamora_lib: IMU attitude estimation against Vicon, for the Alohamora lessons.
+"""alohamora_lib: IMU attitude estimation against ground truth, for the Alohamora lessons and beyond.
 
 Conventions: rotations map body to world, world z is up, Euler angles are ZYX
 returned as ``[roll, pitch, yaw]``, quaternions are scalar-last ``[x, y, z, w]``,
 units are s, rad/s and m/s².
+
+Everything a lesson needs is here; display code lives in :mod:`alohamora_lib.viz`,
+imported where it is drawn.
 """
-from .align import Prepared, prepare
-from .data import Dataset, find_datasets, load_dataset, resolve_root
+from . import metrics
+from .constants import COURSE_RATE, GRAVITY
+from .data import Dataset, Prepared, find_datasets, load_dataset, resolve_root
 from .errors import AlohamoraDataError, DataRepairWarning
-from .filters import (DEFAULT_ALPHA, accel_tilt, complementary, complementary_euler, integrate_gyro,
-                      integrate_gyro_euler, madgwick, mahony)
+from .estimators import (DEFAULT_ALPHA, DEFAULT_BETA, DEFAULT_GATE, DEFAULT_KI, DEFAULT_KP, DEFAULT_TAU, ESTIMATORS,
+                         FAULT_TAU, METHODS, accel_tilt, alpha_for, complementary, complementary_euler,
+                         complementary_from_gyro, gyro_bias_at_rest, integrate_gyro, integrate_gyro_euler, madgwick,
+                         mahony, online_gyro_bias, rest_mask, tilt_from_gravity, time_constant)
+from .pipeline import euler_degrees, initial_attitude, run_estimators, score
+from .preparation import prepare
+from .repair import REPAIRED_ALPHA, REPAIRED_TAU
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
-__all__ = ["AlohamoraDataError", "DataRepairWarning", "Dataset", "Prepared", "DEFAULT_ALPHA",
-           "accel_tilt", "complementary", "complementary_euler", "find_datasets", "integrate_gyro",
-           "integrate_gyro_euler", "load_dataset", "madgwick", "mahony", "prepare", "resolve_root"]
+__all__ = ["AlohamoraDataError", "COURSE_RATE", "DEFAULT_ALPHA", "DEFAULT_BETA", "DEFAULT_GATE", "DEFAULT_KI",
+           "DEFAULT_KP", "DEFAULT_TAU", "DataRepairWarning", "Dataset", "ESTIMATORS", "FAULT_TAU", "GRAVITY",
+           "METHODS", "Prepared", "REPAIRED_ALPHA", "REPAIRED_TAU", "accel_tilt", "alpha_for", "complementary",
+           "complementary_euler", "complementary_from_gyro", "euler_degrees", "find_datasets", "gyro_bias_at_rest",
+           "initial_attitude", "integrate_gyro", "integrate_gyro_euler", "load_dataset", "madgwick", "mahony",
+           "metrics", "online_gyro_bias", "prepare", "resolve_root", "rest_mask", "run_estimators", "score",
+           "tilt_from_gravity", "time_constant"]

@@ -10,15 +10,14 @@ import numpy as np
 from tqdm import tqdm
 
 from .errors import AlohamoraDataError
-from .filters import DEFAULT_ALPHA
+from .estimators import DEFAULT_ALPHA
 from .repair import REPAIRED_ALPHA
 
 
 def _estimate(args) -> None:
-    from .align import prepare
     from .data import load_dataset
-    from .filters import complementary_euler, complementary_offline, integrate_gyro_euler, madgwick, mahony
-    from .pipeline import initial_attitude, run_estimators
+    from .pipeline import run_estimators
+    from .preparation import prepare
 
     out = Path(args.out)
     if out.suffix != ".npz":
@@ -30,15 +29,7 @@ def _estimate(args) -> None:
     outside_data(out, args.data)
     prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
     alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else DEFAULT_ALPHA)
-    estimates = run_estimators(prep, alpha)
-    start = initial_attitude(prep)
-    coasted = np.where(prep.gyro_valid[:, None], prep.gyro, 0.0)  # through gyro faults, as run_estimators does
-    estimates["madgwick"] = madgwick(prep.t, coasted, prep.accel, initial=start)
-    estimates["mahony"] = mahony(prep.t, coasted, prep.accel, initial=start)
-    estimates["complementary_offline"] = complementary_offline(prep.t, prep.gyro, prep.accel, alpha, start,
-                                                               prep.gyro_valid)
-    estimates["complementary_euler"] = complementary_euler(prep.t, coasted, prep.accel, alpha, start)
-    estimates["gyro_euler"] = integrate_gyro_euler(prep.t, coasted, start)
+    estimates = run_estimators(prep, "all", alpha=alpha)
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
     if prep.truth is not None:
         arrays["vicon"] = prep.truth.as_quat()

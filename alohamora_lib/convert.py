@@ -27,12 +27,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .constants import ADC_FULL_SCALE, GRAVITY
 from .errors import AlohamoraDataError
 
-#: Standard gravity, m/s².
-GRAVITY = 9.81
-#: Gyro sensitivity of the handout, rad/s per count.
-GYRO_RAD_PER_COUNT = 3300.0 / 1023.0 * np.pi / 180.0 * 0.3
+#: Gyro sensitivity of the handout, rad/s per count: 3.3 V over the 10-bit range, 0.3 of a degree per mV.
+GYRO_RAD_PER_COUNT = 3300.0 / ADC_FULL_SCALE * np.pi / 180.0 * 0.3
+#: Largest rate the course rig's gyro can report, rad/s: the whole 10-bit range (a fact about these counts).
+GYRO_RANGE = ADC_FULL_SCALE * GYRO_RAD_PER_COUNT
 #: Rows of the raw ``vals`` array holding ``[ax, ay, az]``.
 ACCEL_ROWS = (0, 1, 2)
 #: Rows of the raw ``vals`` array holding ``[wx, wy, wz]`` (the file stores wz first).
@@ -45,7 +46,13 @@ def _check_vals(vals: np.ndarray) -> np.ndarray:
     vals = np.asarray(vals)
     if vals.ndim != 2 or vals.shape[0] != 6:
         raise AlohamoraDataError(f"raw IMU values must be 6xN, got shape {vals.shape}")
-    return vals.astype(float)
+    vals = vals.astype(float)
+    finite = vals[np.isfinite(vals)]
+    if finite.size and (finite.min() < 0 or finite.max() > ADC_FULL_SCALE):
+        raise AlohamoraDataError(
+            f"raw IMU values must be counts of the rig's 10-bit ADC (0-{ADC_FULL_SCALE}), got "
+            f"{finite.min():g} to {finite.max():g}: counts of another ADC (16-bit?) or values already in physical units")
+    return vals
 
 
 def _check_params(params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

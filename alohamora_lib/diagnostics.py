@@ -8,13 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from typing import TYPE_CHECKING
-
 from .convert import GYRO_ROWS
+from .data import Prepared
 from .rotations import body_rates
-
-if TYPE_CHECKING:
-    from .align import Prepared
 
 #: Raw count at which the ArduIMU's three gyro channels freeze during a dropout.
 DROPOUT_LEVEL = 383

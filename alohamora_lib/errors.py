@@ -15,3 +15,7 @@ class DataRepairWarning(UserWarning):
 
 class DataRootWarning(UserWarning):
     """The data folder asked for (``$ALOHAMORA_DATA``, ``data/course/``) is not usable: the default data is used."""
+
+
+class ImplausibleDataWarning(UserWarning):
+    """The data is physically possible but unlikely (a rate past any MEMS gyro's range): probably wrong units."""

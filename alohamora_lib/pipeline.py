@@ -1,46 +1,59 @@
-"""One call from a prepared set to every estimate and its errors: what the report and lessons share."""
+"""One call from a prepared recording to every estimate and its errors: what the report, CLI and lessons share."""
 from __future__ import annotations
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import metrics
-from .align import Prepared
-from .filters import DEFAULT_ALPHA, accel_tilt, complementary, integrate_gyro
+from .data import Prepared
+from .estimators import ESTIMATORS, METHODS, estimator, tilt_from_gravity
 from .rotations import euler_zyx
 
-#: The three methods of the assignment, in the order they are taught.
-METHODS = ("gyro", "accel", "complementary")
+__all__ = ["METHODS", "euler_degrees", "initial_attitude", "run_estimators", "score"]
 
 
 def initial_attitude(prep: Prepared) -> Rotation:
-    """Where every estimator starts: Vicon's first attitude, or the accelerometer tilt (yaw 0) on a test set."""
+    """Where every estimator starts: the truth's first attitude, or the accelerometer tilt (yaw 0) without truth."""
     if prep.truth is not None:
         return prep.truth[0]
-    return accel_tilt(prep.accel[:1])[0]
+    return tilt_from_gravity(prep.accel[:1])[0]
 
 
-def run_estimators(prep: Prepared, alpha: float = DEFAULT_ALPHA) -> dict[str, Rotation]:
-    """Gyro integration, accelerometer tilt and the complementary filter, all from the same start.
+def run_estimators(prep: Prepared, names=METHODS, *, tau: float | None = None, alpha: float | None = None,
+                   params: dict | None = None) -> dict[str, Rotation]:
+    """The estimators called ``names`` (of :data:`~alohamora_lib.estimators.ESTIMATORS`), all from the same start.
 
-    Returns a dict ``{'gyro', 'accel', 'complementary'}`` of body-to-world rotations of
-    length ``len(prep)``. The accelerometer's yaw is held at the start's yaw (it cannot see yaw).
-    Samples that ``prep.gyro_valid`` marks as a gyro fault are coasted through.
+    Parameters
+    ----------
+    prep : Prepared
+    names : iterable of str or "all"
+        Which estimators; by default the assignment's three (:data:`METHODS`).
+    tau, alpha : float, optional
+        Time constant (s) or handout alpha (100 Hz) of the estimators that take one.
+    params : dict, optional
+        ``{name: {keyword: value}}``: more options per estimator.
+
+    Returns ``{name: Rotation of length len(prep)}``. Samples that ``prep.gyro_valid`` marks as
+    a gyro fault are coasted through; the accelerometer's yaw is the start's.
     """
+    names = list(ESTIMATORS) if names == "all" else list(names)
     start = initial_attitude(prep)
-    start_yaw = euler_zyx(start)[0, 2]
     valid = None if prep.gyro_valid.all() else prep.gyro_valid
-    return {
-        "gyro": integrate_gyro(prep.t, prep.gyro, start, valid),
-        "accel": accel_tilt(prep.accel, yaw=start_yaw),
-        "complementary": complementary(prep.t, prep.gyro, prep.accel, alpha, start, valid),
-    }
+    out = {}
+    for name in names:
+        est = estimator(name)
+        options = dict((params or {}).get(name, {}))
+        if est.time_constant:
+            options.setdefault("tau", tau)
+            options.setdefault("alpha", alpha)
+        out[name] = est.run(prep.t, prep.gyro, prep.accel, initial=start, valid=valid, **options)
+    return out
 
 
 def score(prep: Prepared, estimates: dict[str, Rotation]) -> dict[str, dict[str, float]]:
     """:func:`metrics.summarize` of each estimate against the truth, leaving out Vicon gaps."""
     if prep.truth is None:
-        raise ValueError(f"set {prep.number} has no Vicon: nothing to score against")
+        raise ValueError(f"{prep.source or 'this recording'} has no ground truth: nothing to score against")
     return {name: metrics.summarize(est, prep.truth, prep.in_gap) for name, est in estimates.items()}
 
 

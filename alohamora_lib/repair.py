@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .constants import COURSE_DT
+
 #: Repairs that ``prepare(dataset, repair=True)`` makes.
 ALL_REPAIRS = frozenset({"dropouts", "scale", "clock", "glitches"})
 #: Per-axis correction of the handout's gyro constant, ``[x, y, z]``: true rate = GYRO_SCALE * rate.
@@ -33,13 +35,15 @@ ALL_REPAIRS = frozenset({"dropouts", "scale", "clock", "glitches"})
 GYRO_SCALE = np.array([0.918, 0.948, 1.037])
 #: Largest clock offset searched, s.
 MAX_OFFSET = 0.1
-#: Gyro weight of the complementary filter on repaired inputs: a better gyro earns more
-#: weight (tau = 1.24 s; through dropouts the filter still uses ``filters.FAULT_ALPHA``).
+#: Gyro weight of the complementary filter on repaired inputs, per sample at 100 Hz: a better
+#: gyro earns more weight (through dropouts the filter still uses ``FAULT_TAU``).
 #: Mean tilt error over the six course sets with every repair on, alpha = 0.96, 0.98, 0.99,
 #: 0.992, 0.994, 0.996: 1.36, 1.14, 1.02, **1.01**, 1.02, 1.07 degrees; chosen
 #: leave-one-set-out, alpha is 0.992-0.994 and the held-out mean 1.03 degrees
 #: (``python benchmarks/accuracy.py --sweep --repair``).
 REPAIRED_ALPHA = 0.992
+#: :data:`REPAIRED_ALPHA` as a time constant, s (1.24 s): what the estimators take.
+REPAIRED_TAU = round(REPAIRED_ALPHA * COURSE_DT / (1 - REPAIRED_ALPHA), 6)
 #: A Vicon rate this much faster than the gyro's (rad/s) is a glitch, not motion.
 GLITCH_RATE = 5.0
 

@@ -8,11 +8,11 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
-from .align import prepare
 from .data import find_datasets, load_dataset, resolve_root
 from .errors import AlohamoraDataError
-from .filters import DEFAULT_ALPHA
-from .pipeline import METHODS, euler_degrees, run_estimators, score
+from .estimators import DEFAULT_ALPHA, ESTIMATORS, METHODS
+from .pipeline import euler_degrees, run_estimators, score
+from .preparation import prepare
 
 MARKER = ".alohamora-report"
 
@@ -30,6 +30,7 @@ def _output_folder(out: Path, force: bool) -> Path:
 def markdown_table(results: dict, alpha: float) -> str:
     """Markdown tables of mean tilt error, mean rotation error and Euler RMSE per set and method."""
     names = {"gyro": "gyro", "accel": "accel", "complementary": "compl."}
+    names.update({m: ESTIMATORS[m].label for m in METHODS if m not in names})
     lines = [f"Errors against Vicon in degrees, complementary alpha = {alpha:g}; "
              "samples inside Vicon gaps are left out.", "",
              "| set | samples | tilt: " + " | tilt: ".join(names[m] for m in METHODS)
@@ -76,7 +77,7 @@ def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = Fals
     import matplotlib.pyplot as plt
     from tqdm.auto import tqdm
 
-    from .plotting import LABELS, plot_euler
+    from .viz.plotting import LABELS, plot_euler
 
     base = resolve_root(root).path
     out = _output_folder(Path(out), force)
@@ -90,7 +91,7 @@ def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = Fals
         infos = [d for d in infos if d.number in numbers]
     for info in tqdm(infos, desc="sets", unit="set", disable=not progress):
         prep = prepare(load_dataset(info.number, base))
-        estimates = run_estimators(prep, alpha)
+        estimates = run_estimators(prep, alpha=alpha)
         series = {"vicon": euler_degrees(prep.truth)} if prep.truth is not None else {}
         series.update({m: euler_degrees(estimates[m]) for m in METHODS})
         kind = "training set, against Vicon" if prep.truth is not None else "test set, no ground truth"
@@ -98,7 +99,7 @@ def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = Fals
         fig.savefig(out / f"set{info.number}-euler.png", dpi=90)
         plt.close(fig)
         if animation:
-            from .animation import animate, export
+            from .viz.animation import animate, export
             shown = {LABELS[m]: estimates[m] for m in METHODS}
             if prep.truth is not None:
                 shown["Vicon"] = prep.truth

@@ -25,7 +25,8 @@ import numpy as np
 import scipy.io
 from scipy.spatial.transform import Rotation
 
-from .convert import GRAVITY, GYRO_RAD_PER_COUNT
+from .constants import GRAVITY
+from .convert import GYRO_RAD_PER_COUNT
 from .errors import AlohamoraDataError
 from .repair import GYRO_SCALE
 from .rotations import from_euler_zyx

@@ -12,38 +12,23 @@ the gyro scale fitted against Vicon (the library's ``GYRO_SCALE``), per set and 
 inputs, at their defaults and with one gain tuned leave-one-set-out.
 """
 import argparse
-import warnings
 
 import numpy as np
 
-from alohamora_lib import DEFAULT_ALPHA, data, metrics, prepare
-from alohamora_lib.filters import (complementary_euler, complementary_from_gyro, complementary_offline, integrate_gyro,
-                                   madgwick, mahony, time_constant)
+from alohamora_lib import DEFAULT_ALPHA, ESTIMATORS, metrics
+from alohamora_lib.estimators import complementary_from_gyro, integrate_gyro, time_constant
 from alohamora_lib.pipeline import initial_attitude, run_estimators
 from alohamora_lib.repair import REPAIRED_ALPHA, fit_gyro_scale
 from alohamora_lib.rotations import body_rates
+from common import leave_one_out, training_sets
 
 SWEEP = (0.90, 0.92, 0.93, 0.94, 0.95, 0.96, 0.97, 0.98, 0.985, 0.99, 0.992, 0.994, 0.996)
-NAMES = ("gyro", "accel", "complementary", "complementary_offline", "complementary_euler", "madgwick", "mahony")
-
-
-def training_sets(root, repair=None):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return [prepare(data.load_dataset(d.number, root), repair=repair)
-                for d in data.find_datasets(root) if d.has_vicon]
+#: Every estimator of the registry but the naive Euler-rate integration (it is not a filter).
+NAMES = tuple(n for n in ESTIMATORS if n != "gyro_euler")
 
 
 def estimates(prep, alpha):
-    start = initial_attitude(prep)
-    est = run_estimators(prep, alpha)
-    coasted = np.where(prep.gyro_valid[:, None], prep.gyro, 0.0)
-    est["complementary_offline"] = complementary_offline(prep.t, prep.gyro, prep.accel, alpha, start,
-                                                         prep.gyro_valid)
-    est["complementary_euler"] = complementary_euler(prep.t, coasted, prep.accel, alpha, start)
-    est["madgwick"] = madgwick(prep.t, coasted, prep.accel, initial=start)
-    est["mahony"] = mahony(prep.t, coasted, prep.accel, initial=start)
-    return est
+    return run_estimators(prep, NAMES, alpha=alpha)
 
 
 def table(sets, alpha, title):
@@ -62,17 +47,16 @@ def table(sets, alpha, title):
 def sweep(sets, title):
     print(f"\n{title}: mean tilt error of the complementary filter (deg) against alpha")
     print(f"{'alpha':>6} {'tau s':>6} " + " ".join(f"{'set ' + str(p.number):>7}" for p in sets) + "    mean")
-    gyro = {p.number: integrate_gyro(p.t, p.gyro, initial_attitude(p), p.gyro_valid) for p in sets}
-    errors = np.array([[metrics.tilt_error(complementary_from_gyro(gyro[p.number], p.accel, a, valid=p.gyro_valid),
+    gyro = {p.number: integrate_gyro(p.t, p.gyro, initial=initial_attitude(p), valid=p.gyro_valid) for p in sets}
+    errors = np.array([[metrics.tilt_error(complementary_from_gyro(p.t, gyro[p.number], p.accel, tau=time_constant(a),
+                                                                   valid=p.gyro_valid),
                                            p.truth, p.in_gap).mean() for p in sets] for a in SWEEP])
     for a, errs in zip(SWEEP, errors):
         print(f"{a:>6} {time_constant(a):>6.2f} " + " ".join(f"{e:>7.2f}" for e in errs) + f" {errs.mean():>7.3f}")
     held = []
-    for i, p in enumerate(sets):  # leave one set out: choose alpha on the others, score this one
-        others = np.delete(errors, i, axis=1).mean(axis=1)
-        k = int(np.argmin(others))
-        held.append(errors[k, i])
-        print(f"  leave set {p.number} out: alpha {SWEEP[k]} -> set {p.number} scores {errors[k, i]:.2f} deg")
+    for p, (k, err) in zip(sets, leave_one_out(errors)):  # choose alpha on the others, score this one
+        held.append(err)
+        print(f"  leave set {p.number} out: alpha {SWEEP[k]} -> set {p.number} scores {err:.2f} deg")
     print(f"  leave-one-set-out mean: {np.mean(held):.3f} deg; "
           f"best single alpha on all sets: {SWEEP[int(np.argmin(errors.mean(axis=1)))]}")
 

@@ -16,7 +16,7 @@ matplotlib.use("module://ipympl.backend_nbagg")
 import numpy as np  # noqa: E402
 
 from alohamora_lib import data  # noqa: E402
-from alohamora_lib.widgets import Explorer  # noqa: E402
+from alohamora_lib.viz.widgets import Explorer  # noqa: E402
 
 
 def timed(action, values):

@@ -12,7 +12,7 @@ and ``vqf`` (VQF, offline and online). A scratch environment for them::
 
     python3 -m venv /tmp/peervenv && /tmp/peervenv/bin/pip install ahrs imufusion vqf -e .
 
-Every method gets the same :class:`~alohamora_lib.align.Prepared` arrays (gyro in rad/s
+Every method gets the same :class:`~alohamora_lib.data.Prepared` arrays (gyro in rad/s
 and accelerometer in m/s², body frame, accelerometer pointing **up** at rest), the same
 start (Vicon's first attitude) where the peer accepts one, and one parameter set for all
 sets: the peers' own defaults. Outputs are converted to our convention (body-to-world
@@ -44,21 +44,17 @@ from __future__ import annotations
 
 import argparse
 import importlib
-from dataclasses import replace
 import time
 import warnings
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import data, metrics, prepare
-from alohamora_lib.filters import DEFAULT_ALPHA, complementary, complementary_offline
+from alohamora_lib import DEFAULT_ALPHA, GRAVITY as G, complementary, madgwick, mahony, metrics
 from alohamora_lib.repair import REPAIRED_ALPHA
-from alohamora_lib.madgwick import madgwick
-from alohamora_lib.mahony import mahony
 from alohamora_lib.pipeline import initial_attitude
+import common
 
-G = 9.81          # the m/s² per g used by the conversion (alohamora_lib.convert)
 QUIET = 300       # samples at the start of every set during which the IMU lies still
 
 
@@ -100,12 +96,12 @@ ALPHA = {"value": DEFAULT_ALPHA}  # REPAIRED_ALPHA with --repair
 
 
 def ours_complementary(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, ALPHA["value"], initial=start, valid=prep.gyro_valid)
+    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], initial=start, valid=prep.gyro_valid)
 
 
 def ours_complementary_offline(prep, start):
-    return complementary_offline(prep.t, prep.gyro, prep.accel, ALPHA["value"], initial=start,
-                                 valid=prep.gyro_valid)
+    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], initial=start,
+                         valid=prep.gyro_valid, offline=True)
 
 
 def ours_madgwick(prep, start):
@@ -216,11 +212,7 @@ def available(methods=METHODS) -> dict:
 
 def training_sets(root, repair=False):
     """The training sets, prepared; with ``repair``, repaired and with the gyro zeroed in its dropouts."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        sets = [prepare(data.load_dataset(d.number, root), repair=repair)
-                for d in data.find_datasets(root) if d.has_vicon]
-    return [replace(p, gyro=np.where(p.gyro_valid[:, None], p.gyro, 0.0)) for p in sets]
+    return common.training_sets(root, repair, coast=True)
 
 
 def quiet_start_check(prep, est: Rotation) -> float:
@@ -259,12 +251,8 @@ def tune(sets, methods):
                     warnings.simplefilter("ignore")
                     est = fn(prep, start, **{key: value})
                 errors[i, j] = metrics.tilt_error(est, prep.truth, prep.in_gap).mean()
-        held, chosen = [], []
-        for j in range(len(sets)):
-            k = int(np.argmin(np.delete(errors, j, axis=1).mean(axis=1)))
-            held.append(errors[k, j])
-            chosen.append(grid[k])
-        out[name] = (held, chosen, key)
+        folds = common.leave_one_out(errors)
+        out[name] = ([e for _, e in folds], [grid[k] for k, _ in folds], key)
     return out
 
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from alohamora_lib import data
 from alohamora_lib.convert import accel_to_mps2, gyro_to_rads
-from alohamora_lib.filters import accel_tilt, integrate_gyro
+from alohamora_lib import integrate_gyro, tilt_from_gravity
 
 from peers import METHODS, available
 
@@ -52,8 +52,8 @@ def main():
     args = parser.parse_args()
     number, rec = whole_recording(args.data, args.set)
     n = len(rec)
-    start = accel_tilt(rec.accel[:1])[0]
-    methods = {"ours integrate_gyro": lambda p, s: integrate_gyro(p.t, p.gyro, s)}
+    start = tilt_from_gravity(rec.accel[:1])[0]
+    methods = {"ours integrate_gyro": lambda p, s: integrate_gyro(p.t, p.gyro, initial=s)}
     methods.update(available(METHODS))
     print(f"set {number}: {n} samples, median of {args.runs} runs")
     print(f"{'method':<22}{'ms':>10}{'us/sample':>11}")

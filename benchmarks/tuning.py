@@ -14,43 +14,21 @@ the generated default data); the defaults in the library were tuned on the six c
 """
 import argparse
 import itertools
-import warnings
 
 import numpy as np
 
-from alohamora_lib import data, metrics, prepare
-from alohamora_lib.madgwick import DEFAULT_BETA, madgwick
-from alohamora_lib.mahony import DEFAULT_KI, DEFAULT_KP, mahony
+from alohamora_lib import DEFAULT_BETA, DEFAULT_KI, DEFAULT_KP, madgwick, mahony
 from alohamora_lib.pipeline import initial_attitude
+from common import leave_one_out, mean_tilt, training_sets
 
 BETAS = (0.0, 0.01, 0.02, 0.033, 0.05, 0.07, 0.1, 0.125, 0.15, 0.175, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5, 2.0)
 KPS = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 7.0, 10.0, 15.0, 20.0)
 KIS = (0.0, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 2.0)
 
 
-def training_sets(root):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return [prepare(data.load_dataset(d.number, root)) for d in data.find_datasets(root) if d.has_vicon]
-
-
-def mean_tilt(est, prep) -> float:
-    return float(metrics.tilt_error(est, prep.truth, prep.in_gap).mean())
-
-
 def error_table(sets, params, run) -> np.ndarray:
     """``(P, S)`` mean tilt error (deg) of ``run(prep, *param)`` for every parameter and set."""
     return np.array([[mean_tilt(run(prep, *p), prep) for prep in sets] for p in params])
-
-
-def leave_one_out(errors: np.ndarray) -> list[tuple[int, float]]:
-    """For each held-out set s: (index of the parameter best on the others, its error on s)."""
-    out = []
-    for s in range(errors.shape[1]):
-        others = np.delete(errors, s, axis=1).mean(axis=1)
-        best = int(np.argmin(others))
-        out.append((best, float(errors[best, s])))
-    return out
 
 
 def report(name, sets, params, errors, fmt, default):
@@ -83,12 +61,12 @@ def main():
     starts = {p.number: initial_attitude(p) for p in sets}
 
     betas = [(b,) for b in BETAS]
-    e_beta = error_table(sets, betas, lambda p, b: madgwick(p.t, p.gyro, p.accel, b, starts[p.number]))
+    e_beta = error_table(sets, betas, lambda p, b: madgwick(p.t, p.gyro, p.accel, beta=b, initial=starts[p.number]))
     sweep_table("Madgwick beta (rad/s)", sets, betas, e_beta, lambda p: f"beta={p[0]:g}")
     report("Madgwick", sets, betas, e_beta, lambda p: f"beta={p[0]:g}", (DEFAULT_BETA,))
 
     gains = list(itertools.product(KPS, KIS))
-    e_gain = error_table(sets, gains, lambda p, kp, ki: mahony(p.t, p.gyro, p.accel, kp, ki, starts[p.number]))
+    e_gain = error_table(sets, gains, lambda p, kp, ki: mahony(p.t, p.gyro, p.accel, kp=kp, ki=ki, initial=starts[p.number]))
     fmt = lambda p: f"kp={p[0]:g} ki={p[1]:g}"  # noqa: E731
     shown = [i for i, g in enumerate(gains) if args.full or g[1] == 0.0 or g[0] == DEFAULT_KP]
     sweep_table("Mahony (kp 1/s, ki 1/s²): ki = 0 column and kp = default row", sets,

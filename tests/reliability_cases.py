@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from alohamora_lib import data, filters, prepare
+from alohamora_lib import data, estimators as filters, prepare
 from alohamora_lib.cli import main
-from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, DataRootWarning
+from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, DataRootWarning, ImplausibleDataWarning
 
 from paths import DEFAULT_DATA
 
@@ -83,6 +83,7 @@ def observe(action) -> Outcome:
             return Outcome("error", str(exc))
     repairs = [str(w.message) for w in caught if issubclass(w.category, DataRepairWarning)]
     fallbacks = [str(w.message) for w in caught if issubclass(w.category, DataRootWarning)]
+    doubts = [str(w.message) for w in caught if issubclass(w.category, ImplausibleDataWarning)]
     if isinstance(result, tuple) and result and result[0] == "exit":
         code, stderr = result[1], result[2]
         return Outcome("error" if code == 2 else f"exit {code}", stderr.strip().removeprefix("error: "))
@@ -90,6 +91,8 @@ def observe(action) -> Outcome:
         return Outcome("fallback", fallbacks[0])
     if repairs:
         return Outcome("repaired", " / ".join(repairs))
+    if doubts:
+        return Outcome("warned", " / ".join(doubts))
     return Outcome("ok", describe(result))
 
 
@@ -360,7 +363,7 @@ def _(tmp):
     return lambda: filters.complementary(t, g, a)
 
 
-@case("estimators", "gyro in deg/s instead of rad/s", "error")
+@case("estimators", "gyro in deg/s instead of rad/s", "warned")
 def _(tmp):
     t, g, a = session()
     g[150] = [0.0, 0.0, 1500.0]
@@ -377,7 +380,7 @@ def _(tmp):
 @case("estimators", "text instead of numbers", "error")
 def _(tmp):
     t, g, a = session()
-    return lambda: filters.accel_tilt([["a", "b", "c"]])
+    return lambda: filters.tilt_from_gravity([["a", "b", "c"]])
 
 
 # -- command line and the user's folders -------------------------------------------------------

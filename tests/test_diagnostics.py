@@ -5,7 +5,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from alohamora_lib import data, diagnostics, prepare, synthetic
-from alohamora_lib.align import Prepared
+from alohamora_lib.data import Prepared
 
 
 def test_vicon_body_rate_recovers_a_constant_rate():

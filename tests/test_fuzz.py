@@ -13,7 +13,7 @@ import scipy.io
 from hypothesis import HealthCheck, given, settings, strategies as st
 from hypothesis.extra.numpy import arrays
 
-from alohamora_lib import data, filters, prepare
+from alohamora_lib import data, estimators as filters, prepare
 from alohamora_lib.errors import AlohamoraDataError
 
 from paths import DEFAULT_DATA
@@ -114,10 +114,10 @@ finite_or_not = st.one_of(st.floats(-50, 50), special)
 def test_random_estimator_inputs(inputs):
     t, gyro, accel, alpha = inputs
     t = np.sort(t)
-    for estimate in (lambda: filters.complementary(t, gyro, accel, alpha),
-                     lambda: filters.complementary_euler(t, gyro, accel, alpha),
+    for estimate in (lambda: filters.complementary(t, gyro, accel, alpha=alpha),
+                     lambda: filters.complementary_euler(t, gyro, accel, alpha=alpha),
                      lambda: filters.integrate_gyro(t, gyro),
-                     lambda: filters.accel_tilt(accel)):
+                     lambda: filters.tilt_from_gravity(accel)):
         result = valid_or_our_error(estimate)
         if result is not None:
             assert np.all(np.isfinite(result.as_quat()))

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import data, filters, metrics, prepare
+from alohamora_lib import data, estimators as filters, metrics, prepare
 from alohamora_lib.errors import AlohamoraDataError
-from alohamora_lib.madgwick import DEFAULT_BETA, madgwick
-from alohamora_lib.mahony import DEFAULT_KI, DEFAULT_KP, mahony
+from alohamora_lib.estimators.madgwick import DEFAULT_BETA, madgwick
+from alohamora_lib.estimators.mahony import DEFAULT_KI, DEFAULT_KP, mahony
 from motion import jittered_time, moving_session as tumbling
 from alohamora_lib.rotations import from_euler_zyx, up_in_body
 
@@ -20,11 +20,11 @@ def constant(rot: Rotation, n: int) -> Rotation:
 
 
 def run_madgwick(t, gyro, accel, initial=None, **kw):
-    return madgwick(t, gyro, accel, kw.get("beta", DEFAULT_BETA), initial)
+    return madgwick(t, gyro, accel, beta=kw.get("beta", DEFAULT_BETA), initial=initial)
 
 
 def run_mahony(t, gyro, accel, initial=None, **kw):
-    return mahony(t, gyro, accel, kw.get("kp", DEFAULT_KP), kw.get("ki", DEFAULT_KI), initial)
+    return mahony(t, gyro, accel, kp=kw.get("kp", DEFAULT_KP), ki=kw.get("ki", DEFAULT_KI), initial=initial)
 
 
 FILTERS = {"madgwick": run_madgwick, "mahony": run_mahony}
@@ -38,9 +38,9 @@ def test_zero_gain_equals_gyro_integration_at_a_constant_rate(rate):
     gyro = np.tile(rate, (t.size, 1))
     accel = np.tile([1.0, -2.0, 9.0], (t.size, 1))  # inconsistent with the motion: must be ignored
     start = Rotation.from_euler("xyz", [0.3, -0.2, 1.0])
-    ref = filters.integrate_gyro(t, gyro, start)
+    ref = filters.integrate_gyro(t, gyro, initial=start)
     exact = start * Rotation.from_rotvec(np.outer(t, rate))
-    for est in (madgwick(t, gyro, accel, 0.0, start), mahony(t, gyro, accel, 0.0, 0.0, start)):
+    for est in (madgwick(t, gyro, accel, beta=0.0, initial=start), mahony(t, gyro, accel, kp=0.0, ki=0.0, initial=start)):
         assert len(est) == t.size
         assert metrics.rotation_error(est, ref).max() < 1e-8
         assert metrics.rotation_error(est, exact).max() < 1e-6
@@ -51,7 +51,7 @@ def test_a_zero_accelerometer_sample_skips_the_correction(name):
     t, gyro, _, truth = tumbling(300)
     zero = np.zeros((t.size, 3))
     est = FILTERS[name](t, gyro, zero, truth[0])
-    assert metrics.rotation_error(est, filters.integrate_gyro(t, gyro, truth[0])).max() < 1e-8
+    assert metrics.rotation_error(est, filters.integrate_gyro(t, gyro, initial=truth[0])).max() < 1e-8
 
 
 # --- the gravity correction: convergence, tracking, frames ------------------------------------
@@ -76,7 +76,7 @@ def test_a_static_tilted_rig_converges_to_the_accelerometer_tilt(name, roll, pit
 def test_default_start_is_the_first_accelerometer_tilt(name):
     t, gyro, accel, truth = tumbling(200)
     est = FILTERS[name](t, gyro, accel)
-    assert metrics.rotation_error(est[:1], filters.accel_tilt(accel[:1])).max() < 1e-9
+    assert metrics.rotation_error(est[:1], filters.tilt_from_gravity(accel[:1])).max() < 1e-9
 
 
 @pytest.mark.parametrize("name", FILTERS)
@@ -93,7 +93,7 @@ def test_tracks_a_tumbling_motion_from_a_wrong_start(name):
 def test_gravity_bounds_the_tilt_drift_of_a_biased_gyro(name):
     t, gyro, accel, truth = tumbling(3000)
     biased = gyro + [0.03, -0.02, 0.01]
-    gyro_only = metrics.tilt_error(filters.integrate_gyro(t, biased, truth[0]), truth)
+    gyro_only = metrics.tilt_error(filters.integrate_gyro(t, biased, initial=truth[0]), truth)
     fused = metrics.tilt_error(FILTERS[name](t, biased, accel, truth[0]), truth)
     assert gyro_only[-1] > 20
     assert fused[-500:].max() < 2.5
@@ -132,11 +132,11 @@ def test_without_the_integral_term_a_bias_leaves_a_steady_tilt_offset():
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
     level = constant(Rotation.identity(), t.size)
     kp = 1.0
-    p_only = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp, 0.0, Rotation.identity()), level)
+    p_only = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp=kp, ki=0.0, initial=Rotation.identity()), level)
     # steady state of the P loop: sin(offset before the correction) = |b| / kp, and the
     # correction then removes b dt of it (the gyro's drift over one step)
     assert p_only[-1] == pytest.approx(np.degrees(np.arcsin(0.02 / kp) - 0.02 * 0.01), rel=1e-6)
-    pi = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp, 0.3, Rotation.identity()), level)
+    pi = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp=kp, ki=0.3, initial=Rotation.identity()), level)
     assert pi[-1] < 1e-3
 
 
@@ -145,7 +145,7 @@ def test_mahony_starts_from_a_given_bias():
     bias = np.array([0.1, -0.2, 0.3])
     gyro = np.tile(bias, (t.size, 1))
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
-    est = mahony(t, gyro, accel, 0.0, 0.0, Rotation.identity(), bias=bias)
+    est = mahony(t, gyro, accel, kp=0.0, ki=0.0, initial=Rotation.identity(), bias=bias)
     assert metrics.rotation_error(est, constant(Rotation.identity(), t.size)).max() < 1e-9
 
 
@@ -214,7 +214,7 @@ def test_both_beat_gyro_integration_on_the_default_data(default_root):
             prep = prepare(data.load_dataset(n, default_root))
         start = prep.truth[0]
         tilt = {name: metrics.tilt_error(est, prep.truth, prep.in_gap).mean() for name, est in {
-            "gyro": filters.integrate_gyro(prep.t, prep.gyro, start),
+            "gyro": filters.integrate_gyro(prep.t, prep.gyro, initial=start),
             "madgwick": madgwick(prep.t, prep.gyro, prep.accel, initial=start),
             "mahony": mahony(prep.t, prep.gyro, prep.accel, initial=start),
         }.items()}

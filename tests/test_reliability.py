@@ -19,7 +19,7 @@ def outcome_of(case, tmp_path):
 def test_each_case_ends_as_promised(case, tmp_path):
     outcome = outcome_of(case, tmp_path)
     assert outcome.kind == case.expected, outcome
-    if outcome.kind in ("error", "repaired", "fallback"):
+    if outcome.kind in ("error", "repaired", "fallback", "warned"):
         assert len(outcome.message) > 20 and "Traceback" not in outcome.message
 
 

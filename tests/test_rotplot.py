@@ -4,7 +4,7 @@ import pytest
 from PIL import Image
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import animation, rotplot
+from alohamora_lib.viz import animation, rotplot
 
 
 def test_the_box_turns_with_the_rotation():

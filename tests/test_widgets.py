@@ -3,13 +3,13 @@ import matplotlib
 import numpy as np
 import pytest
 
-from alohamora_lib.filters import alpha_for
+from alohamora_lib import alpha_for
 
 
 @pytest.fixture(scope="module")
 def explorer(default_root):
     matplotlib.use("module://ipympl.backend_nbagg")
-    from alohamora_lib.widgets import Explorer
+    from alohamora_lib.viz.widgets import Explorer
     try:
         yield Explorer(default_root)
     finally:

@@ -4,12 +4,12 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-#: One colour per method, the same in every figure.
-COLORS = {"vicon": "black", "gyro": "tab:blue", "accel": "tab:orange", "complementary": "tab:green",
-          "complementary_euler": "tab:purple", "gyro_euler": "tab:red"}
-LABELS = {"vicon": "Vicon (truth)", "gyro": "gyro integration", "accel": "accelerometer tilt",
-          "complementary": "complementary filter", "complementary_euler": "complementary (Euler form)",
-          "gyro_euler": "naive Euler-rate integration"}
+from ..estimators import ESTIMATORS
+
+#: One colour per method, the same in every figure: the truth's, then the registry's.
+COLORS = {"vicon": "black", **{name: e.color for name, e in ESTIMATORS.items()}}
+#: One label per method.
+LABELS = {"vicon": "Vicon (truth)", **{name: e.label for name, e in ESTIMATORS.items()}}
 ANGLES = ("roll", "pitch", "yaw")
 
 

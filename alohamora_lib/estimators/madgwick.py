@@ -55,7 +55,7 @@ up, so heading is never corrected: it comes from the gyro, as in the complementa
 
 Discretisation (what the code does at sample :math:`k`, :math:`\\Delta t_k = t_k - t_{k-1}`):
 
-1. **predict** with the gyro, exactly as :func:`~alohamora_lib.filters.integrate_gyro`
+1. **predict** with the gyro, exactly as :func:`~alohamora_lib.estimators.gyro.integrate_gyro`
    does: :math:`q^- = q_{k-1} \\otimes \\exp\\big(\\tfrac12 \\bar\\omega_k \\Delta t_k\\big)`,
    :math:`\\bar\\omega_k = (\\omega_{k-1} + \\omega_k)/2` (the closed form of the gyro term
    for a constant rate over the step);
@@ -89,8 +89,8 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .errors import AlohamoraDataError
-from .filters import _check_inputs, _increments, _initial
+from ..constants import ACCEL_NEAR_ZERO
+from .common import check_gain, check_inputs, coast, increments, start_attitude
 
 #: Gain of the gravity step, rad/s: the rate at which the accelerometer may turn the estimate.
 #: Tuned on the six course training sets (see the module docstring and ``benchmarks/tuning.py``):
@@ -98,12 +98,7 @@ from .filters import _check_inputs, _increments, _initial
 DEFAULT_BETA = 0.175
 
 
-def _check_beta(beta):
-    if not (np.isfinite(beta) and beta >= 0):
-        raise AlohamoraDataError(f"beta is a rate in rad/s and must be finite and >= 0, got {beta}")
-
-
-def madgwick(t, gyro, accel, beta: float = DEFAULT_BETA, initial: Rotation | None = None) -> Rotation:
+def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | None = None, valid=None) -> Rotation:
     """Madgwick's gradient-descent filter: gyro prediction, one fixed-length gravity step per sample.
 
     .. math:: \\dot q = \\tfrac12\\, q \\otimes (0, \\omega) - \\beta\\,\\nabla f / \\lVert \\nabla f \\rVert,
@@ -121,10 +116,13 @@ def madgwick(t, gyro, accel, beta: float = DEFAULT_BETA, initial: Rotation | Non
         Specific force, body frame; points **up** at rest (+g along the body's up). Only its
         direction is used; a zero sample skips the correction.
     beta : float >= 0, rad/s
-        Gravity gain; 0 is pure gyro integration.
+        Gravity gain, per second (each step moves at most ``beta * dt`` along the gradient,
+        so the same beta means the same filter at any rate); 0 is pure gyro integration.
     initial : Rotation, optional
         Body-to-world attitude at ``t[0]``; by default the accelerometer tilt of the first
-        sample with yaw 0 (:func:`~alohamora_lib.filters.accel_tilt`).
+        sample with yaw 0.
+    valid : (N,) bool array, optional
+        False where the gyro is known to be wrong: its rate is taken as zero there.
 
     Returns
     -------
@@ -137,12 +135,12 @@ def madgwick(t, gyro, accel, beta: float = DEFAULT_BETA, initial: Rotation | Non
         If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
         ``(N, 3)``, ``(N, 3)``, or ``beta`` is negative or not finite.
     """
-    t, (gyro, accel) = _check_inputs(t, ("gyro", gyro), ("accel", accel))
-    _check_beta(beta)
-    start = _initial(initial, accel).as_quat()
-    steps = _increments(t, gyro)            # (N, 4) scalar-last exp(w_bar dt / 2), vectorised
+    t, gyro, accel = check_inputs(t, gyro, accel)
+    beta = check_gain("beta", beta, "rad/s")
+    start = start_attitude(initial, accel).as_quat()
+    steps = increments(t, coast(gyro, valid))           # (N, 4) scalar-last exp(w_bar dt / 2), vectorised
     norm = np.linalg.norm(accel, axis=1)
-    ok = norm > 1e-9
+    ok = norm > ACCEL_NEAR_ZERO
     unit = np.zeros_like(accel)
     unit[ok] = accel[ok] / norm[ok, None]
     step_len = np.zeros(t.size)

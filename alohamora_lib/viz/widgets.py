@@ -3,7 +3,7 @@
 In a notebook::
 
     %matplotlib widget
-    from alohamora_lib.widgets import Explorer
+    from alohamora_lib.viz.widgets import Explorer
     Explorer().widget
 
 The controls are a set selector, a time-constant slider (log-spaced, seconds, with the
@@ -22,19 +22,20 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from . import metrics
-from .align import Prepared, prepare
-from .data import find_datasets, load_dataset
-from .errors import DataRepairWarning
-from .filters import DEFAULT_ALPHA, alpha_for, complementary_from_gyro, time_constant
-from .pipeline import euler_degrees, run_estimators
+from .. import metrics
+from ..constants import COURSE_DT
+from ..data import Prepared, find_datasets, load_dataset
+from ..errors import DataRepairWarning
+from ..estimators import DEFAULT_ALPHA, alpha_for, complementary_from_gyro, time_constant
+from ..pipeline import euler_degrees, run_estimators
+from ..preparation import prepare
 from .plotting import ANGLES, COLORS, LABELS
 from .rotplot import rotplot, update_box
 
 #: Time constants (s) of the error-vs-alpha curves.
 CURVE_TAUS = np.geomspace(0.02, 5.0, 24)
-#: Nominal IMU sample period (s) used to turn a time constant into alpha.
-DT = 0.01
+#: The course's sample period (s), at which the handout's alpha is meant.
+DT = COURSE_DT
 PANELS = ("gyro", "accel", "complementary", "vicon")
 
 
@@ -57,8 +58,8 @@ def _load(number, root) -> _SetCache:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DataRepairWarning)  # counted in prep.repairs, shown in the readout
         prep = prepare(load_dataset(number, root))
-    est = run_estimators(prep, DEFAULT_ALPHA)
-    curve = np.array([np.nanmean(_tilt_series(complementary_from_gyro(est["gyro"], prep.accel, alpha_for(tau, DT)),
+    est = run_estimators(prep, alpha=DEFAULT_ALPHA)
+    curve = np.array([np.nanmean(_tilt_series(complementary_from_gyro(prep.t, est["gyro"], prep.accel, tau=tau),
                                               prep)) for tau in CURVE_TAUS])
     est["vicon"] = prep.truth
     euler = {k: euler_degrees(v) for k, v in est.items()}
@@ -249,7 +250,7 @@ class Explorer:
         """Recompute the complementary filter for time constant ``tau`` (s) and update its artists."""
         cache = self.current
         prep = cache.prep
-        comp = complementary_from_gyro(cache.estimates["gyro"], prep.accel, alpha_for(tau, DT))
+        comp = complementary_from_gyro(prep.t, cache.estimates["gyro"], prep.accel, tau=tau)
         cache.estimates["complementary"] = comp
         cache.euler["complementary"] = euler_degrees(comp)
         cache.tilt["complementary"] = _tilt_series(comp, prep)

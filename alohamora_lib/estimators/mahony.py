@@ -40,7 +40,7 @@ Discretisation (what the code does at sample :math:`k`, :math:`\\Delta t_k = t_k
 1. **predict** with the bias-corrected gyro, integrated exactly over the step:
    :math:`q^- = q_{k-1} \\otimes \\exp\\big(\\tfrac12 (\\bar\\omega_k - b)\\Delta t_k\\big)`,
    :math:`\\bar\\omega_k = (\\omega_{k-1} + \\omega_k)/2` (as in
-   :func:`~alohamora_lib.filters.integrate_gyro`);
+   :func:`~alohamora_lib.estimators.gyro.integrate_gyro`);
 2. **error** from the prediction and the current sample: :math:`e = \\hat a_k \\times v_{est}(q^-)`;
 3. **correct** the attitude, :math:`q_k = q^- \\otimes \\exp\\big(\\tfrac12 k_P e\\,\\Delta t_k\\big)`,
    and the bias, :math:`b \\leftarrow b - k_I e\\,\\Delta t_k`.
@@ -80,8 +80,9 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .errors import AlohamoraDataError
-from .filters import _check_inputs, _initial
+from ..constants import ACCEL_NEAR_ZERO
+from ..errors import AlohamoraDataError
+from .common import check_gain, check_inputs, coast, start_attitude
 
 #: Proportional gain, 1/s (crossover frequency, time constant 1/kp = 0.25 s). Tuned by
 #: leave-one-set-out on the six course training sets; see the module docstring.
@@ -89,11 +90,6 @@ DEFAULT_KP = 4.0
 #: Integral gain, 1/s² (gyro-bias learning). Zero is best on the course data, whose bias is
 #: removed at start-up; see the module docstring for the numbers.
 DEFAULT_KI = 0.0
-
-
-def _check_gain(name, value):
-    if not (np.isfinite(value) and value >= 0):
-        raise AlohamoraDataError(f"{name} must be finite and >= 0, got {value}")
 
 
 def _turn(w, x, y, z, rx, ry, rz):
@@ -112,8 +108,8 @@ def _turn(w, x, y, z, rx, ry, rz):
             w * sz + x * sy - y * sx + z * c)
 
 
-def mahony(t, gyro, accel, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initial: Rotation | None = None,
-           bias: np.ndarray | None = None, return_bias: bool = False):
+def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initial: Rotation | None = None,
+           valid=None, bias: np.ndarray | None = None, return_bias: bool = False):
     """Mahony's explicit complementary filter with gyro-bias estimation.
 
     .. math:: e = \\hat a \\times R^T e_z, \\quad \\dot b = -k_I e, \\quad
@@ -136,7 +132,9 @@ def mahony(t, gyro, accel, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initi
         Integral gain of the bias estimate; 0 holds the bias at its start value.
     initial : Rotation, optional
         Body-to-world attitude at ``t[0]``; by default the accelerometer tilt of the first
-        sample with yaw 0 (:func:`~alohamora_lib.filters.accel_tilt`).
+        sample with yaw 0.
+    valid : (N,) bool array, optional
+        False where the gyro is known to be wrong: its rate is taken as zero there.
     bias : (3,) array, rad/s, optional
         Gyro bias estimate at ``t[0]`` (body frame); zero by default.
     return_bias : bool
@@ -155,17 +153,18 @@ def mahony(t, gyro, accel, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initi
         If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
         ``(N, 3)``, ``(N, 3)``, or a gain is negative or not finite.
     """
-    t, (gyro, accel) = _check_inputs(t, ("gyro", gyro), ("accel", accel))
-    _check_gain("kp", kp)
-    _check_gain("ki", ki)
+    t, gyro, accel = check_inputs(t, gyro, accel)
+    gyro = coast(gyro, valid)
+    kp = check_gain("kp", kp, "1/s")
+    ki = check_gain("ki", ki, "1/s²")
     b0 = np.zeros(3) if bias is None else np.asarray(bias, dtype=float)
     if b0.shape != (3,) or not np.all(np.isfinite(b0)):
         raise AlohamoraDataError(f"bias must be a finite (3,) array in rad/s, got {b0!r}")
-    start = _initial(initial, accel).as_quat()
+    start = start_attitude(initial, accel).as_quat()
     dt = np.diff(t)
     mean_rate = 0.5 * (gyro[1:] + gyro[:-1])
     norm = np.linalg.norm(accel, axis=1)
-    ok = norm > 1e-9
+    ok = norm > ACCEL_NEAR_ZERO
     unit = np.zeros_like(accel)
     unit[ok] = accel[ok] / norm[ok, None]
     x, y, z, w = (float(c) for c in start)

@@ -1,0 +1,217 @@
+"""The complementary filter: gyro for fast motion, gravity for slow tilt.
+
+Its one parameter is a **time constant** ``tau`` (s): motion faster than ``tau`` is
+believed from the gyro, slower tilt from gravity. Each step's gyro weight follows from
+that step's own sample period,
+
+.. math:: \\alpha_k = \\frac{\\tau}{\\tau + \\Delta t_k},
+
+so one ``tau`` means the same filter at 50 Hz, 1000 Hz or on irregular timestamps. The
+handout's per-sample ``alpha`` is accepted too, as its equivalent at the course rig's
+100 Hz: ``tau = alpha * 0.01 / (1 - alpha)`` (:func:`time_constant`).
+
+Choosing tau
+------------
+``tau`` should be about the time over which the gyro's own errors (bias, scale error,
+noise integrated into angle) grow as large as the accelerometer's short-term errors
+(linear acceleration, vibration). The course rig's raw gyro is poor (scale 5-9 % off,
+dropouts): its best ``tau`` is 0.24 s (:data:`DEFAULT_TAU`); repaired, 1.24 s
+(``repair.REPAIRED_TAU``). A calibrated modern MEMS IMU (a phone, a flight controller)
+does best with 1-5 s. With ground truth, sweep it: ``benchmarks/accuracy.py --sweep``
+does this for the course sets, ``benchmarks/rates.py`` for a simulated modern IMU.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..constants import COURSE_DT, GRAVITY
+from ..errors import AlohamoraDataError
+from ..rotations import UP, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply, quat_rotate
+from .common import (check_gain, check_inputs, check_weight, linear_recursion, start_attitude, tilt_from_gravity,
+                     unit_vectors, valid_mask)
+from .gyro import integrate_gyro
+from .rest import online_gyro_bias
+
+
+def time_constant(alpha: float, dt: float = COURSE_DT) -> float:
+    """Time constant tau = alpha*dt/(1-alpha), s, of a per-sample gyro weight ``alpha`` at sample period ``dt``."""
+    return np.inf if alpha >= 1 else alpha * dt / (1 - alpha)
+
+
+def alpha_for(tau: float, dt: float = COURSE_DT) -> float:
+    """The per-sample gyro weight whose time constant at sample period ``dt`` is ``tau`` s (inverse of :func:`time_constant`)."""
+    return 1.0 if np.isinf(tau) else tau / (tau + dt)
+
+
+#: The handout's gyro weight per sample at the course's 100 Hz, one value for every set.
+#:
+#: Chosen on the six course training sets: the mean tilt error against Vicon over
+#: alpha = 0.90 ... 0.97 is 1.72, 1.67, 1.64, 1.61, 1.59, **1.57**, 1.59 degrees
+#: (``python benchmarks/accuracy.py --sweep``); chosen leave-one-set-out it is 0.955-0.965.
+DEFAULT_ALPHA = 0.96
+#: Default time constant, s: :data:`DEFAULT_ALPHA` at 100 Hz. Short, because the course
+#: rig's raw gyro is poor; see "Choosing tau" above for other sensors.
+DEFAULT_TAU = round(time_constant(DEFAULT_ALPHA), 6)
+#: Time constant where the gyro is known to be faulty (``valid`` False). Through a dropout
+#: the gyro says nothing, so gravity must steer tilt quickly: as on raw data, 0.24 s. On the
+#: repaired course sets it lowers the mean tilt error from 1.09 to 1.02 degrees against
+#: keeping the clean-gyro time constant through the dropouts.
+FAULT_TAU = DEFAULT_TAU
+#: Acceleration gate, as a fraction of g: the accelerometer is fully trusted while its
+#: magnitude is within ``gate * g`` of g, not at all beyond ``2 * gate * g``, linearly between
+#: (the correction's weight). A burst of linear acceleration then cannot tilt the estimate.
+#: On the course sets (hand-held, under 1.5 g) it changes the mean tilt error by < 0.005 deg
+#: (gate None, 1, 0.5, 0.3: 1.573, 1.573, 1.573, 1.572; 0.2: 1.577; 0.1: 1.645).
+DEFAULT_GATE = 0.3
+
+
+def resolve_tau(tau: float | None, alpha: float | None) -> float:
+    """The time constant meant by ``tau`` (s) or the handout's ``alpha`` (100 Hz); giving both is an error."""
+    if tau is not None and alpha is not None:
+        raise AlohamoraDataError(f"give tau (s) or alpha (the gyro weight at 100 Hz), not both: tau={tau}, alpha={alpha}")
+    if alpha is not None:
+        return time_constant(check_weight("alpha", alpha))
+    if tau is None:
+        return DEFAULT_TAU
+    if not isinstance(tau, (int, float, np.floating, np.integer)) or np.isnan(tau) or tau < 0:
+        raise AlohamoraDataError(f"tau is a time constant in s and must be >= 0, got {tau}")
+    return float(tau)
+
+
+def step_weights(t: np.ndarray, tau: float) -> np.ndarray:
+    """``(N,)`` gyro weight of each step, :math:`\\tau / (\\tau + \\Delta t_k)`; the first is 1 (the start is given)."""
+    dt = np.diff(t, prepend=t[0])
+    if np.isinf(tau):
+        return np.ones(t.size)
+    return np.divide(tau, tau + dt, out=np.ones(t.size), where=(tau + dt) > 0)
+
+
+def accel_trust(accel: np.ndarray, gate: float | None) -> np.ndarray:
+    """``(N,)`` in [0, 1]: how far to trust each accelerometer sample, by how far ``|a|`` is from g (see :data:`DEFAULT_GATE`)."""
+    if gate is None:
+        return np.ones(len(accel))
+    gate = check_gain("gate", gate, "fractions of g")
+    off = np.abs(np.linalg.norm(accel, axis=1) / GRAVITY - 1.0)
+    if gate == 0:
+        return (off == 0).astype(float)
+    return np.clip(2.0 - off / gate, 0.0, 1.0)
+
+
+def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | None = None,
+                  initial: Rotation | None = None, valid=None, offline: bool = False,
+                  gate: float | None = DEFAULT_GATE, bias: str | None = None,
+                  fault_tau: float = FAULT_TAU) -> Rotation:
+    """Complementary filter on the rotation: gyro for fast motion, gravity for slow tilt.
+
+    The direction of gravity in the body frame, :math:`h_k`, is filtered:
+
+    .. math:: h_k = \\alpha_k\\,A_k\\,h_{k-1} + (1 - \\alpha_k)\\,\\frac{a_k}{\\lVert a_k\\rVert},
+              \\qquad \\alpha_k = \\frac{\\tau}{\\tau + \\Delta t_k}
+
+    where :math:`A_k` carries :math:`h` along with the gyro's rotation over the step.
+    :math:`\\alpha` is the weight of the **gyro path**: tau = inf (alpha = 1) is pure gyro
+    integration, tau = 0 (alpha = 0) pure accelerometer tilt. The seed report names alpha
+    the other way round (its alpha is the accelerometer weight, 1 - ours).
+
+    The attitude is the gyro-integrated one, :math:`P_k`, turned by the smallest rotation
+    that makes its "up" agree with :math:`h_k`; heading comes from the gyro alone. In the
+    gyro's world frame the recursion is a plain moving average of
+    :math:`u_k = P_k a_k / \\lVert a_k\\rVert`, computed as one vectorised scan (no loop over samples).
+
+    Parameters
+    ----------
+    t : (N,) array, s
+    gyro : (N, 3) array, rad/s, body frame
+    accel : (N, 3) array, m/s², body frame (points up at rest)
+    tau : float, s
+        Time constant (default :data:`DEFAULT_TAU`); see the module's "Choosing tau".
+    alpha : float in [0, 1]
+        Instead of ``tau``: the handout's gyro weight per sample, meant at 100 Hz.
+    initial : Rotation, optional
+        Attitude at ``t[0]``; by default the accelerometer tilt of the first sample, yaw 0.
+    valid : (N,) bool array, optional
+        False where the gyro is known to be wrong: the filter holds its attitude there and
+        coasts on the accelerometer with time constant ``fault_tau``.
+    offline : bool
+        Run the same recursion backwards too and average: zero phase, no lag, but it needs
+        the whole record (for analysing a recording afterwards, not for flying).
+    gate : float or None
+        Acceleration gate (fraction of g, :func:`accel_trust`); None trusts every sample.
+        A zero accelerometer reading (free fall) never contributes.
+    bias : None or "rest"
+        With ``"rest"``, the gyro bias is learnt online wherever the IMU rests
+        (:func:`~alohamora_lib.estimators.rest.online_gyro_bias`) and subtracted. Off by
+        default: on the course data, whose bias is taken at the start, it changes nothing.
+    fault_tau : float, s
+        Time constant through gyro faults.
+
+    Returns
+    -------
+    Rotation of length N, body to world.
+    """
+    t, gyro, accel = check_inputs(t, gyro, accel)
+    tau = resolve_tau(tau, alpha)
+    if bias == "rest":
+        gyro = gyro - online_gyro_bias(t, gyro, accel)
+    elif bias is not None:
+        raise AlohamoraDataError(f"bias must be None or 'rest', got {bias!r}")
+    gyro_only = integrate_gyro(t, gyro, initial=start_attitude(initial, accel), valid=valid)
+    return complementary_from_gyro(t, gyro_only, accel, tau=tau, offline=offline, valid=valid, gate=gate,
+                                   fault_tau=fault_tau)
+
+
+def complementary_from_gyro(t, gyro_only: Rotation, accel: np.ndarray, *, tau: float = DEFAULT_TAU,
+                            offline: bool = False, valid=None, gate: float | None = DEFAULT_GATE,
+                            fault_tau: float = FAULT_TAU) -> Rotation:
+    """:func:`complementary` given the gyro-integrated attitude ``(N,)``: lets a caller reuse it across time constants."""
+    t = np.asarray(t, dtype=float)
+    measured, ok = unit_vectors(np.asarray(accel, dtype=float))
+    step_gain = 1.0 - step_weights(t, tau)  # 1 - alpha_k, from the step's own dt
+    valid = valid_mask(valid, t.size)
+    if valid is not None:
+        step_gain[~valid] = 1.0 - step_weights(t, resolve_tau(fault_tau, None))[~valid]
+    trust = accel_trust(accel, gate) * ok
+    gain = step_gain * trust
+    gain[0] = 0.0  # the start attitude is given: the first correction comes with the second sample
+    q = gyro_only.as_quat()
+    u_world = quat_rotate(q, measured)
+    # h_world_k = (1 - g_k) h_world_(k-1) + g_k u_k, from the initial attitude's up (UP)
+    h_world = linear_recursion(1.0 - gain, gain[:, None] * u_world, UP)
+    if offline:  # the same recursion backwards in time, from the last sample's own reading
+        back = (np.r_[step_gain[1:], 0.0] * trust)[::-1]
+        last = u_world[-1] if ok[-1] else h_world[-1]
+        h_world = 0.5 * (h_world + linear_recursion(1.0 - back, back[:, None] * u_world[::-1], last)[::-1])
+    h_body = quat_rotate(q, h_world, inverse=True)
+    h_body /= np.linalg.norm(h_body, axis=1, keepdims=True)
+    gyro_up = quat_rotate(q, np.broadcast_to(UP, h_body.shape), inverse=True)
+    # gyro_only * correction, on quaternion arrays: scipy's Rotation objects are much slower here
+    return Rotation.from_quat(quat_multiply(q, minimal_rotation_quat(h_body, gyro_up)))
+
+
+def complementary_euler(t, gyro, accel, *, tau: float | None = None, alpha: float | None = None,
+                        initial: Rotation | None = None, valid=None) -> Rotation:
+    """The seed's per-axis form: each Euler angle filtered on its own.
+
+    .. math:: \\phi_k = \\alpha_k(\\phi_{k-1} + \\omega_x\\Delta t) + (1-\\alpha_k)\\,\\phi^{acc}_k,
+              \\quad \\theta_k \\text{ likewise with } \\omega_y, \\quad \\psi_k = \\psi_{k-1} + \\omega_z\\Delta t
+
+    It treats body rates as Euler-angle rates and ignores that roll wraps at ±180°,
+    so it fails under large, combined rotations; kept as the lessons' foil. Where
+    ``valid`` is False the rates are taken as zero.
+    """
+    t, gyro, accel = check_inputs(t, gyro, accel)
+    valid = valid_mask(valid, t.size)
+    if valid is not None:
+        gyro = np.where(valid[:, None], gyro, 0.0)
+    weight = step_weights(t, resolve_tau(tau, alpha))
+    start = euler_zyx(start_attitude(initial, accel))[0]
+    tilt = euler_zyx(tilt_from_gravity(accel))
+    dt = np.diff(t, prepend=t[0])
+    angles = np.empty((t.size, 3))
+    drive = weight[:, None] * gyro[:, :2] * dt[:, None] + (1 - weight[:, None]) * tilt[:, :2]
+    drive[0] = start[:2]
+    weight[0] = 0.0
+    angles[:, :2] = linear_recursion(weight, drive, np.zeros(2))
+    angles[:, 2] = start[2] + np.cumsum(gyro[:, 2] * dt)
+    return from_euler_zyx(*angles.T)

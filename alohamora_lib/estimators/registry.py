@@ -1,0 +1,59 @@
+"""The one list of estimators: name -> function, label and colour, in the order they are taught.
+
+The command line, ``report``, the pipeline, the benchmarks and the figures all follow it:
+add an estimator here and it appears everywhere.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Callable
+
+from scipy.spatial.transform import Rotation
+
+from .complementary import complementary, complementary_euler
+from .gyro import integrate_gyro, integrate_gyro_euler
+from .madgwick import madgwick
+from .mahony import mahony
+from .tilt import accel_tilt
+
+
+@dataclass(frozen=True)
+class Estimator:
+    """One estimator: ``run(t, gyro, accel, *, initial=None, valid=None, **params) -> Rotation``.
+
+    ``time_constant`` says whether it takes ``tau=``/``alpha=``; ``realtime`` is False for
+    a filter that needs the whole record.
+    """
+
+    name: str
+    label: str
+    color: str
+    run: Callable[..., Rotation] = field(repr=False)
+    time_constant: bool = False
+    realtime: bool = True
+
+
+ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
+    Estimator("gyro", "gyro integration", "tab:blue", integrate_gyro),
+    Estimator("accel", "accelerometer tilt", "tab:orange", accel_tilt),
+    Estimator("complementary", "complementary filter", "tab:green", complementary, time_constant=True),
+    Estimator("madgwick", "Madgwick filter", "tab:brown", madgwick),
+    Estimator("mahony", "Mahony filter", "tab:cyan", mahony),
+    Estimator("complementary_offline", "complementary, offline (zero-phase)", "tab:olive",
+              partial(complementary, offline=True), time_constant=True, realtime=False),
+    Estimator("complementary_euler", "complementary (Euler form)", "tab:purple", complementary_euler,
+              time_constant=True),
+    Estimator("gyro_euler", "naive Euler-rate integration", "tab:red", integrate_gyro_euler),
+)}
+
+#: The three methods of the assignment, in the order they are taught.
+METHODS = ("gyro", "accel", "complementary")
+
+
+def estimator(name: str) -> Estimator:
+    """The registered estimator called ``name``, or a ValueError listing the names."""
+    try:
+        return ESTIMATORS[name]
+    except KeyError:
+        raise ValueError(f"no estimator {name!r}; choose from {list(ESTIMATORS)}") from None

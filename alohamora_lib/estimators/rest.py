@@ -1,0 +1,83 @@
+"""Finding rest: where the gyro and the accelerometer are both quiet, and what the gyro reads there.
+
+A still IMU's gyro reads its bias. The course data rests only at the start, but any
+recording may rest anywhere (a phone put down, a drone on the ground between flights):
+:func:`rest_mask` finds every such stretch, :func:`gyro_bias_at_rest` averages the gyro
+over them (offline), and :func:`online_gyro_bias` follows the bias as rests come (causal:
+each sample uses only what came before it, as a real-time filter must).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .common import check_inputs, linear_recursion
+
+#: Length of the trailing window over which rest is judged, s.
+REST_WINDOW = 0.5
+#: Largest standard deviation of each gyro axis over the window at rest, rad/s (~1.7 deg/s).
+REST_GYRO_STD = 0.03
+#: Largest standard deviation of each accelerometer axis over the window at rest, m/s².
+REST_ACCEL_STD = 0.15
+#: Time constant of the online bias estimate while at rest, s.
+REST_BIAS_TAU = 1.0
+
+
+def _trailing_std(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample: the standard deviation of ``x`` ``(N, 3)`` over ``(t_k - window, t_k]``, and the count."""
+    first = np.searchsorted(t, t - window, side="right")
+    c1 = np.vstack([np.zeros(3), np.cumsum(x, axis=0)])
+    c2 = np.vstack([np.zeros(3), np.cumsum(x * x, axis=0)])
+    idx = np.arange(1, t.size + 1)
+    n = (idx - first)[:, None].astype(float)
+    mean = (c1[idx] - c1[first]) / n
+    var = (c2[idx] - c2[first]) / n - mean ** 2
+    return np.sqrt(np.maximum(var, 0.0)), n[:, 0]
+
+
+def rest_mask(t, gyro, accel, *, window: float = REST_WINDOW, gyro_std: float = REST_GYRO_STD,
+              accel_std: float = REST_ACCEL_STD) -> np.ndarray:
+    """``(N,)`` bool: True where the trailing ``window`` s of both gyro and accelerometer are quiet.
+
+    Quiet means every axis's standard deviation over the window is below ``gyro_std`` (rad/s)
+    and ``accel_std`` (m/s²), and the window holds at least 5 samples. Causal: sample k is
+    judged on samples up to k.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(300) * 0.01
+    >>> gyro = np.zeros((300, 3)); gyro[150:, 0] = np.sin(t[150:] * 20)   # moves after 1.5 s
+    >>> accel = np.tile([0.0, 0.0, 9.81], (300, 1))
+    >>> mask = rest_mask(t, gyro, accel)
+    >>> bool(mask[100]), bool(mask[250])
+    (True, False)
+    """
+    t, gyro, accel = check_inputs(t, gyro, accel)
+    g_std, n = _trailing_std(t, gyro, window)
+    a_std, _ = _trailing_std(t, accel, window)
+    return (g_std.max(axis=1) < gyro_std) & (a_std.max(axis=1) < accel_std) & (n >= 5)
+
+
+def gyro_bias_at_rest(t, gyro, accel, **rest) -> np.ndarray | None:
+    """``(3,)`` rad/s: the mean gyro reading over every rest stretch of the recording, or None if it never rests.
+
+    Offline: uses the whole recording. ``rest`` goes to :func:`rest_mask`.
+    """
+    mask = rest_mask(t, gyro, accel, **rest)
+    return np.asarray(gyro, dtype=float)[mask].mean(axis=0) if mask.any() else None
+
+
+def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, **rest) -> np.ndarray:
+    """``(N, 3)`` rad/s: a causal bias estimate that learns only at rest.
+
+    .. math:: b_k = b_{k-1} + r_k\\,\\frac{\\Delta t_k}{\\tau + \\Delta t_k}\\,(\\omega_k - b_{k-1})
+
+    with :math:`r_k` = 1 at rest (:func:`rest_mask`), else 0: an exponential average of the
+    resting gyro, held while the body moves. ``start`` is the bias before the first sample
+    (zero by default).
+    """
+    t, gyro, accel = check_inputs(t, gyro, accel)
+    r = rest_mask(t, gyro, accel, **rest).astype(float)
+    dt = np.diff(t, prepend=t[0])
+    gain = r * dt / (tau + dt)
+    return linear_recursion(1.0 - gain, gain[:, None] * gyro, np.zeros(3) if start is None else start)

@@ -1,0 +1,86 @@
+"""The package's shape: no import cycle, display code imported only on demand, one list of estimators."""
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import alohamora_lib
+from alohamora_lib import ESTIMATORS
+from alohamora_lib.viz.plotting import COLORS, LABELS
+
+PACKAGE = Path(alohamora_lib.__file__).parent
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def imports_of(path: Path) -> set[str]:
+    """Modules of the package that ``path`` imports at module level or inside functions."""
+    name = module_name(path)
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            for alias in node.names:  # "from . import metrics" imports a module
+                candidate = f"{target}.{alias.name}"
+                found.add(candidate if (PACKAGE.parent / candidate.replace(".", "/")).with_suffix(".py").exists()
+                          or (PACKAGE.parent / candidate.replace(".", "/")).is_dir() else target)
+        elif isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+    return {m for m in found if m.startswith("alohamora_lib") and m != name}
+
+
+def find_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Every cycle a depth-first walk of ``graph`` (module -> modules it imports) meets."""
+    cycles, state = [], {}
+
+    def visit(node, stack):
+        state[node] = "open"
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == "open":
+                cycles.append(stack[stack.index(nxt):] + [nxt])
+            elif nxt not in state:
+                visit(nxt, stack + [nxt])
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    return cycles
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert find_cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c", "a"]]
+    assert find_cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_the_package_has_no_import_cycle():
+    graph = {module_name(p): imports_of(p) for p in PACKAGE.rglob("*.py")}
+    assert "alohamora_lib.estimators.common" in graph["alohamora_lib.estimators.complementary"]
+    cycles = find_cycles(graph)
+    assert not cycles, "import cycles: " + "; ".join(" -> ".join(c) for c in cycles)
+
+
+def test_importing_the_library_and_estimating_needs_no_display_packages():
+    code = ("import sys\n"
+            "for blocked in ('ipywidgets', 'ipympl', 'IPython', 'matplotlib'): sys.modules[blocked] = None\n"
+            "import numpy as np, alohamora_lib as al\n"
+            "t = np.arange(100) * 0.01; g = np.zeros((100, 3)); a = np.tile([0, 0, 9.81], (100, 1))\n"
+            "for e in al.ESTIMATORS.values(): e.run(t, g, a)\n"
+            "from alohamora_lib import cli, pipeline, preparation\n"
+            "print('ok')\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
+
+
+def test_every_estimator_has_a_colour_and_a_label_and_the_colours_differ():
+    assert set(ESTIMATORS) <= set(COLORS) and set(ESTIMATORS) <= set(LABELS)
+    assert len(set(COLORS.values())) == len(COLORS)
