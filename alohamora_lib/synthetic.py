@@ -196,3 +196,103 @@ def write_default_data(out: str | os.PathLike, seed: int = DEFAULT_SEED, force: 
     for number, train in DEFAULT_SETS:
         written += write_session(simulate(number, train=train, seed=seed), root)
     return written
+
+
+# --- any IMU at any rate ---------------------------------------------------------------------
+
+#: A cheap, uncalibrated MEMS IMU like the course rig's, in physical units: gyro noise
+#: density rad/s/sqrt(Hz), bias rad/s, bias drift rad/s (amplitude, over minutes), scale
+#: error per axis (the course rig's: the handout's constant is 5-9 % off); accelerometer
+#: noise density m/s²/sqrt(Hz). The scale error is what makes its best time constant short.
+CHEAP_IMU = {"gyro_noise": 2e-3, "gyro_bias": 0.02, "bias_drift": 0.01, "scale_error": (0.09, 0.05, -0.04),
+             "accel_noise": 3e-3}
+#: A calibrated modern MEMS IMU (a phone, a flight controller): a seconds-long best time constant.
+GOOD_IMU = {"gyro_noise": 1e-4, "gyro_bias": 0.002, "bias_drift": 0.001, "scale_error": (0.002, -0.002, 0.001),
+            "accel_noise": 1.5e-3}
+
+
+def _flips(rng, duration, rest, count):
+    """Smooth 360-degree roll flips: ``(centres s, widths s)``, the rates that need a 2000 deg/s gyro."""
+    centres = np.sort(rng.uniform(rest + 2.0, duration - 1.0, count))
+    return centres, rng.uniform(0.45, 0.6, count)
+
+
+def _flip_angle(t, centres, widths):
+    """Roll added by the flips, rad: each a smooth step of 2*pi over its width."""
+    t = np.asarray(t, float)[..., None]
+    x = np.clip((t - centres + widths / 2) / widths, 0.0, 1.0)
+    return 2 * np.pi * np.sum(x * x * x * (10 - 15 * x + 6 * x * x), axis=-1)
+
+
+def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEFAULT_SEED, sensor: dict | None = None,
+                 gyro_range: float = np.radians(2000.0), accel_range: float = 16 * GRAVITY, flips: int = 3,
+                 bursts: int = 8, burst_peak: float = 10 * GRAVITY, shake: float = 0.15 * GRAVITY,
+                 jitter: float = 0.01) -> "Prepared":
+    """A recording of any MEMS IMU at any rate: the same motion for the same ``seed``, whatever ``rate``.
+
+    The motion: a rest of 3 s, then tumbling (roll ±40°, pitch ±30°, yaw ±120°, 0.1-1.5 Hz),
+    ``flips`` fast 360° roll flips (peaks of 20-27 rad/s), the hand's shaking (linear
+    acceleration of up to about ``shake`` m/s², 0.5-3 Hz: what no gate can remove) and
+    ``bursts`` short half-sine bursts of linear acceleration up to ``burst_peak`` (m/s²,
+    0.05-0.25 s each). The
+    sensor (:data:`CHEAP_IMU` by default, or :data:`GOOD_IMU`): white noise given as a
+    density (so the per-sample noise grows with the rate, as in a real sensor), a gyro bias
+    that drifts slowly, a gyro scale error, and clipping at ``gyro_range`` (rad/s) and
+    ``accel_range`` (m/s²). Timestamps jitter by ``jitter`` of the period.
+
+    Returns
+    -------
+    Prepared
+        ``t`` (N,) s, ``gyro`` (N, 3) rad/s, ``accel`` (N, 3) m/s², ``truth`` the true
+        attitude; ``number`` None, ``source`` naming the simulation.
+    """
+    from .data import Prepared  # noqa: PLC0415  (data -> synthetic would be a cycle for the writer)
+
+    if not (np.isfinite(rate) and rate > 0 and duration > 0):
+        raise AlohamoraDataError(f"rate (Hz) and duration (s) must be positive, got {rate}, {duration}")
+    sensor = {**CHEAP_IMU, **(sensor or {})}
+    motion = np.random.default_rng(seed)            # the motion: the same at every rate
+    rest = 3.0
+    freq = motion.uniform(0.1, 1.5, size=(3, 3))
+    phase = motion.uniform(0, 2 * np.pi, size=(3, 3))
+    amp = np.radians([[25, 10, 5], [18, 8, 4], [80, 30, 10]])
+    centres, widths = _flips(motion, duration, rest, flips)
+    b_at = np.sort(motion.uniform(rest + 1.0, duration - 0.5, bursts))
+    b_len = motion.uniform(0.05, 0.25, bursts)
+    b_dir = motion.normal(size=(bursts, 3))
+    b_dir *= motion.uniform(0.3, 1.0, (bursts, 1)) * burst_peak / np.linalg.norm(b_dir, axis=1, keepdims=True)
+    s_freq = motion.uniform(0.5, 3.0, size=(3, 3))
+    s_phase = motion.uniform(0, 2 * np.pi, size=(3, 3))
+    s_amp = motion.uniform(0.2, 0.5, size=(3, 3)) * shake
+    drift_f = motion.uniform(0.005, 0.02, 3)
+    bias0 = motion.normal(0, sensor["gyro_bias"], 3)
+
+    def attitude(tt):
+        tt = np.asarray(tt, float)
+        env = _envelope(tt, rest, ramp=2.0)[..., None]
+        ang = env * np.sum(amp * (np.sin(2 * np.pi * freq * tt[..., None, None] + phase) - np.sin(phase)), axis=-1)
+        return from_euler_zyx(ang[..., 0] + _flip_angle(tt, centres, widths), ang[..., 1], ang[..., 2])
+
+    noise = np.random.default_rng([seed, int(round(rate * 1000))])   # the sensor's noise: its own per rate
+    n = int(duration * rate)
+    period = 1.0 / rate
+    t = np.arange(n) * period + noise.uniform(-jitter, jitter, n) * period
+    t[0] = 0.0
+    t = np.maximum.accumulate(t + np.arange(n) * 1e-12)
+    truth = attitude(t)
+    h = min(1e-4, period / 20)
+    body_rate = (attitude(t - h / 2).inv() * attitude(t + h / 2)).as_rotvec() / h
+    bias = bias0 + sensor["bias_drift"] * np.sin(2 * np.pi * drift_f * t[:, None])
+    gyro = body_rate * (1 + np.asarray(sensor["scale_error"])) + bias
+    gyro += noise.normal(0, sensor["gyro_noise"] * np.sqrt(rate), gyro.shape)
+    gyro = np.clip(gyro, -gyro_range, gyro_range)
+    lin = _envelope(t, rest, ramp=2.0)[:, None] * np.sum(s_amp * np.sin(2 * np.pi * s_freq * t[:, None, None]
+                                                                         + s_phase), axis=-1)
+    for c, w, d in zip(b_at, b_len, b_dir):
+        x = (t - c) / w
+        lin += np.where((x >= 0) & (x <= 1), np.sin(np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
+    accel = truth.inv().apply(lin + [0.0, 0.0, GRAVITY])
+    accel += noise.normal(0, sensor["accel_noise"] * np.sqrt(rate), accel.shape)
+    accel = np.clip(accel, -accel_range, accel_range)
+    return Prepared(None, t, t, gyro, accel, truth, np.zeros(n, bool), np.arange(n),
+                    source=f"simulated IMU, {rate:g} Hz, seed {seed}")

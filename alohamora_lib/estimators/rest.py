@@ -16,14 +16,16 @@ from .common import check_inputs, linear_recursion
 REST_WINDOW = 0.5
 #: Largest standard deviation of each gyro axis over the window at rest, rad/s (~1.7 deg/s).
 REST_GYRO_STD = 0.03
+#: Largest mean rate of each gyro axis over the window at rest, rad/s (~3 deg/s): bias, not motion.
+REST_GYRO_MEAN = 0.05
 #: Largest standard deviation of each accelerometer axis over the window at rest, m/s².
 REST_ACCEL_STD = 0.15
 #: Time constant of the online bias estimate while at rest, s.
 REST_BIAS_TAU = 1.0
 
 
-def _trailing_std(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per sample: the standard deviation of ``x`` ``(N, 3)`` over ``(t_k - window, t_k]``, and the count."""
+def _trailing_stats(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per sample: the mean and standard deviation of ``x`` ``(N, 3)`` over ``(t_k - window, t_k]``, and the count."""
     first = np.searchsorted(t, t - window, side="right")
     c1 = np.vstack([np.zeros(3), np.cumsum(x, axis=0)])
     c2 = np.vstack([np.zeros(3), np.cumsum(x * x, axis=0)])
@@ -31,15 +33,16 @@ def _trailing_std(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.ndarr
     n = (idx - first)[:, None].astype(float)
     mean = (c1[idx] - c1[first]) / n
     var = (c2[idx] - c2[first]) / n - mean ** 2
-    return np.sqrt(np.maximum(var, 0.0)), n[:, 0]
+    return mean, np.sqrt(np.maximum(var, 0.0)), n[:, 0]
 
 
 def rest_mask(t, gyro, accel, *, window: float = REST_WINDOW, gyro_std: float = REST_GYRO_STD,
-              accel_std: float = REST_ACCEL_STD) -> np.ndarray:
+              gyro_mean: float = REST_GYRO_MEAN, accel_std: float = REST_ACCEL_STD) -> np.ndarray:
     """``(N,)`` bool: True where the trailing ``window`` s of both gyro and accelerometer are quiet.
 
     Quiet means every axis's standard deviation over the window is below ``gyro_std`` (rad/s)
-    and ``accel_std`` (m/s²), and the window holds at least 5 samples. Causal: sample k is
+    and ``accel_std`` (m/s²), every gyro axis's mean below ``gyro_mean`` (a slow, steady turn
+    is motion, not bias), and the window holds at least 5 samples. Causal: sample k is
     judged on samples up to k.
 
     Examples
@@ -53,9 +56,10 @@ def rest_mask(t, gyro, accel, *, window: float = REST_WINDOW, gyro_std: float = 
     (True, False)
     """
     t, gyro, accel = check_inputs(t, gyro, accel)
-    g_std, n = _trailing_std(t, gyro, window)
-    a_std, _ = _trailing_std(t, accel, window)
-    return (g_std.max(axis=1) < gyro_std) & (a_std.max(axis=1) < accel_std) & (n >= 5)
+    g_mean, g_std, n = _trailing_stats(t, gyro, window)
+    _, a_std, _ = _trailing_stats(t, accel, window)
+    return ((g_std.max(axis=1) < gyro_std) & (np.abs(g_mean).max(axis=1) < gyro_mean)
+            & (a_std.max(axis=1) < accel_std) & (n >= 5))
 
 
 def gyro_bias_at_rest(t, gyro, accel, **rest) -> np.ndarray | None:
@@ -67,17 +71,27 @@ def gyro_bias_at_rest(t, gyro, accel, **rest) -> np.ndarray | None:
     return np.asarray(gyro, dtype=float)[mask].mean(axis=0) if mask.any() else None
 
 
-def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, **rest) -> np.ndarray:
-    """``(N, 3)`` rad/s: a causal bias estimate that learns only at rest.
+def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, window: float = REST_WINDOW,
+                     **rest) -> np.ndarray:
+    r"""``(N, 3)`` rad/s: a causal bias estimate that learns only at rest.
 
-    .. math:: b_k = b_{k-1} + r_k\\,\\frac{\\Delta t_k}{\\tau + \\Delta t_k}\\,(\\omega_k - b_{k-1})
+    .. math:: b_j = b_{j-1} + r_j\,\frac{\Delta t_j}{\tau + \Delta t_j}\,(\omega_j - b_{j-1})
 
-    with :math:`r_k` = 1 at rest (:func:`rest_mask`), else 0: an exponential average of the
-    resting gyro, held while the body moves. ``start`` is the bias before the first sample
-    (zero by default).
+    with :math:`r_j` = 1 where sample j is confirmed at rest — quiet (:func:`rest_mask`) both
+    in the window ending at j and in the one that follows it, so the first samples of a
+    motion are never learnt as bias — else 0: an exponential average of the resting gyro,
+    held while the body moves. Sample k uses the estimate of the last sample at least
+    ``window`` s before it (the one that could be confirmed by then): causal, a window
+    late. ``start`` is the bias before the first sample (zero by default).
     """
     t, gyro, accel = check_inputs(t, gyro, accel)
-    r = rest_mask(t, gyro, accel, **rest).astype(float)
+    quiet = rest_mask(t, gyro, accel, window=window, **rest)
+    ahead = np.searchsorted(t, t + window, side="right") - 1       # last sample within a window after j
+    half_step = 0.5 * float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    confirmed = quiet & quiet[ahead] & (t[ahead] >= t + window - half_step)  # the next window is recorded
     dt = np.diff(t, prepend=t[0])
-    gain = r * dt / (tau + dt)
-    return linear_recursion(1.0 - gain, gain[:, None] * gyro, np.zeros(3) if start is None else start)
+    gain = confirmed * dt / (tau + dt)
+    start = np.zeros(3) if start is None else np.asarray(start, dtype=float)
+    learnt = linear_recursion(1.0 - gain, gain[:, None] * gyro, start)
+    back = np.searchsorted(t, t - window, side="right") - 1        # last sample a window before k
+    return np.where(back[:, None] >= 0, learnt[np.maximum(back, 0)], start)

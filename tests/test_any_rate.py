@@ -1,0 +1,100 @@
+"""Any rate, any sensor: the time-constant API, the acceleration gate, rest and the bias, the simulated IMU."""
+import warnings
+
+import numpy as np
+import pytest
+
+from alohamora_lib import (DEFAULT_ALPHA, DEFAULT_TAU, ESTIMATORS, AlohamoraDataError, alpha_for, complementary,
+                           metrics, rest_mask, online_gyro_bias, gyro_bias_at_rest, time_constant)
+from alohamora_lib.errors import ImplausibleDataWarning
+from alohamora_lib.estimators.common import linear_recursion
+from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+
+
+def test_the_linear_recursion_equals_its_loop_for_any_weights():
+    rng = np.random.default_rng(3)
+    a, b, start = rng.uniform(0, 1, 300), rng.normal(size=(300, 2)), np.array([0.5, -1.0])
+    h, expected = start, []
+    for ak, bk in zip(a, b):
+        h = ak * h + bk
+        expected.append(h)
+    assert np.allclose(linear_recursion(a, b, start), expected)
+
+
+def test_alpha_is_the_100_hz_equivalent_of_tau_and_giving_both_is_an_error():
+    rec = simulate_imu(100, 8, seed=1)
+    by_alpha = complementary(rec.t, rec.gyro, rec.accel, alpha=DEFAULT_ALPHA, initial=rec.truth[0])
+    by_tau = complementary(rec.t, rec.gyro, rec.accel, tau=time_constant(DEFAULT_ALPHA), initial=rec.truth[0])
+    assert metrics.rotation_error(by_alpha, by_tau).max() < 1e-9
+    assert DEFAULT_TAU == pytest.approx(0.24) and alpha_for(DEFAULT_TAU) == pytest.approx(DEFAULT_ALPHA)
+    with pytest.raises(AlohamoraDataError, match="not both"):
+        complementary(rec.t, rec.gyro, rec.accel, tau=0.5, alpha=0.9)
+    with pytest.raises(AlohamoraDataError, match="tau"):
+        complementary(rec.t, rec.gyro, rec.accel, tau=-1.0)
+
+
+def test_one_tau_means_the_same_filter_at_every_rate_where_one_alpha_does_not():
+    """The same motion at 50 and 400 Hz: tau's tilt error barely moves; the per-sample alpha is worse at both."""
+    errors = {}
+    for rate in (50, 400):
+        rec = simulate_imu(rate, 20, seed=4)
+        dt = float(np.median(np.diff(rec.t)))
+        errors[rate] = [metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], **kw),
+                                           rec.truth).mean()
+                        for kw in ({}, {"tau": time_constant(DEFAULT_ALPHA, dt)})]
+    assert errors[400][0] == pytest.approx(errors[50][0], rel=0.1)
+    assert errors[50][1] > 1.05 * errors[50][0] and errors[400][1] > 1.05 * errors[400][0]
+
+
+def test_a_2000_dps_gyro_runs_through_every_estimator_and_only_deg_s_warns():
+    rec = simulate_imu(400, 10, seed=5)
+    assert np.abs(rec.gyro).max() > 20  # flips past 20 rad/s: a 10-bit course gyro could not report them
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ImplausibleDataWarning)
+        for est in ESTIMATORS.values():
+            out = est.run(rec.t, rec.gyro, rec.accel, initial=rec.truth[0])
+            assert len(out) == len(rec) and np.all(np.isfinite(out.as_quat()))
+    with pytest.warns(ImplausibleDataWarning, match="deg/s"):
+        complementary(rec.t, np.degrees(rec.gyro), rec.accel)
+
+
+def test_the_acceleration_gate_keeps_a_10_g_burst_from_tilting_the_estimate():
+    rec = simulate_imu(200, 30, seed=6, bursts=12, shake=0.0)
+    gated = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0])
+    open_ = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], gate=None)
+    assert metrics.tilt_error(gated, rec.truth).max() < 0.5 * metrics.tilt_error(open_, rec.truth).max()
+
+
+def test_rest_is_found_anywhere_and_the_bias_is_learnt_from_it():
+    t = np.arange(3000) * 0.01
+    bias = np.array([0.02, -0.01, 0.015])
+    gyro = np.tile(bias, (t.size, 1)) + np.random.default_rng(0).normal(0, 0.002, (t.size, 3))
+    moving = (t > 5) & (t < 15)
+    gyro[moving, 0] += 2.0 * np.sin(3 * t[moving])
+    accel = np.tile([0.0, 0.0, 9.81], (t.size, 1))
+    accel[moving] += np.column_stack([np.sin(3 * t[moving]), np.cos(2 * t[moving]), 0 * t[moving]])
+    rest = rest_mask(t, gyro, accel)
+    assert rest[(t > 1) & (t < 5)].all() and rest[(t > 16)].all() and not rest[(t > 6) & (t < 15)].any()
+    assert gyro_bias_at_rest(t, gyro, accel) == pytest.approx(bias, abs=5e-4)
+    online = online_gyro_bias(t, gyro, accel)
+    assert online[0] == pytest.approx(np.zeros(3))            # nothing learnt yet
+    held = online[(t > 5.6) & (t < 15)]
+    assert np.abs(held - held[0]).max() < 1e-3 and held[0] == pytest.approx(bias, abs=1e-3)  # held in motion
+    assert online[-1] == pytest.approx(bias, abs=1e-3)
+
+
+def test_the_best_tau_is_short_for_a_cheap_gyro_and_seconds_for_a_good_one():
+    def best(sensor):
+        rec = simulate_imu(100, 40, seed=7, sensor=sensor)
+        taus = (0.12, 0.24, 0.5, 1.0, 2.0, 4.0)
+        errs = [metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, tau=x, initial=rec.truth[0]),
+                                   rec.truth).mean() for x in taus]
+        return taus[int(np.argmin(errs))]
+    assert best(None) <= 0.5 and best(GOOD_IMU) >= 1.0
+
+
+def test_the_simulated_motion_is_the_same_at_every_rate():
+    slow, fast = simulate_imu(50, 10, seed=8), simulate_imu(1000, 10, seed=8)
+    k = np.searchsorted(fast.t, slow.t).clip(0, len(fast) - 1)
+    close = np.abs(fast.t[k] - slow.t) < 2e-4
+    assert close.mean() > 0.1 and metrics.rotation_error(slow.truth[close], fast.truth[k[close]]).max() < 1.0
