@@ -104,6 +104,11 @@ def ours_complementary_offline(prep, start):
                          valid=prep.gyro_valid, offline=True)
 
 
+def ours_complementary_rest_bias(prep, start):
+    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], initial=start, valid=prep.gyro_valid,
+                         bias="rest")
+
+
 def ours_madgwick(prep, start):
     return madgwick(prep.t, prep.gyro, prep.accel, initial=start)
 
@@ -185,6 +190,7 @@ def vqf_online(prep, start, tauAcc=3.0):
 METHODS = {
     "ours complementary": (None, ours_complementary),
     "ours complementary offline": (None, ours_complementary_offline),
+    "ours compl. rest bias": (None, ours_complementary_rest_bias),
     "ours madgwick": (None, ours_madgwick),
     "ours mahony": (None, ours_mahony),
     "ahrs Madgwick": ("ahrs", ahrs_madgwick),
