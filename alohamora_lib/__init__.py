@@ -10,6 +10,7 @@ imported where it is drawn.
 from . import metrics
 from .constants import COURSE_RATE, GRAVITY
 from .data import Dataset, Prepared, find_datasets, load_dataset, resolve_root
+from .diagnostics import dropout_mask, gyro_dropouts, vicon_body_rate
 from .errors import AlohamoraDataError, DataRepairWarning
 from .estimators import (DEFAULT_ALPHA, DEFAULT_BETA, DEFAULT_GATE, DEFAULT_KI, DEFAULT_KP, DEFAULT_TAU, ESTIMATORS,
                          FAULT_TAU, METHODS, accel_tilt, alpha_for, complementary, complementary_euler,
@@ -18,6 +19,7 @@ from .estimators import (DEFAULT_ALPHA, DEFAULT_BETA, DEFAULT_GATE, DEFAULT_KI, 
 from .pipeline import euler_degrees, initial_attitude, run_estimators, score
 from .preparation import prepare
 from .repair import REPAIRED_ALPHA, REPAIRED_TAU
+from .rotations import align_vectors_minimal, euler_zyx, from_euler_zyx, up_in_body
 
 __version__ = "0.2.0"
 
@@ -27,4 +29,5 @@ __all__ = ["AlohamoraDataError", "COURSE_RATE", "DEFAULT_ALPHA", "DEFAULT_BETA",
            "complementary_euler", "complementary_from_gyro", "euler_degrees", "find_datasets", "gyro_bias_at_rest",
            "initial_attitude", "integrate_gyro", "integrate_gyro_euler", "load_dataset", "madgwick", "mahony",
            "metrics", "online_gyro_bias", "prepare", "resolve_root", "rest_mask", "run_estimators", "score",
-           "tilt_from_gravity", "time_constant"]
+           "tilt_from_gravity", "time_constant", "align_vectors_minimal", "dropout_mask", "euler_zyx", "from_euler_zyx",
+           "gyro_dropouts", "up_in_body", "vicon_body_rate"]

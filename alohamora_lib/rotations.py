@@ -96,14 +96,41 @@ def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     return np.column_stack([rotvec * scale[:, None], np.cos(half)])
 
 
-def cumulative_product(quats: np.ndarray) -> np.ndarray:
+def _product(p, q):
+    """Hamilton product of quaternions given as component tuples ``(x, y, z, w)`` of arrays."""
+    px, py, pz, pw = p
+    qx, qy, qz, qw = q
+    return (pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+            pw * qw - px * qx - py * qy - pz * qz)
+
+
+def _scan_last_axis(c: np.ndarray) -> np.ndarray:
+    """Hillis-Steele running products along the last axis of components ``c`` ``(4, ..., L)``, in place."""
+    shift = 1
+    while shift < c.shape[-1]:
+        c[..., shift:] = np.array(_product(c[..., :-shift], c[..., shift:]))
+        shift *= 2
+    return c
+
+
+def cumulative_product(quats: np.ndarray, block: int = 32) -> np.ndarray:
     """Running products ``q_0 q_1 ... q_k`` of ``(N, 4)`` scalar-last quaternions, for every k.
 
-    A Hillis-Steele scan: ``log2(N)`` vectorised multiplications instead of a loop of N.
+    A two-level scan on the four components as contiguous arrays: Hillis-Steele within
+    blocks of ``block`` samples (``log2(block)`` vectorised products over the whole record),
+    the same over the blocks' totals, then one product that carries each block's prefix in
+    — about 6N products instead of a loop of N, or N log2 N for one flat scan.
     """
-    out = np.array(quats, dtype=float, copy=True)
-    shift = 1
-    while shift < len(out):
-        out[shift:] = quat_multiply(out[:-shift], out[shift:])
-        shift *= 2
+    quats = np.asarray(quats, dtype=float)
+    n = len(quats)
+    m = max(1, -(-n // block))
+    c = np.zeros((4, m * block))
+    c[3] = 1.0  # identity padding
+    c[:, :n] = quats.T
+    c = _scan_last_axis(c.reshape(4, m, block))
+    totals = _scan_last_axis(c[:, :, -1].copy())         # product of the blocks up to and including j
+    c[:, 1:] = np.array(_product(totals[:, :-1, None], c[:, 1:]))
+    out = c.reshape(4, -1)[:, :n].T
     return out / np.linalg.norm(out, axis=1, keepdims=True)

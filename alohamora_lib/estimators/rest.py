@@ -25,15 +25,23 @@ REST_BIAS_TAU = 1.0
 
 
 def _trailing_stats(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per sample: the mean and standard deviation of ``x`` ``(N, 3)`` over ``(t_k - window, t_k]``, and the count."""
+    """Per sample: the mean and standard deviation of ``x`` ``(N, D)`` over ``(t_k - window, t_k]``, and the count."""
     first = np.searchsorted(t, t - window, side="right")
-    c1 = np.vstack([np.zeros(3), np.cumsum(x, axis=0)])
-    c2 = np.vstack([np.zeros(3), np.cumsum(x * x, axis=0)])
-    idx = np.arange(1, t.size + 1)
-    n = (idx - first)[:, None].astype(float)
-    mean = (c1[idx] - c1[first]) / n
-    var = (c2[idx] - c2[first]) / n - mean ** 2
-    return mean, np.sqrt(np.maximum(var, 0.0)), n[:, 0]
+    x = x - x[0]  # sums of squares stay small: the variance does not drown in them
+    sums = np.zeros((t.size + 1, 2 * x.shape[1]))
+    np.cumsum(np.hstack([x, x * x]), axis=0, out=sums[1:])
+    n = (np.arange(1, t.size + 1) - first).astype(float)
+    window_sums = (sums[1:] - sums[first]) / n[:, None]
+    mean, square = np.hsplit(window_sums, 2)
+    return mean, np.sqrt(np.maximum(square - mean ** 2, 0.0)), n
+
+
+def _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std) -> np.ndarray:
+    """:func:`rest_mask` on checked arrays."""
+    mean, std, n = _trailing_stats(t, np.hstack([gyro, accel]), window)
+    offset = gyro[0]  # _trailing_stats measured the gyro from its first sample: add it back to the mean
+    return ((std[:, :3].max(axis=1) < gyro_std) & (np.abs(mean[:, :3] + offset).max(axis=1) < gyro_mean)
+            & (std[:, 3:].max(axis=1) < accel_std) & (n >= 5))
 
 
 def rest_mask(t, gyro, accel, *, window: float = REST_WINDOW, gyro_std: float = REST_GYRO_STD,
@@ -56,10 +64,7 @@ def rest_mask(t, gyro, accel, *, window: float = REST_WINDOW, gyro_std: float = 
     (True, False)
     """
     t, gyro, accel = check_inputs(t, gyro, accel)
-    g_mean, g_std, n = _trailing_stats(t, gyro, window)
-    _, a_std, _ = _trailing_stats(t, accel, window)
-    return ((g_std.max(axis=1) < gyro_std) & (np.abs(g_mean).max(axis=1) < gyro_mean)
-            & (a_std.max(axis=1) < accel_std) & (n >= 5))
+    return _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
 
 
 def gyro_bias_at_rest(t, gyro, accel, **rest) -> np.ndarray | None:
@@ -72,7 +77,8 @@ def gyro_bias_at_rest(t, gyro, accel, **rest) -> np.ndarray | None:
 
 
 def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, window: float = REST_WINDOW,
-                     **rest) -> np.ndarray:
+                     gyro_std: float = REST_GYRO_STD, gyro_mean: float = REST_GYRO_MEAN,
+                     accel_std: float = REST_ACCEL_STD) -> np.ndarray:
     r"""``(N, 3)`` rad/s: a causal bias estimate that learns only at rest.
 
     .. math:: b_j = b_{j-1} + r_j\,\frac{\Delta t_j}{\tau + \Delta t_j}\,(\omega_j - b_{j-1})
@@ -85,7 +91,7 @@ def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, 
     late. ``start`` is the bias before the first sample (zero by default).
     """
     t, gyro, accel = check_inputs(t, gyro, accel)
-    quiet = rest_mask(t, gyro, accel, window=window, **rest)
+    quiet = _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
     ahead = np.searchsorted(t, t + window, side="right") - 1       # last sample within a window after j
     half_step = 0.5 * float(np.median(np.diff(t))) if t.size > 1 else 0.0
     confirmed = quiet & quiet[ahead] & (t[ahead] >= t + window - half_step)  # the next window is recorded
