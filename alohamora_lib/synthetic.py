@@ -25,7 +25,7 @@ import numpy as np
 import scipy.io
 from scipy.spatial.transform import Rotation
 
-from .constants import GRAVITY
+from .constants import ADC_FULL_SCALE, COURSE_DT, GRAVITY
 from .convert import GYRO_RAD_PER_COUNT
 from .errors import AlohamoraDataError
 from .repair import GYRO_SCALE
@@ -119,7 +119,7 @@ def simulate(number: int, duration: float = 30.0, train: bool = True, seed: int 
     rest = rng.uniform(4.5, 6.0)
     attitude, position = _trajectory(rng, rest)
 
-    n = int(duration / 0.01)
+    n = int(duration / COURSE_DT)
     dt = np.clip(0.0095 + rng.exponential(0.0005, n - 1), 0.0088, 0.014)
     t = np.concatenate([[0.0], np.cumsum(dt)])
     truth = attitude(t)
@@ -139,15 +139,15 @@ def simulate(number: int, duration: float = 30.0, train: bool = True, seed: int 
     gyro_counts[frozen] = 383 + rng.integers(-1, 2, size=(frozen.sum(), 3))
 
     counts = np.column_stack([accel_counts, gyro_counts[:, 2], gyro_counts[:, 0], gyro_counts[:, 1]])
-    vals = np.clip(np.rint(counts), 0, 1023).astype(np.uint16).T
+    vals = np.clip(np.rint(counts), 0, ADC_FULL_SCALE).astype(np.uint16).T
     epoch = 1.30e9 + 86400.0 * number + rng.uniform(0, 3600)
     rots = vicon_ts = None
     offset = 0.0
     if train:
         offset = rng.uniform(0.005, 0.020)           # the Vicon clock runs ahead by this much
         v0, v1 = rng.uniform(0.2, 0.6), duration - rng.uniform(0.3, 0.9)
-        m = int((v1 - v0) / 0.01)
-        true_vt = v0 + np.cumsum(np.full(m, 0.01) + rng.normal(0, 0.0002, m))
+        m = int((v1 - v0) / COURSE_DT)
+        true_vt = v0 + np.cumsum(np.full(m, COURSE_DT) + rng.normal(0, 0.0002, m))
         noise = Rotation.from_rotvec(rng.normal(0, np.radians(0.05), (m, 3)))
         mats = (attitude(true_vt) * noise).as_matrix()
         gap_at = int(rng.uniform(0.6, 0.8) * m)
