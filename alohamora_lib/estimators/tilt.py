@@ -1,7 +1,6 @@
 """Accelerometer tilt: roll and pitch from the direction of gravity; yaw is not observable."""
 from __future__ import annotations
 
-import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..rotations import euler_zyx
@@ -26,10 +25,7 @@ def accel_tilt(t, gyro, accel, *, initial: Rotation | None = None, valid=None) -
     -------
     Rotation of length N, body to world.
     """
-    accel = np.atleast_2d(np.asarray(accel, dtype=float)) if accel is not None else None
-    if accel is None or accel.ndim != 2:
-        raise TypeError("accel_tilt(t, gyro, accel): accel must be an (N, 3) array")
     if t is not None:
-        check_vectors("accel", accel, check_time(t).size)
+        accel = check_vectors("accel", accel, check_time(t).size)
     yaw = 0.0 if initial is None else euler_zyx(single(initial))[0, 2]
     return tilt_from_gravity(accel, yaw)
