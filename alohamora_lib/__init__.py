@@ -18,6 +18,7 @@ from .estimators import (DEFAULT_ALPHA, DEFAULT_BETA, DEFAULT_GATE, DEFAULT_KI, 
                          mahony, online_gyro_bias, rest_mask, tilt_from_gravity, time_constant)
 from .pipeline import euler_degrees, initial_attitude, run_estimators, score
 from .preparation import prepare
+from .recording import load_recording, write_recording
 from .repair import REPAIRED_ALPHA, REPAIRED_TAU
 from .rotations import align_vectors_minimal, euler_zyx, from_euler_zyx, up_in_body
 
@@ -27,7 +28,7 @@ __all__ = ["AlohamoraDataError", "COURSE_RATE", "DEFAULT_ALPHA", "DEFAULT_BETA",
            "DEFAULT_KP", "DEFAULT_TAU", "DataRepairWarning", "Dataset", "ESTIMATORS", "FAULT_TAU", "GRAVITY",
            "METHODS", "Prepared", "REPAIRED_ALPHA", "REPAIRED_TAU", "accel_tilt", "alpha_for", "complementary",
            "complementary_euler", "complementary_from_gyro", "euler_degrees", "find_datasets", "gyro_bias_at_rest",
-           "initial_attitude", "integrate_gyro", "integrate_gyro_euler", "load_dataset", "madgwick", "mahony",
-           "metrics", "online_gyro_bias", "prepare", "resolve_root", "rest_mask", "run_estimators", "score",
+           "initial_attitude", "integrate_gyro", "integrate_gyro_euler", "load_dataset", "load_recording", "madgwick",
+           "mahony", "metrics", "online_gyro_bias", "prepare", "resolve_root", "rest_mask", "run_estimators", "score",
            "tilt_from_gravity", "time_constant", "align_vectors_minimal", "dropout_mask", "euler_zyx", "from_euler_zyx",
-           "gyro_dropouts", "up_in_body", "vicon_body_rate"]
+           "gyro_dropouts", "up_in_body", "vicon_body_rate", "write_recording"]

@@ -26,15 +26,30 @@ def _estimate(args) -> None:
         raise AlohamoraDataError(f"{out}: folder {out.parent} does not exist")
     if out.exists() and not args.force:
         raise AlohamoraDataError(f"{out}: exists; pass --force to overwrite it")
-    outside_data(out, args.data)
-    prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
-    alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else DEFAULT_ALPHA)
+    if args.recording is not None:
+        prep, alpha, truth_key = _recording(args), args.alpha, "truth"
+    else:
+        outside_data(out, args.data)
+        prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
+        alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else DEFAULT_ALPHA)
+        truth_key = "vicon"
     estimates = run_estimators(prep, "all", alpha=alpha)
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
     if prep.truth is not None:
-        arrays["vicon"] = prep.truth.as_quat()
+        arrays[truth_key] = prep.truth.as_quat()
     np.savez(out, **arrays)
     print(f"wrote {out}: {len(prep)} samples, keys {sorted(arrays)}")
+
+
+def _recording(args):
+    """``estimate --recording``: any recording (CSV, NPZ, phyphox), the default time constant unless --alpha."""
+    from .recording import load_recording
+
+    if args.repair or args.data is not None:
+        raise AlohamoraDataError(f"{args.recording}: --repair and --data are for the course sets (--set), "
+                                 "not for --recording")
+    return load_recording(args.recording, time_unit=args.time_unit, gyro_unit=args.gyro_unit,
+                          accel_unit=args.accel_unit)
 
 
 def outside_data(out: Path, data) -> None:
@@ -79,10 +94,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     est = sub.add_parser("estimate", help="estimate one set's attitude and write it as quaternions (.npz)")
     est.add_argument("--data", help=data_help)
-    est.add_argument("--set", type=int, required=True, help="set number (imuRawN.mat)")
-    est.add_argument("--out", required=True, help="output .npz: t and one (M, 4) [x y z w] array per estimator[, vicon]")
+    which = est.add_mutually_exclusive_group(required=True)
+    which.add_argument("--set", type=int, help="set number (imuRawN.mat)")
+    which.add_argument("--recording", metavar="FILE",
+                       help="any recording instead: .csv with a header, .npz, or a phyphox export (folder or .zip)")
+    est.add_argument("--time-unit", choices=["s", "ms", "us", "ns"], help="--recording: time unit, if the file does not say")
+    est.add_argument("--gyro-unit", choices=["rad/s", "deg/s"], help="--recording: gyro unit, if the file does not say")
+    est.add_argument("--accel-unit", choices=["m/s2", "g"], help="--recording: accelerometer unit, if the file does not say")
+    est.add_argument("--out", required=True,
+                     help="output .npz: t and one (M, 4) [x y z w] array per estimator[, vicon or truth]")
     est.add_argument("--alpha", type=_alpha, default=None,
-                     help=f"gyro weight (default {DEFAULT_ALPHA}; {REPAIRED_ALPHA} with --repair)")
+                     help=f"gyro weight at 100 Hz (default {DEFAULT_ALPHA}; {REPAIRED_ALPHA} with --repair)")
     est.add_argument("--repair", action="store_true",
                      help="repair the inputs first: gyro dropouts, gyro scale, clock offset, Vicon glitches")
     est.add_argument("--force", action="store_true", help="overwrite an existing output file")

@@ -1,0 +1,624 @@
+"""Any recording, not only the course's: our CSV, NPZ, and a phone's phyphox export.
+
+:func:`load_recording` returns a :class:`~alohamora_lib.data.Prepared` in the library's
+units (s, rad/s, m/s²; the accelerometer reads +g along the body's up at rest), ready for
+every estimator. :func:`write_recording` writes the same three formats, for tests, the
+lessons and a student's own conversions.
+
+Formats
+-------
+**CSV** (``.csv``, ``.txt``): one header line naming the columns, then one row per sample;
+comma, semicolon or tab separated (with ``;`` a decimal comma is accepted); lines starting
+with ``#`` before the header are skipped. Columns, in any order, names case-insensitive:
+
+========  ==============================================  ==================================
+what      names                                           units it may carry
+========  ==============================================  ==================================
+time      ``t``, ``time``, ``timestamp``                  ``s``, ``ms``, ``us``, ``ns``
+gyro      ``gyro_x`` (``gyr_x``, ``gx``, ``wx``, ...)     ``rad/s``, ``deg/s`` (``dps``)
+accel     ``accel_x`` (``acc_x``, ``ax``, ...)            ``m/s^2`` (``m/s2``, ``mps2``), ``g``
+truth     ``qx, qy, qz, qw`` (or ``truth_qx`` ...)        optional: body-to-world quaternion
+========  ==============================================  ==================================
+
+A unit is stated in the header, as ``gyro_x[deg/s]``, ``gyro_x (deg/s)`` or
+``gyro_x_dps``, or by the caller (``gyro_unit="deg/s"``); never guessed. With neither, the
+loader refuses and says how to state it; where both are given they must agree.
+
+**NPZ** (``.npz``): arrays ``t`` (N,), ``gyro`` (N, 3), ``accel`` (N, 3), optional
+``truth`` (N, 4) quaternions ``[x, y, z, w]`` body to world, and optional 0-d strings
+``time_unit``, ``gyro_unit``, ``accel_unit`` (the same rule: stored or stated, never guessed).
+
+**phyphox** (a folder, or the ``.zip`` the app shares): the export of a phyphox "simple
+experiment" with the *Accelerometer* and *Gyroscope* sensors ticked (phyphox.org, RWTH
+Aachen; free on Android and iOS). Its CSV export holds one file per sensor, each on that
+sensor's own clock, plus ``meta/``::
+
+    Accelerometer.csv   "Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)"
+    Gyroscope.csv       "Time (s)","Gyroscope x (rad/s)","Gyroscope y (rad/s)","Gyroscope z (rad/s)"
+    meta/device.csv     "property","value" (app version, device model, ...)
+    meta/time.csv       "event","experiment time","system time","system time text" (START/PAUSE)
+
+(the set and column names are those of phyphox-android's ``SimpleExperimentCreator``
+export definitions; numbers are written like ``9.806650000E0``; time is seconds since the
+experiment's start). Units are in the headers, so nothing needs stating. The accelerometer
+includes gravity and follows Android's sign, +9.81 m/s² on z for a phone lying face up;
+phyphox-iOS multiplies CoreMotion's readings (in g, -1 on z at rest) by -9.81 to match, so
+both platforms agree with this library. phyphox's "Linear Acceleration" ("Acceleration
+without g") leaves gravity out and is refused: tilt needs gravity.
+
+Two clocks become one: the accelerometer is linearly interpolated onto the **gyro's**
+timestamps, and gyro samples outside the accelerometer's time span are dropped (counted in
+``repairs["outside_accel"]``). The gyro's clock is kept because the gyro is what gets
+integrated: interpolating it would smooth the rates that the filters sum up, while the
+accelerometer only steers tilt slowly, through the filter's time constant.
+
+The accelerometer's sign
+------------------------
+This library wants +g along the body's up at rest (Android's convention, phyphox's, and the
+course rig's). An app that writes CoreMotion's raw ``CMAccelerometerData`` (iOS, in g, -1 on
+z at rest) needs ``accel_sign=-1`` and ``accel_unit="g"``. The sign cannot be found from the
+data: the gravity direction in the body frame obeys the same equation whichever its sign.
+With the wrong sign every estimate of tilt is upside down (errors near 180°).
+"""
+from __future__ import annotations
+
+import csv
+import io
+import os
+import re
+import warnings
+import zipfile
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .constants import GRAVITY, IMPLAUSIBLE_RATE
+from .data import MAX_IMU_STEP, Prepared
+from .errors import AlohamoraDataError, DataRepairWarning
+
+__all__ = ["ACCEL_UNITS", "FORMATS", "GYRO_UNITS", "TIME_UNITS", "load_recording", "resample", "write_recording"]
+
+#: Factor from each accepted time unit to seconds.
+TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
+#: Factor from each accepted gyro unit to rad/s.
+GYRO_UNITS = {"rad/s": 1.0, "deg/s": np.pi / 180}
+#: Factor from each accepted accelerometer unit to m/s² (``g`` is :data:`~alohamora_lib.constants.GRAVITY`).
+ACCEL_UNITS = {"m/s2": 1.0, "g": GRAVITY}
+#: What :func:`write_recording` writes and :func:`load_recording` reads.
+FORMATS = ("csv", "npz", "phyphox")
+
+_ALIASES = {
+    "time": {"s": ("s", "sec", "secs", "second", "seconds"), "ms": ("ms", "msec", "millisecond", "milliseconds"),
+             "us": ("us", "µs", "μs", "usec", "microseconds"), "ns": ("ns", "nsec", "nanoseconds")},
+    "gyro": {"rad/s": ("rad/s", "rads", "radps", "rad/sec", "rad_s", "rad s^-1", "rad*s^-1"),
+             "deg/s": ("deg/s", "dps", "degs", "degps", "deg/sec", "deg_s", "°/s", "degrees/s")},
+    "accel": {"m/s2": ("m/s2", "m/s^2", "m/s²", "ms2", "mps2", "m_s2", "m s^-2", "ms^-2", "m/s/s"),
+              "g": ("g", "gs", "gee")},
+}
+_UNIT_OF = {kind: {alias: unit for unit, names in table.items() for alias in names}
+            for kind, table in _ALIASES.items()}
+_TIME_NAMES = ("t", "time", "timestamp", "ts", "time_stamp")
+_GYRO = re.compile(r"^(?:gyro|gyr|gyroscope|gyroscope_rate|rate|omega|w|g|angular_velocity|angvel)[ _.-]?([xyz])$")
+_ACCEL = re.compile(r"^(?:accel|acc|accelerometer|acceleration|a)[ _.-]?([xyz])$")
+_QUAT = re.compile(r"^(?:truth|true|quat)?[ _.-]?q[ _.-]?([xyzw])$")
+_BRACKET = re.compile(r"^(.*?)\s*[\[(]\s*([^\])]*?)\s*[\])]\s*$")
+_HOW = ("state the {kind} unit in the header (e.g. {example}) or pass {arg}=" + "{choices}")
+
+
+def _how(kind: str) -> str:
+    example, arg = {"time": ("'t[s]', 'time_ms', 'Time (s)'", "time_unit"),
+                    "gyro": ("'gyro_x[rad/s]', 'gyro_x_dps', 'gyro_x (deg/s)'", "gyro_unit"),
+                    "accel": ("'accel_x[m/s^2]', 'accel_x_g'", "accel_unit")}[kind]
+    choices = {"time": TIME_UNITS, "gyro": GYRO_UNITS, "accel": ACCEL_UNITS}[kind]
+    return _HOW.format(kind=kind, example=example, arg=arg, choices="|".join(choices))
+
+
+def _unit(kind: str, text: str | None, where: str) -> str | None:
+    """The canonical unit for ``text`` (as written in a header, a file or an argument), or an error."""
+    if text is None:
+        return None
+    key = str(text).strip().lower().replace("**", "^")
+    unit = _UNIT_OF[kind].get(key) or _UNIT_OF[kind].get(key.replace(" ", ""))
+    if unit is None:
+        raise AlohamoraDataError(f"{where}: unknown {kind} unit {text!r}; use one of {list(_ALIASES[kind])}")
+    return unit
+
+
+# --- reading ----------------------------------------------------------------------------------
+
+
+def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyro_unit: str | None = None,
+                   accel_unit: str | None = None, accel_sign: int = 1) -> Prepared:
+    """Read a recording in our CSV, NPZ or the phyphox app's export (see the module's docstring).
+
+    Parameters
+    ----------
+    path : path
+        A ``.csv``/``.txt`` file, a ``.npz`` file, or a phyphox export (folder or ``.zip``).
+    time_unit, gyro_unit, accel_unit : str, optional
+        Units of the file's columns when its header does not state them: ``"s"|"ms"|"us"|"ns"``,
+        ``"rad/s"|"deg/s"``, ``"m/s2"|"g"``. Where the header states one too, they must agree.
+    accel_sign : {1, -1}
+        -1 for a file whose accelerometer reads -g along up at rest (CoreMotion's raw sign).
+
+    Returns
+    -------
+    Prepared
+        ``t`` (N,) s from the first sample, ``timestamps`` (N,) the file's own, s; ``gyro``
+        (N, 3) rad/s; ``accel`` (N, 3) m/s², +g up at rest; ``truth`` if the file carries
+        it; ``number`` None, ``source`` the path; ``repairs`` counts what was dropped.
+    """
+    path = Path(path).expanduser()
+    if accel_sign not in (1, -1):
+        raise AlohamoraDataError(f"{path}: accel_sign must be 1 or -1, got {accel_sign!r}")
+    if not path.exists():
+        raise AlohamoraDataError(f"{path}: no such file or folder")
+    units = {"time": time_unit, "gyro": gyro_unit, "accel": accel_unit}
+    units = {k: _unit(k, v, f"{path}: argument {k}_unit") for k, v in units.items()}
+    repairs: dict = {}
+    if path.is_dir() or path.suffix.lower() == ".zip":
+        t, gyro, accel, truth = _read_phyphox(path, units, repairs)
+    elif path.suffix.lower() == ".npz":
+        t, gyro, accel, truth = _read_npz(path, units, repairs)
+    elif path.suffix.lower() in (".csv", ".txt", ".tsv"):
+        t, gyro, accel, truth = _read_csv_file(path, units, repairs)
+    else:
+        raise AlohamoraDataError(f"{path}: unknown recording format {path.suffix!r}; expected .csv, .npz, "
+                                 "or a phyphox export (a folder or .zip holding Accelerometer.csv and Gyroscope.csv)")
+    accel = accel_sign * accel
+    _check_plausible(path, t, gyro, accel)
+    jumps = np.diff(t) > MAX_IMU_STEP
+    repairs["time_jumps"] = int(jumps.sum())
+    if jumps.any():
+        warnings.warn(f"{path}: the clock jumps by up to {np.diff(t).max():.2f} s at {jumps.sum()} place(s): "
+                      "the gyro is integrated across them", DataRepairWarning, stacklevel=2)
+    index = repairs.pop("_index")
+    return Prepared(None, t - t[0], t, gyro, accel, truth, np.zeros(t.size, bool), index, repairs=repairs,
+                    source=str(path))
+
+
+def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> None:
+    """Refuse what the stated units cannot mean: a sample rate, gyro rates or a gravity off by a unit factor."""
+    step = float(np.median(np.diff(t)))
+    if not 1e-5 <= step <= 1.0:
+        hint = "ms or finer read as s?" if step > 1.0 else "s read as a finer unit?"
+        raise AlohamoraDataError(f"{path}: the median time step is {step:.3g} s ({1 / step:.3g} Hz), outside "
+                                 f"1 Hz - 100 kHz: is the time unit right ({hint})? {_how('time')}")
+    peak = float(np.abs(gyro).max())
+    if peak > IMPLAUSIBLE_RATE:
+        raise AlohamoraDataError(f"{path}: the gyro reaches {peak:.1f} rad/s ({np.degrees(peak):.0f} deg/s), beyond "
+                                 "any MEMS gyro: are these deg/s read as rad/s? " + _how("gyro"))
+    g = float(np.median(np.linalg.norm(accel, axis=1)))
+    if not 0.5 * GRAVITY <= g <= 2.0 * GRAVITY:
+        if g < 0.2:
+            hint = "near 0: acceleration without gravity (a 'linear acceleration' sensor) cannot give tilt"
+        elif 0.5 <= g <= 2.0:
+            hint = "about 1: g read as m/s^2?"
+        elif 50 <= g <= 200:
+            hint = "about 9.81 times g: m/s^2 read as g?"
+        else:
+            hint = "not gravity's 9.81"
+        raise AlohamoraDataError(f"{path}: the accelerometer's median magnitude is {g:.3g} m/s^2 ({hint}); "
+                                 + _how("accel"))
+
+
+def _split_header(cell: str) -> tuple[str, str | None]:
+    """``'Gyroscope x (rad/s)'`` -> ``('gyroscope x', 'rad/s')``; ``'gyro_x_dps'`` -> ``('gyro_x', 'dps')``."""
+    cell = cell.strip().strip('"').strip("'").strip().lower()
+    m = _BRACKET.match(cell)
+    if m:
+        return m.group(1).strip(), m.group(2).strip()
+    if "_" in cell:
+        name, suffix = cell.rsplit("_", 1)
+        if any(suffix in table for table in _UNIT_OF.values()) and (name in _TIME_NAMES or _role(name)):
+            return name, suffix
+    return cell, None
+
+
+def _role(name: str) -> tuple[str, int] | None:
+    """``('time', 0)``, ``('gyro', axis)``, ``('accel', axis)``, ``('truth', component)`` or None."""
+    name = name.strip()
+    if name in _TIME_NAMES:
+        return "time", 0
+    for kind, pattern, axes in (("gyro", _GYRO, "xyz"), ("accel", _ACCEL, "xyz"), ("truth", _QUAT, "xyzw")):
+        m = pattern.match(name)
+        if m:
+            return kind, axes.index(m.group(1))
+    return None
+
+
+def _read_table(text: str, where: str) -> tuple[list[str], np.ndarray]:
+    """Header cells and an ``(N, C)`` float array of a delimited text; errors name the row and column."""
+    lines = [ln for ln in text.splitlines()]
+    start = 0
+    while start < len(lines) and (not lines[start].strip() or lines[start].lstrip().startswith("#")):
+        start += 1
+    if start == len(lines):
+        raise AlohamoraDataError(f"{where}: empty: expected a header line naming the columns, then one row per sample")
+    header = lines[start]
+    delimiter = max((";", "\t", ","), key=header.count)
+    if header.count(delimiter) == 0:
+        raise AlohamoraDataError(f"{where}: the first line {header[:60]!r} is not a header of several columns "
+                                 "(comma, semicolon or tab separated)")
+    rows = list(csv.reader(lines[start:], delimiter=delimiter))
+    names = [c.strip() for c in rows[0]]
+    body = [r for r in rows[1:] if any(cell.strip() for cell in r)]
+    if not body:
+        raise AlohamoraDataError(f"{where}: a header but no samples")
+    data = np.empty((len(body), len(names)))
+    for i, row in enumerate(body):
+        if len(row) != len(names):
+            raise AlohamoraDataError(f"{where}: line {start + 2 + i} has {len(row)} values, the header {len(names)}")
+        for j, cell in enumerate(row):
+            text_cell = cell.strip().replace(",", ".") if delimiter == ";" else cell.strip()
+            try:
+                data[i, j] = float(text_cell)
+            except ValueError:
+                raise AlohamoraDataError(f"{where}: line {start + 2 + i}, column {names[j]!r}: {cell!r} is not a "
+                                         "number") from None
+    return names, data
+
+
+def _columns(names: list[str], data: np.ndarray, where: str, units: dict, need=("time", "gyro", "accel")) -> dict:
+    """``{kind: (values, unit)}`` for the kinds a table holds, resolving each unit (header or argument)."""
+    found: dict = {}
+    header_units: dict = {}
+    for j, cell in enumerate(names):
+        name, unit_text = _split_header(cell)
+        if name.startswith("linear acceleration") or name.startswith("linear_acceleration"):
+            raise AlohamoraDataError(f"{where}: column {cell!r} is acceleration without gravity; tilt needs the "
+                                     "accelerometer with gravity (phyphox: the 'Accelerometer' sensor)")
+        role = _role(name)
+        if role is None:
+            continue
+        kind, axis = role
+        if (kind, axis) in found:
+            raise AlohamoraDataError(f"{where}: two columns are {kind} {('xyzw' if kind == 'truth' else 'xyz')[axis]}:"
+                                     f" {names[found[(kind, axis)]]!r} and {cell!r}")
+        found[(kind, axis)] = j
+        if unit_text is not None and kind != "truth":
+            header_units.setdefault(kind, set()).add(_unit(kind, unit_text, f"{where}: column {cell!r}"))
+    out = {}
+    for kind in ("time", "gyro", "accel", "truth"):
+        axes = {"time": 1, "truth": 4}.get(kind, 3)
+        have = [a for a in range(axes) if (kind, a) in found]
+        if not have:
+            if kind in need:
+                raise AlohamoraDataError(f"{where}: no {kind} column{'s' if axes > 1 else ''} among {names}; "
+                                         f"expected {_expected(kind)}")
+            continue
+        if len(have) < axes:
+            missing = [("xyzw" if kind == "truth" else "xyz")[a] for a in range(axes) if a not in have]
+            raise AlohamoraDataError(f"{where}: {kind} lacks axis {', '.join(missing)} (columns: {names})")
+        values = data[:, [found[(kind, a)] for a in range(axes)]]
+        if kind == "time":
+            values = values[:, 0]
+        if kind == "truth":
+            out[kind] = (values, None)
+            continue
+        stated = header_units.get(kind, set())
+        if len(stated) > 1:
+            raise AlohamoraDataError(f"{where}: the {kind} columns carry different units {sorted(stated)}")
+        header_unit = next(iter(stated)) if stated else None
+        unit = header_unit or units[kind]
+        if header_unit and units[kind] and header_unit != units[kind]:
+            raise AlohamoraDataError(f"{where}: the header says the {kind} is in {header_unit}, the argument "
+                                     f"{kind}_unit says {units[kind]}")
+        if unit is None:
+            raise AlohamoraDataError(f"{where}: the {kind} unit is not stated; " + _how(kind))
+        out[kind] = (values, unit)
+    return out
+
+
+def _expected(kind: str) -> str:
+    return {"time": f"one of {list(_TIME_NAMES)} (e.g. 't[s]')", "gyro": "gyro_x, gyro_y, gyro_z (or gx.., wx..)",
+            "accel": "accel_x, accel_y, accel_z (or ax.., acc_x..)", "truth": "qx, qy, qz, qw"}[kind]
+
+
+def _time_seconds(where: str, values: np.ndarray, unit: str) -> np.ndarray:
+    """Seconds, checked: finite, never backwards; repeated timestamps are marked for dropping."""
+    t = values * TIME_UNITS[unit]
+    bad = ~np.isfinite(t)
+    if bad.any():
+        raise AlohamoraDataError(f"{where}: time holds {bad.sum()} NaN/Inf value(s), first at sample {np.argmax(bad)}")
+    back = np.flatnonzero(np.diff(t) < 0)
+    if back.size:
+        i = back[0]
+        raise AlohamoraDataError(f"{where}: time runs backwards at {back.size} step(s), first from sample {i} to "
+                                 f"{i + 1} ({t[i]:.6g} -> {t[i + 1]:.6g} s); the samples' order cannot be trusted")
+    return t
+
+
+def _finite(where: str, kind: str, values: np.ndarray) -> np.ndarray:
+    bad = ~np.isfinite(values)
+    if bad.any():
+        row = int(np.argmax(bad.any(axis=1)))
+        raise AlohamoraDataError(f"{where}: {kind} holds {bad.sum()} NaN/Inf value(s), first at sample {row}")
+    return values
+
+
+def _drop_repeated(where: str, t: np.ndarray, arrays: list, repairs: dict, key: str):
+    """Drop samples whose timestamp repeats the previous one, loudly; refuse when most would go."""
+    keep = np.r_[True, np.diff(t) > 0]
+    dropped = int((~keep).sum())
+    repairs[key] = repairs.get(key, 0) + dropped
+    if dropped:
+        if keep.sum() < 2 or dropped > 0.5 * keep.size:
+            raise AlohamoraDataError(f"{where}: {dropped} of {keep.size} samples repeat a timestamp: too many to repair")
+        warnings.warn(f"{where}: dropped {dropped} of {keep.size} samples (repeated timestamps)", DataRepairWarning,
+                      stacklevel=4)
+    if keep.sum() < 2:
+        raise AlohamoraDataError(f"{where}: fewer than two samples")
+    return t[keep], [None if a is None else a[keep] for a in arrays], np.flatnonzero(keep)
+
+
+def _truth(where: str, quats: np.ndarray | None) -> Rotation | None:
+    if quats is None:
+        return None
+    quats = _finite(where, "truth", np.asarray(quats, float))
+    norms = np.linalg.norm(quats, axis=1)
+    if np.any(np.abs(norms - 1) > 0.01):
+        i = int(np.argmax(np.abs(norms - 1)))
+        raise AlohamoraDataError(f"{where}: truth quaternion {i} has norm {norms[i]:.3f}, not 1: expected [x, y, z, w] "
+                                 "unit quaternions")
+    return Rotation.from_quat(quats)
+
+
+def _read_csv_file(path: Path, units: dict, repairs: dict):
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise AlohamoraDataError(f"{path}: not a text file (not UTF-8)") from None
+    names, data = _read_table(text, str(path))
+    cols = _columns(names, data, str(path), units)
+    return _assemble(str(path), cols, repairs)
+
+
+def _assemble(where: str, cols: dict, repairs: dict):
+    """Checked ``t, gyro, accel, truth`` from one table's columns (one clock)."""
+    t = _time_seconds(where, *cols["time"])
+    gyro = _finite(where, "gyro", cols["gyro"][0]) * GYRO_UNITS[cols["gyro"][1]]
+    accel = _finite(where, "accel", cols["accel"][0]) * ACCEL_UNITS[cols["accel"][1]]
+    quats = cols["truth"][0] if "truth" in cols else None
+    t, (gyro, accel, quats), index = _drop_repeated(where, t, [gyro, accel, quats], repairs, "repeated")
+    repairs["_index"] = index
+    return t, gyro, accel, _truth(where, quats)
+
+
+def _read_npz(path: Path, units: dict, repairs: dict):
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise AlohamoraDataError(f"{path}: not a readable .npz file ({exc})") from None
+    missing = [k for k in ("t", "gyro", "accel") if k not in arrays]
+    if missing:
+        raise AlohamoraDataError(f"{path}: lacks {missing}; an NPZ recording holds t (N,), gyro (N, 3), accel (N, 3) "
+                                 f"and optionally truth (N, 4) [x y z w] (it holds {sorted(arrays)})")
+    cols = {}
+    n = np.asarray(arrays["t"]).size
+    for kind, key, shape in (("time", "t", (n,)), ("gyro", "gyro", (n, 3)), ("accel", "accel", (n, 3)),
+                             ("truth", "truth", (n, 4))):
+        if key not in arrays:
+            continue
+        a = arrays[key]
+        if a.dtype.kind not in "fiu" or a.shape != shape:
+            raise AlohamoraDataError(f"{path}: {key!r} must be numbers of shape {shape}, got {a.dtype} {a.shape}")
+        if kind == "truth":
+            cols[kind] = (a.astype(float), None)
+            continue
+        stored = arrays.get(f"{kind}_unit")
+        stored = _unit(kind, str(stored[()]), f"{path}: '{kind}_unit'") if stored is not None else None
+        if stored and units[kind] and stored != units[kind]:
+            raise AlohamoraDataError(f"{path}: the file says the {kind} is in {stored}, the argument {kind}_unit "
+                                     f"says {units[kind]}")
+        unit = stored or units[kind]
+        if unit is None:
+            raise AlohamoraDataError(f"{path}: the {kind} unit is not stated; store '{kind}_unit' in the file or pass "
+                                     f"{kind}_unit=" + "|".join({"time": TIME_UNITS, "gyro": GYRO_UNITS,
+                                                                 "accel": ACCEL_UNITS}[kind]))
+        cols[kind] = (a.astype(float), unit)
+    if n < 2:
+        raise AlohamoraDataError(f"{path}: fewer than two samples")
+    return _assemble(str(path), cols, repairs)
+
+
+_PHYPHOX_FILES = ("Accelerometer.csv", "Gyroscope.csv")
+
+
+def _phyphox_texts(path: Path) -> dict[str, tuple[str, str]]:
+    """``{name: (where, text)}`` of the two sensor files in a phyphox folder or zip (names case-insensitive)."""
+    texts = {}
+    if path.is_dir():
+        present = {p.name.lower(): p for p in path.iterdir() if p.is_file()}
+        for name in _PHYPHOX_FILES:
+            p = present.get(name.lower())
+            if p is not None:
+                texts[name] = (str(p), p.read_text(encoding="utf-8-sig", errors="replace"))
+        held = sorted(present)
+    else:
+        try:
+            with zipfile.ZipFile(path) as z:
+                members = {Path(m).name.lower(): m for m in z.namelist() if not m.endswith("/")}
+                for name in _PHYPHOX_FILES:
+                    m = members.get(name.lower())
+                    if m is not None:
+                        texts[name] = (f"{path}:{m}", z.read(m).decode("utf-8-sig", errors="replace"))
+                held = sorted(members)
+        except zipfile.BadZipFile:
+            raise AlohamoraDataError(f"{path}: not a readable zip file") from None
+    missing = [n for n in _PHYPHOX_FILES if n not in texts]
+    if missing:
+        raise AlohamoraDataError(f"{path}: no {' or '.join(missing)} in it (it holds {held[:8] or 'nothing'}); a phyphox "
+                                 "export of a simple experiment with the Accelerometer and Gyroscope sensors holds both")
+    return texts
+
+
+def _read_phyphox(path: Path, units: dict, repairs: dict):
+    texts = _phyphox_texts(path)
+    sensors = {}
+    for name, kind in (("Accelerometer.csv", "accel"), ("Gyroscope.csv", "gyro")):
+        where, text = texts[name]
+        names, data = _read_table(text, where)
+        cols = _columns(names, data, where, units, need=("time", kind))
+        t = _time_seconds(where, *cols["time"])
+        values = _finite(where, kind, cols[kind][0]) * (GYRO_UNITS if kind == "gyro" else ACCEL_UNITS)[cols[kind][1]]
+        t, (values,), index = _drop_repeated(where, t, [values], repairs, f"{kind}_repeated")
+        sensors[kind] = (t, values, index, where)
+    tg, gyro, gyro_index, _ = sensors["gyro"]
+    ta, accel, _, where_a = sensors["accel"]
+    inside = (tg >= ta[0]) & (tg <= ta[-1])
+    dropped = int((~inside).sum())
+    repairs["outside_accel"] = dropped
+    if inside.sum() < 2:
+        raise AlohamoraDataError(f"{path}: the gyro's and the accelerometer's clocks do not overlap (gyro "
+                                 f"{tg[0]:.3f}-{tg[-1]:.3f} s, accelerometer {ta[0]:.3f}-{ta[-1]:.3f} s)")
+    if dropped:
+        warnings.warn(f"{path}: dropped {dropped} of {tg.size} gyro samples outside the accelerometer's time span "
+                      f"({ta[0]:.3f}-{ta[-1]:.3f} s)", DataRepairWarning, stacklevel=3)
+    tg, gyro = tg[inside], gyro[inside]
+    repairs["accel_samples"] = int(ta.size)
+    accel_on_gyro = np.column_stack([np.interp(tg, ta, accel[:, k]) for k in range(3)])
+    repairs["_index"] = gyro_index[inside]
+    return tg, gyro, accel_on_gyro, None
+
+
+# --- writing ----------------------------------------------------------------------------------
+
+
+def _arrays(source) -> tuple[np.ndarray, np.ndarray, np.ndarray, Rotation | None]:
+    """``t, gyro, accel, truth`` of a :class:`Prepared`, a dict or an ``(t, gyro, accel[, truth])`` tuple."""
+    if isinstance(source, Prepared):
+        return source.timestamps, source.gyro, source.accel, source.truth
+    if isinstance(source, dict):
+        t, gyro, accel, truth = source["t"], source["gyro"], source["accel"], source.get("truth")
+    else:
+        t, gyro, accel, *rest = source
+        truth = rest[0] if rest else None
+    if truth is not None and not isinstance(truth, Rotation):
+        truth = Rotation.from_quat(np.asarray(truth, float))
+    return np.asarray(t, float), np.asarray(gyro, float), np.asarray(accel, float), truth
+
+
+def write_recording(source, path: str | os.PathLike, format: str | None = None, *, time_unit: str = "s",
+                    gyro_unit: str = "rad/s", accel_unit: str = "m/s2", accel_source=None,
+                    force: bool = False) -> Path:
+    """Write a recording that :func:`load_recording` reads back.
+
+    Parameters
+    ----------
+    source : Prepared, dict or tuple
+        ``t`` (N,) s, ``gyro`` (N, 3) rad/s, ``accel`` (N, 3) m/s² and optionally ``truth``
+        (a Rotation or (N, 4) ``[x y z w]``); a :class:`Prepared` gives its ``timestamps``.
+    path : path
+        The file (``.csv``, ``.npz``) or, for ``"phyphox"``, the export folder to create.
+    format : {"csv", "npz", "phyphox"}, optional
+        Default: from the suffix (a path without one is a phyphox folder).
+    time_unit, gyro_unit, accel_unit : str
+        Units to write (CSV and NPZ state them in the file); phyphox is always s, rad/s, m/s².
+    accel_source : Prepared or (t, accel) tuple, optional
+        phyphox only: the accelerometer on a clock of its own (``t`` s, ``accel`` m/s²),
+        as a phone records it; by default it shares the gyro's timestamps.
+    force : bool
+        Overwrite an existing file or phyphox folder.
+
+    Truth is written to CSV and NPZ; phyphox files have no place for it.
+    """
+    path = Path(path)
+    format = format or {".csv": "csv", ".npz": "npz", "": "phyphox", ".zip": "phyphox"}.get(path.suffix.lower())
+    if format not in FORMATS:
+        raise AlohamoraDataError(f"{path}: unknown format {format!r}; choose one of {list(FORMATS)}")
+    if path.exists() and not force:
+        raise AlohamoraDataError(f"{path}: exists; pass force=True to overwrite it")
+    t, gyro, accel, truth = _arrays(source)
+    units = {k: _unit(k, v, f"{path}: {k}_unit") for k, v in
+             (("time", time_unit), ("gyro", gyro_unit), ("accel", accel_unit))}
+    if format == "phyphox":
+        return _write_phyphox(path, t, gyro, accel, accel_source)
+    tw, gw, aw = t / TIME_UNITS[units["time"]], gyro / GYRO_UNITS[units["gyro"]], accel / ACCEL_UNITS[units["accel"]]
+    if format == "npz":
+        arrays = {"t": tw, "gyro": gw, "accel": aw, "time_unit": np.array(units["time"]),
+                  "gyro_unit": np.array(units["gyro"]), "accel_unit": np.array(units["accel"])}
+        if truth is not None:
+            arrays["truth"] = truth.as_quat()
+        with open(path, "wb") as f:
+            np.savez(f, **arrays)
+        return path
+    u = {"time": units["time"], "gyro": units["gyro"], "accel": "m/s^2" if units["accel"] == "m/s2" else "g"}
+    header = [f"t[{u['time']}]"] + [f"gyro_{a}[{u['gyro']}]" for a in "xyz"] + [f"accel_{a}[{u['accel']}]" for a in "xyz"]
+    table = [tw[:, None], gw, aw]
+    if truth is not None:
+        header += [f"truth_q{c}" for c in "xyzw"]
+        table.append(truth.as_quat())
+    buf = io.StringIO()
+    np.savetxt(buf, np.hstack(table), delimiter=",", fmt="%.10g", header=",".join(header), comments="")
+    path.write_text(buf.getvalue())
+    return path
+
+
+def _phyphox_csv(header: list[str], columns: np.ndarray) -> str:
+    """phyphox's "CSV (Comma, decimal point)": quoted header, numbers like ``9.806650000E0``."""
+    lines = [",".join(f'"{h}"' for h in header)]
+    lines += [",".join(_phyphox_number(v) for v in row) for row in columns]
+    return "\n".join(lines) + "\n"
+
+
+def _phyphox_number(v: float) -> str:
+    mantissa, exponent = f"{v:.9E}".split("E")
+    return f"{mantissa}E{int(exponent)}"
+
+
+def _write_phyphox(path: Path, t, gyro, accel, accel_source) -> Path:
+    ta = t
+    if isinstance(accel_source, Prepared):
+        ta, accel = accel_source.timestamps, accel_source.accel
+    elif accel_source is not None:
+        ta, accel = (np.asarray(a, float) for a in accel_source)
+    start = min(t[0], ta[0])
+    files = {
+        "Accelerometer.csv": _phyphox_csv(["Time (s)"] + [f"Acceleration {a} (m/s^2)" for a in "xyz"],
+                                          np.column_stack([ta - start, accel])),
+        "Gyroscope.csv": _phyphox_csv(["Time (s)"] + [f"Gyroscope {a} (rad/s)" for a in "xyz"],
+                                      np.column_stack([t - start, gyro])),
+        "meta/device.csv": '"property","value"\n"version","alohamora_lib.recording"\n"deviceModel","simulated"\n',
+        "meta/time.csv": ('"event","experiment time","system time","system time text"\n'
+                          f'"START",0.000000000E0,0.000000000E0,"1970-01-01 00:00:00.000 UTC+00:00"\n'
+                          f'"PAUSE",{_phyphox_number(max(t[-1], ta[-1]) - start)},'
+                          f'{_phyphox_number(max(t[-1], ta[-1]) - start)},"1970-01-01 00:00:00.000 UTC+00:00"\n'),
+    }
+    if path.suffix.lower() == ".zip":
+        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
+            for name, text in files.items():
+                info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))  # fixed: the same bytes every time
+                info.compress_type = zipfile.ZIP_DEFLATED
+                z.writestr(info, text)
+        return path
+    for name, text in files.items():
+        target = path / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(text)
+    return path
+
+
+# --- rates ------------------------------------------------------------------------------------
+
+
+def resample(prep: Prepared, rate: float) -> Prepared:
+    """The same recording on a uniform clock of ``rate`` Hz: gyro and accel interpolated linearly, truth SLERPed.
+
+    Going down in rate this keeps every sample's value at the new instants (no
+    anti-alias filter): a fair model of a slower sensor only while the motion is slower
+    than half the new rate.
+    """
+    from scipy.spatial.transform import Slerp
+
+    if not (np.isfinite(rate) and rate > 0):
+        raise AlohamoraDataError(f"rate must be a positive number of Hz, got {rate}")
+    t = np.arange(prep.t[0], prep.t[-1], 1.0 / rate)
+    gyro = np.column_stack([np.interp(t, prep.t, prep.gyro[:, k]) for k in range(3)])
+    accel = np.column_stack([np.interp(t, prep.t, prep.accel[:, k]) for k in range(3)])
+    truth = Slerp(prep.t, prep.truth)(t) if prep.truth is not None else None
+    n = t.size
+    return Prepared(None, t, t + (prep.timestamps[0] - prep.t[0]), gyro, accel, truth, np.zeros(n, bool),
+                    np.arange(n), repairs=dict(prep.repairs), source=f"{prep.source} resampled to {rate:g} Hz")
