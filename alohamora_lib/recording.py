@@ -398,13 +398,15 @@ def _read_npz(path: Path, units: dict, repairs: dict):
                                  f"and optionally truth (N, 4) [x y z w] (it holds {sorted(arrays)})")
     cols = {}
     n = np.asarray(arrays["t"]).size
+    for key, shape in (("t", (n,)), ("gyro", (n, 3)), ("accel", (n, 3)), ("truth", (n, 4))):
+        a = arrays.get(key)
+        if a is not None and (a.dtype.kind not in "fiu" or a.shape != shape):
+            raise AlohamoraDataError(f"{path}: {key!r} must be numbers of shape {shape}, got {a.dtype} {a.shape}")
     for kind, key, shape in (("time", "t", (n,)), ("gyro", "gyro", (n, 3)), ("accel", "accel", (n, 3)),
                              ("truth", "truth", (n, 4))):
         if key not in arrays:
             continue
         a = arrays[key]
-        if a.dtype.kind not in "fiu" or a.shape != shape:
-            raise AlohamoraDataError(f"{path}: {key!r} must be numbers of shape {shape}, got {a.dtype} {a.shape}")
         if kind == "truth":
             cols[kind] = (a.astype(float), None)
             continue

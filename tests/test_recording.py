@@ -1,0 +1,322 @@
+"""Any recording: our CSV and NPZ, phyphox's export on two clocks, units stated never guessed, one-line errors."""
+import subprocess
+import sys
+import warnings
+import zipfile
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from alohamora_lib import ESTIMATORS, GRAVITY, Prepared, metrics
+from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
+from alohamora_lib.recording import load_recording, resample, write_recording
+from alohamora_lib.rotations import up_in_body
+from alohamora_lib.synthetic import simulate_imu
+from motion import moving_session
+
+
+@pytest.fixture(scope="module")
+def session():
+    t, gyro, accel, truth = moving_session(600, seed=3)
+    return {"t": t + 12.5, "gyro": gyro, "accel": accel, "truth": truth}
+
+
+def same(prep, s, truth=True):
+    assert np.allclose(prep.timestamps, s["t"], atol=1e-8) and np.allclose(prep.t, s["t"] - s["t"][0], atol=1e-8)
+    assert np.allclose(prep.gyro, s["gyro"], rtol=1e-8, atol=1e-8)
+    assert np.allclose(prep.accel, s["accel"], rtol=1e-8, atol=1e-8)
+    if truth:
+        assert np.degrees((prep.truth.inv() * s["truth"]).magnitude()).max() < 1e-5
+    assert prep.number is None and not prep.in_gap.any() and np.array_equal(prep.imu_index, np.arange(len(prep)))
+
+
+@pytest.mark.parametrize("name, units", [
+    ("rec.csv", {}),
+    ("rec.csv", {"time_unit": "ms", "gyro_unit": "deg/s", "accel_unit": "g"}),
+    ("rec.npz", {}),
+    ("rec.npz", {"time_unit": "ns", "gyro_unit": "deg/s", "accel_unit": "g"}),
+])
+def test_csv_and_npz_round_trip_with_their_units(tmp_path, session, name, units):
+    path = write_recording(session, tmp_path / name, **units)
+    prep = load_recording(path)
+    same(prep, session)
+    assert prep.source == str(path) and prep.repairs == {"repeated": 0, "time_jumps": 0}
+
+
+@pytest.mark.parametrize("name", ["export", "export.zip"])
+def test_phyphox_round_trip(tmp_path, session, name):
+    path = write_recording(session, tmp_path / name, format="phyphox")
+    prep = load_recording(path)
+    assert prep.truth is None  # phyphox has no place for truth
+    assert np.allclose(prep.t, session["t"] - session["t"][0], atol=1e-8)
+    assert np.allclose(prep.gyro, session["gyro"], rtol=1e-8) and np.allclose(prep.accel, session["accel"], rtol=1e-8)
+    assert prep.repairs["outside_accel"] == 0 and prep.repairs["accel_samples"] == len(session["t"])
+
+
+def test_phyphox_export_looks_like_the_apps(tmp_path, session):
+    path = write_recording(session, tmp_path / "export")
+    gyro = (path / "Gyroscope.csv").read_text().splitlines()
+    assert gyro[0] == '"Time (s)","Gyroscope x (rad/s)","Gyroscope y (rad/s)","Gyroscope z (rad/s)"'
+    assert gyro[1].startswith("0.000000000E0,")
+    accel = (path / "Accelerometer.csv").read_text().splitlines()[0]
+    assert accel == '"Time (s)","Acceleration x (m/s^2)","Acceleration y (m/s^2)","Acceleration z (m/s^2)"'
+    assert (path / "meta" / "device.csv").is_file() and (path / "meta" / "time.csv").is_file()
+
+
+def test_writing_is_bit_for_bit_repeatable(tmp_path, session):
+    for name in ("a.csv", "a.npz", "a.zip"):
+        first = write_recording(session, tmp_path / name).read_bytes()
+        assert write_recording(session, tmp_path / name, force=True).read_bytes() == first
+    with pytest.raises(AlohamoraDataError, match="exists; pass force=True"):
+        write_recording(session, tmp_path / "a.csv")
+
+
+def test_phyphox_two_clocks_are_resampled_onto_the_gyros(tmp_path):
+    """Gyro at ~400 Hz, accelerometer at ~250 Hz starting later: accel interpolated at the gyro's instants."""
+    rng = np.random.default_rng(5)
+    tg = np.cumsum(np.full(2000, 1 / 400) + rng.uniform(-2e-4, 2e-4, 2000))
+    ta = 0.0123 + np.cumsum(np.full(1240, 1 / 250) + rng.uniform(-2e-4, 2e-4, 1240))
+
+    def att(tt):
+        return Rotation.from_rotvec(np.column_stack([0.5 * np.sin(1.1 * tt), 0.3 * np.sin(0.7 * tt), 0.2 * tt]))
+
+    truth_g, truth_a = att(tg), att(ta)
+    gyro = (att(tg - 1e-5).inv() * att(tg + 1e-5)).as_rotvec() / 2e-5
+    path = write_recording((tg, gyro, GRAVITY * up_in_body(truth_g)), tmp_path / "phone",
+                           accel_source=(ta, GRAVITY * up_in_body(truth_a)))
+    with pytest.warns(DataRepairWarning, match=r"dropped \d+ of 2000 gyro samples outside the accelerometer"):
+        prep = load_recording(path)
+    start = min(tg[0], ta[0])
+    inside = (tg - start >= ta[0] - start) & (tg <= ta[-1])
+    assert prep.repairs["outside_accel"] == (~inside).sum() > 0 and prep.repairs["accel_samples"] == 1240
+    assert np.allclose(prep.timestamps, tg[inside] - start, atol=1e-8)  # the gyro's own clock
+    assert np.array_equal(prep.imu_index, np.flatnonzero(inside))
+    assert np.allclose(prep.gyro, gyro[inside], rtol=1e-8)
+    # linear interpolation of a slowly turning gravity: within 1e-3 of the truth at the gyro's instants
+    assert np.abs(prep.accel - GRAVITY * up_in_body(truth_g[inside])).max() < 1e-3 * GRAVITY
+
+
+HEADERS = [
+    ("t[ms],gyro_x[deg/s],gyro_y[deg/s],gyro_z[deg/s],accel_x[g],accel_y[g],accel_z[g]", {}),
+    ("time_ms,gyro_x_dps,gyro_y_dps,gyro_z_dps,accel_x_g,accel_y_g,accel_z_g", {}),
+    ('"Time (ms)","gx (deg/s)","gy (deg/s)","gz (deg/s)","ax (g)","ay (g)","az (g)"', {}),
+    ("t,wx,wy,wz,ax,ay,az", {"time_unit": "ms", "gyro_unit": "deg/s", "accel_unit": "g"}),
+    ("timestamp[ms],gyr_x,gyr_y,gyr_z,acc_x[g],acc_y[g],acc_z[g]", {"gyro_unit": "deg/s"}),
+]
+
+
+@pytest.mark.parametrize("header, units", HEADERS)
+def test_units_stated_by_the_header_or_by_argument(tmp_path, session, header, units):
+    """Every header states time in ms, gyro in deg/s, accel in g, or the arguments do: the same recording."""
+    table = np.column_stack([session["t"] * 1e3, np.degrees(session["gyro"]), session["accel"] / GRAVITY])
+    path = tmp_path / "rec.csv"
+    path.write_text(header + "\n" + "\n".join(",".join(f"{v:.12g}" for v in row) for row in table) + "\n")
+    same(load_recording(path, **units), session, truth=False)
+
+
+def test_semicolon_and_decimal_comma(tmp_path, session):
+    rows = [";".join(f"{v:.12g}".replace(".", ",") for v in row)
+            for row in np.column_stack([session["t"], session["gyro"], session["accel"]])]
+    path = tmp_path / "rec.csv"
+    path.write_text("# exported by hand\nt[s];gyro_x[rad/s];gyro_y[rad/s];gyro_z[rad/s];ax[m/s^2];ay[m/s^2];az[m/s^2]\n"
+                    + "\n".join(rows))
+    same(load_recording(path), session, truth=False)
+
+
+def test_an_unstated_unit_is_refused_with_the_ways_to_state_it(tmp_path, session):
+    path = write_recording(session, tmp_path / "rec.csv")
+    bare = tmp_path / "bare.csv"
+    bare.write_text("\n".join(["t,gyro_x,gyro_y,gyro_z,accel_x,accel_y,accel_z,qx,qy,qz,qw"]
+                              + path.read_text().splitlines()[1:]))
+    with pytest.raises(AlohamoraDataError) as err:
+        load_recording(bare, time_unit="s", accel_unit="m/s2")
+    msg = str(err.value)
+    assert msg.startswith(str(bare)) and "gyro unit is not stated" in msg
+    assert "gyro_x[rad/s]" in msg and "gyro_unit=rad/s|deg/s" in msg
+    same(load_recording(bare, time_unit="s", gyro_unit="rad/s", accel_unit="m/s2"), session)
+
+
+def test_accel_sign_for_a_coremotion_style_file(tmp_path, session):
+    """iOS CoreMotion reports g with -1 on z at rest: accel_sign=-1 turns it into ours."""
+    path = tmp_path / "ios.csv"
+    table = np.column_stack([session["t"], session["gyro"], -session["accel"] / GRAVITY])
+    np.savetxt(path, table, delimiter=",", fmt="%.12g", comments="",
+               header="t[s],gyro_x[rad/s],gyro_y[rad/s],gyro_z[rad/s],accel_x[g],accel_y[g],accel_z[g]")
+    same(load_recording(path, accel_sign=-1), session, truth=False)
+    flipped = load_recording(path)  # the wrong sign: tilt upside down
+    assert np.allclose(flipped.accel, -session["accel"], rtol=1e-8)
+
+
+def test_repeated_timestamps_are_dropped_and_counted(tmp_path, session):
+    s = dict(session, t=session["t"].copy())
+    s["t"][[10, 20]] = s["t"][[9, 19]]
+    path = write_recording(s, tmp_path / "rec.csv")
+    with pytest.warns(DataRepairWarning, match="dropped 2 of 600 samples"):
+        prep = load_recording(path)
+    assert prep.repairs["repeated"] == 2 and len(prep) == 598
+    assert 10 not in prep.imu_index and 20 not in prep.imu_index
+
+
+def _csv(tmp_path, header="t[s],gx[rad/s],gy[rad/s],gz[rad/s],ax[m/s^2],ay[m/s^2],az[m/s^2]", rows=None,
+         name="bad.csv"):
+    if rows is None:
+        rows = [f"{0.01 * i},0.1,0.2,0.3,0.0,0.0,9.81" for i in range(50)]
+    path = tmp_path / name
+    path.write_text(header + "\n" + "\n".join(rows) + "\n")
+    return path
+
+
+def _rows(edit):
+    rows = [[0.01 * i, 0.1, 0.2, 0.3, 0.0, 0.0, 9.81] for i in range(50)]
+    edit(rows)
+    return [",".join(str(v) for v in r) for r in rows]
+
+
+BAD = [
+    ("missing column", lambda p: _csv(p, header="t[s],gx[rad/s],gy[rad/s],ax[m/s^2],ay[m/s^2],az[m/s^2]",
+                                      rows=["0,1,2,3,4,5"] * 3), "gyro lacks axis z"),
+    ("no gyro", lambda p: _csv(p, header="t[s],ax[m/s^2],ay[m/s^2],az[m/s^2]", rows=["0,1,2,3"]), "no gyro columns"),
+    ("non-numeric", lambda p: _csv(p, rows=_rows(lambda r: r[7].__setitem__(2, "abc"))),
+     "line 9, column 'gy[rad/s]': 'abc' is not a number"),
+    ("NaN", lambda p: _csv(p, rows=_rows(lambda r: r[30].__setitem__(5, "nan"))), "accel holds 1 NaN/Inf value(s), "
+                                                                                  "first at sample 30"),
+    ("backwards", lambda p: _csv(p, rows=_rows(lambda r: r[12].__setitem__(0, 0.05))), "time runs backwards"),
+    ("ragged", lambda p: _csv(p, rows=_rows(lambda r: r[3].append(1.0))), "line 5 has 8 values, the header 7"),
+    ("g as m/s2", lambda p: _csv(p, rows=[f"{0.01 * i},0.1,0.2,0.3,0,0,1.0" for i in range(50)]),
+     "g read as m/s^2"),
+    ("m/s2 as g", lambda p: _csv(p, header="t[s],gx[rad/s],gy[rad/s],gz[rad/s],ax[g],ay[g],az[g]"),
+     "m/s^2 read as g"),
+    ("deg/s as rad/s", lambda p: _csv(p, rows=[f"{0.01 * i},0.1,120,0.3,0,0,9.81" for i in range(50)]),
+     "deg/s read as rad/s"),
+    ("ms as s", lambda p: _csv(p, rows=[f"{2.5 * i},0.1,0.2,0.3,0,0,9.81" for i in range(50)]),
+     "is the time unit right"),
+    ("unknown unit", lambda p: _csv(p, header="t[s],gx[rpm],gy[rpm],gz[rpm],ax[m/s^2],ay[m/s^2],az[m/s^2]"),
+     "unknown gyro unit 'rpm'"),
+    ("mixed units", lambda p: _csv(p, header="t[s],gx[rad/s],gy[deg/s],gz[rad/s],ax[m/s^2],ay[m/s^2],az[m/s^2]"),
+     "different units"),
+    ("no gravity", lambda p: _csv(p, rows=[f"{0.01 * i},0.1,0.2,0.3,0.01,0,0.02" for i in range(50)]),
+     "without gravity"),
+    ("linear acceleration", lambda p: _csv(p, header='"Time (s)","Gyroscope x (rad/s)","Gyroscope y (rad/s)",'
+                                           '"Gyroscope z (rad/s)","Linear Acceleration x (m/s^2)",'
+                                           '"Linear Acceleration y (m/s^2)","Linear Acceleration z (m/s^2)"'),
+     "acceleration without gravity"),
+    ("empty", lambda p: _csv(p, header="", rows=[]), "empty"),
+    ("header only", lambda p: _csv(p, rows=[]), "a header but no samples"),
+    ("no such file", lambda p: p / "nothing.csv", "no such file or folder"),
+    ("wrong suffix", lambda p: _csv(p, name="rec.mat"), "unknown recording format '.mat'"),
+    ("npz keys", lambda p: (np.savez(p / "r.npz", t=np.arange(3.0)), p / "r.npz")[1], "lacks ['gyro', 'accel']"),
+    ("npz shape", lambda p: (np.savez(p / "r.npz", t=np.arange(3.0), gyro=np.zeros((3, 2)), accel=np.zeros((3, 3))),
+                             p / "r.npz")[1], "'gyro' must be numbers of shape (3, 3)"),
+    ("npz no unit", lambda p: (np.savez(p / "r.npz", t=np.arange(3.0), gyro=np.zeros((3, 3)), accel=np.zeros((3, 3))),
+                               p / "r.npz")[1], "the time unit is not stated"),
+    ("not a zip", lambda p: (p / "x.npz").write_bytes(b"hello") and p / "x.npz", "not a readable .npz file"),
+    ("phyphox half", lambda p: ((p / "export").mkdir(), _csv(p / "export", name="Accelerometer.csv"),
+                                p / "export")[2], "no Gyroscope.csv in it"),
+    ("bad zip", lambda p: (p / "e.zip").write_bytes(b"hello") and p / "e.zip", "not a readable zip file"),
+    ("truth not unit", lambda p: _csv(p, header="t[s],gx[rad/s],gy[rad/s],gz[rad/s],ax[m/s^2],ay[m/s^2],az[m/s^2],"
+                                       "qx,qy,qz,qw", rows=[f"{0.01 * i},0,0,0,0,0,9.81,0,0,0,2" for i in range(9)]),
+     "truth quaternion 0 has norm 2.000"),
+]
+
+
+@pytest.mark.parametrize("make, message", [b[1:] for b in BAD], ids=[b[0] for b in BAD])
+def test_bad_files_get_one_line_naming_the_file(tmp_path, make, message):
+    path = make(tmp_path)
+    with pytest.raises(AlohamoraDataError) as err:
+        load_recording(path)
+    text = str(err.value)
+    assert message in text, text
+    assert text.startswith(str(path)) and "\n" not in text
+
+
+def test_header_and_argument_must_agree(tmp_path, session):
+    path = write_recording(session, tmp_path / "rec.csv", gyro_unit="deg/s")
+    with pytest.raises(AlohamoraDataError, match="the header says the gyro is in deg/s, the argument gyro_unit says"):
+        load_recording(path, gyro_unit="rad/s")
+    assert np.allclose(load_recording(path, gyro_unit="dps").gyro, session["gyro"])
+
+
+def test_phyphox_zip_with_a_folder_inside(tmp_path, session):
+    """The app's zip may hold the files under a folder of the experiment's name."""
+    folder = write_recording(session, tmp_path / "export")
+    path = tmp_path / "shared.zip"
+    with zipfile.ZipFile(path, "w") as z:
+        for f in folder.rglob("*.csv"):
+            z.write(f, "My experiment 2026-01-01/" + str(f.relative_to(folder)))
+    assert np.allclose(load_recording(path).gyro, session["gyro"])
+
+
+def test_resample_keeps_the_motion(session):
+    prep = Prepared(None, session["t"] - session["t"][0], session["t"], session["gyro"], session["accel"],
+                    session["truth"], np.zeros(600, bool), np.arange(600))
+    slow = resample(prep, 50.0)
+    assert np.allclose(np.diff(slow.t), 0.02) and slow.timestamps[0] == session["t"][0]
+    assert np.allclose(slow.gyro, np.column_stack([np.interp(slow.t, prep.t, prep.gyro[:, k]) for k in range(3)]))
+    i = np.searchsorted(prep.t, slow.t[10])
+    assert np.isclose(slow.t[10], prep.t[i]) or np.degrees(
+        (slow.truth[10].inv() * prep.truth[i]).magnitude()) < 2  # SLERPed between neighbours
+    assert metrics.tilt_error(slow.truth, Rotation.from_quat(
+        [prep.truth[np.argmin(np.abs(prep.t - x))].as_quat() for x in slow.t])).max() < 2
+
+
+@pytest.fixture(scope="module")
+def fast_csv(tmp_path_factory):
+    """A 400 Hz recording with a 2000 deg/s gyro (flips near 30 rad/s), written as CSV in deg/s and g."""
+    rec = simulate_imu(400, 20, seed=11)
+    path = write_recording(rec, tmp_path_factory.mktemp("fast") / "fast.csv", gyro_unit="deg/s", accel_unit="g")
+    return rec, path
+
+
+def test_a_400hz_2000dps_csv_runs_through_every_estimator_with_defaults(fast_csv):
+    rec, path = fast_csv
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ImplausibleDataWarning)
+        prep = load_recording(path)
+        assert np.abs(prep.gyro).max() > 20 and 380 < 1 / np.median(np.diff(prep.t)) < 420
+        start = prep.truth[0]
+        tilt = {}
+        for name, est in ESTIMATORS.items():
+            out = est.run(prep.t, prep.gyro, prep.accel, initial=start)
+            assert len(out) == len(prep) and np.all(np.isfinite(out.as_quat())), name
+            tilt[name] = metrics.tilt_error(out, prep.truth).mean()
+    # the fusing filters hold tilt on this fast motion; the lessons' foils do not
+    assert max(tilt[k] for k in ("complementary", "complementary_offline", "madgwick", "mahony")) < 8, tilt
+    assert tilt["complementary"] < tilt["gyro"] and tilt["complementary"] < tilt["accel"], tilt
+
+
+def run(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "alohamora_lib", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_cli_estimate_recording_end_to_end(tmp_path, session):
+    bare = tmp_path / "rec.csv"
+    table = np.column_stack([session["t"] * 1e3, np.degrees(session["gyro"]), session["accel"],
+                             session["truth"].as_quat()])
+    np.savetxt(bare, table, delimiter=",", fmt="%.12g", comments="", header="t,gx,gy,gz,ax,ay,az,qx,qy,qz,qw")
+    proc = run("estimate", "--recording", "rec.csv", "--time-unit", "ms", "--gyro-unit", "deg/s",
+               "--accel-unit", "m/s2", "--out", "est.npz", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    out = np.load(tmp_path / "est.npz")
+    assert sorted(out.files) == sorted([*ESTIMATORS, "t", "truth"])
+    assert np.allclose(out["t"], session["t"]) and out["complementary"].shape == (600, 4)
+    assert np.allclose(out["truth"], session["truth"].as_quat())
+    est = Rotation.from_quat(out["complementary"])
+    assert metrics.tilt_error(est, session["truth"]).mean() < 3
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--recording", "rec.csv", "--set", "1"], "not allowed with argument"),
+    (["--recording", "rec.csv"], "the time unit is not stated"),
+    (["--recording", "rec.csv", "--gyro-unit", "rad/s", "--time-unit", "s", "--accel-unit", "m/s2", "--repair"],
+     "--repair and --data are for the course sets"),
+    (["--recording", "nothing.csv"], "no such file or folder"),
+])
+def test_cli_recording_errors_are_one_line_and_exit_2(tmp_path, session, args, message):
+    write_recording(session, tmp_path / "good.csv")
+    (tmp_path / "rec.csv").write_text("t,gx,gy,gz,ax,ay,az\n0,0,0,0,0,0,9.8\n0.01,0,0,0,0,0,9.8\n")
+    proc = run("estimate", *args, "--out", "x.npz", cwd=tmp_path)
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr
+    if "not allowed" not in message:
+        assert proc.stderr.startswith("error: ") and proc.stderr.count("\n") == 1
