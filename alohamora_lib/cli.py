@@ -98,9 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     which.add_argument("--set", type=int, help="set number (imuRawN.mat)")
     which.add_argument("--recording", metavar="FILE",
                        help="any recording instead: .csv with a header, .npz, or a phyphox export (folder or .zip)")
-    est.add_argument("--time-unit", choices=["s", "ms", "us", "ns"], help="--recording: time unit, if the file does not say")
-    est.add_argument("--gyro-unit", choices=["rad/s", "deg/s"], help="--recording: gyro unit, if the file does not say")
-    est.add_argument("--accel-unit", choices=["m/s2", "g"], help="--recording: accelerometer unit, if the file does not say")
+    for what, choices in (("time", ["s", "ms", "us", "ns"]), ("gyro", ["rad/s", "deg/s"]), ("accel", ["m/s2", "g"])):
+        est.add_argument(f"--{what}-unit", choices=choices, help=f"--recording: {what} unit, if the file does not say")
     est.add_argument("--out", required=True,
                      help="output .npz: t and one (M, 4) [x y z w] array per estimator[, vicon or truth]")
     est.add_argument("--alpha", type=_alpha, default=None,

@@ -345,7 +345,8 @@ def _drop_repeated(where: str, t: np.ndarray, arrays: list, repairs: dict, key: 
     repairs[key] = repairs.get(key, 0) + dropped
     if dropped:
         if keep.sum() < 2 or dropped > 0.5 * keep.size:
-            raise AlohamoraDataError(f"{where}: {dropped} of {keep.size} samples repeat a timestamp: too many to repair")
+            raise AlohamoraDataError(f"{where}: {dropped} of {keep.size} samples repeat a timestamp: "
+                                     "too many to repair")
         warnings.warn(f"{where}: dropped {dropped} of {keep.size} samples (repeated timestamps)", DataRepairWarning,
                       stacklevel=4)
     if keep.sum() < 2:
@@ -452,8 +453,9 @@ def _phyphox_texts(path: Path) -> dict[str, tuple[str, str]]:
             raise AlohamoraDataError(f"{path}: not a readable zip file") from None
     missing = [n for n in _PHYPHOX_FILES if n not in texts]
     if missing:
-        raise AlohamoraDataError(f"{path}: no {' or '.join(missing)} in it (it holds {held[:8] or 'nothing'}); a phyphox "
-                                 "export of a simple experiment with the Accelerometer and Gyroscope sensors holds both")
+        raise AlohamoraDataError(f"{path}: no {' or '.join(missing)} in it (it holds {held[:8] or 'nothing'}); "
+                                 "a phyphox export of a simple experiment with the Accelerometer and Gyroscope "
+                                 "sensors holds both")
     return texts
 
 
@@ -548,7 +550,8 @@ def write_recording(source, path: str | os.PathLike, format: str | None = None, 
             np.savez(f, **arrays)
         return path
     u = {"time": units["time"], "gyro": units["gyro"], "accel": "m/s^2" if units["accel"] == "m/s2" else "g"}
-    header = [f"t[{u['time']}]"] + [f"gyro_{a}[{u['gyro']}]" for a in "xyz"] + [f"accel_{a}[{u['accel']}]" for a in "xyz"]
+    header = ([f"t[{u['time']}]"] + [f"gyro_{a}[{u['gyro']}]" for a in "xyz"]
+              + [f"accel_{a}[{u['accel']}]" for a in "xyz"])
     table = [tw[:, None], gw, aw]
     if truth is not None:
         header += [f"truth_q{c}" for c in "xyzw"]
