@@ -97,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
     which = est.add_mutually_exclusive_group(required=True)
     which.add_argument("--set", type=int, help="set number (imuRawN.mat)")
     which.add_argument("--recording", metavar="FILE",
-                       help="any recording instead: .csv with a header, .npz, or a phyphox export (folder or .zip)")
+                       help="any recording instead: .csv with a header, .npz, or a phyphox or Sensor Logger export")
     for what, choices in (("time", ["s", "ms", "us", "ns"]), ("gyro", ["rad/s", "deg/s"]), ("accel", ["m/s2", "g"])):
         est.add_argument(f"--{what}-unit", choices=choices, help=f"--recording: {what} unit, if the file does not say")
     est.add_argument("--out", required=True,

@@ -1,4 +1,4 @@
-"""Any recording, not only the course's: our CSV, NPZ, and a phone's phyphox export.
+"""Any recording, not only the course's: our CSV, NPZ, and a phone's phyphox or Sensor Logger export.
 
 :func:`load_recording` returns a :class:`~alohamora_lib.data.Prepared` in the library's
 units (s, rad/s, m/s²; the accelerometer reads +g along the body's up at rest), ready for
@@ -46,6 +46,15 @@ phyphox-iOS multiplies CoreMotion's readings (in g, -1 on z at rest) by -9.81 to
 both platforms agree with this library. phyphox's "Linear Acceleration" ("Acceleration
 without g") leaves gravity out and is refused: tilt needs gravity.
 
+**Sensor Logger** (a folder or zip; Kelvin Choi's app, Android and iOS): ``Gyroscope.csv``
+and an accelerometer with gravity, each ``time`` (ns since the epoch), ``seconds_elapsed``
+(s, used here), ``z, y, x``; gyro in rad/s, accelerometer in m/s² (the app's
+``awesome-sensor-logger`` UNITS.md and COORDINATES.md). Its ``Accelerometer.csv`` has gravity
+removed, so on Android ``TotalAcceleration.csv`` (Android's sign) is read; on iOS
+``Accelerometer.csv`` + ``Gravity.csv`` are summed, in iOS's sign (gravity -z for a phone
+face up) unless the app's "Standardise Units & Frames" was on, which no file records: there
+``accel_sign`` must be given (-1 for the app's default, 1 when standardised).
+
 Two clocks become one: the accelerometer is linearly interpolated onto the **gyro's**
 timestamps, and gyro samples outside the accelerometer's time span are dropped (counted in
 ``repairs["outside_accel"]``). The gyro's clock is kept because the gyro is what gets
@@ -86,7 +95,7 @@ GYRO_UNITS = {"rad/s": 1.0, "deg/s": np.pi / 180}
 #: Factor from each accepted accelerometer unit to m/s² (``g`` is :data:`~alohamora_lib.constants.GRAVITY`).
 ACCEL_UNITS = {"m/s2": 1.0, "g": GRAVITY}
 #: What :func:`write_recording` writes and :func:`load_recording` reads.
-FORMATS = ("csv", "npz", "phyphox")
+FORMATS = ("csv", "npz", "phyphox", "sensorlogger")
 
 _ALIASES = {
     "time": {"s": ("s", "sec", "secs", "second", "seconds"), "ms": ("ms", "msec", "millisecond", "milliseconds"),
@@ -129,18 +138,19 @@ def _unit(kind: str, text: str | None, where: str) -> str | None:
 
 
 def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyro_unit: str | None = None,
-                   accel_unit: str | None = None, accel_sign: int = 1) -> Prepared:
-    """Read a recording in our CSV, NPZ or the phyphox app's export (see the module's docstring).
+                   accel_unit: str | None = None, accel_sign: int | None = None) -> Prepared:
+    """Read a recording in our CSV, NPZ, or a phyphox or Sensor Logger export (see the module's docstring).
 
     Parameters
     ----------
     path : path
-        A ``.csv``/``.txt`` file, a ``.npz`` file, or a phyphox export (folder or ``.zip``).
+        A ``.csv``/``.txt`` file, a ``.npz`` file, or a phone app's export (folder or ``.zip``).
     time_unit, gyro_unit, accel_unit : str, optional
         Units of the file's columns when its header does not state them: ``"s"|"ms"|"us"|"ns"``,
         ``"rad/s"|"deg/s"``, ``"m/s2"|"g"``. Where the header states one too, they must agree.
-    accel_sign : {1, -1}
-        -1 for a file whose accelerometer reads -g along up at rest (CoreMotion's raw sign).
+    accel_sign : {1, -1}, optional
+        -1 for a file whose accelerometer reads -g along up at rest (CoreMotion's raw sign);
+        default 1, except for a Sensor Logger export from iOS, where it must be stated.
 
     Returns
     -------
@@ -150,7 +160,7 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
         it; ``number`` None, ``source`` the path; ``repairs`` counts what was dropped.
     """
     path = Path(path).expanduser()
-    if accel_sign not in (1, -1):
+    if accel_sign not in (None, 1, -1):
         raise AlohamoraDataError(f"{path}: accel_sign must be 1 or -1, got {accel_sign!r}")
     if not path.exists():
         raise AlohamoraDataError(f"{path}: no such file or folder")
@@ -158,7 +168,7 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     units = {k: _unit(k, v, f"{path}: argument {k}_unit") for k, v in units.items()}
     repairs: dict = {}
     if path.is_dir() or path.suffix.lower() == ".zip":
-        t, gyro, accel, truth = _read_phyphox(path, units, repairs)
+        t, gyro, accel, truth = _read_phone(path, units, repairs, accel_sign)
     elif path.suffix.lower() == ".npz":
         t, gyro, accel, truth = _read_npz(path, units, repairs)
     elif path.suffix.lower() in (".csv", ".txt", ".tsv"):
@@ -166,7 +176,7 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     else:
         raise AlohamoraDataError(f"{path}: unknown recording format {path.suffix!r}; expected .csv, .npz, "
                                  "or a phyphox export (a folder or .zip holding Accelerometer.csv and Gyroscope.csv)")
-    accel = accel_sign * accel
+    accel = accel * (accel_sign or 1)
     _check_plausible(path, t, gyro, accel)
     jumps = np.diff(t) > MAX_IMU_STEP
     repairs["time_jumps"] = int(jumps.sum())
@@ -427,15 +437,15 @@ def _read_npz(path: Path, units: dict, repairs: dict):
     return _assemble(str(path), cols, repairs)
 
 
-_PHYPHOX_FILES = ("Accelerometer.csv", "Gyroscope.csv")
+_PHONE_FILES = ("Accelerometer.csv", "Gyroscope.csv", "TotalAcceleration.csv", "Gravity.csv")
 
 
-def _phyphox_texts(path: Path) -> dict[str, tuple[str, str]]:
-    """``{name: (where, text)}`` of the two sensor files in a phyphox folder or zip (names case-insensitive)."""
+def _phone_texts(path: Path) -> dict[str, tuple[str, str]]:
+    """``{name: (where, text)}`` of the sensor files in a phone app's folder or zip (names case-insensitive)."""
     texts = {}
     if path.is_dir():
         present = {p.name.lower(): p for p in path.iterdir() if p.is_file()}
-        for name in _PHYPHOX_FILES:
+        for name in _PHONE_FILES:
             p = present.get(name.lower())
             if p is not None:
                 texts[name] = (str(p), p.read_text(encoding="utf-8-sig", errors="replace"))
@@ -444,34 +454,68 @@ def _phyphox_texts(path: Path) -> dict[str, tuple[str, str]]:
         try:
             with zipfile.ZipFile(path) as z:
                 members = {Path(m).name.lower(): m for m in z.namelist() if not m.endswith("/")}
-                for name in _PHYPHOX_FILES:
+                for name in _PHONE_FILES:
                     m = members.get(name.lower())
                     if m is not None:
                         texts[name] = (f"{path}:{m}", z.read(m).decode("utf-8-sig", errors="replace"))
                 held = sorted(members)
         except zipfile.BadZipFile:
             raise AlohamoraDataError(f"{path}: not a readable zip file") from None
-    missing = [n for n in _PHYPHOX_FILES if n not in texts]
-    if missing:
+    if "Gyroscope.csv" not in texts or not {"Accelerometer.csv", "TotalAcceleration.csv"} & set(texts):
+        missing = [n for n in ("Accelerometer.csv", "Gyroscope.csv") if n not in texts]
         raise AlohamoraDataError(f"{path}: no {' or '.join(missing)} in it (it holds {held[:8] or 'nothing'}); "
                                  "a phyphox export of a simple experiment with the Accelerometer and Gyroscope "
                                  "sensors holds both")
     return texts
 
 
-def _read_phyphox(path: Path, units: dict, repairs: dict):
-    texts = _phyphox_texts(path)
-    sensors = {}
-    for name, kind in (("Accelerometer.csv", "accel"), ("Gyroscope.csv", "gyro")):
-        where, text = texts[name]
-        names, data = _read_table(text, where)
+def _sensor(where: str, text: str, kind: str, units: dict, repairs: dict, sensor_logger: bool):
+    """One phone sensor file: ``(t s, values (M, 3) in the library's units, kept row indices)``."""
+    names, data = _read_table(text, where)
+    if sensor_logger:  # time,seconds_elapsed,z,y,x -- units fixed by the app (rad/s, m/s^2)
+        lower = [n.strip().strip('"').lower() for n in names]
+        missing = [c for c in ("seconds_elapsed", "x", "y", "z") if c not in lower]
+        if missing:
+            raise AlohamoraDataError(f"{where}: lacks {missing} (columns: {names}); Sensor Logger writes "
+                                     "time, seconds_elapsed, z, y, x")
+        fixed = {"gyro": "rad/s", "accel": "m/s2"}[kind]
+        if units[kind] not in (None, fixed):
+            raise AlohamoraDataError(f"{where}: Sensor Logger writes the {kind} in {fixed}, the argument "
+                                     f"{kind}_unit says {units[kind]}")
+        t = _time_seconds(where, data[:, lower.index("seconds_elapsed")], "s")
+        values = data[:, [lower.index(a) for a in "xyz"]]
+        unit = fixed
+    else:
         cols = _columns(names, data, where, units, need=("time", kind))
         t = _time_seconds(where, *cols["time"])
-        values = _finite(where, kind, cols[kind][0]) * (GYRO_UNITS if kind == "gyro" else ACCEL_UNITS)[cols[kind][1]]
-        t, (values,), index = _drop_repeated(where, t, [values], repairs, f"{kind}_repeated")
-        sensors[kind] = (t, values, index, where)
-    tg, gyro, gyro_index, _ = sensors["gyro"]
-    ta, accel, _, where_a = sensors["accel"]
+        values, unit = cols[kind]
+    values = _finite(where, kind, values) * (GYRO_UNITS if kind == "gyro" else ACCEL_UNITS)[unit]
+    t, (values,), index = _drop_repeated(where, t, [values], repairs, f"{kind}_repeated")
+    return t, values, index
+
+
+def _read_phone(path: Path, units: dict, repairs: dict, accel_sign: int | None):
+    """phyphox's or Sensor Logger's export: two clocks, the accelerometer interpolated onto the gyro's."""
+    texts = _phone_texts(path)
+    sensor_logger = "seconds_elapsed" in texts["Gyroscope.csv"][1].splitlines()[0].lower()
+    tg, gyro, gyro_index = _sensor(*texts["Gyroscope.csv"], "gyro", units, repairs, sensor_logger)
+    if not sensor_logger:
+        ta, accel, _ = _sensor(*texts["Accelerometer.csv"], "accel", units, repairs, False)
+    elif "TotalAcceleration.csv" in texts:   # Android: with gravity, Android's sign
+        ta, accel, _ = _sensor(*texts["TotalAcceleration.csv"], "accel", units, repairs, True)
+    elif "Gravity.csv" in texts:             # iOS: user acceleration + gravity, CoreMotion's sign by default
+        if accel_sign is None:
+            raise AlohamoraDataError(
+                f"{path}: a Sensor Logger export from iOS (Accelerometer.csv without gravity, and Gravity.csv): its "
+                "sign is iOS's (gravity -z for a phone face up) unless 'Standardise Units & Frames' was on: pass "
+                "accel_sign=-1 (the app's default) or accel_sign=1 (standardised)")
+        ta, user, _ = _sensor(*texts["Accelerometer.csv"], "accel", units, repairs, True)
+        tgrav, grav, _ = _sensor(*texts["Gravity.csv"], "accel", units, repairs, True)
+        accel = user + np.column_stack([np.interp(ta, tgrav, grav[:, k]) for k in range(3)])
+    else:
+        raise AlohamoraDataError(f"{path}: Sensor Logger's Accelerometer.csv is acceleration without gravity and "
+                                 "there is no TotalAcceleration.csv (Android) or Gravity.csv (iOS) to add it back: "
+                                 "record those too")
     inside = (tg >= ta[0]) & (tg <= ta[-1])
     dropped = int((~inside).sum())
     repairs["outside_accel"] = dropped
@@ -516,18 +560,19 @@ def write_recording(source, path: str | os.PathLike, format: str | None = None, 
         ``t`` (N,) s, ``gyro`` (N, 3) rad/s, ``accel`` (N, 3) m/s² and optionally ``truth``
         (a Rotation or (N, 4) ``[x y z w]``); a :class:`Prepared` gives its ``timestamps``.
     path : path
-        The file (``.csv``, ``.npz``) or, for ``"phyphox"``, the export folder to create.
-    format : {"csv", "npz", "phyphox"}, optional
-        Default: from the suffix (a path without one is a phyphox folder).
+        The file (``.csv``, ``.npz``) or, for a phone app, the export folder (or ``.zip``) to create.
+    format : {"csv", "npz", "phyphox", "sensorlogger"}, optional
+        Default: from the suffix (a path without one, or ``.zip``, is a phyphox export).
+        ``"sensorlogger"`` writes the Android layout (``Gyroscope.csv``, ``TotalAcceleration.csv``).
     time_unit, gyro_unit, accel_unit : str
-        Units to write (CSV and NPZ state them in the file); phyphox is always s, rad/s, m/s².
+        Units to write (CSV and NPZ state them in the file); the phone apps' are fixed.
     accel_source : Prepared or (t, accel) tuple, optional
-        phyphox only: the accelerometer on a clock of its own (``t`` s, ``accel`` m/s²),
+        Phone apps only: the accelerometer on a clock of its own (``t`` s, ``accel`` m/s²),
         as a phone records it; by default it shares the gyro's timestamps.
     force : bool
         Overwrite an existing file or phyphox folder.
 
-    Truth is written to CSV and NPZ; phyphox files have no place for it.
+    Truth is written to CSV and NPZ; the phone apps' files have no place for it.
     """
     path = Path(path)
     format = format or {".csv": "csv", ".npz": "npz", "": "phyphox", ".zip": "phyphox"}.get(path.suffix.lower())
@@ -538,8 +583,8 @@ def write_recording(source, path: str | os.PathLike, format: str | None = None, 
     t, gyro, accel, truth = _arrays(source)
     units = {k: _unit(k, v, f"{path}: {k}_unit") for k, v in
              (("time", time_unit), ("gyro", gyro_unit), ("accel", accel_unit))}
-    if format == "phyphox":
-        return _write_phyphox(path, t, gyro, accel, accel_source)
+    if format in ("phyphox", "sensorlogger"):
+        return _write_phone(path, format, t, gyro, accel, accel_source)
     tw, gw, aw = t / TIME_UNITS[units["time"]], gyro / GYRO_UNITS[units["gyro"]], accel / ACCEL_UNITS[units["accel"]]
     if format == "npz":
         arrays = {"t": tw, "gyro": gw, "accel": aw, "time_unit": np.array(units["time"]),
@@ -574,24 +619,38 @@ def _phyphox_number(v: float) -> str:
     return f"{mantissa}E{int(exponent)}"
 
 
-def _write_phyphox(path: Path, t, gyro, accel, accel_source) -> Path:
+def _sensor_logger_csv(t: np.ndarray, values: np.ndarray, start: float) -> str:
+    """Sensor Logger's columns: ``time`` (ns since the epoch), ``seconds_elapsed`` (s), ``z, y, x``."""
+    epoch_ns = 1_700_000_000 * 10**9  # a fixed, made-up start: the same bytes every time
+    lines = ["time,seconds_elapsed,z,y,x"]
+    lines += [f"{epoch_ns + int(round((tk - start) * 1e9))},{tk - start:.9f},{v[2]:.10g},{v[1]:.10g},{v[0]:.10g}"
+              for tk, v in zip(t, values)]
+    return "\n".join(lines) + "\n"
+
+
+def _write_phone(path: Path, format: str, t, gyro, accel, accel_source) -> Path:
     ta = t
     if isinstance(accel_source, Prepared):
         ta, accel = accel_source.timestamps, accel_source.accel
     elif accel_source is not None:
         ta, accel = (np.asarray(a, float) for a in accel_source)
     start = min(t[0], ta[0])
-    files = {
-        "Accelerometer.csv": _phyphox_csv(["Time (s)"] + [f"Acceleration {a} (m/s^2)" for a in "xyz"],
-                                          np.column_stack([ta - start, accel])),
-        "Gyroscope.csv": _phyphox_csv(["Time (s)"] + [f"Gyroscope {a} (rad/s)" for a in "xyz"],
-                                      np.column_stack([t - start, gyro])),
-        "meta/device.csv": '"property","value"\n"version","alohamora_lib.recording"\n"deviceModel","simulated"\n',
-        "meta/time.csv": ('"event","experiment time","system time","system time text"\n'
-                          f'"START",0.000000000E0,0.000000000E0,"1970-01-01 00:00:00.000 UTC+00:00"\n'
-                          f'"PAUSE",{_phyphox_number(max(t[-1], ta[-1]) - start)},'
-                          f'{_phyphox_number(max(t[-1], ta[-1]) - start)},"1970-01-01 00:00:00.000 UTC+00:00"\n'),
-    }
+    end = max(t[-1], ta[-1]) - start
+    if format == "sensorlogger":
+        files = {"Gyroscope.csv": _sensor_logger_csv(t, gyro, start),
+                 "TotalAcceleration.csv": _sensor_logger_csv(ta, accel, start)}
+    else:
+        files = {
+            "Accelerometer.csv": _phyphox_csv(["Time (s)"] + [f"Acceleration {a} (m/s^2)" for a in "xyz"],
+                                              np.column_stack([ta - start, accel])),
+            "Gyroscope.csv": _phyphox_csv(["Time (s)"] + [f"Gyroscope {a} (rad/s)" for a in "xyz"],
+                                          np.column_stack([t - start, gyro])),
+            "meta/device.csv": '"property","value"\n"version","alohamora_lib.recording"\n"deviceModel","simulated"\n',
+            "meta/time.csv": ('"event","experiment time","system time","system time text"\n'
+                              '"START",0.000000000E0,0.000000000E0,"1970-01-01 00:00:00.000 UTC+00:00"\n'
+                              f'"PAUSE",{_phyphox_number(end)},{_phyphox_number(end)},'
+                              '"1970-01-01 00:00:00.000 UTC+00:00"\n'),
+        }
     if path.suffix.lower() == ".zip":
         with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
             for name, text in files.items():

@@ -320,3 +320,42 @@ def test_cli_recording_errors_are_one_line_and_exit_2(tmp_path, session, args, m
     assert "Traceback" not in proc.stderr
     if "not allowed" not in message:
         assert proc.stderr.startswith("error: ") and proc.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize("name", ["sl-export", "sl-export.zip"])
+def test_sensor_logger_android_round_trip_on_two_clocks(tmp_path, session, name):
+    accel_t = session["t"][::2] + 0.003
+    path = write_recording(session, tmp_path / name, format="sensorlogger",
+                           accel_source=(accel_t, session["accel"][::2]))
+    if path.is_dir():
+        assert (path / "Gyroscope.csv").read_text().startswith("time,seconds_elapsed,z,y,x\n")
+        assert (path / "TotalAcceleration.csv").is_file()
+    with pytest.warns(DataRepairWarning, match="outside the accelerometer's time span"):
+        prep = load_recording(path)
+    assert prep.repairs["accel_samples"] == 300 and prep.repairs["outside_accel"] == 2
+    kept = prep.imu_index
+    assert np.allclose(prep.gyro, session["gyro"][kept], rtol=1e-8, atol=1e-9)
+    assert np.abs(prep.accel - session["accel"][kept]).max() < 0.05  # interpolated between 2 samples at ~50 Hz
+
+
+def _sensor_logger_file(path, t, xyz):
+    rows = [f"{1_700_000_000_000_000_000 + int(tk * 1e9)},{tk:.9f},{v[2]:.10g},{v[1]:.10g},{v[0]:.10g}"
+            for tk, v in zip(t, xyz)]
+    path.write_text("time,seconds_elapsed,z,y,x\n" + "\n".join(rows) + "\n")
+
+
+def test_sensor_logger_ios_needs_the_sign_stated(tmp_path, session):
+    """iOS: Accelerometer.csv without gravity plus Gravity.csv, in CoreMotion's sign unless standardised."""
+    folder = tmp_path / "ios"
+    folder.mkdir()
+    t = session["t"] - session["t"][0]
+    _sensor_logger_file(folder / "Gyroscope.csv", t, session["gyro"])
+    _sensor_logger_file(folder / "Accelerometer.csv", t, np.zeros_like(session["accel"]))  # no linear acceleration
+    _sensor_logger_file(folder / "Gravity.csv", t, -session["accel"])                       # iOS: -z up at rest
+    with pytest.raises(AlohamoraDataError, match="pass accel_sign=-1 .the app's default. or accel_sign=1"):
+        load_recording(folder)
+    prep = load_recording(folder, accel_sign=-1)
+    assert np.allclose(prep.accel, session["accel"], rtol=1e-8, atol=1e-8)
+    (folder / "Gravity.csv").unlink()
+    with pytest.raises(AlohamoraDataError, match="Accelerometer.csv is acceleration without gravity"):
+        load_recording(folder, accel_sign=-1)
