@@ -381,6 +381,9 @@ def _read_csv_file(path: Path, units: dict, repairs: dict):
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
         raise AlohamoraDataError(f"{path}: not a text file (not UTF-8)") from None
+    if path.name.lower() in (n.lower() for n in _PHONE_FILES):
+        raise AlohamoraDataError(f"{path}: one sensor's file of a phone app's export; load the export's folder "
+                                 f"({path.parent}) or its .zip, which holds the gyro and the accelerometer")
     names, data = _read_table(text, str(path))
     cols = _columns(names, data, str(path), units)
     return _assemble(str(path), cols, repairs)

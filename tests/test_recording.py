@@ -214,6 +214,7 @@ BAD = [
     ("phyphox half", lambda p: ((p / "export").mkdir(), _csv(p / "export", name="Accelerometer.csv"),
                                 p / "export")[2], "no Gyroscope.csv in it"),
     ("bad zip", lambda p: (p / "e.zip").write_bytes(b"hello") and p / "e.zip", "not a readable zip file"),
+    ("one phone file", lambda p: _csv(p, name="Gyroscope.csv"), "one sensor's file of a phone app's export"),
     ("truth not unit", lambda p: _csv(p, header="t[s],gx[rad/s],gy[rad/s],gz[rad/s],ax[m/s^2],ay[m/s^2],az[m/s^2],"
                                        "qx,qy,qz,qw", rows=[f"{0.01 * i},0,0,0,0,0,9.81,0,0,0,2" for i in range(9)]),
      "truth quaternion 0 has norm 2.000"),
