@@ -256,17 +256,22 @@ def _read_table(text: str, where: str) -> tuple[list[str], np.ndarray]:
     body = [r for r in rows[1:] if any(cell.strip() for cell in r)]
     if not body:
         raise AlohamoraDataError(f"{where}: a header but no samples")
-    data = np.empty((len(body), len(names)))
     for i, row in enumerate(body):
         if len(row) != len(names):
             raise AlohamoraDataError(f"{where}: line {start + 2 + i} has {len(row)} values, the header {len(names)}")
-        for j, cell in enumerate(row):
-            text_cell = cell.strip().replace(",", ".") if delimiter == ";" else cell.strip()
-            try:
-                data[i, j] = float(text_cell)
-            except ValueError:
-                raise AlohamoraDataError(f"{where}: line {start + 2 + i}, column {names[j]!r}: {cell!r} is not a "
-                                         "number") from None
+    if delimiter == ";":  # phyphox's "Semicolon, decimal comma"
+        body = [[cell.replace(",", ".") for cell in row] for row in body]
+    try:
+        data = np.array(body, dtype=float)
+    except ValueError:  # find the first cell that is not a number, to say where
+        for i, row in enumerate(body):
+            for j, cell in enumerate(row):
+                try:
+                    float(cell)
+                except ValueError:
+                    raise AlohamoraDataError(f"{where}: line {start + 2 + i}, column {names[j]!r}: {cell!r} is not "
+                                             "a number") from None
+        raise
     return names, data
 
 
