@@ -42,7 +42,7 @@ def _estimate(args) -> None:
 
 
 def _recording(args):
-    """``estimate --recording``: any recording (CSV, NPZ, phyphox), the default time constant unless --alpha."""
+    """``estimate --recording``: any recording (CSV, NPZ, a phone app's export); the default tau unless --alpha."""
     from .recording import load_recording
 
     if args.repair or args.data is not None:
@@ -92,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     data_help = "data folder in the course layout (default: $ALOHAMORA_DATA, data/course/, then the default data)"
 
-    est = sub.add_parser("estimate", help="estimate one set's attitude and write it as quaternions (.npz)")
+    est = sub.add_parser("estimate", help="estimate a set's or a recording's attitude and write it as quaternions (.npz)")
     est.add_argument("--data", help=data_help)
     which = est.add_mutually_exclusive_group(required=True)
     which.add_argument("--set", type=int, help="set number (imuRawN.mat)")
