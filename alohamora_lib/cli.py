@@ -92,7 +92,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
     data_help = "data folder in the course layout (default: $ALOHAMORA_DATA, data/course/, then the default data)"
 
-    est = sub.add_parser("estimate", help="estimate a set's or a recording's attitude and write it as quaternions (.npz)")
+    est = sub.add_parser("estimate",
+                         help="estimate a set's or a recording's attitude and write it as quaternions (.npz)")
     est.add_argument("--data", help=data_help)
     which = est.add_mutually_exclusive_group(required=True)
     which.add_argument("--set", type=int, help="set number (imuRawN.mat)")
