@@ -13,3 +13,17 @@ COURSE_DT = 1.0 / COURSE_RATE
 ACCEL_NEAR_ZERO = 1e-9
 #: Body rates beyond this (rad/s, ~2300 deg/s) are past what MEMS gyros report: probably deg/s.
 IMPLAUSIBLE_RATE = 40.0
+
+# -- plausibility (see :mod:`alohamora_lib.plausibility`): what no working rig produces ----------
+#: At rest the accelerometer reads gravity: its mean magnitude over the rest period must lie
+#: within this fraction of :data:`GRAVITY` (the course sets read 0.986-1.0 g; the default data 1.0 g).
+REST_GRAVITY_TOLERANCE = 0.25
+#: Median sample period of an IMU or a motion-capture system, s: 20 µs (50 kHz) to 0.5 s (2 Hz).
+SAMPLE_PERIOD_RANGE = (2e-5, 0.5)
+#: The truth must cover at least this fraction of the IMU's samples (the course sets: 0.96-0.995).
+MIN_OVERLAP = 0.5
+#: Least agreement (cosine of gyro and Vicon body rates, 0-1) between the gyro and the truth
+#: as stored; the course sets reach 0.67-0.97 (set 2 with its dropouts the lowest).
+MIN_RATE_AGREEMENT = 0.3
+#: A raw channel that holds one value over more samples than this is stuck, not measuring.
+STUCK_SAMPLES = 500

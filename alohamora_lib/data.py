@@ -15,6 +15,7 @@ generated default data in ``data/``. The choice is reported in one line.
 """
 from __future__ import annotations
 
+import errno
 import os
 import re
 import warnings
@@ -26,7 +27,8 @@ import scipy.io
 
 from scipy.spatial.transform import Rotation
 
-from .errors import AlohamoraDataError, DataRepairWarning, DataRootWarning
+from . import plausibility
+from .errors import AlohamoraDataError, DataRepairWarning, DataRootWarning, printable
 
 ENV_VAR = "ALOHAMORA_DATA"
 
@@ -43,7 +45,9 @@ REPO_DATA = _default_data()
 DEFAULT_ROOT = REPO_DATA
 COURSE_DROP = REPO_DATA / "course"
 
-_IMU_NAME = re.compile(r"^imuRaw(\d+)\.mat$")
+#: File names of a set's IMU and Vicon data; the number may be zero-padded (``imuRaw01.mat`` is set 1).
+_NAMES = {"IMU": re.compile(r"^imuRaw(\d+)\.mat$"), "Vicon": re.compile(r"^viconRot(\d+)\.mat$")}
+_EXPECTED = {"IMU": "imuRawN.mat", "Vicon": "viconRotN.mat"}
 _reported: set[str] = set()
 
 
@@ -60,11 +64,13 @@ class DataRoot:
 
 @dataclass(frozen=True)
 class DatasetInfo:
-    """One set found under a root: its number, ``'Train'`` or ``'Test'``, and whether Vicon exists."""
+    """One set found under a root: its number, ``'Train'`` or ``'Test'``, whether Vicon exists, and its files."""
 
     number: int
     split: str
     has_vicon: bool
+    imu: Path | None = None
+    vicon: Path | None = None
 
 
 @dataclass
@@ -173,23 +179,71 @@ def resolve_root(root: str | os.PathLike | None = None, report: bool = True) -> 
     if root is not None:
         chosen = DataRoot(Path(root).expanduser(), "given as argument")
         if not chosen.path.is_dir():
-            raise AlohamoraDataError(f"data folder {chosen.path} ({chosen.reason}) does not exist")
+            problem = _layout_problem(chosen.path)
+            raise AlohamoraDataError(f"data folder {chosen.path} ({chosen.reason}) {problem}")
     else:
         chosen = _implicit_root()
-    key = str(chosen.path.resolve())
+    key = str(_resolved(chosen.path))
     if report and key not in _reported:
         _reported.add(key)
-        print(chosen)
+        print(printable(str(chosen)))
     return chosen
+
+
+def _resolved(path: Path) -> Path:
+    """``path.resolve()``, or ``path`` itself where it cannot be resolved (a symlink loop)."""
+    try:
+        return path.resolve()
+    except (OSError, RuntimeError):
+        return path
+
+
+def _listing(folder: Path, limit: int = 8) -> list[str]:
+    """The first names in ``folder``, sorted; an unreadable folder raises the library's error."""
+    try:
+        return sorted(p.name for p in folder.iterdir())[:limit]
+    except OSError as exc:
+        raise AlohamoraDataError(f"{folder}: cannot list the folder ({exc.strerror or exc})") from None
+
+
+def _link_problem(path: Path) -> str | None:
+    """What is wrong with ``path`` as a symbolic link (a loop, a broken link), or None."""
+    if not path.is_symlink() or path.exists():
+        return None
+    try:
+        os.stat(path)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "is a symbolic link that loops back on itself"
+    return f"is a broken symbolic link (to {os.readlink(path)}, which does not exist)"
+
+
+def _file_problem(path: Path) -> str | None:
+    """Why ``path`` is not a readable regular file, or None."""
+    if path.is_file():
+        return None
+    if _link_problem(path):
+        return _link_problem(path)
+    if path.is_dir():
+        return "is a folder, not a file"
+    return "does not exist" if not path.exists() else "is not a regular file"
 
 
 def _layout_problem(path: Path) -> str | None:
     """Why ``path`` is not a data folder in the course layout, or None if it is one."""
+    link = _link_problem(path)
+    if link:
+        return link
+    if path.exists() and not path.is_dir():
+        return "is a file, not a folder"
     if not path.is_dir():
-        return "no such folder"
+        return "does not exist"
     if not ((path / "Train" / "IMU").is_dir() or (path / "Test" / "IMU").is_dir()):
-        held = sorted(p.name for p in path.iterdir())[:8]
-        return f"no Train/IMU or Test/IMU in it (it holds {held or 'nothing'})"
+        try:
+            held = _listing(path)
+        except AlohamoraDataError:
+            return "cannot be read (permission denied?)"
+        return f"has no Train/IMU or Test/IMU in it (it holds {held or 'nothing'})"
     return None
 
 
@@ -203,7 +257,7 @@ def _implicit_root() -> DataRoot:
         problem = _layout_problem(path)
         if problem is None:
             return DataRoot(path, f"from ${ENV_VAR}")
-        warnings.warn(f"${ENV_VAR}={os.environ[ENV_VAR]} ({path.resolve()}): {problem}; "
+        warnings.warn(f"${ENV_VAR}={os.environ[ENV_VAR]} ({_resolved(path)}): {problem}; "
                       "using the generated default data instead", DataRootWarning, stacklevel=3)
         return DataRoot(DEFAULT_ROOT, f"fallback: ${ENV_VAR} is not a data folder")
     if COURSE_DROP.is_dir() and any(COURSE_DROP.iterdir()):
@@ -220,37 +274,90 @@ def _implicit_root() -> DataRoot:
 def find_datasets(root: str | os.PathLike | None = None) -> list[DatasetInfo]:
     """List the sets under a root, sorted by number.
 
-    A set is an ``imuRawN.mat`` in ``Train/IMU`` or ``Test/IMU``; it has Vicon when
-    ``Train/Vicon/viconRotN.mat`` exists.
+    A set is an ``imuRawN.mat`` in ``Train/IMU`` or ``Test/IMU``, with its Vicon partner
+    ``viconRotN.mat`` in the split's ``Vicon`` folder (required in ``Train``). A set number
+    must name exactly one recording: a file named like data that is not a readable file
+    (a folder, a broken link), a ``.mat`` file not named like the course's, two files for one
+    number (``imuRaw1.mat`` and ``imuRaw01.mat``, or set 1 in both ``Train`` and ``Test``),
+    and a file without its partner are errors that name the files.
     """
     base = resolve_root(root).path
+    files = {split: {kind: _data_files(base / split / kind, kind) for kind in ("IMU", "Vicon")}
+             for split in ("Train", "Test")}
     found = []
-    for split in ("Train", "Test"):
-        folder = base / split / "IMU"
-        if not folder.is_dir():
-            continue
-        for f in folder.iterdir():
-            m = _IMU_NAME.match(f.name)
-            if m:
-                n = int(m.group(1))
-                vicon = base / split / "Vicon" / f"viconRot{n}.mat"
-                found.append(DatasetInfo(n, split, vicon.is_file()))
+    for split, kinds in files.items():
+        imu, vicon = kinds["IMU"], kinds["Vicon"]
+        for n in sorted(set(vicon) - set(imu)):
+            raise AlohamoraDataError(
+                f"{vicon[n]}: Vicon data without its IMU partner: expected {base / split / 'IMU' / f'imuRaw{n}.mat'}")
+        for n, path in sorted(imu.items()):
+            if split == "Train" and n not in vicon:
+                raise AlohamoraDataError(
+                    f"{path}: a training set without its Vicon partner: expected "
+                    f"{base / split / 'Vicon' / f'viconRot{n}.mat'} (move the IMU file to Test/IMU for a set "
+                    "without ground truth)")
+            found.append(DatasetInfo(n, split, n in vicon, path, vicon.get(n)))
+    numbers = [d.number for d in found]
+    twice = sorted({n for n in numbers if numbers.count(n) > 1})
+    if twice:
+        both = [str(d.imu) for d in found if d.number == twice[0]]
+        raise AlohamoraDataError(f"set {twice[0]} is in both Train and Test: {both}; a set number must name "
+                                 "one recording: remove or renumber one of them")
     if not found:
-        present = sorted(p.name for p in base.iterdir()) if base.is_dir() else []
+        present = _listing(base) if base.is_dir() else []
         raise AlohamoraDataError(
             f"no data sets in {base}: expected Train/IMU/imuRawN.mat or Test/IMU/imuRawN.mat; "
             f"the folder holds {present or 'nothing'}")
     return sorted(found, key=lambda d: d.number)
 
 
+def _data_files(folder: Path, kind: str) -> dict[int, Path]:
+    """``{set number: file}`` of the ``kind`` (``"IMU"`` or ``"Vicon"``) files in ``folder``, refusing doubt."""
+    if not folder.exists() and not folder.is_symlink():
+        return {}
+    if not folder.is_dir():
+        raise AlohamoraDataError(f"{folder}: {_layout_problem(folder) or 'is not a folder'}; expected a folder "
+                                 f"of {_EXPECTED[kind]} files")
+    try:
+        entries = sorted(folder.iterdir())
+    except OSError as exc:
+        raise AlohamoraDataError(f"{folder}: cannot list the folder ({exc.strerror or exc})") from None
+    out: dict[int, Path] = {}
+    for path in entries:
+        if path.name.startswith("."):  # hidden files, macOS's ._imuRaw1.mat
+            continue
+        m = _NAMES[kind].match(path.name)
+        if m is None:
+            if path.name.lower().endswith(".mat"):
+                raise AlohamoraDataError(
+                    f"{path}: a .mat file in {kind}/ not named {_EXPECTED[kind]}; rename it (e.g. "
+                    f"{_EXPECTED[kind].replace('N', '1')}) or move it out of the data folder")
+            continue
+        problem = _file_problem(path)
+        if problem is not None:
+            raise AlohamoraDataError(f"{path}: {problem}; expected a MATLAB file")
+        n = int(m.group(1))
+        if n in out:
+            raise AlohamoraDataError(f"set {n} has two {kind} files: {out[n]} and {path}; a set number must name "
+                                     "one recording: remove or renumber one of them")
+        out[n] = path
+    return out
+
+
 def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     """Read the named arrays of a MATLAB file; raise :class:`AlohamoraDataError` naming the file."""
     path = Path(path)
-    if not path.is_file():
-        siblings = sorted(p.name for p in path.parent.iterdir()) if path.parent.is_dir() else []
+    problem = _file_problem(path)
+    if problem == "does not exist":
+        siblings = _listing(path.parent, limit=20) if path.parent.is_dir() else []
         raise AlohamoraDataError(f"{path}: file not found; its folder holds {siblings or 'nothing'}")
-    with open(path, "rb") as fh:
-        head = fh.read(128)
+    if problem:
+        raise AlohamoraDataError(f"{path}: {problem}; expected a MATLAB file")
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(128)
+    except OSError as exc:
+        raise AlohamoraDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
     if not head:
         raise AlohamoraDataError(f"{path}: the file is empty (0 bytes); copy it again from the course data")
     if head.startswith(b"\x89HDF") or b"MATLAB 7.3" in head:
@@ -264,6 +371,8 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
             "with MATLAB's save or scipy.io.savemat")
     try:
         content = scipy.io.loadmat(path)
+    except PermissionError as exc:
+        raise AlohamoraDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
     except Exception as exc:  # scipy raises many kinds for broken files
         raise AlohamoraDataError(f"{path}: not a readable MATLAB v5 file ({type(exc).__name__}: {exc})") from None
     missing = [k for k in keys if k not in content]
@@ -322,22 +431,40 @@ def load_params(root: str | os.PathLike | None = None) -> np.ndarray:
     return params
 
 
+def set_number(number) -> int:
+    """``number`` as a set number: a whole number (``1``, ``1.0``, ``"1"`` or ``"01"``), else the library's error."""
+    if isinstance(number, (bool, np.bool_)):
+        raise AlohamoraDataError(f"a set number must be a whole number like 1, got {number!r}")
+    if isinstance(number, str) and number.strip().isdigit():
+        return int(number.strip())
+    if isinstance(number, (int, np.integer)):
+        return int(number)
+    if isinstance(number, (float, np.floating)) and float(number).is_integer():
+        return int(number)
+    raise AlohamoraDataError(f"a set number must be a whole number like 1 (imuRaw1.mat), got {number!r} "
+                             f"({type(number).__name__})")
+
+
 def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
     """Load one set's raw arrays (IMU, IMUParams and, for training sets, Vicon).
 
     Parameters
     ----------
     number : int
-        Set number, as in ``imuRawN.mat``.
+        Set number, as in ``imuRawN.mat`` (``1.0`` and ``"1"`` mean set 1).
     root : path, optional
         Data folder; see :func:`resolve_root` for the order in which one is chosen.
+
+    The counts and the sample periods are checked for plausibility
+    (:mod:`alohamora_lib.plausibility`).
     """
+    number = set_number(number)
     base = resolve_root(root).path
     infos = {d.number: d for d in find_datasets(base)}
     if number not in infos:
         raise AlohamoraDataError(f"no set {number} in {base}; available sets: {sorted(infos)}")
     info = infos[number]
-    imu_path = base / info.split / "IMU" / f"imuRaw{number}.mat"
+    imu_path = info.imu
     imu = read_mat(imu_path, ("vals", "ts"))
     vals = imu["vals"]
     if vals.ndim != 2 or vals.shape[0] != 6:
@@ -349,6 +476,8 @@ def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
     keep &= _keep_samples(imu_path, "IMU samples", np.r_[True, np.diff(imu_ts) > 0], repairs, "imu_repeated",
                           "repeated timestamps")
     vals, imu_ts = vals[:, keep], imu_ts[keep]
+    plausibility.check_counts(imu_path, vals)
+    plausibility.check_sample_period(imu_path, imu_ts, "IMU")
     jumps = np.diff(imu_ts) > MAX_IMU_STEP
     repairs["imu_time_jumps"] = int(jumps.sum())
     if jumps.any():
@@ -358,12 +487,13 @@ def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
     ds = Dataset(number, vals, imu_ts, load_params(base), paths={"imu": imu_path, "params": params_path},
                  repairs=repairs)
     if info.has_vicon:
-        vicon_path = base / info.split / "Vicon" / f"viconRot{number}.mat"
+        vicon_path = info.vicon
         vic = read_mat(vicon_path, ("rots", "ts"))
         rots = np.asarray(vic["rots"], dtype=float)
         if rots.ndim != 3 or rots.shape[:2] != (3, 3):
             raise AlohamoraDataError(f"{vicon_path}: 'rots' must be 3x3xM, got shape {rots.shape}")
         vicon_ts = _timestamps(vicon_path, vic["ts"], rots.shape[2])
+        plausibility.check_sample_period(vicon_path, vicon_ts, "motion-capture system")
         keep = _keep_samples(vicon_path, "Vicon frames", np.r_[True, np.diff(vicon_ts) > 0], repairs,
                              "vicon_repeated", "repeated timestamps")
         ds.rots, ds.vicon_ts = rots[:, :, keep], vicon_ts[keep]

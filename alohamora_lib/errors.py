@@ -19,3 +19,16 @@ class DataRootWarning(UserWarning):
 
 class ImplausibleDataWarning(UserWarning):
     """The data is physically possible but unlikely (a rate past any MEMS gyro's range): probably wrong units."""
+
+
+def printable(text: str, stream=None) -> str:
+    """``text`` safe to print to ``stream`` (default stdout): bytes it cannot encode become ``\\xNN`` escapes.
+
+    Paths whose bytes are not UTF-8 reach Python as lone surrogates; printing them as they are raises.
+    """
+    import sys
+
+    encoding = getattr(stream or sys.stdout, "encoding", None) or "utf-8"
+    raw = text.encode("utf-8", "surrogateescape")  # a path's undecodable bytes back as bytes ...
+    shown = raw.decode("utf-8", "backslashreplace")  # ... shown as \xNN escapes
+    return shown.encode(encoding, "backslashreplace").decode(encoding, "replace")

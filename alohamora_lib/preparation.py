@@ -9,21 +9,31 @@ import warnings
 
 import numpy as np
 
+from . import plausibility
 from .align import clean_vicon, gap_mask, overlap_mask, slerp_vicon
 from .constants import ADC_FULL_SCALE
 from .convert import DEFAULT_BIAS_SAMPLES, accel_to_mps2, gyro_to_rads
 from .data import Dataset, Prepared
 from .diagnostics import Dropout, gyro_dropouts
 from .errors import AlohamoraDataError, DataRepairWarning
-from .repair import GYRO_SCALE, rate_magnitude_lag, repairs_asked, vicon_glitches
+from .repair import GYRO_SCALE, MAX_OFFSET, OFFSET_STEP, rate_magnitude_lag, repairs_asked, vicon_glitches
 from .rotations import body_rates
 
 
 def convert_units(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES, scale=None) -> tuple[np.ndarray, ...]:
-    """Counts to ``(gyro (N, 3) rad/s, accel (N, 3) m/s², saturated (N,) bool)``; warns about clipped samples."""
+    """Counts to ``(gyro (N, 3) rad/s, accel (N, 3) m/s², saturated (N,) bool)``; warns about clipped samples.
+
+    Refuses a set too short for its bias and an accelerometer that does not read gravity at rest.
+    """
+    source = dataset.paths.get("imu", "IMU")
+    n = dataset.vals.shape[1]
+    if n < bias_samples:
+        raise AlohamoraDataError(f"{source}: the gyro bias needs {bias_samples} samples at rest at the start, "
+                                 f"the file has {n}: record a longer still start, or pass a smaller bias_samples")
+    plausibility.check_rest_gravity(source, dataset.vals, dataset.params, bias_samples)
     saturated = np.any((dataset.vals == 0) | (dataset.vals >= ADC_FULL_SCALE), axis=0)
     if saturated.any():
-        warnings.warn(f"{dataset.paths.get('imu', 'IMU')}: {saturated.sum()} of {saturated.size} samples have a "
+        warnings.warn(f"{source}: {saturated.sum()} of {saturated.size} samples have a "
                       f"channel at the ADC's limit (0 or {ADC_FULL_SCALE} counts): the motion there exceeded the "
                       "sensor's range and its readings are clipped", DataRepairWarning, stacklevel=3)
     gyro = gyro_to_rads(dataset.vals, bias_samples, scale=scale)
@@ -51,6 +61,13 @@ def find_clock_offset(ts, gyro, vicon, vts, faulty) -> float:
     return rate_magnitude_lag(tk, gyro[keep], body_rates(tk, slerp_vicon(vicon, vts, tk)), usable)[0]
 
 
+def check_overlap(source, ts, vts, offset=0.0) -> np.ndarray:
+    """``(N_raw,)`` bool: the IMU samples Vicon covers at ``offset``; refused when too few (plausibility)."""
+    keep = overlap_mask(ts + offset, vts)
+    plausibility.check_overlap(source, int(keep.sum()), ts.size, (ts[0], ts[-1]), (vts[0], vts[-1]))
+    return keep
+
+
 def align_truth(dataset: Dataset, gyro, faulty, asked, repairs) -> tuple:
     """Vicon cleaned, (with ``"clock"``) shifted, and SLERPed onto the IMU samples it covers.
 
@@ -60,12 +77,15 @@ def align_truth(dataset: Dataset, gyro, faulty, asked, repairs) -> tuple:
     source = str(dataset.paths.get("vicon", "Vicon"))
     vicon, vts, counts = clean_vicon(dataset.rots, dataset.vicon_ts, source)
     repairs.update(counts)
-    offset = find_clock_offset(ts, gyro, vicon, vts, faulty) if "clock" in asked else 0.0
-    keep = overlap_mask(ts + offset, vts)
-    if keep.sum() < 2:
-        raise AlohamoraDataError(
-            f"{source}: the Vicon time range {vts[0]:.3f}-{vts[-1]:.3f} s does not overlap the IMU's "
-            f"{ts[0]:.3f}-{ts[-1]:.3f} s")
+    keep = check_overlap(source, ts, vts)
+    tk = ts[keep]
+    plausibility.check_truth_frame(source, tk, gyro[keep], slerp_vicon(vicon, vts, tk),
+                                   ~faulty[keep] & ~gap_mask(vts, tk), body_rates)
+    offset = 0.0
+    if "clock" in asked:
+        offset = find_clock_offset(ts, gyro, vicon, vts, faulty)
+        plausibility.check_clock_offset(source, offset, MAX_OFFSET, OFFSET_STEP)
+        keep = check_overlap(source, ts, vts, offset)
     repairs["imu_outside_vicon"] = int(np.sum(~keep))
     tk = ts[keep] + offset
     return keep, slerp_vicon(vicon, vts, tk), gap_mask(vts, tk), offset

@@ -33,8 +33,10 @@ ALL_REPAIRS = frozenset({"dropouts", "scale", "clock", "glitches"})
 #: out, after the clock repair (``python benchmarks/accuracy.py --calibrate``): per set
 #: x 0.910-0.922, y 0.943-0.951, z 1.007-1.042; left-one-set-out fits differ by < 0.003.
 GYRO_SCALE = np.array([0.918, 0.948, 1.037])
-#: Largest clock offset searched, s.
+#: Largest clock offset searched, s (an offset found at this edge is refused: none was found inside).
 MAX_OFFSET = 0.1
+#: Step of the clock-offset search, s.
+OFFSET_STEP = 0.001
 #: Gyro weight of the complementary filter on repaired inputs, per sample at 100 Hz: a better
 #: gyro earns more weight (through dropouts the filter still uses ``FAULT_TAU``).
 #: Mean tilt error over the six course sets with every repair on, alpha = 0.96, 0.98, 0.99,
@@ -61,7 +63,7 @@ def repairs_asked(repair) -> frozenset:
     return asked
 
 
-def rate_magnitude_lag(t, gyro_rate, vicon_rate, usable, max_lag=MAX_OFFSET, step=0.001):
+def rate_magnitude_lag(t, gyro_rate, vicon_rate, usable, max_lag=MAX_OFFSET, step=OFFSET_STEP):
     """Lag (s) that best aligns ``|vicon_rate|(t + lag)`` with ``|gyro_rate|(t)``, by correlation.
 
     ``usable`` ``(N,)`` bool leaves samples out (dropouts, gaps) — left out, not zeroed, or the
