@@ -9,23 +9,19 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from .errors import AlohamoraDataError
+from .errors import AlohamoraDataError, printable
 from .estimators import DEFAULT_ALPHA
 from .repair import REPAIRED_ALPHA
 
 
 def _estimate(args) -> None:
     from .data import load_dataset
+    from .files import check_output_file, write_atomic
     from .pipeline import run_estimators
     from .preparation import prepare
 
     out = Path(args.out)
-    if out.suffix != ".npz":
-        raise AlohamoraDataError(f"{out}: the output must be a .npz file")
-    if not out.parent.is_dir():
-        raise AlohamoraDataError(f"{out}: folder {out.parent} does not exist")
-    if out.exists() and not args.force:
-        raise AlohamoraDataError(f"{out}: exists; pass --force to overwrite it")
+    check_output_file(out, args.force, ".npz")
     if args.recording is not None:
         prep, alpha, truth_key = _recording(args), args.alpha, "truth"
     else:
@@ -37,8 +33,8 @@ def _estimate(args) -> None:
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
     if prep.truth is not None:
         arrays[truth_key] = prep.truth.as_quat()
-    np.savez(out, **arrays)
-    print(f"wrote {out}: {len(prep)} samples, keys {sorted(arrays)}")
+    write_atomic(out, lambda fh: np.savez(fh, **arrays), exclusive=not args.force)
+    say(f"wrote {out}: {len(prep)} samples, keys {sorted(arrays)}")
 
 
 def _recording(args):
@@ -56,27 +52,37 @@ def outside_data(out: Path, data) -> None:
     """Refuse an output path inside the data folder: nothing is ever written into the user's data."""
     from .data import DEFAULT_ROOT, resolve_root
 
-    root = resolve_root(data, report=False).path.resolve()
-    target = out.resolve()
+    from .data import _resolved
+
+    root = _resolved(resolve_root(data, report=False).path)
+    target = _resolved(out)
     if root != DEFAULT_ROOT.resolve() and (target == root or root in target.parents):
         raise AlohamoraDataError(f"{out}: inside the data folder {root}; write the output somewhere else")
 
 
 def _report(args) -> None:
+    from .files import check_output_folder
     from .report import make_report
 
+    check_output_folder(Path(args.out))
     outside_data(Path(args.out), args.data)
 
     results = make_report(args.out, args.data, args.alpha, force=args.force, animation=not args.no_animation,
                           numbers=args.sets)
-    print(f"wrote {args.out}: {len(results)} scored set(s); see errors.md")
+    say(f"wrote {args.out}: {len(results)} scored set(s); see errors.md")
 
 
 def _synthesize(args) -> None:
     from .synthetic import write_default_data
 
     written = write_default_data(args.out, seed=args.seed, force=args.force)
-    print(f"wrote {len(written)} files to {args.out}")
+    say(f"wrote {len(written)} files to {args.out}")
+
+
+def say(text: str, stream=None) -> None:
+    """Print one line, whatever bytes the paths in it hold."""
+    stream = stream or sys.stdout
+    print(printable(text, stream), file=stream)
 
 
 def _alpha(text: str) -> float:
@@ -134,10 +140,20 @@ def main(argv=None) -> int:
         args.seed = DEFAULT_SEED
     with warnings.catch_warnings():
         warnings.simplefilter("default")
-        warnings.showwarning = lambda msg, *a, **k: tqdm.write(f"warning: {msg}", file=sys.stderr)
+        warnings.showwarning = lambda msg, *a, **k: tqdm.write(printable(f"warning: {msg}", sys.stderr),
+                                                                    file=sys.stderr)
         try:
             args.run(args)
         except AlohamoraDataError as exc:
-            print(f"error: {exc}", file=sys.stderr)
+            say(f"error: {exc}", sys.stderr)
+            return 2
+        except OSError as exc:  # what could not be checked beforehand: a disk full, a file vanished
+            where = f"{exc.filename}: " if exc.filename else ""
+            say(f"error: {where}{exc.strerror or exc}", sys.stderr)
+            return 2
+        except RuntimeError as exc:
+            if "symlink loop" not in str(exc).lower():
+                raise
+            say(f"error: {exc}: a symbolic link that loops back on itself", sys.stderr)
             return 2
     return 0

@@ -72,7 +72,12 @@ def euler_rmse(est: Rotation, truth: Rotation, exclude=None) -> dict[str, float]
 
 
 def summarize(est: Rotation, truth: Rotation, exclude=None) -> dict[str, float]:
-    """All errors of one estimate in degrees: mean/max tilt, mean rotation, RMS heading, Euler RMSE."""
+    """All errors of one estimate in degrees: mean/max tilt, mean rotation, RMS heading, Euler RMSE.
+
+    Raises ValueError when ``exclude`` leaves no sample to score.
+    """
+    if not _keep(len(est), exclude).any():
+        raise ValueError(f"nothing to score: all {len(est)} samples are excluded (inside Vicon gaps)")
     tilt = tilt_error(est, truth, exclude)
     rot = rotation_error(est, truth, exclude)
     head = heading_error(est, truth, exclude)

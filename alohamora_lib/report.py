@@ -8,8 +8,10 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 
+from .align import MAX_GAP
 from .data import find_datasets, load_dataset, resolve_root
 from .errors import AlohamoraDataError
+from .files import FolderLock, check_output_folder, write_atomic, write_text
 from .estimators import DEFAULT_ALPHA, ESTIMATORS, METHODS
 from .pipeline import euler_degrees, run_estimators, score
 from .preparation import prepare
@@ -18,17 +20,31 @@ MARKER = ".alohamora-report"
 
 
 def _output_folder(out: Path, force: bool) -> Path:
-    if out.exists() and not out.is_dir():
-        raise AlohamoraDataError(f"{out}: exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).is_file() and not force:
-        raise AlohamoraDataError(f"{out}: not empty and not made by 'report'; choose another folder or pass --force")
+    """Make (or reuse) the output folder, refusing one the report did not make unless ``force``."""
+    check_output_folder(out)
+    if out.is_dir() and not force and not (out / MARKER).is_file():
+        held = [p.name for p in out.iterdir() if p.name != FolderLock.NAME]
+        if held:
+            raise AlohamoraDataError(f"{out}: not empty and not made by 'report'; choose another folder or pass "
+                                     "--force")
     out.mkdir(parents=True, exist_ok=True)
-    (out / MARKER).write_text("Written by 'python -m alohamora_lib report'; safe to overwrite.\n")
     return out
 
 
-def markdown_table(results: dict, alpha: float) -> str:
-    """Markdown tables of mean tilt error, mean rotation error and Euler RMSE per set and method."""
+def _not_scored(prep) -> str | None:
+    """Why a training set cannot be scored (every sample inside a Vicon gap), or None."""
+    if prep.in_gap.all():
+        return (f"all {len(prep)} samples fall inside Vicon gaps longer than {MAX_GAP:g} s: no truth to score "
+                "them against")
+    return None
+
+
+def markdown_table(results: dict, alpha: float, not_scored: dict | None = None, animations=()) -> str:
+    """Markdown tables of mean tilt error, mean rotation error and Euler RMSE per set and method.
+
+    ``not_scored`` ``{set: reason}`` lists the training sets left out; ``animations`` ``[(file, speed)]``.
+    """
+    not_scored = not_scored or {}
     names = {"gyro": "gyro", "accel": "accel", "complementary": "compl."}
     names.update({m: ESTIMATORS[m].label for m in METHODS if m not in names})
     lines = [f"Errors against Vicon in degrees, complementary alpha = {alpha:g}; "
@@ -54,6 +70,10 @@ def markdown_table(results: dict, alpha: float) -> str:
     for n, r in results.items():
         cells = [" / ".join(f"{r['errors'][m][a + '_rmse']:.1f}" for a in ("roll", "pitch", "yaw")) for m in METHODS]
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
+    if not_scored:
+        lines += ["", "Not scored:", ""] + [f"- set {n}: {why}" for n, why in not_scored.items()]
+    if animations:
+        lines += ["", "Animations: " + ", ".join(f"{name} ({speed:g}x real time)" for name, speed in animations)]
     repaired = sorted({k for r in results.values() for k, v in r["repairs"].items() if v})
     if repaired:
         lines += ["", "Repairs made before scoring (counts; see the lessons for what each means):", "",
@@ -69,48 +89,80 @@ def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = Fals
     """Write ``setN-euler.png`` for every set and ``errors.md`` / ``errors.json`` for the training sets.
 
     With ``animation``, also ``setN-rotplot.mp4`` (``.gif`` without ffmpeg): the four-panel
-    rotplot animation of the whole set at twice real time. ``numbers`` limits the sets.
+    rotplot animation of the whole set at twice real time, faster where a long recording
+    would need more than :data:`~alohamora_lib.viz.animation.MAX_FRAMES` frames (the
+    speed is in ``errors.md``). ``numbers`` limits the sets. A training set whose samples
+    all lie in Vicon gaps is listed as not scored, with the reason. Every file is written
+    beside and renamed into place; a second report into the same folder at once is refused.
 
     Returns the results: ``{set number: {'samples', 'repairs', 'errors': {method: summary}}}``.
     """
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from tqdm.auto import tqdm
-
-    from .viz.plotting import LABELS, plot_euler
 
     base = resolve_root(root).path
     out = _output_folder(Path(out), force)
-    results = {}
-    animations = []
     infos = find_datasets(base)
     if numbers:
         unknown = sorted(set(numbers) - {d.number for d in infos})
         if unknown:
             raise AlohamoraDataError(f"no set(s) {unknown} in {base}; available sets: {[d.number for d in infos]}")
         infos = [d for d in infos if d.number in numbers]
-    for info in tqdm(infos, desc="sets", unit="set", disable=not progress):
-        prep = prepare(load_dataset(info.number, base))
-        estimates = run_estimators(prep, alpha=alpha)
-        series = {"vicon": euler_degrees(prep.truth)} if prep.truth is not None else {}
-        series.update({m: euler_degrees(estimates[m]) for m in METHODS})
-        kind = "training set, against Vicon" if prep.truth is not None else "test set, no ground truth"
-        fig = plot_euler(prep.t, series, title=f"Set {info.number} ({kind}), alpha = {alpha:g}")
-        fig.savefig(out / f"set{info.number}-euler.png", dpi=90)
-        plt.close(fig)
-        if animation:
-            from .viz.animation import animate, export
-            shown = {LABELS[m]: estimates[m] for m in METHODS}
+    results, not_scored, animations = {}, {}, []
+    with FolderLock(out):
+        write_text(out / MARKER, "Written by 'python -m alohamora_lib report'; safe to overwrite.\n")
+        for info in tqdm(infos, desc="sets", unit="set", disable=not progress):
+            prep = prepare(load_dataset(info.number, base))
+            estimates = run_estimators(prep, alpha=alpha)
+            _euler_figure(out / f"set{info.number}-euler.png", info.number, prep, estimates, alpha)
+            if animation:
+                animations.append(_animation(out / f"set{info.number}-rotplot.mp4", prep, estimates, progress))
             if prep.truth is not None:
-                shown["Vicon"] = prep.truth
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", UserWarning)  # "no ffmpeg: GIF instead" is said once below
-                written = export(animate(prep.t, shown, fps=10, speed=2), out / f"set{info.number}-rotplot.mp4")
-            animations.append(written.name)
-        if prep.truth is not None:
-            results[info.number] = {"samples": len(prep), "repairs": prep.repairs, "errors": score(prep, estimates)}
-    (out / "errors.json").write_text(json.dumps({"alpha": alpha, "data": str(base), "sets": results}, indent=2))
-    (out / "errors.md").write_text(markdown_table(results, alpha))
-    if animations and animations[0].endswith(".gif"):
+                why = _not_scored(prep)
+                if why:
+                    not_scored[info.number] = why
+                    continue
+                results[info.number] = {"samples": len(prep), "repairs": prep.repairs,
+                                        "errors": score(prep, estimates)}
+        summary = {"alpha": alpha, "data": str(base), "sets": results,
+                   "not_scored": {str(n): why for n, why in not_scored.items()}}
+        write_text(out / "errors.json", json.dumps(summary, indent=2))
+        write_text(out / "errors.md", markdown_table(results, alpha, not_scored, animations))
+    if animations and animations[0][0].endswith(".gif"):
         print("animations written as GIF: no ffmpeg found (pip install imageio-ffmpeg, or install ffmpeg, for MP4)")
     return results
+
+
+def _euler_figure(path: Path, number: int, prep, estimates: dict, alpha: float) -> None:
+    """``setN-euler.png``: roll, pitch and yaw of every method (and Vicon), written atomically."""
+    import matplotlib.pyplot as plt
+
+    from .viz.plotting import plot_euler
+
+    series = {"vicon": euler_degrees(prep.truth)} if prep.truth is not None else {}
+    series.update({m: euler_degrees(estimates[m]) for m in METHODS})
+    kind = "training set, against Vicon" if prep.truth is not None else "test set, no ground truth"
+    fig = plot_euler(prep.t, series, title=f"Set {number} ({kind}), alpha = {alpha:g}")
+    write_atomic(path, lambda fh: fig.savefig(fh, format="png", dpi=90))
+    plt.close(fig)
+
+
+def _animation(path: Path, prep, estimates: dict, progress: bool) -> tuple[str, float]:
+    """The set's rotplot animation (MP4, or GIF without ffmpeg), its frames capped; ``(file name, speed)``."""
+    from tqdm.auto import tqdm
+
+    from .viz.animation import MAX_FRAMES, MAX_GIF_FRAMES, animate, export, ffmpeg_path, playback_speed
+    from .viz.plotting import LABELS
+
+    shown = {LABELS[m]: estimates[m] for m in METHODS}
+    if prep.truth is not None:
+        shown["Vicon"] = prep.truth
+    cap = MAX_FRAMES if ffmpeg_path() else MAX_GIF_FRAMES
+    speed = playback_speed(float(prep.t[-1] - prep.t[0]), fps=10, speed=2, max_frames=cap)
+    anim = animate(prep.t, shown, fps=10, speed=speed)
+    frames = len(anim.frame_samples)
+    with tqdm(total=frames, desc=f"{path.stem}", unit="frame", leave=False, disable=not progress) as bar, \
+            warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # "no ffmpeg: GIF instead" is said once by make_report
+        written = export(anim, path, progress=lambda i, n: bar.update(1))
+    return written.name, round(speed, 2)

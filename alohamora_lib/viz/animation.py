@@ -1,11 +1,14 @@
 """Time-synchronised rotplot animations of several estimates (the seed's four-panel video).
 
 ``animate`` builds a :class:`matplotlib.animation.FuncAnimation`; ``inline`` shows a short
-one in a notebook; ``export`` writes the whole one to MP4 when an ffmpeg is available and
-to GIF otherwise.
+one in a notebook; ``export`` writes the whole one to MP4 when an ffmpeg is available (the
+one ``imageio-ffmpeg`` installs, or one on the PATH) and to GIF otherwise. MP4 frames stream
+to ffmpeg one at a time, so memory stays flat however long the recording.
 """
 from __future__ import annotations
 
+import os
+import shutil
 import warnings
 from pathlib import Path
 
@@ -14,6 +17,26 @@ import numpy as np
 from matplotlib import animation as mpl_animation
 
 from .rotplot import rotplot, update_box
+
+
+#: Most frames of an exported MP4 (60 s at 10 fps): a longer recording plays faster.
+MAX_FRAMES = 600
+#: Most frames of an exported GIF (the GIF writer holds every frame in memory until the end).
+MAX_GIF_FRAMES = 300
+
+
+def ffmpeg_path() -> str | None:
+    """An ffmpeg executable: imageio-ffmpeg's (a pip-installable ffmpeg), else one on the PATH, else None."""
+    try:
+        import imageio_ffmpeg
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except Exception:  # not installed, or its binary missing for this platform
+        return shutil.which("ffmpeg")
+
+
+def playback_speed(duration: float, fps: float = 10.0, speed: float = 1.0, max_frames: int = MAX_FRAMES) -> float:
+    """``speed`` (s of data per s of animation), raised where needed so that ``duration`` s fit ``max_frames``."""
+    return max(speed, duration * fps / max_frames)
 
 
 def frame_indices(t: np.ndarray, fps: float = 10.0, speed: float = 1.0, start: float | None = None,
@@ -83,18 +106,45 @@ def inline(anim, max_mb: float = 8.0):
     return HTML(html)
 
 
-def export(anim, path) -> Path:
-    """Write the whole animation: MP4 if ``path`` ends in .mp4 and ffmpeg is available, else GIF.
+def _write_frames(anim, writer, path: Path, progress) -> None:
+    """Draw each frame once and hand it to ``writer`` (``anim.save`` would draw every frame twice)."""
+    fig = anim._fig
+    n = len(anim.frame_samples) if hasattr(anim, "frame_samples") else None
+    if n is None:  # an animation not made by animate(): matplotlib's own loop
+        anim.save(path, writer=writer, progress_callback=progress)
+        return
+    with writer.saving(fig, path, dpi=fig.dpi):
+        for k in range(n):
+            anim._func(k)
+            writer.grab_frame()
+            if progress is not None:
+                progress(k, n)
 
-    Returns the path written (``.gif`` when MP4 was asked for without ffmpeg, with a warning).
+
+def export(anim, path, progress=None) -> Path:
+    """Write the whole animation: MP4 if ``path`` ends in .mp4 and an ffmpeg is available, else GIF.
+
+    Frames are drawn one at a time (MP4: piped to ffmpeg as they come) into a temporary file
+    beside ``path``, which is renamed into place once complete: a run killed mid-write leaves no
+    truncated file. ``progress(i, n)``, if given, is called after each frame. Returns the path
+    written (``.gif`` when MP4 was asked for without ffmpeg, with a warning).
     """
     path = Path(path)
-    if path.suffix == ".mp4" and mpl_animation.writers.is_available("ffmpeg"):
-        anim.save(path, writer=mpl_animation.FFMpegWriter(fps=1000 / anim._interval, bitrate=1200))
-    else:
+    fps = 1000 / anim._interval
+    exe = ffmpeg_path() if path.suffix == ".mp4" else None
+    if exe is None:
         if path.suffix == ".mp4":
-            warnings.warn("no ffmpeg found: writing a GIF instead of an MP4", stacklevel=2)
+            warnings.warn("no ffmpeg found: writing a GIF instead of an MP4 (pip install imageio-ffmpeg)", stacklevel=2)
         path = path.with_suffix(".gif")
-        anim.save(path, writer=mpl_animation.PillowWriter(fps=1000 / anim._interval))
-    plt.close(anim._fig)
+    part = path.with_name(f".{path.stem}.{os.getpid()}.part{path.suffix}")
+    try:
+        with plt.rc_context({"animation.ffmpeg_path": exe} if exe else {}):
+            writer = (mpl_animation.FFMpegWriter(fps=fps, bitrate=1200) if exe
+                      else mpl_animation.PillowWriter(fps=fps))
+            _write_frames(anim, writer, part, progress)
+        os.replace(part, path)
+    finally:
+        plt.close(anim._fig)
+        if part.exists():
+            part.unlink()
     return path
