@@ -477,7 +477,7 @@ def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
                           "repeated timestamps")
     vals, imu_ts = vals[:, keep], imu_ts[keep]
     plausibility.check_counts(imu_path, vals)
-    plausibility.check_sample_period(imu_path, imu_ts, "IMU")
+    plausibility.check_sample_period(imu_path, imu_ts, "an IMU")
     jumps = np.diff(imu_ts) > MAX_IMU_STEP
     repairs["imu_time_jumps"] = int(jumps.sum())
     if jumps.any():
@@ -493,7 +493,7 @@ def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
         if rots.ndim != 3 or rots.shape[:2] != (3, 3):
             raise AlohamoraDataError(f"{vicon_path}: 'rots' must be 3x3xM, got shape {rots.shape}")
         vicon_ts = _timestamps(vicon_path, vic["ts"], rots.shape[2])
-        plausibility.check_sample_period(vicon_path, vicon_ts, "motion-capture system")
+        plausibility.check_sample_period(vicon_path, vicon_ts, "a motion-capture system")
         keep = _keep_samples(vicon_path, "Vicon frames", np.r_[True, np.diff(vicon_ts) > 0], repairs,
                              "vicon_repeated", "repeated timestamps")
         ds.rots, ds.vicon_ts = rots[:, :, keep], vicon_ts[keep]

@@ -27,9 +27,9 @@ def _nearest_existing(path: Path) -> Path:
     return path
 
 
-def _check_parent(out: Path) -> None:
-    """The folder that will hold ``out`` must be (or become) a writable folder."""
-    existing = _nearest_existing(out.parent)
+def _check_parent(out: Path, holder: Path) -> None:
+    """``holder``, the folder that will hold ``out``, must be (or become) a writable folder."""
+    existing = _nearest_existing(holder)
     if not existing.is_dir():
         raise AlohamoraDataError(f"{out}: cannot write there: {existing} is a file, not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):
@@ -49,14 +49,14 @@ def check_output_file(out: Path, force: bool, suffix: str) -> None:
         raise AlohamoraDataError(f"{out}: folder {out.parent} does not exist")
     if out.exists() and not force:
         raise AlohamoraDataError(f"{out}: exists; pass --force to overwrite it")
-    _check_parent(out)
+    _check_parent(out, out.parent)
 
 
 def check_output_folder(out: Path) -> None:
     """Refuse, before computing, an output folder that cannot be made or written."""
     if out.exists() and not out.is_dir():
         raise AlohamoraDataError(f"{out}: exists and is not a folder")
-    _check_parent(out / "x")
+    _check_parent(out, out)
 
 
 def write_atomic(path: Path, write, exclusive: bool = False, binary: bool = True) -> Path:

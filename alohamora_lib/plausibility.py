@@ -43,6 +43,9 @@ def check_counts(source, vals: np.ndarray) -> None:
         raise AlohamoraDataError(
             f"{source}: counts check: 'vals' must be counts of the rig's 10-bit ADC (0-{ADC_FULL_SCALE}), "
             f"seen {lo:g} to {hi:g}: {guess}")
+    if finite.size and finite.max() == 0:
+        raise AlohamoraDataError(f"{source}: counts check: 'vals' is all zeros, expected 10-bit counts (a resting "
+                                 "rig reads ~370-610): no sensor data was recorded")
     if finite.size and finite.max() <= 1:
         raise AlohamoraDataError(
             f"{source}: counts check: 'vals' holds only 0 and 1, expected 10-bit counts (a resting rig reads "
@@ -59,7 +62,7 @@ def check_counts(source, vals: np.ndarray) -> None:
                 "connected")
 
 
-def check_sample_period(source, ts: np.ndarray, what: str = "IMU") -> None:
+def check_sample_period(source, ts: np.ndarray, what: str = "an IMU") -> None:
     """The median step of ``ts`` (s) must be a sampling period (:data:`SAMPLE_PERIOD_RANGE`)."""
     steps = np.diff(ts)
     steps = steps[steps > 0]
@@ -76,7 +79,7 @@ def check_sample_period(source, ts: np.ndarray, what: str = "IMU") -> None:
         guess = "timestamps in minutes, hours or days, or sample indices scaled wrongly?"
     raise AlohamoraDataError(
         f"{source}: sample-period check: the median step of 'ts' is {dt:.6g} s, expected {lo:g}-{hi:g} s "
-        f"for a {what} (the course rig: 0.01 s): {guess}")
+        f"for {what} (the course rig: 0.01 s): {guess}")
 
 
 def _rest_magnitude(a: np.ndarray) -> float:

@@ -30,7 +30,9 @@ def convert_units(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES, sc
     if n < bias_samples:
         raise AlohamoraDataError(f"{source}: the gyro bias needs {bias_samples} samples at rest at the start, "
                                  f"the file has {n}: record a longer still start, or pass a smaller bias_samples")
-    plausibility.check_rest_gravity(source, dataset.vals, dataset.params, bias_samples)
+    params = dataset.paths.get("params")
+    plausibility.check_rest_gravity(f"{source} (with {params})" if params else source, dataset.vals,
+                                    dataset.params, bias_samples)
     saturated = np.any((dataset.vals == 0) | (dataset.vals >= ADC_FULL_SCALE), axis=0)
     if saturated.any():
         warnings.warn(f"{source}: {saturated.sum()} of {saturated.size} samples have a "

@@ -415,3 +415,375 @@ def _(tmp):
         finally:
             os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
     return action
+
+
+# -- plausibility: garbage that would otherwise run to the end ----------------------------------
+PARAMS = Path("IMUParams.mat")
+IMU2 = Path("Train/IMU/imuRaw2.mat")
+VICON2 = Path("Train/Vicon/viconRot2.mat")
+
+
+@case("plausibility", "IMUParams with its rows swapped", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / PARAMS, IMUParams=load_mat(root / PARAMS)["IMUParams"][::-1])
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "IMUParams holding the handout's 1/scale", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    params = load_mat(root / PARAMS)["IMUParams"].astype(float)
+    params[0] = 1 / params[0]
+    rewrite(root / PARAMS, IMUParams=params)
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "'vals' with the gyro rows first", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    vals = load_mat(root / IMU3)["vals"]
+    rewrite(root / IMU3, vals=np.vstack([vals[3:], vals[:3]]))
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "accelerometer stuck at its first counts", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    vals = load_mat(root / IMU3)["vals"].copy()
+    vals[:3] = vals[:3, :1]
+    rewrite(root / IMU3, vals=vals)
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "one gyro channel stuck over the whole recording", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    vals = load_mat(root / IMU3)["vals"].copy()
+    vals[4] = 374
+    rewrite(root / IMU3, vals=vals)
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "all-zero 'vals'", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / IMU3, vals=np.zeros_like(load_mat(root / IMU3)["vals"]))
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "boolean (logical) 'vals'", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / IMU3, vals=load_mat(root / IMU3)["vals"] > 500)
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "16-bit counts in 'vals'", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / IMU3, vals=load_mat(root / IMU3)["vals"].astype(np.uint16) * 64)
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "IMU timestamps in milliseconds", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / IMU3, ts=load_mat(root / IMU3)["ts"] * 1e3)
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "IMU timestamps in microseconds", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / IMU3, ts=load_mat(root / IMU3)["ts"] * 1e6)
+    return lambda: load_and_prepare(root, 3)
+
+
+@case("plausibility", "Vicon timestamps in milliseconds", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / VICON1, ts=load_mat(root / VICON1)["ts"] * 1e3)
+    return lambda: load_and_prepare(root, 1)
+
+
+@case("plausibility", "Vicon stored world-to-body (transposed)", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / VICON1, rots=np.transpose(load_mat(root / VICON1)["rots"], (1, 0, 2)))
+    return lambda: load_and_prepare(root, 1)
+
+
+@case("plausibility", "Vicon of another recording (set 2's rotations on set 1's clock)", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    ours, theirs = load_mat(root / VICON1)["rots"], load_mat(root / VICON2)["rots"]
+    m = min(ours.shape[2], theirs.shape[2])
+    rewrite(root / VICON1, rots=theirs[:, :, :m], ts=load_mat(root / VICON1)["ts"][:, :m])
+    return lambda: load_and_prepare(root, 1)
+
+
+@case("plausibility", "Vicon overlapping the IMU by 3 samples", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    imu_ts = load_mat(root / IMU1)["ts"].ravel()
+    vts = load_mat(root / VICON1)["ts"]
+    rewrite(root / VICON1, ts=vts - vts[0, 0] + imu_ts[-3] - 1e-4)
+    return lambda: load_and_prepare(root, 1)
+
+
+@case("plausibility", "Vicon 0.3 s late, repaired with the clock search (edge of its range)", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    rewrite(root / VICON1, ts=load_mat(root / VICON1)["ts"] + 0.3)
+    return lambda: prepare(data.load_dataset(1, root), repair=True)
+
+
+@case("plausibility", "too short for the gyro bias (150 samples)", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    content = load_mat(root / IMU3)
+    rewrite(root / IMU3, vals=content["vals"][:, :150], ts=content["ts"][:, :150])
+    return lambda: load_and_prepare(root, 3)
+
+
+# -- which files make a set: one recording per set number ---------------------------------------
+@case("sets", "Vicon file that is a broken link", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / VICON1).unlink()
+    (root / VICON1).symlink_to(root / "gone.mat")
+    return lambda: data.find_datasets(root)
+
+
+@case("sets", "Vicon file that is a folder", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / VICON1).unlink()
+    (root / VICON1).mkdir()
+    return lambda: data.find_datasets(root)
+
+
+@case("sets", "Vicon file named viconRot01.mat (zero-padded: set 1)", "ok")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / VICON1).rename(root / "Train/Vicon/viconRot01.mat")
+    return lambda: f"set 1 has its Vicon: {data.load_dataset(1, root).has_vicon}"
+
+
+@case("sets", "Vicon file named viconrot1.mat (wrong case)", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / VICON1).rename(root / "Train/Vicon/viconrot1.mat")
+    return lambda: data.find_datasets(root)
+
+
+@case("sets", "imuRaw1.mat beside imuRaw01.mat", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    shutil.copy(root / IMU1, root / "Train/IMU/imuRaw01.mat")
+    return lambda: data.load_dataset(1, root)
+
+
+@case("sets", "set 1 in both Train/ and Test/", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    shutil.copy(root / IMU3, root / "Test/IMU/imuRaw1.mat")
+    return lambda: data.find_datasets(root)
+
+
+@case("sets", "training IMU file without its Vicon partner", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / VICON1).unlink()
+    return lambda: data.load_dataset(1, root)
+
+
+@case("sets", "Vicon file without its IMU partner", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / IMU1).unlink()
+    return lambda: data.find_datasets(root)
+
+
+@case("sets", "IMU file name that is a folder", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / IMU3).unlink()
+    (root / IMU3).mkdir()
+    (root / IMU3 / "imuRaw3.mat").write_bytes(b"")
+    return lambda: data.load_dataset(3, root)
+
+
+@case("sets", "IMUParams.mat that is a folder", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / PARAMS).unlink()
+    (root / PARAMS).mkdir()
+    return lambda: data.load_dataset(3, root)
+
+
+@case("sets", "load_dataset('1') (a string)", "ok")
+def _(tmp):
+    root = copy_default(tmp)
+    return lambda: f"set {data.load_dataset('1', root).number}"
+
+
+@case("sets", "load_dataset(1.0) (a float)", "ok")
+def _(tmp):
+    root = copy_default(tmp)
+    return lambda: f"set {data.load_dataset(1.0, root).number}"
+
+
+@case("sets", "load_dataset(1.5)", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    return lambda: data.load_dataset(1.5, root)
+
+
+# -- the operating system: permissions, links, odd bytes, output paths ---------------------------
+def shared_folder(tmp) -> Path:
+    """A folder another user can enter: permissions do not bind root, so root's cases run as 'nobody'."""
+    import os
+    import tempfile
+    if os.geteuid() != 0:
+        return tmp
+    folder = Path(tempfile.mkdtemp(prefix="alohamora-"))
+    folder.chmod(0o755)
+    _CLEANUP.append(folder)
+    return folder
+
+
+_CLEANUP: list[Path] = []
+
+
+def _cleanup():
+    for folder in _CLEANUP:
+        for p in [folder, *folder.rglob("*")]:
+            if p.is_dir() and not p.is_symlink():
+                p.chmod(0o755)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+import atexit  # noqa: E402
+atexit.register(_cleanup)
+
+
+def cli_as_user(cwd, *args, as_nobody=True):
+    """The command line in a fresh process, as 'nobody' when run by root (so that permissions bind)."""
+    import os
+    import subprocess
+    import sys
+
+    drop = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] if as_nobody and os.geteuid() == 0 else []
+    env = {**os.environ, "PYTHONIOENCODING": "utf-8", "MPLCONFIGDIR": str(writable(Path(cwd) / "mpl"))}
+    proc = subprocess.run([*drop, sys.executable, "-m", "alohamora_lib", *map(str, args)], capture_output=True,
+                          cwd=cwd, env=env)
+    return ("exit", proc.returncode, proc.stderr.decode("utf-8", "backslashreplace"))
+
+
+def writable(folder: Path) -> Path:
+    """``folder``, made, that anyone may write into (for the output of a run as 'nobody')."""
+    folder.mkdir(exist_ok=True)
+    folder.chmod(0o777)
+    return folder
+
+
+@case("system", "unreadable IMU file (no read permission)", "error")
+def _(tmp):
+    root = copy_default(shared_folder(tmp))
+    (root / IMU3).chmod(0)
+    out = writable(root.parent / "out") / "x.npz"
+    return lambda: cli_as_user(root.parent, "estimate", "--data", root, "--set", 3, "--out", out)
+
+
+@case("system", "unreadable Train/IMU folder", "error")
+def _(tmp):
+    root = copy_default(shared_folder(tmp))
+    (root / "Train/IMU").chmod(0)
+    out = writable(root.parent / "out") / "x.npz"
+    return lambda: cli_as_user(root.parent, "estimate", "--data", root, "--set", 3, "--out", out)
+
+
+@case("system", "--out in a read-only folder (refused before computing)", "error")
+def _(tmp):
+    base = shared_folder(tmp)
+    (base / "locked").mkdir()
+    (base / "locked").chmod(0o555)
+    return lambda: cli_as_user(base, "report", "--data", DEFAULT_DATA, "--out", base / "locked" / "report")
+
+
+@case("system", "estimate --out whose parent is a file", "error")
+def _(tmp):
+    (tmp / "notes.txt").write_text("x")
+    return lambda: cli("estimate", "--data", DEFAULT_DATA, "--set", 1, "--out", tmp / "notes.txt" / "x.npz")
+
+
+@case("system", "report --out whose parent is a file", "error")
+def _(tmp):
+    (tmp / "notes.txt").write_text("x")
+    return lambda: cli("report", "--data", DEFAULT_DATA, "--out", tmp / "notes.txt" / "report")
+
+
+@case("system", "estimate --out onto an existing folder, with --force", "error")
+def _(tmp):
+    (tmp / "old.npz").mkdir()
+    return lambda: cli("estimate", "--data", DEFAULT_DATA, "--set", 1, "--out", tmp / "old.npz", "--force")
+
+
+@case("system", "report into a folder another report is writing", "error")
+def _(tmp):
+    from alohamora_lib.files import FolderLock
+    out = tmp / "report"
+    out.mkdir()
+    (out / ".alohamora-report").write_text("made by report")
+    (out / FolderLock.NAME).write_text("1")  # process 1 is always alive
+    return lambda: cli("report", "--data", DEFAULT_DATA, "--out", out, "--no-animation", "--sets", 3)
+
+
+@case("system", "--data a symbolic link that loops back on itself", "error")
+def _(tmp):
+    (tmp / "loop").symlink_to(tmp / "loop")
+    return lambda: cli("estimate", "--data", tmp / "loop", "--set", 1, "--out", tmp / "x.npz")
+
+
+@case("system", "ALOHAMORA_DATA a symbolic link that loops back on itself", "fallback")
+def _(tmp):
+    import os
+    (tmp / "loop").symlink_to(tmp / "loop")
+
+    def action():
+        old = os.environ.get(data.ENV_VAR)
+        os.environ[data.ENV_VAR] = str(tmp / "loop")
+        try:
+            return data.resolve_root(report=False)
+        finally:
+            os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
+    return action
+
+
+@case("system", "data path whose bytes are not UTF-8, printed to a UTF-8 terminal", "error")
+def _(tmp):
+    import os
+    folder = Path(os.fsdecode(os.fsencode(str(tmp)) + b"/caf\xe9"))
+    folder.mkdir()
+    root = copy_default(folder)
+    (root / IMU3).write_bytes(b"")
+    return lambda: cli_as_user(tmp, "estimate", "--data", root, "--set", 3, "--out", tmp / "x.npz", as_nobody=False)
+
+
+# -- long recordings -----------------------------------------------------------------------------
+@case("long recordings", "report on a set whose samples all fall in Vicon gaps", "ok")
+def _(tmp):
+    from alohamora_lib.report import make_report
+    root = copy_default(tmp)
+    imu_ts = load_mat(root / IMU1)["ts"].ravel()
+    # 100 Hz Vicon for 0.5 s before the IMU's first sample and 0.5 s after its last: one gap over all of it
+    steps = np.arange(50) * 0.01
+    ts = np.r_[imu_ts[0] - 0.001 - steps[::-1], imu_ts[-1] + 0.001 + steps]
+    rewrite(root / VICON1, rots=np.repeat(np.eye(3)[:, :, None], ts.size, axis=2), ts=ts[None])
+
+    def action():
+        make_report(tmp / "report", root, progress=False, animation=False, numbers=[1])
+        return (tmp / "report" / "errors.md").read_text().split("Not scored:")[1].strip()
+    return action

@@ -2,6 +2,7 @@
 generated table ``docs/reliability.md`` (regenerate: ``ALOHAMORA_WRITE_RELIABILITY=1 pytest tests/test_reliability.py``)."""
 import os
 import re
+import tempfile
 
 import pytest
 
@@ -42,6 +43,7 @@ def render(rows):
 
 def sanitise(text, tmp):
     text = text.replace(str(tmp), "<folder>").replace(str(REPO), "<repo>")
+    text = re.sub(re.escape(tempfile.gettempdir()) + r"/alohamora-[^/\s]+", "<folder>", text)  # shared_folder()
     return re.sub(r"/tmp/\S+?/(course|nope)", r"<folder>/\1", text)
 
 

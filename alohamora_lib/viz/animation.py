@@ -113,6 +113,7 @@ def _write_frames(anim, writer, path: Path, progress) -> None:
     if n is None:  # an animation not made by animate(): matplotlib's own loop
         anim.save(path, writer=writer, progress_callback=progress)
         return
+    anim._draw_was_started = True  # drawn here, not by anim.save: no "deleted without rendering" warning
     with writer.saving(fig, path, dpi=fig.dpi):
         for k in range(n):
             anim._func(k)

@@ -1,0 +1,115 @@
+"""Output files: checked before computing, never left truncated, never silently lost to a concurrent run."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from alohamora_lib.cli import main
+from alohamora_lib.errors import AlohamoraDataError
+from alohamora_lib.files import FolderLock, write_atomic
+
+
+def test_a_write_that_dies_midway_leaves_nothing_behind(tmp_path):
+    out = tmp_path / "x.npz"
+
+    def dies(fh):
+        fh.write(b"PK\x03\x04 half a zip")
+        raise KeyboardInterrupt  # the run is killed while writing
+
+    with pytest.raises(KeyboardInterrupt):
+        write_atomic(out, dies)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_write_that_dies_midway_keeps_the_old_file(tmp_path):
+    out = tmp_path / "x.npz"
+    out.write_bytes(b"the old result")
+    with pytest.raises(ZeroDivisionError):
+        write_atomic(out, lambda fh: (fh.write(b"new"), 1 / 0))
+    assert out.read_bytes() == b"the old result" and len(list(tmp_path.iterdir())) == 1
+
+
+def test_an_exclusive_write_does_not_overwrite_a_file_that_appeared_meanwhile(tmp_path):
+    out = tmp_path / "x.npz"
+    out.write_bytes(b"the other run's result")
+    with pytest.raises(AlohamoraDataError, match="created by another run"):
+        write_atomic(out, lambda fh: fh.write(b"ours"), exclusive=True)
+    assert out.read_bytes() == b"the other run's result" and len(list(tmp_path.iterdir())) == 1
+
+
+def test_estimate_killed_during_its_write_leaves_no_npz(tmp_path, default_root, monkeypatch):
+    out = tmp_path / "set1.npz"
+
+    def killed(fh, **arrays):
+        fh.write(b"PK\x03\x04")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(np, "savez", killed)
+    with pytest.raises(KeyboardInterrupt):
+        main(["estimate", "--data", str(default_root), "--set", "1", "--out", str(out)])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_two_estimates_into_one_new_out_do_not_both_succeed(tmp_path, default_root):
+    out = tmp_path / "same.npz"
+    args = [sys.executable, "-m", "alohamora_lib", "estimate", "--data", str(default_root), "--set", "1",
+            "--out", str(out)]
+    procs = [subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    results = [(p.wait(), p.stderr.read()) for p in procs]
+    codes = sorted(code for code, _ in results)
+    assert codes == [0, 2], results
+    loser = next(err for code, err in results if code == 2)  # warnings, then one error line
+    assert loser.splitlines()[-1].startswith("error: ") and "Traceback" not in loser
+    assert "another run" in loser or "exists" in loser
+    assert np.load(out)["t"].size > 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["same.npz"]
+
+
+def test_two_reports_into_one_folder_at_once_one_is_refused(tmp_path, default_root):
+    out = tmp_path / "report"
+    args = [sys.executable, "-m", "alohamora_lib", "report", "--data", str(default_root), "--out", str(out),
+            "--no-animation"]
+    procs = [subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    results = [(p.wait(), p.stderr.read()) for p in procs]
+    codes = sorted(code for code, _ in results)
+    # either the second started while the first ran (refused), or after it finished (both complete)
+    assert codes in ([0, 2], [0, 0]), results
+    if codes == [0, 2]:
+        assert "another run" in next(err for code, err in results if code == 2)
+    assert (out / "errors.md").is_file() and not (out / FolderLock.NAME).exists()
+    assert not [p for p in out.iterdir() if p.name.endswith(".part")]
+
+
+def test_a_lock_left_by_a_killed_run_is_taken_over(tmp_path):
+    proc = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    (tmp_path / FolderLock.NAME).write_text(proc.stdout.strip())  # that process has ended
+    old = os.path.getmtime(tmp_path / FolderLock.NAME) - 60
+    os.utime(tmp_path / FolderLock.NAME, (old, old))
+    with FolderLock(tmp_path):
+        assert (tmp_path / FolderLock.NAME).read_text() == str(os.getpid())
+    assert not (tmp_path / FolderLock.NAME).exists()
+
+
+def test_report_animation_is_an_mp4_and_its_progress_moves_per_frame(tmp_path, default_root, capsys):
+    from alohamora_lib.report import make_report
+
+    make_report(tmp_path / "r", default_root, numbers=[3], progress=True)
+    assert (tmp_path / "r" / "set3-rotplot.mp4").stat().st_size > 10_000
+    import re
+    err = capsys.readouterr().err
+    total = int(re.search(r"set3-rotplot: +0%\|[^|]*\| 0/(\d+)", err).group(1))
+    shown = {int(k) for k in re.findall(rf"set3-rotplot: +\d+%\|[^|]*\| (\d+)/{total}", err)}
+    assert total > 100 and len({k for k in shown if 0 < k < total}) >= 3, shown  # it moves while frames are drawn
+    assert "2x real time" in (tmp_path / "r" / "errors.md").read_text()
+
+
+def test_long_recordings_play_faster_so_frames_stay_capped():
+    from alohamora_lib.viz.animation import MAX_FRAMES, frame_indices, playback_speed
+
+    for seconds in (30, 600, 2820):
+        t = np.arange(0, seconds, 0.01)
+        speed = playback_speed(seconds, fps=10, speed=2)
+        assert len(frame_indices(t, fps=10, speed=speed)) <= MAX_FRAMES + 1
+    assert playback_speed(30, fps=10, speed=2) == 2
