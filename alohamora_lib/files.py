@@ -72,6 +72,7 @@ def write_atomic(path: Path, write, exclusive: bool = False, binary: bool = True
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; the output gets the usual mode
         if exclusive:
             try:
                 os.link(tmp, path)
@@ -89,6 +90,12 @@ def write_atomic(path: Path, write, exclusive: bool = False, binary: bool = True
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
     return path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def _claim_without_links(path: Path) -> None:

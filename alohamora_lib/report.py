@@ -17,6 +17,8 @@ from .pipeline import euler_degrees, run_estimators, score
 from .preparation import prepare
 
 MARKER = ".alohamora-report"
+#: Most samples per line of a report's Euler figure (longer recordings are drawn at every k-th sample).
+MAX_PLOTTED = 20_000
 
 
 def _output_folder(out: Path, force: bool) -> Path:
@@ -139,10 +141,11 @@ def _euler_figure(path: Path, number: int, prep, estimates: dict, alpha: float) 
 
     from .viz.plotting import plot_euler
 
-    series = {"vicon": euler_degrees(prep.truth)} if prep.truth is not None else {}
-    series.update({m: euler_degrees(estimates[m]) for m in METHODS})
+    step = max(1, len(prep) // MAX_PLOTTED)  # a 90-dpi figure shows no more; memory stays flat in the length
+    series = {"vicon": euler_degrees(prep.truth[::step])} if prep.truth is not None else {}
+    series.update({m: euler_degrees(estimates[m][::step]) for m in METHODS})
     kind = "training set, against Vicon" if prep.truth is not None else "test set, no ground truth"
-    fig = plot_euler(prep.t, series, title=f"Set {number} ({kind}), alpha = {alpha:g}")
+    fig = plot_euler(prep.t[::step], series, title=f"Set {number} ({kind}), alpha = {alpha:g}")
     write_atomic(path, lambda fh: fig.savefig(fh, format="png", dpi=90))
     plt.close(fig)
 

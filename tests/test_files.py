@@ -113,3 +113,9 @@ def test_long_recordings_play_faster_so_frames_stay_capped():
         speed = playback_speed(seconds, fps=10, speed=2)
         assert len(frame_indices(t, fps=10, speed=speed)) <= MAX_FRAMES + 1
     assert playback_speed(30, fps=10, speed=2) == 2
+
+
+def test_an_atomic_write_gets_the_mode_of_an_ordinary_one(tmp_path):
+    (tmp_path / "plain").write_text("x")
+    write_atomic(tmp_path / "atomic", lambda fh: fh.write(b"x"))
+    assert os.stat(tmp_path / "atomic").st_mode == os.stat(tmp_path / "plain").st_mode

@@ -19,8 +19,8 @@ from matplotlib import animation as mpl_animation
 from .rotplot import rotplot, update_box
 
 
-#: Most frames of an exported MP4 (60 s at 10 fps): a longer recording plays faster.
-MAX_FRAMES = 600
+#: Most frames of an exported MP4 (45 s at 10 fps): a longer recording plays faster.
+MAX_FRAMES = 450
 #: Most frames of an exported GIF (the GIF writer holds every frame in memory until the end).
 MAX_GIF_FRAMES = 300
 
