@@ -29,7 +29,11 @@ def _nearest_existing(path: Path) -> Path:
 
 def _check_parent(out: Path, holder: Path) -> None:
     """``holder``, the folder that will hold ``out``, must be (or become) a writable folder."""
+    from .data import _link_problem
+
     existing = _nearest_existing(holder)
+    if _link_problem(existing):
+        raise AlohamoraDataError(f"{out}: cannot write there: {existing} {_link_problem(existing)}")
     if not existing.is_dir():
         raise AlohamoraDataError(f"{out}: cannot write there: {existing} is a file, not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):
