@@ -30,7 +30,8 @@ def render(rows):
              "cases in `tests/reliability_cases.py`; CI fails when this table is out of date. Outcomes: **error**",
              "(one `AlohamoraDataError`, exit code 2 on the command line), **repaired** (done, with a",
              "`DataRepairWarning` that counts the repair), **fallback** (the default data, with a warning),",
-             "**ok** (a valid result). No case crashes or corrupts silently.", ""]
+             "**ok** (a valid result). No case crashes or corrupts silently. The permission cases run the",
+             "command line as the user `nobody` when the tests run as root, whom permissions do not bind.", ""]
     group = None
     for case, outcome in rows:
         if case.group != group:
