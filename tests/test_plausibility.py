@@ -1,0 +1,100 @@
+"""The plausibility checks: they refuse what no rig produces, and real data passes them with room to spare."""
+import warnings
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from alohamora_lib import data, plausibility, prepare
+from alohamora_lib.constants import GRAVITY, MIN_OVERLAP, MIN_RATE_AGREEMENT, REST_GRAVITY_TOLERANCE
+from alohamora_lib.convert import accel_to_mps2
+from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning
+from alohamora_lib.rotations import body_rates
+
+
+def prepare_quietly(root, number, repair):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        prep = prepare(data.load_dataset(number, root), repair=repair)
+    return prep, [w for w in caught if not issubclass(w.category, DataRepairWarning)], caught
+
+
+@pytest.mark.parametrize("repair", [None, True])
+def test_every_course_set_passes_every_check(course_root, repair):
+    sets = data.find_datasets(course_root)
+    assert [d.number for d in sets] == list(range(1, 11))
+    repaired = {6, 2} if repair else {6}  # set 6's NaN frames; with repairs, set 2's Vicon glitch
+    for info in sets:
+        prep, other, caught = prepare_quietly(course_root, info.number, repair)
+        assert not other, (info.number, [str(w.message) for w in other])
+        assert bool(caught) == (info.number in repaired), (info.number, [str(w.message) for w in caught])
+        if info.number == 6:  # its NaN frames are still a counted repair
+            assert prep.repairs["vicon_dropped"] == 129
+
+
+def test_the_default_data_passes_every_check(default_root):
+    for info in data.find_datasets(default_root):
+        for repair in (None, True):
+            prepare_quietly(default_root, info.number, repair)
+
+
+def margins(root):
+    """Per training set: |a| at rest / g, agreement as stored, and Vicon's share of the IMU samples."""
+    out = []
+    for info in data.find_datasets(root):
+        if not info.has_vicon:
+            continue
+        prep, _, _ = prepare_quietly(root, info.number, None)
+        ds = data.load_dataset(info.number, root)
+        rest = np.median(np.linalg.norm(accel_to_mps2(ds.vals[:, :200], ds.params), axis=1)) / GRAVITY
+        ok = prep.gyro_valid & ~prep.in_gap
+        agree = plausibility._agreement(prep.gyro[ok], body_rates(prep.t, prep.truth)[ok])
+        out.append((rest, agree, len(prep) / ds.vals.shape[1]))
+    return np.array(out)
+
+
+def test_the_course_data_passes_with_room_to_spare(course_root):
+    rest, agree, overlap = margins(course_root).T
+    assert np.all(np.abs(rest - 1) < REST_GRAVITY_TOLERANCE / 5)
+    assert np.all(agree > 2 * MIN_RATE_AGREEMENT)
+    assert np.all(overlap > 1.8 * MIN_OVERLAP)
+
+
+@pytest.mark.parametrize("factor, unit", [(1e3, "ms"), (1e6, "µs"), (1e9, "ns")])
+def test_a_period_far_too_long_names_the_unit(factor, unit):
+    ts = 1.3e9 + np.arange(500) * 0.01
+    plausibility.check_sample_period("f.mat", ts)
+    with pytest.raises(AlohamoraDataError, match=rf"f.mat: sample-period check: .*timestamps in {unit}\?"):
+        plausibility.check_sample_period("f.mat", ts * factor)
+
+
+def test_an_offset_at_the_edge_of_the_search_is_no_offset():
+    plausibility.check_clock_offset("v.mat", 0.099, 0.1, 0.001)
+    for edge in (0.1, -0.1):
+        with pytest.raises(AlohamoraDataError, match="edge of the search range"):
+            plausibility.check_clock_offset("v.mat", edge, 0.1, 0.001)
+
+
+def test_gravity_at_rest_names_what_fits_instead():
+    params = np.array([[-0.0094, -0.0094, 0.0089], [4.82, 4.73, -4.42]])
+    vals = np.tile([[511], [501], [605], [370], [374], [376]], 300).astype(float)
+    plausibility.check_rest_gravity("i.mat", vals, params, 200)
+    with pytest.raises(AlohamoraDataError, match="rows swapped"):
+        plausibility.check_rest_gravity("i.mat", vals, params[::-1], 200)
+    with pytest.raises(AlohamoraDataError, match="1/scale"):
+        plausibility.check_rest_gravity("i.mat", vals, np.vstack([1 / params[0], params[1]]), 200)
+
+
+def test_the_truth_frame_check_says_which_fits():
+    t = np.arange(2000) * 0.01
+    truth = Rotation.from_rotvec(np.c_[np.sin(t), np.cos(0.7 * t), 0.3 * t])
+    gyro = body_rates(t, truth)
+    usable = np.ones(t.size, bool)
+    plausibility.check_truth_frame("v.mat", t, gyro, truth, usable, body_rates)
+    with pytest.raises(AlohamoraDataError, match="the transposed rotations fit"):
+        plausibility.check_truth_frame("v.mat", t, gyro, truth.inv(), usable, body_rates)
+    with pytest.raises(AlohamoraDataError, match="neither fits"):
+        plausibility.check_truth_frame("v.mat", t, np.roll(gyro, 700, axis=0) * [1, -1, 1], truth, usable,
+                                       body_rates)
+    still = np.zeros_like(gyro)  # a rig that never moves: no verdict
+    plausibility.check_truth_frame("v.mat", t, still, truth.inv(), usable, body_rates)
