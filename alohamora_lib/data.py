@@ -16,6 +16,7 @@ generated default data in ``data/``. The choice is reported in one line.
 from __future__ import annotations
 
 import errno
+import functools
 import os
 import re
 import warnings
@@ -49,6 +50,18 @@ COURSE_DROP = REPO_DATA / "course"
 _NAMES = {"IMU": re.compile(r"^imuRaw(\d+)\.mat$"), "Vicon": re.compile(r"^viconRot(\d+)\.mat$")}
 _EXPECTED = {"IMU": "imuRawN.mat", "Vicon": "viconRotN.mat"}
 _reported: set[str] = set()
+
+
+def _os_errors_as_ours(fn):
+    """The operating system's refusals (a folder that cannot be entered, say) as the library's one error."""
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except OSError as exc:
+            where = exc.filename if exc.filename is not None else "the data folder"
+            raise AlohamoraDataError(f"{where}: cannot read it ({exc.strerror or exc})") from None
+    return wrapper
 
 
 @dataclass(frozen=True)
@@ -166,6 +179,7 @@ class Prepared:
         return self.t.size
 
 
+@_os_errors_as_ours
 def resolve_root(root: str | os.PathLike | None = None, report: bool = True) -> DataRoot:
     """Choose the data folder (argument, ``$ALOHAMORA_DATA``, ``data/course/``, default data).
 
@@ -271,6 +285,7 @@ def _implicit_root() -> DataRoot:
     return DataRoot(DEFAULT_ROOT, fallback)
 
 
+@_os_errors_as_ours
 def find_datasets(root: str | os.PathLike | None = None) -> list[DatasetInfo]:
     """List the sets under a root, sorted by number.
 
@@ -344,6 +359,7 @@ def _data_files(folder: Path, kind: str) -> dict[int, Path]:
     return out
 
 
+@_os_errors_as_ours
 def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     """Read the named arrays of a MATLAB file; raise :class:`AlohamoraDataError` naming the file."""
     path = Path(path)
@@ -420,6 +436,7 @@ def _keep_samples(path: Path, what: str, keep: np.ndarray, repairs: dict, key: s
     return keep
 
 
+@_os_errors_as_ours
 def load_params(root: str | os.PathLike | None = None) -> np.ndarray:
     """``IMUParams`` of a root, ``(2, 3)``: accelerometer scale row and bias row."""
     path = resolve_root(root).path / "IMUParams.mat"
@@ -445,6 +462,7 @@ def set_number(number) -> int:
                              f"({type(number).__name__})")
 
 
+@_os_errors_as_ours
 def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
     """Load one set's raw arrays (IMU, IMUParams and, for training sets, Vicon).
 

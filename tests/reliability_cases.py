@@ -772,6 +772,14 @@ def _(tmp):
     return lambda: cli_as_user(tmp, "estimate", "--data", root, "--set", 3, "--out", tmp / "x.npz", as_nobody=False)
 
 
+@case("system", "Train folder that cannot be entered", "error")
+def _(tmp):
+    root = copy_default(shared_folder(tmp))
+    (root / "Train").chmod(0)
+    out = writable(root.parent / "out") / "x.npz"
+    return lambda: cli_as_user(root.parent, "estimate", "--data", root, "--set", 3, "--out", out)
+
+
 # -- long recordings -----------------------------------------------------------------------------
 @case("long recordings", "report on a set whose samples all fall in Vicon gaps", "ok")
 def _(tmp):
@@ -787,3 +795,4 @@ def _(tmp):
         make_report(tmp / "report", root, progress=False, animation=False, numbers=[1])
         return (tmp / "report" / "errors.md").read_text().split("Not scored:")[1].strip()
     return action
+
