@@ -82,9 +82,9 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .constants import GRAVITY, IMPLAUSIBLE_RATE
+from .constants import GRAVITY, IMPLAUSIBLE_RATE, SAMPLE_PERIOD_RANGE
 from .data import MAX_IMU_STEP, Prepared
-from .errors import AlohamoraDataError, DataRepairWarning
+from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
 
 __all__ = ["ACCEL_UNITS", "FORMATS", "GYRO_UNITS", "TIME_UNITS", "load_recording", "resample", "write_recording"]
 
@@ -191,14 +191,16 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
 def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> None:
     """Refuse what the stated units cannot mean: a sample rate, gyro rates or a gravity off by a unit factor."""
     step = float(np.median(np.diff(t)))
-    if not 1e-5 <= step <= 1.0:
-        hint = "ms or finer read as s?" if step > 1.0 else "s read as a finer unit?"
+    lo, hi = SAMPLE_PERIOD_RANGE
+    if not lo <= step <= hi:
+        hint = "ms or finer read as s?" if step > hi else "s read as a finer unit?"
         raise AlohamoraDataError(f"{path}: the median time step is {step:.3g} s ({1 / step:.3g} Hz), outside "
-                                 f"1 Hz - 100 kHz: is the time unit right ({hint})? {_how('time')}")
+                                 f"{lo:g}-{hi:g} s: is the time unit right ({hint})? {_how('time')}")
     peak = float(np.abs(gyro).max())
-    if peak > IMPLAUSIBLE_RATE:
-        raise AlohamoraDataError(f"{path}: the gyro reaches {peak:.1f} rad/s ({np.degrees(peak):.0f} deg/s), beyond "
-                                 "any MEMS gyro: are these deg/s read as rad/s? " + _how("gyro"))
+    if peak > IMPLAUSIBLE_RATE:  # possible (a 4000 deg/s gyro), so a warning, as in the estimators
+        warnings.warn(f"{path}: the gyro reaches {peak:.1f} rad/s ({np.degrees(peak):.0f} deg/s), beyond what "
+                      "MEMS gyros report: are these deg/s read as rad/s? " + _how("gyro"), ImplausibleDataWarning,
+                      stacklevel=3)
     g = float(np.median(np.linalg.norm(accel, axis=1)))
     if not 0.5 * GRAVITY <= g <= 2.0 * GRAVITY:
         if g < 0.2:

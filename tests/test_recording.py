@@ -187,8 +187,6 @@ BAD = [
      "g read as m/s^2"),
     ("m/s2 as g", lambda p: _csv(p, header="t[s],gx[rad/s],gy[rad/s],gz[rad/s],ax[g],ay[g],az[g]"),
      "m/s^2 read as g"),
-    ("deg/s as rad/s", lambda p: _csv(p, rows=[f"{0.01 * i},0.1,120,0.3,0,0,9.81" for i in range(50)]),
-     "deg/s read as rad/s"),
     ("ms as s", lambda p: _csv(p, rows=[f"{2.5 * i},0.1,0.2,0.3,0,0,9.81" for i in range(50)]),
      "is the time unit right"),
     ("unknown unit", lambda p: _csv(p, header="t[s],gx[rpm],gy[rpm],gz[rpm],ax[m/s^2],ay[m/s^2],az[m/s^2]"),
@@ -229,6 +227,12 @@ def test_bad_files_get_one_line_naming_the_file(tmp_path, make, message):
     text = str(err.value)
     assert message in text, text
     assert text.startswith(str(path)) and "\n" not in text
+
+
+def test_rates_past_any_mems_gyro_warn_deg_s_and_still_load(tmp_path):
+    path = _csv(tmp_path, rows=[f"{0.01 * i},0.1,120,0.3,0,0,9.81" for i in range(50)])
+    with pytest.warns(ImplausibleDataWarning, match="deg/s read as rad/s"):
+        assert len(load_recording(path)) == 50
 
 
 def test_header_and_argument_must_agree(tmp_path, session):
