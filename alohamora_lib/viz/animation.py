@@ -8,6 +8,7 @@ to ffmpeg one at a time, so memory stays flat however long the recording.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import warnings
 from pathlib import Path
@@ -90,20 +91,46 @@ def animate(t, rotations: dict, fps: float = 10.0, speed: float = 1.0, start=Non
     return anim
 
 
-def inline(anim, max_mb: float = 8.0):
+#: Font Awesome icons of matplotlib's HTML player, as plain symbols (no web font from a CDN).
+_ICONS = {"minus": "\u2212", "fast-backward": "\u23ee", "step-backward": "\u23f4\u23f4",
+          "play fa-flip-horizontal": "\u25c0", "pause": "\u23f8", "play": "\u25b6",
+          "step-forward": "\u23f5\u23f5", "fast-forward": "\u23ed", "plus": "+"}
+
+
+def _offline_player(html: str) -> str:
+    """matplotlib's ``to_jshtml`` player without its Font Awesome stylesheet, full width.
+
+    The stylesheet is fetched from a CDN (it fails offline); its icons become plain Unicode
+    symbols. The frames are scaled to the width of the cell, the slider too.
+    """
+    html = re.sub(r'<link rel="stylesheet"\s+href="[^"]*font-awesome[^"]*">', "", html)
+    html = re.sub(r'<i class="fa fa-([a-z -]+)"></i>', lambda m: _ICONS.get(m.group(1), m.group(1)), html)
+    html = html.replace("width: 374px;", "width: 100%;")
+    style = ("<style>.alohamora-anim .animation {display: block;} "
+             ".alohamora-anim .animation img {width: 100%; height: auto;}</style>")
+    return f'{style}<div class="alohamora-anim">{html}</div>'
+
+
+def inline(anim, max_mb: float = 8.0, min_width_px: int = 960):
     """The animation as an HTML player for a notebook, refusing clips that would be cut short.
 
-    ``to_jshtml`` silently drops frames beyond ``animation.embed_limit``; this raises
-    instead, so keep inline clips short (a few seconds, small panels).
+    The frames are rendered at least ``min_width_px`` pixels wide (the figure's dpi is raised
+    if needed) and shown at the cell's width; the player's buttons are plain symbols, so
+    nothing is fetched from the internet. ``to_jshtml`` silently drops frames beyond
+    ``animation.embed_limit``; this raises instead, so keep inline clips short (a few
+    seconds, small panels).
     """
     from IPython.display import HTML
 
+    fig = anim._fig
+    if fig.get_figwidth() * fig.dpi < min_width_px:
+        fig.set_dpi(min_width_px / fig.get_figwidth())
     with plt.rc_context({"animation.embed_limit": max_mb}):
         html = anim.to_jshtml(default_mode="once")
-    plt.close(anim._fig)
+    plt.close(fig)
     if len(html) > max_mb * 1024 * 1024 * 0.98:
         raise ValueError(f"inline animation is over {max_mb} MB: use a shorter clip or export() it")
-    return HTML(html)
+    return HTML(_offline_player(html))
 
 
 def _write_frames(anim, writer, path: Path, progress) -> None:
