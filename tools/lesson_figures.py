@@ -38,12 +38,12 @@ def main() -> int:
     parser.add_argument("--data", required=True, help="data folder the lessons run on (the course data)")
     parser.add_argument("lessons", nargs="*", help="only these notebooks (default: all)")
     args = parser.parse_args()
-    paths = [Path(p).resolve() for p in args.lessons] or sorted((REPO / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+    paths = [Path(p).resolve() for p in args.lessons] or sorted((REPO / "notebooks").glob("[0-9][0-9]*-*.ipynb"))
     for path in paths:
         image = Image.open(io.BytesIO(figure_of(path, str(Path(args.data).resolve()))))
         if image.width > WIDTH:
             image = image.resize((WIDTH, round(image.height * WIDTH / image.width)), Image.LANCZOS)
-        out = REPO / "docs" / "img" / f"lesson-{path.name[:2]}.png"
+        out = REPO / "docs" / "img" / f"lesson-{path.name.split('-')[0]}.png"
         image.convert("RGB").save(out, optimize=True)
         print(f"{out.relative_to(REPO)}: {image.width}x{image.height}, {out.stat().st_size / 1e3:.0f} kB")
     return 0

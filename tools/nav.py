@@ -3,8 +3,8 @@
     python tools/nav.py           # rewrite the nav cells and the README's lesson list
     python tools/nav.py --check   # exit 1 if anything is out of date or a link is dead
 
-Each lesson ``notebooks/NN-kebab-name.ipynb`` has a markdown cell tagged ``nav`` first
-and last; their text is generated here: previous, contents (``00-start-here``), next.
+Each lesson ``notebooks/NN-kebab-name.ipynb`` (``NNa-...`` sorts between NN and NN+1) has
+a markdown cell tagged ``nav`` first and last; their text is generated here: previous, contents (``00-start-here``), next.
 The README's lesson table between ``<!-- lessons:start -->`` and ``<!-- lessons:end -->``
 is generated from each lesson's first ``# `` heading and ``docs/img/lesson-NN.png``.
 """
@@ -20,7 +20,7 @@ from urllib.parse import unquote
 REPO = Path(__file__).resolve().parent.parent
 NOTEBOOKS = REPO / "notebooks"
 README = REPO / "README.md"
-NAME = re.compile(r"^(\d\d)-([a-z0-9-]+)\.ipynb$")
+NAME = re.compile(r"^(\d\d[a-z]?)-([a-z0-9-]+)\.ipynb$")
 LINK = re.compile(r"\]\(([^)\s]+)\)|<img [^>]*src=\"([^\"]+)\"")
 
 
@@ -77,7 +77,7 @@ def render_readme(paths: list[Path]) -> str:
     rows = ["| lesson | what it teaches | |", "|---|---|---|"]
     for path in paths:
         nb = json.loads(path.read_text())
-        number = path.name[:2]
+        number = NAME.match(path.name).group(1)
         img = REPO / "docs" / "img" / f"lesson-{number}.png"
         fig = f'<img src="docs/img/{img.name}" width="260">' if img.is_file() else ""
         rest = heading(nb).partition(":")[2].strip() or heading(nb)
