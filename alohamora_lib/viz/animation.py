@@ -91,10 +91,11 @@ def animate(t, rotations: dict, fps: float = 10.0, speed: float = 1.0, start=Non
     return anim
 
 
-#: Font Awesome icons of matplotlib's HTML player, as plain symbols (no web font from a CDN).
-_ICONS = {"minus": "\u2212", "fast-backward": "\u23ee", "step-backward": "\u23f4\u23f4",
-          "play fa-flip-horizontal": "\u25c0", "pause": "\u23f8", "play": "\u25b6",
-          "step-forward": "\u23f5\u23f5", "fast-forward": "\u23ed", "plus": "+"}
+#: Font Awesome icons of matplotlib's HTML player, as plain symbols (no web font from a CDN):
+#: geometric shapes that common fonts have (the media-control symbols often lack a glyph).
+_ICONS = {"minus": "\u2212", "fast-backward": "|\u25c0", "step-backward": "\u25c1",
+          "play fa-flip-horizontal": "\u25c0", "pause": "\u25ae\u25ae", "play": "\u25b6",
+          "step-forward": "\u25b7", "fast-forward": "\u25b6|", "plus": "+"}
 
 
 def _offline_player(html: str) -> str:
