@@ -65,5 +65,5 @@ def test_a_lesson_pointed_at_a_wrong_folder_says_so_and_falls_back(tmp_path):
     finally:
         os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)
     text = "\n".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert "not-the-course-data" in text and "no such folder" in text
+    assert "not-the-course-data" in text and "does not exist" in text
     assert "using the generated default data instead" in text and "fallback" in text
