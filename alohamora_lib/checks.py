@@ -1,0 +1,634 @@
+"""Self-checks for the lessons' graded exercises, with hints for the usual mistakes.
+
+Each ``check_<exercise>(student_function)`` runs the student's function on small cases whose
+answer is known and on the loaded data, and compares it with the library. A passing check
+prints one line; a failing one raises :class:`CheckFailed` whose message says, in plain
+words, which case failed, what was expected, what came back, and (when the result matches a
+usual mistake) a hint: the handout's accelerometer formula, degrees for radians, the gyro
+rows not reordered, the bias taken during motion, the increment multiplied on the wrong
+side, ``atan`` for ``atan2``, alpha the wrong way round. A function that still raises
+``NotImplementedError`` fails with :class:`NotAttempted`.
+
+``thorough=True`` (the hidden tests of the graded notebooks) adds random cases and every
+data set found. :func:`yours_or_library` lets the rest of a lesson run on the library's
+version while the student's is not written yet. Only the library's public API is used.
+"""
+from __future__ import annotations
+
+import functools
+import inspect
+import warnings
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from . import align, convert
+from .rotations import euler_zyx, from_euler_zyx, up_in_body
+
+G = convert.GRAVITY
+
+HINTS = {
+    "handout": "this looks like the handout's formula (raw + b) / s, about 100 000 g at rest: s is in g per count "
+               "and b in g, so the conversion is a = 9.81 * (raw * s + b)",
+    "in_g": "the result is in g, not m/s²: multiply raw * s + b by 9.81",
+    "degrees": "the numbers are 57.3 times too large: degrees where radians are expected (the library works in "
+               "rad and rad/s; drop the 180/pi or np.degrees)",
+    "gyro_rows": "the gyro rows are not reordered: vals stores [wz, wx, wy] in rows 3, 4, 5; take rows [4, 5, 3] "
+                 "to get [wx, wy, wz]",
+    "bias_motion": "the bias is not the mean of the first n_rest samples: it must be taken at rest, at the start "
+                   "(a bias taken during motion, or over the whole set, absorbs part of the motion)",
+    "no_bias": "no bias was subtracted: subtract the mean of the first n_rest samples (counts) before scaling",
+    "left_right": "the increment is multiplied on the wrong side: a turn measured in the body frame multiplies on "
+                  "the right, R_k = R_(k-1) * exp(w dt) (on the left it turns about the world's axes)",
+    "atan": "roll is folded into ±90°: that is atan(a_y / a_z); use np.arctan2(a_y, a_z), which keeps both signs",
+    "alpha_swap": "alpha is the wrong way round: alpha is the weight of the gyro path, "
+                  "h = alpha * (gyro prediction) + (1 - alpha) * (accelerometer) (the seed report's alpha is our 1 - alpha)",
+    "transposed": "the array is transposed: return one row per sample, shape (N, 3)",
+    "scalar_first": "the quaternion is scalar-first: the library (and scipy) use scalar-last [x, y, z, w]",
+    "trapezoid": "use the mean of the two samples' rates, (w_prev + w) / 2, over the step (the trapezoid rule)",
+    "strict": "the first and last Vicon instants count as inside: use >= and <=, not > and <",
+    "not_mask": "return a boolean mask of shape (N,), one entry per IMU sample, not the indices",
+    "euler_lerp": "the interpolation takes the long way round ±180°: interpolate the rotation "
+                  "R_i * exp(s * log(R_i^-1 R_(i+1))), not Euler angles or matrix entries",
+    "not_normalised": "divide the accelerometer reading by its length: only its direction, a / |a|, is blended",
+    "tau_dt": "tau and alpha are linked through the sample period: tau = alpha * dt / (1 - alpha), alpha = tau / (tau + dt)",
+}
+
+
+class CheckFailed(AssertionError):
+    """A graded exercise gave a wrong answer; the message says which case, expected, got and a hint."""
+
+
+class NotAttempted(CheckFailed):
+    """The exercise still raises ``NotImplementedError``."""
+
+
+def _show(x) -> str:
+    if isinstance(x, Rotation):
+        x = x.as_quat()
+    arr = np.asarray(x)
+    if arr.dtype == bool or arr.ndim == 0:
+        return np.array2string(arr.ravel()[:12], separator=", ") if arr.ndim else str(arr)
+    text = np.array2string(arr[:3] if arr.ndim else arr, precision=4, suppress_small=True, separator=", ",
+                           max_line_width=100).replace("\n", " ")
+    return f"{text}{' ...' if arr.ndim and len(arr) > 3 else ''} (shape {arr.shape})"
+
+
+def _unwrap(func):
+    if not callable(func):
+        raise CheckFailed(f"expected a function, got {type(func).__name__}: pass the function itself, without ()")
+    return inspect.unwrap(func)
+
+
+def _call(name: str, case: str, func, *args):
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return func(*args)
+    except NotImplementedError:
+        raise NotAttempted(f"{name}: not attempted yet: it still raises NotImplementedError. Write it in the "
+                           "exercise's cell (replace the raise line), run that cell, then this one.") from None
+    except Exception as exc:  # the student's code failed: say where, in one message
+        raise CheckFailed(f"{name}: case '{case}' raised {type(exc).__name__}: {exc}") from None
+
+
+def _fail(name: str, case: str, expected, got, hint: str | None):
+    lines = [f"{name}: case '{case}' failed.", f"  expected: {_show(expected)}", f"  got:      {_show(got)}"]
+    if hint:
+        lines.append(f"  hint: {hint}")
+    raise CheckFailed("\n".join(lines))
+
+
+def _close(a, b, atol) -> bool:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and bool(np.all(np.isfinite(a))) and np.allclose(a, b, rtol=1e-6, atol=atol)
+
+
+def _compare(name, case, got, expected, mistakes=(), atol=1e-6, hint=None):
+    """Pass if ``got`` matches ``expected``; otherwise fail with the hint of the first mistake it matches."""
+    try:
+        got_arr = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        _fail(name, case, expected, got, "return a NumPy array of numbers")
+    expected = np.asarray(expected, dtype=float)
+    if _close(got_arr, expected, atol):
+        return
+    if got_arr.shape != expected.shape:
+        shape_hint = HINTS["transposed"] if got_arr.T.shape == expected.shape else \
+            f"the shape should be {expected.shape}, got {got_arr.shape}"
+        _fail(name, case, expected, got_arr, shape_hint)
+    if got_arr.ndim >= 1 and len(got_arr) > 3:  # show the worst row, not the first ones
+        diff = np.abs(np.nan_to_num(got_arr - expected, nan=np.inf)).reshape(len(got_arr), -1).max(axis=1)
+        k = int(np.argmax(diff))
+        case, shown_expected, shown_got = f"{case}, worst at row {k} of {len(got_arr)}", expected[k], got_arr[k]
+    else:
+        shown_expected, shown_got = expected, got_arr
+    for key, candidate in mistakes:
+        if candidate is not None and _close(got_arr, candidate, max(atol, 1e-3 * np.abs(candidate).max())):
+            _fail(name, case, shown_expected, shown_got, HINTS[key])
+    finite = np.isfinite(got_arr) & (np.abs(expected) > 1e-3)
+    if finite.any():
+        ratio = got_arr[finite] / expected[finite]
+        if np.allclose(ratio, 180 / np.pi, rtol=1e-3):
+            _fail(name, case, shown_expected, shown_got, HINTS["degrees"])
+    _fail(name, case, shown_expected, shown_got, hint)
+
+
+def _passed(name: str, cases: int) -> None:
+    print(f"{name}: all {cases} cases passed.")
+
+
+@functools.lru_cache(maxsize=None)
+def _datasets(every: bool):
+    """Raw sets of the data folder in use (the first training set, or all): the lessons' own data."""
+    from .data import find_datasets, load_dataset
+
+    infos = find_datasets()
+    training = [d.number for d in infos if d.has_vicon]
+    numbers = [d.number for d in infos] if every else training[:1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return tuple(load_dataset(n) for n in numbers)
+
+
+@functools.lru_cache(maxsize=None)
+def _prepared(every: bool):
+    from . import prepare
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return tuple(prepare(d) for d in _datasets(every) if d.rots is not None)
+
+
+# --- the library's version of every exercise, with the exercise's signature -------------------------------
+
+def reference_accel_to_mps2(vals, params):
+    """``(N, 3)`` m/s² from ``(6, N)`` counts and ``(2, 3)`` IMUParams: :func:`convert.accel_to_mps2`."""
+    return convert.accel_to_mps2(vals, params)
+
+
+def reference_gyro_to_rads(vals, n_rest=200):
+    """``(N, 3)`` rad/s ``[wx, wy, wz]``, bias = mean of the first ``n_rest`` samples: :func:`convert.gyro_to_rads`."""
+    return convert.gyro_to_rads(vals, bias_samples=n_rest)
+
+
+def reference_overlap_mask(imu_ts, vicon_ts):
+    """``(N,)`` bool, IMU samples inside ``[vicon_ts[0], vicon_ts[-1]]``: :func:`align.overlap_mask`."""
+    return align.overlap_mask(np.asarray(imu_ts), np.asarray(vicon_ts))
+
+
+def reference_slerp(R, ts, t):
+    """Rotation ``(N,)``: ``R`` ``(M,)`` at times ``ts`` (s) SLERPed to times ``t``: :func:`align.slerp_vicon`."""
+    return align.slerp_vicon(R, np.asarray(ts, dtype=float), np.asarray(t, dtype=float))
+
+
+def reference_gyro_step(q, w_prev, w, dt):
+    """``(4,)`` ``[x, y, z, w]``: attitude ``q`` turned by the mean body rate (rad/s) over ``dt`` s, via integrate_gyro."""
+    from . import integrate_gyro
+
+    rates = np.vstack([np.asarray(w_prev, dtype=float), np.asarray(w, dtype=float)])
+    return integrate_gyro(np.array([0.0, float(dt)]), rates, initial=Rotation.from_quat(q))[-1].as_quat()
+
+
+def reference_integrate(t, gyro, start):
+    """Rotation ``(N,)`` from ``(N,)`` s, ``(N, 3)`` rad/s and the start attitude: :func:`integrate_gyro`."""
+    from . import integrate_gyro
+
+    return integrate_gyro(np.asarray(t, dtype=float), np.asarray(gyro, dtype=float), initial=start)
+
+
+def _library(name):
+    import alohamora_lib
+
+    if hasattr(alohamora_lib, name):
+        return getattr(alohamora_lib, name)
+    from . import filters  # the library before its estimators package
+    return getattr(filters, name)
+
+
+def _tilt_rotation(accel):
+    try:
+        from . import tilt_from_gravity as tilt
+    except ImportError:  # the library before its estimators package
+        from .filters import accel_tilt as tilt
+    return tilt(np.asarray(accel, dtype=float))
+
+
+def reference_roll_pitch(accel):
+    """``(N, 2)`` ``[roll, pitch]`` in rad from ``(N, 3)`` accelerometer readings: the library's tilt from gravity."""
+    return euler_zyx(_tilt_rotation(accel))[:, :2]
+
+
+def reference_gravity_in_body(roll, pitch):
+    """``(N, 3)`` unit vector: world up in the body frame at ``roll``, ``pitch`` (rad, ``(N,)``): ``up_in_body``."""
+    return up_in_body(from_euler_zyx(np.asarray(roll, float), np.asarray(pitch, float), 0.0))
+
+
+def reference_complementary_step(h, step, accel, alpha):
+    """``(3,)``: ``alpha * step.inv().apply(h) + (1 - alpha) * accel / |accel|``, the recursion of ``complementary``."""
+    a = np.asarray(accel, dtype=float)
+    return alpha * step.inv().apply(np.asarray(h, dtype=float)) + (1 - alpha) * a / np.linalg.norm(a)
+
+
+def reference_alpha_from_tau(tau, dt=0.01):
+    """Gyro weight alpha for time constant ``tau`` s at sample period ``dt`` s: :func:`alpha_for`."""
+    return _library("alpha_for")(tau, dt)
+
+
+def reference_tau_from_alpha(alpha, dt=0.01):
+    """Time constant tau, s, of gyro weight ``alpha`` at sample period ``dt`` s: :func:`time_constant`."""
+    return _library("time_constant")(alpha, dt)
+
+
+REFERENCES = {name[len("reference_"):]: f for name, f in list(globals().items()) if name.startswith("reference_")}
+
+
+def yours_or_library(func, library=None):
+    """``func`` itself, falling back to the library's version while ``func`` raises ``NotImplementedError``.
+
+    Says so in one line, the first time. ``library`` defaults to the reference of the exercise of the
+    same name (:data:`REFERENCES`). The checks always test the student's own function.
+    """
+    mine = inspect.unwrap(func)
+    name = mine.__name__
+    library = REFERENCES[name] if library is None else library
+    told = []
+
+    @functools.wraps(mine)
+    def run(*args, **kwargs):
+        try:
+            return mine(*args, **kwargs)
+        except NotImplementedError:
+            if not told:
+                print(f"{name} is not written yet: the rest of the lesson uses the library's version instead.")
+                told.append(True)
+            return library(*args, **kwargs)
+    return run
+
+
+# --- lesson 01 ----------------------------------------------------------------------------------------------
+
+PARAMS = np.array([[-0.0094, -0.0094, 0.0089], [4.82, 4.73, -4.42]])
+
+
+def _accel_mistakes(vals, params):
+    raw = np.asarray(vals, dtype=float)
+    s, b = params
+    handout = (raw[:3].T + b) / s
+    return [("handout", handout), ("handout", G * handout), ("in_g", raw[:3].T * s + b),
+            ("gyro_rows", G * (raw[[3, 4, 5]].T * s + b))]
+
+
+def check_accel_to_mps2(accel_to_mps2, thorough: bool = False) -> None:
+    """Check ``accel_to_mps2(vals, params) -> (N, 3)`` m/s²: ``9.81 * (raw * s + b)`` on rows 0-2."""
+    name, func = "accel_to_mps2", _unwrap(accel_to_mps2)
+    rng = np.random.default_rng(1)
+    cases = [("one sample of a board lying flat", np.array([[511], [501], [605], [370], [374], [376]]), PARAMS),
+             ("five samples, shape (6, 5) -> (5, 3)", rng.integers(300, 700, (6, 5)), PARAMS)]
+    if thorough:
+        cases += [(f"random counts {i}", rng.integers(0, 1024, (6, 7)),
+                   PARAMS * rng.uniform(0.8, 1.2, (2, 3))) for i in range(3)]
+    cases += [(f"set {d.number}, the data in use", d.vals, d.params) for d in _datasets(thorough)]
+    for case, vals, params in cases:
+        got = _call(name, case, func, vals.copy(), params.copy())
+        _compare(name, case, got, convert.accel_to_mps2(vals, params), _accel_mistakes(vals, params), atol=1e-6,
+                 hint="a = 9.81 * (raw * s + b), rows 0, 1, 2 of vals, s = params[0], b = params[1]")
+    d = _datasets(False)[0]
+    rest = np.linalg.norm(np.asarray(func(d.vals.copy(), d.params.copy()))[:200], axis=1).mean() / G
+    if abs(rest - 1) > 0.03:
+        _fail(name, f"gravity check on set {d.number}", "|a| at rest about 1 g", f"{rest:.4g} g", HINTS["handout"])
+    _passed(name, len(cases) + 1)
+
+
+def _gyro_mistakes(vals, n_rest):
+    raw = np.asarray(vals, dtype=float)
+    k = convert.GYRO_RAD_PER_COUNT
+    ordered = raw[list(convert.GYRO_ROWS)].T
+    bias = ordered[:n_rest].mean(axis=0)
+    stored = raw[[3, 4, 5]].T
+    return [("degrees", np.degrees(k * (ordered - bias))),
+            ("gyro_rows", k * (stored - stored[:n_rest].mean(axis=0))),
+            ("bias_motion", k * (ordered - ordered.mean(axis=0))),
+            ("bias_motion", k * (ordered - ordered[-n_rest:].mean(axis=0))),
+            ("bias_motion", k * (ordered - ordered[n_rest:2 * n_rest].mean(axis=0))),
+            ("no_bias", k * ordered)]
+
+
+def _rest_then_motion(rng, n=400, rest=200):
+    """``(6, n)`` counts: at rest (bias plus one count of noise) for ``rest`` samples, then turning."""
+    vals = np.empty((6, n))
+    vals[:3] = rng.integers(480, 620, (3, 1)) + rng.integers(-1, 2, (3, n))
+    bias = np.array([[371.0], [374.0], [376.0]])
+    vals[3:] = bias + rng.integers(-1, 2, (3, n))
+    vals[3:, rest:] += np.round(60 * np.sin(np.linspace(0, 3, n - rest)) * np.array([[1.0], [-0.5], [0.8]]))
+    return vals.astype(np.uint16)
+
+
+def check_gyro_to_rads(gyro_to_rads, thorough: bool = False) -> None:
+    """Check ``gyro_to_rads(vals, n_rest=200) -> (N, 3)`` rad/s ``[wx, wy, wz]``, bias from the first n_rest samples."""
+    name, func = "gyro_to_rads", _unwrap(gyro_to_rads)
+    rng = np.random.default_rng(2)
+    cases = [("rest for 200 samples, then turning", _rest_then_motion(rng), 200),
+             ("rest for 50 samples, n_rest=50", _rest_then_motion(rng, 120, 50), 50)]
+    if thorough:
+        cases += [(f"random rest then motion {i}", _rest_then_motion(rng, 300, r), r) for i, r in enumerate((20, 100))]
+    cases += [(f"set {d.number}, the data in use", d.vals, 200) for d in _datasets(thorough)]
+    for case, vals, n_rest in cases:
+        got = _call(name, case, func, vals.copy(), n_rest)
+        _compare(name, case, got, convert.gyro_to_rads(vals, bias_samples=n_rest), _gyro_mistakes(vals, n_rest),
+                 atol=1e-9, hint="w = 3300/1023 * pi/180 * 0.3 * (raw - bias), rows [4, 5, 3], bias = mean of the "
+                                 "first n_rest samples of those rows")
+    _passed(name, len(cases))
+
+
+# --- lesson 02 ----------------------------------------------------------------------------------------------
+
+def check_overlap_mask(overlap_mask, thorough: bool = False) -> None:
+    """Check ``overlap_mask(imu_ts, vicon_ts) -> (N,)`` bool: True inside ``[vicon_ts[0], vicon_ts[-1]]``."""
+    name, func = "overlap_mask", _unwrap(overlap_mask)
+    imu = np.arange(6.0)
+    cases = [("IMU 0..5 s, Vicon 1..4 s (ends inclusive)", imu, np.array([1.0, 2.5, 4.0])),
+             ("IMU starts after Vicon", imu + 0.5, np.array([0.0, 3.0, 4.2])),
+             ("Vicon covers everything", imu, np.array([-1.0, 7.0]))]
+    if thorough:
+        rng = np.random.default_rng(3)
+        for i in range(3):
+            ts = np.sort(rng.uniform(0, 10, 50))
+            cases.append((f"random clocks {i}", ts, np.sort(rng.uniform(0, 10, 30))))
+    cases += [(f"set {d.number}, the data in use", d.imu_ts, d.vicon_ts) for d in _datasets(thorough)
+              if d.vicon_ts is not None]
+    for case, imu_ts, vicon_ts in cases:
+        got = _call(name, case, func, imu_ts.copy(), vicon_ts.copy())
+        expected = align.overlap_mask(imu_ts, vicon_ts)
+        got_arr = np.asarray(got)
+        if got_arr.shape != expected.shape:
+            _fail(name, case, expected, got_arr, HINTS["not_mask"])
+        if got_arr.dtype != bool:
+            _fail(name, case, expected, got_arr, "return booleans (True / False), e.g. (a >= b) & (a <= c)")
+        if not np.array_equal(got_arr, expected):
+            strict = (imu_ts > vicon_ts[0]) & (imu_ts < vicon_ts[-1])
+            _fail(name, case, expected, got_arr, HINTS["strict"] if np.array_equal(got_arr, strict) else
+                  "keep t_imu with vicon_ts[0] <= t_imu <= vicon_ts[-1], both ends")
+    _passed(name, len(cases))
+
+
+def _slerp_mistakes(R, ts, t):
+    i = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2)
+    s = (t - ts[i]) / (ts[i + 1] - ts[i])
+    world = (R[i + 1] * R[i].inv()).as_rotvec()
+    wrong_side = R[i] * Rotation.from_rotvec(s[:, None] * world)
+    e0, e1 = euler_zyx(R[i]), euler_zyx(R[i + 1])
+    lerp = from_euler_zyx(*((1 - s)[:, None] * e0 + s[:, None] * e1).T)
+    return [("left_right", wrong_side), ("euler_lerp", lerp)]
+
+
+def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=1e-4):
+    if not isinstance(got, Rotation):
+        _fail(name, case, expected, got, "return a scipy Rotation (e.g. R[i] * Rotation.from_rotvec(...))")
+    if got.single or len(got) != len(expected):
+        _fail(name, case, f"{len(expected)} rotations", f"{1 if got.single else len(got)} rotation(s)",
+              "return one rotation per requested time")
+    angle = np.degrees((got.inv() * expected).magnitude())
+    if angle.max() <= tol_deg:
+        return
+    worst = int(np.argmax(angle))
+    for key, candidate in mistakes:
+        if np.degrees((got.inv() * candidate).magnitude()).max() <= max(tol_deg, 1e-3):
+            _fail(name, f"{case}, largest difference {angle[worst]:.3g}° at entry {worst}", expected[worst],
+                  got[worst], HINTS[key])
+    _fail(name, f"{case}, largest difference {angle[worst]:.3g}° at entry {worst}", expected[worst], got[worst], hint)
+
+
+def check_slerp(slerp, thorough: bool = False) -> None:
+    """Check ``slerp(R, ts, t) -> Rotation (N,)``: ``R_i * exp(s * log(R_i^-1 R_(i+1)))`` between the frames around t."""
+    name, func = "slerp", _unwrap(slerp)
+    tilted = Rotation.from_euler("x", 90, degrees=True)
+    cases = [("identity to 90° about z, t = 0, 0.25, 0.5, 1 s", Rotation.from_euler("z", [[0], [90]], degrees=True),
+              np.array([0.0, 1.0]), np.array([0.0, 0.25, 0.5, 1.0])),
+             ("start tilted 90° about x, then 60° more about body z", tilted * Rotation.from_euler(
+                 "z", [[0], [60]], degrees=True), np.array([0.0, 0.5]), np.array([0.1, 0.25, 0.4])),
+             ("yaw +170° to -170°: the short way, through 180°", from_euler_zyx(0.0, 0.0, np.radians([170, -170])),
+              np.array([0.0, 1.0]), np.array([0.5])),
+             ("three frames, times between and on them", Rotation.from_euler("xyz", [[0, 0, 0], [30, 10, 0],
+                                                                                    [30, 40, 80]], degrees=True),
+              np.array([0.0, 0.01, 0.03]), np.array([0.0, 0.005, 0.01, 0.02, 0.03]))]
+    if thorough:
+        rng = np.random.default_rng(4)
+        for i in range(2):
+            ts = np.cumsum(rng.uniform(0.005, 0.02, 20))
+            cases.append((f"random frames {i}", Rotation.random(20, random_state=i + 10), ts,
+                          np.sort(rng.uniform(ts[0], ts[-1], 40))))
+    for d in _datasets(thorough):
+        if d.rots is None:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            vicon, vts, _ = align.clean_vicon(d.rots, d.vicon_ts)
+        tk = d.imu_ts[align.overlap_mask(d.imu_ts, vts)]
+        cases.append((f"set {d.number}, Vicon onto the IMU clock", vicon, vts, tk))
+    for case, R, ts, t in cases:
+        got = _call(name, case, func, R, ts.copy(), t.copy())
+        _rotation_case(name, case, got, align.slerp_vicon(R, ts, t), _slerp_mistakes(R, ts, t),
+                       "find i with ts[i] <= t < ts[i+1], s = (t - ts[i]) / (ts[i+1] - ts[i]), "
+                       "then R[i] * Rotation.from_rotvec(s * (R[i].inv() * R[i+1]).as_rotvec())")
+    _passed(name, len(cases))
+
+
+# --- lesson 03 ----------------------------------------------------------------------------------------------
+
+def _step_mistakes(q, w_prev, w, dt):
+    R = Rotation.from_quat(q)
+    mean = 0.5 * (np.asarray(w_prev) + np.asarray(w))
+    return [("left_right", (Rotation.from_rotvec(mean * dt) * R).as_quat()),
+            ("trapezoid", (R * Rotation.from_rotvec(np.asarray(w) * dt)).as_quat()),
+            ("trapezoid", (R * Rotation.from_rotvec(np.asarray(w_prev) * dt)).as_quat()),
+            ("degrees", (R * Rotation.from_rotvec(np.radians(mean) * dt)).as_quat())]
+
+
+def _same_quat(a, b, tol=1e-6) -> bool:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and (np.allclose(a, b, atol=tol) or np.allclose(a, -b, atol=tol))
+
+
+def check_gyro_step(gyro_step, thorough: bool = False) -> None:
+    """Check ``gyro_step(q, w_prev, w, dt) -> (4,)`` ``[x, y, z, w]``: ``q * exp((w_prev + w) / 2 * dt)``."""
+    name, func = "gyro_step", _unwrap(gyro_step)
+    level = np.array([0.0, 0.0, 0.0, 1.0])
+    tilted = Rotation.from_euler("x", 90, degrees=True).as_quat()
+    cases = [("from level, 90°/s about z for 1 s", level, np.array([0, 0, np.pi / 2]), np.array([0, 0, np.pi / 2]), 1.0),
+             ("tilted 90° about x, then 0.5 rad/s about body z for 0.1 s", tilted, np.array([0, 0, 0.5]),
+              np.array([0, 0, 0.5]), 0.1),
+             ("tilted, the rate changes during the step", tilted, np.array([0.2, -0.1, 0.4]),
+              np.array([0.6, 0.3, -0.2]), 0.01),
+             ("no rotation", tilted, np.zeros(3), np.zeros(3), 0.01)]
+    if thorough:
+        rng = np.random.default_rng(5)
+        cases += [(f"random attitude and rates {i}", Rotation.random(random_state=i).as_quat(),
+                   rng.normal(0, 2, 3), rng.normal(0, 2, 3), float(rng.uniform(0.005, 0.05))) for i in range(4)]
+    for case, q, w_prev, w, dt in cases:
+        got = _call(name, case, func, q.copy(), w_prev.copy(), w.copy(), dt)
+        expected = reference_gyro_step(q, w_prev, w, dt)
+        got_arr = np.asarray(got, dtype=float) if not isinstance(got, Rotation) else got.as_quat()
+        if got_arr.shape != (4,):
+            _fail(name, case, expected, got_arr, "return a (4,) quaternion [x, y, z, w] (e.g. R.as_quat())")
+        if _same_quat(got_arr, expected):
+            continue
+        if _same_quat(np.roll(got_arr, -1), expected):
+            _fail(name, case, expected, got_arr, HINTS["scalar_first"])
+        for key, candidate in _step_mistakes(q, w_prev, w, dt):
+            if _same_quat(got_arr, candidate):
+                _fail(name, case, expected, got_arr, HINTS[key])
+        if abs(np.linalg.norm(got_arr) - 1) > 1e-6:
+            _fail(name, case, expected, got_arr, "a rotation's quaternion has length 1: compose rotations, "
+                                                  "do not add quaternions")
+        _fail(name, case, expected, got_arr, "R_next = Rotation.from_quat(q) * Rotation.from_rotvec(0.5 * (w_prev + w) * dt)")
+    _passed(name, len(cases))
+
+
+def check_integrate(integrate, thorough: bool = False) -> None:
+    """Check ``integrate(t, gyro, start) -> Rotation (N,)``: ``start`` at t[0], then one gyro step per sample."""
+    from . import integrate_gyro
+
+    name, func = "integrate", _unwrap(integrate)
+    t2 = np.arange(201) * 0.01
+    y_then_x = np.zeros((201, 3))
+    y_then_x[t2 <= 1.0, 1] = np.pi / 2
+    y_then_x[t2 > 1.0, 0] = np.pi / 2
+    cases = [("90°/s about y for 1 s, then about x, from level", t2, y_then_x, Rotation.identity()),
+             ("three samples, uneven steps, tilted start", np.array([0.0, 0.01, 0.03]),
+              np.array([[0.1, 0.2, 0.3], [0.3, -0.2, 0.1], [0.0, 0.5, -0.4]]), Rotation.from_euler("x", 40, degrees=True))]
+    for p in _prepared(thorough):
+        n = len(p.t) if thorough else min(len(p.t), 1500)
+        cases.append((f"set {p.number}, first {n} samples", p.t[:n], p.gyro[:n], p.truth[0]))
+    for case, t, gyro, start in cases:
+        got = _call(name, case, func, t.copy(), gyro.copy(), start)
+        expected = integrate_gyro(t, gyro, initial=start)
+        mean = 0.5 * (gyro[1:] + gyro[:-1]) * np.diff(t)[:, None]
+        left = [start]
+        for inc in Rotation.from_rotvec(mean):
+            left.append(inc * left[-1])
+        _rotation_case(name, case, got, expected, [("left_right", Rotation.concatenate(left))],
+                       "start with [start]; for k = 1 .. N-1 append gyro_step(previous, gyro[k-1], gyro[k], "
+                       "t[k] - t[k-1]); return Rotation.from_quat(...) of the whole list", tol_deg=1e-5)
+    _passed(name, len(cases))
+
+
+# --- lesson 04 ----------------------------------------------------------------------------------------------
+
+def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
+    """Check ``roll_pitch(accel) -> (N, 2)`` ``[roll, pitch]`` rad: ``atan2(ay, az)``, ``atan2(-ax, sqrt(ay² + az²))``."""
+    name, func = "roll_pitch", _unwrap(roll_pitch)
+    angles = np.radians([[0, 0], [30, 0], [0, -40], [120, 20], [-150, 10], [180, 0], [10, 80]])
+    known = G * reference_gravity_in_body(angles[:, 0], angles[:, 1])
+    cases = [("level, rolled 30°, pitched -40°, rolled 120° and -150°, upside down, pitched 80°", known),
+             ("the same readings in g instead of m/s² (only the direction matters)", known / G)]
+    if thorough:
+        rng = np.random.default_rng(6)
+        cases.append(("random directions", rng.normal(0, 1, (20, 3))))
+    cases += [(f"set {p.number}, the data in use", p.accel) for p in _prepared(thorough)]
+    for case, accel in cases:
+        got = _call(name, case, func, accel.copy())
+        expected = reference_roll_pitch(accel)
+        got_arr = np.asarray(got, dtype=float)
+        ax, ay, az = np.asarray(accel).T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            atan_roll = np.column_stack([np.arctan(ay / az), np.arctan2(-ax, np.hypot(ay, az))])
+            atan_both = np.column_stack([np.arctan(ay / az), np.arctan(-ax / np.hypot(ay, az))])
+        # roll = ±180° are one angle: compare on the circle
+        if got_arr.shape == expected.shape:
+            got_arr = got_arr.copy()
+            wrap = np.abs(np.abs(got_arr[:, 0]) - np.pi) < 1e-9
+            got_arr[wrap, 0] = expected[wrap, 0]
+        _compare(name, case, got_arr, expected, [("atan", atan_roll), ("atan", atan_both),
+                                                 ("degrees", np.degrees(expected))], atol=1e-9,
+                 hint="roll = np.arctan2(ay, az), pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), in rad, "
+                      "np.column_stack([roll, pitch])")
+    _passed(name, len(cases))
+
+
+def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
+    """Check ``gravity_in_body(roll, pitch) -> (N, 3)``: ``(-sin θ, sin φ cos θ, cos φ cos θ)``."""
+    name, func = "gravity_in_body", _unwrap(gravity_in_body)
+    cases = [("level", np.zeros(1), np.zeros(1)),
+             ("rolled 30°, pitched -40°, both", np.radians([30, 0, 30]), np.radians([0, -40, 20])),
+             ("upside down and nose down", np.radians([180, 0]), np.radians([0, -90]))]
+    if thorough:
+        rng = np.random.default_rng(7)
+        cases.append(("random attitudes", rng.uniform(-np.pi, np.pi, 25), rng.uniform(-1.5, 1.5, 25)))
+    for p in _prepared(thorough):
+        rp = euler_zyx(p.truth)
+        cases.append((f"set {p.number}: Vicon's roll and pitch", rp[:, 0], rp[:, 1]))
+    for case, roll, pitch in cases:
+        got = _call(name, case, func, roll.copy(), pitch.copy())
+        expected = reference_gravity_in_body(roll, pitch)
+        flipped = expected * [-1, 1, 1]
+        _compare(name, case, got, expected, [("degrees", reference_gravity_in_body(np.radians(roll), np.radians(pitch))),
+                                             ("in_g", G * expected)], atol=1e-9,
+                 hint="(-sin θ, sin φ cos θ, cos φ cos θ): mind the minus sign on x" if _close(got, flipped, 1e-6)
+                 else "np.column_stack([-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)])")
+    _passed(name, len(cases))
+
+
+# --- lesson 05 ----------------------------------------------------------------------------------------------
+
+def check_complementary_step(complementary_step, thorough: bool = False) -> None:
+    """Check ``complementary_step(h, step, accel, alpha) -> (3,)``: ``alpha * step⁻¹ h + (1 - alpha) a / |a|``."""
+    from . import complementary
+
+    name, func = "complementary_step", _unwrap(complementary_step)
+    up = np.array([0.0, 0.0, 1.0])
+    turn = Rotation.from_euler("x", 10, degrees=True)
+    cases = [("still and level, alpha 0.96", up, Rotation.identity(), np.array([0.0, 0.0, 9.81]), 0.96),
+             ("level, accelerometer tilted, no turn, alpha 0.9", up, Rotation.identity(), np.array([0.0, 4.0, 9.0]), 0.9),
+             ("turned 10° about body x, still accelerometer, alpha 0.98", up, turn, np.array([0.0, 0.0, 9.81]), 0.98),
+             ("alpha 1: pure gyro", np.array([0.0, 0.6, 0.8]), turn, np.array([1.0, 2.0, 9.0]), 1.0),
+             ("alpha 0: pure accelerometer", np.array([0.0, 0.6, 0.8]), turn, np.array([1.0, 2.0, 9.0]), 0.0)]
+    if thorough:
+        rng = np.random.default_rng(8)
+        cases += [(f"random {i}", up_in_body(Rotation.random(random_state=i))[0], Rotation.random(random_state=i + 20),
+                   rng.normal(0, 5, 3), float(rng.uniform(0, 1))) for i in range(4)]
+    for case, h, step, accel, alpha in cases:
+        got = _call(name, case, func, h.copy(), step, accel.copy(), alpha)
+        a_unit = accel / np.linalg.norm(accel)
+        mistakes = [("alpha_swap", (1 - alpha) * step.inv().apply(h) + alpha * a_unit),
+                    ("left_right", alpha * step.apply(h) + (1 - alpha) * a_unit),
+                    ("not_normalised", alpha * step.inv().apply(h) + (1 - alpha) * accel)]
+        _compare(name, case, got, reference_complementary_step(h, step, accel, alpha), mistakes, atol=1e-9,
+                 hint="h_next = alpha * step.inv().apply(h) + (1 - alpha) * accel / np.linalg.norm(accel)")
+    for p in _prepared(thorough):
+        n = len(p.t) if thorough else min(len(p.t), 1500)
+        t, gyro, accel = p.t[:n], p.gyro[:n], p.accel[:n]
+        case = f"set {p.number}, first {n} samples, the filter's gravity direction against the library's"
+        from . import integrate_gyro
+
+        gyro_only = integrate_gyro(t, gyro, initial=p.truth[0])
+        h = up_in_body(p.truth[0])[0]
+        ups = [h]
+        for k in range(1, n):
+            h = np.asarray(_call(name, case, func, h, gyro_only[k - 1].inv() * gyro_only[k], accel[k], 0.96), float)
+            ups.append(h / np.linalg.norm(h))
+        expected = up_in_body(complementary(t, gyro, accel, alpha=0.96, initial=p.truth[0]))
+        _compare(name, case, np.array(ups), expected, atol=1e-6,
+                 hint="the one-step cases pass but the loop does not: carry h from step to step unchanged")
+        cases.append(case)
+    _passed(name, len(cases))
+
+
+def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> None:
+    """Check ``alpha_from_tau(tau, dt) = tau / (tau + dt)`` and ``tau_from_alpha(alpha, dt) = alpha dt / (1 - alpha)``."""
+    a_func, t_func = _unwrap(alpha_from_tau), _unwrap(tau_from_alpha)
+    cases = [(0.24, 0.01), (1.0, 0.01), (0.24, 0.005), (0.05, 0.02)]
+    if thorough:
+        rng = np.random.default_rng(9)
+        cases += [(float(rng.uniform(0.01, 5)), float(rng.uniform(0.001, 0.05))) for _ in range(5)]
+    for tau, dt in cases:
+        case = f"tau = {tau:g} s, dt = {dt:g} s"
+        alpha = reference_alpha_from_tau(tau, dt)
+        got = _call("alpha_from_tau", case, a_func, tau, dt)
+        _compare("alpha_from_tau", case, got, alpha, [("alpha_swap", dt / (tau + dt)), ("tau_dt", tau / (tau + 1))],
+                 atol=1e-12, hint=HINTS["tau_dt"])
+        case = f"alpha = {alpha:.6g}, dt = {dt:g} s"
+        got = _call("tau_from_alpha", case, t_func, alpha, dt)
+        _compare("tau_from_alpha", case, got, tau, [("alpha_swap", (1 - alpha) * dt / alpha),
+                                                    ("tau_dt", alpha / (1 - alpha))], atol=1e-9, hint=HINTS["tau_dt"])
+    _passed("alpha_from_tau and tau_from_alpha", 2 * len(cases))
