@@ -22,10 +22,11 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from . import align, convert
+from . import (DEFAULT_TAU, GRAVITY, align, alpha_for, complementary, convert, find_datasets, integrate_gyro,
+               load_dataset, prepare, tilt_from_gravity, time_constant)
 from .rotations import euler_zyx, from_euler_zyx, up_in_body
 
-G = convert.GRAVITY
+G = GRAVITY
 
 HINTS = {
     "handout": "this looks like the handout's formula (raw + b) / s, about 100 000 g at rest: s is in g per count "
@@ -141,8 +142,6 @@ def _passed(name: str, cases: int) -> None:
 @functools.lru_cache(maxsize=None)
 def _datasets(every: bool):
     """Raw sets of the data folder in use (the first training set, or all): the lessons' own data."""
-    from .data import find_datasets, load_dataset
-
     infos = find_datasets()
     training = [d.number for d in infos if d.has_vicon]
     numbers = [d.number for d in infos] if every else training[:1]
@@ -153,8 +152,6 @@ def _datasets(every: bool):
 
 @functools.lru_cache(maxsize=None)
 def _prepared(every: bool):
-    from . import prepare
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return tuple(prepare(d) for d in _datasets(every) if d.rots is not None)
@@ -184,39 +181,18 @@ def reference_slerp(R, ts, t):
 
 def reference_gyro_step(q, w_prev, w, dt):
     """``(4,)`` ``[x, y, z, w]``: attitude ``q`` turned by the mean body rate (rad/s) over ``dt`` s, via integrate_gyro."""
-    from . import integrate_gyro
-
     rates = np.vstack([np.asarray(w_prev, dtype=float), np.asarray(w, dtype=float)])
     return integrate_gyro(np.array([0.0, float(dt)]), rates, initial=Rotation.from_quat(q))[-1].as_quat()
 
 
 def reference_integrate(t, gyro, start):
     """Rotation ``(N,)`` from ``(N,)`` s, ``(N, 3)`` rad/s and the start attitude: :func:`integrate_gyro`."""
-    from . import integrate_gyro
-
     return integrate_gyro(np.asarray(t, dtype=float), np.asarray(gyro, dtype=float), initial=start)
 
 
-def _library(name):
-    import alohamora_lib
-
-    if hasattr(alohamora_lib, name):
-        return getattr(alohamora_lib, name)
-    from . import filters  # the library before its estimators package
-    return getattr(filters, name)
-
-
-def _tilt_rotation(accel):
-    try:
-        from . import tilt_from_gravity as tilt
-    except ImportError:  # the library before its estimators package
-        from .filters import accel_tilt as tilt
-    return tilt(np.asarray(accel, dtype=float))
-
-
 def reference_roll_pitch(accel):
-    """``(N, 2)`` ``[roll, pitch]`` in rad from ``(N, 3)`` accelerometer readings: the library's tilt from gravity."""
-    return euler_zyx(_tilt_rotation(accel))[:, :2]
+    """``(N, 2)`` ``[roll, pitch]`` in rad from ``(N, 3)`` accelerometer readings: :func:`tilt_from_gravity`."""
+    return euler_zyx(tilt_from_gravity(np.asarray(accel, dtype=float)))[:, :2]
 
 
 def reference_gravity_in_body(roll, pitch):
@@ -232,12 +208,12 @@ def reference_complementary_step(h, step, accel, alpha):
 
 def reference_alpha_from_tau(tau, dt=0.01):
     """Gyro weight alpha for time constant ``tau`` s at sample period ``dt`` s: :func:`alpha_for`."""
-    return _library("alpha_for")(tau, dt)
+    return alpha_for(tau, dt)
 
 
 def reference_tau_from_alpha(alpha, dt=0.01):
     """Time constant tau, s, of gyro weight ``alpha`` at sample period ``dt`` s: :func:`time_constant`."""
-    return _library("time_constant")(alpha, dt)
+    return time_constant(alpha, dt)
 
 
 REFERENCES = {name[len("reference_"):]: f for name, f in list(globals().items()) if name.startswith("reference_")}
@@ -251,6 +227,8 @@ def yours_or_library(func, library=None):
     """
     mine = inspect.unwrap(func)
     name = mine.__name__
+    if library is None and name not in REFERENCES:
+        raise KeyError(f"no library version of {name!r}: the exercises are {sorted(REFERENCES)}; pass library=")
     library = REFERENCES[name] if library is None else library
     told = []
 
@@ -487,8 +465,6 @@ def check_gyro_step(gyro_step, thorough: bool = False) -> None:
 
 def check_integrate(integrate, thorough: bool = False) -> None:
     """Check ``integrate(t, gyro, start) -> Rotation (N,)``: ``start`` at t[0], then one gyro step per sample."""
-    from . import integrate_gyro
-
     name, func = "integrate", _unwrap(integrate)
     t2 = np.arange(201) * 0.01
     y_then_x = np.zeros((201, 3))
@@ -573,8 +549,6 @@ def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
 
 def check_complementary_step(complementary_step, thorough: bool = False) -> None:
     """Check ``complementary_step(h, step, accel, alpha) -> (3,)``: ``alpha * step⁻¹ h + (1 - alpha) a / |a|``."""
-    from . import complementary
-
     name, func = "complementary_step", _unwrap(complementary_step)
     up = np.array([0.0, 0.0, 1.0])
     turn = Rotation.from_euler("x", 10, degrees=True)
@@ -599,15 +573,14 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         n = len(p.t) if thorough else min(len(p.t), 1500)
         t, gyro, accel = p.t[:n], p.gyro[:n], p.accel[:n]
         case = f"set {p.number}, first {n} samples, the filter's gravity direction against the library's"
-        from . import integrate_gyro
-
         gyro_only = integrate_gyro(t, gyro, initial=p.truth[0])
         h = up_in_body(p.truth[0])[0]
         ups = [h]
         for k in range(1, n):
-            h = np.asarray(_call(name, case, func, h, gyro_only[k - 1].inv() * gyro_only[k], accel[k], 0.96), float)
+            alpha = alpha_for(DEFAULT_TAU, t[k] - t[k - 1])  # the library's weight of this step
+            h = np.asarray(_call(name, case, func, h, gyro_only[k - 1].inv() * gyro_only[k], accel[k], alpha), float)
             ups.append(h / np.linalg.norm(h))
-        expected = up_in_body(complementary(t, gyro, accel, alpha=0.96, initial=p.truth[0]))
+        expected = up_in_body(complementary(t, gyro, accel, tau=DEFAULT_TAU, gate=None, initial=p.truth[0]))
         _compare(name, case, np.array(ups), expected, atol=1e-6,
                  hint="the one-step cases pass but the loop does not: carry h from step to step unchanged")
         cases.append(case)
