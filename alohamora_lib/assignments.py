@@ -233,8 +233,14 @@ def _first_line(text: str) -> str:
     return next((line.strip() for line in text.splitlines() if line.strip()), "")
 
 
-def _explain(cell) -> tuple[str, str]:
-    """Status and reason of a failed test cell, from its error output."""
+TIMEOUTS = ("CellTimeoutError", "KeyboardInterrupt", "TimeoutError")
+
+
+def _explain(cell, solution=None) -> tuple[str, str]:
+    """Status and reason of a failed test cell, from its error output (and its solution cell's)."""
+    for o in (solution or {}).get("outputs", []):
+        if o.get("output_type") == "error" and o.get("ename") in TIMEOUTS:
+            return "failed", "stopped: the solution cell ran longer than the time limit (an endless loop?)"
     errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"]
     if not errors:
         return "failed", "the cell did not run (an earlier cell stopped the kernel?)"
@@ -242,7 +248,7 @@ def _explain(cell) -> tuple[str, str]:
     name, value = err.get("ename", ""), err.get("evalue", "")
     if name == "NotAttempted" or (name == "NotImplementedError" and not value):
         return "not attempted", "the function still raises NotImplementedError"
-    if name in ("CellTimeoutError", "KeyboardInterrupt", "TimeoutError"):
+    if name in TIMEOUTS:
         return "failed", "stopped: it ran longer than the time limit (an endless loop?)"
     hint = next((line.strip() for line in value.splitlines() if line.strip().startswith("hint:")), "")
     reason = f"{name}: {_first_line(value)}" if value else name
@@ -343,7 +349,7 @@ def _collect(course: Path, queued: list[Result], log: str) -> None:
                 if e.points >= e.max_points:
                     e.status = "passed"
                 else:
-                    e.status, e.reason = _explain(cells.get(e.id, {}))
+                    e.status, e.reason = _explain(cells.get(e.id, {}), cells.get(e.id.replace("test-", "ex-", 1)))
             r.score = sum(e.points for e in r.exercises if not e.manual)
 
 

@@ -1,0 +1,181 @@
+"""Classroom assignments end to end, with nbgrader: build the release, grade source, untouched and
+mistaken submissions, feedback with hints, the release under nbval, nbgrader validate on the sources,
+and broken submissions that get a score and a reason. Runs on the default data."""
+import html
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import nbformat
+import pytest
+
+from alohamora_lib import assignments
+from alohamora_lib.checks import HINTS
+from paths import DEFAULT_DATA, REPO
+
+pytest.importorskip("nbgrader", reason="nbgrader not installed: pip install -r requirements.txt")
+
+LESSONS = assignments.LESSONS
+HANDOUT_ACCEL = ("def accel_to_mps2(vals, params):\n    scale, bias = params\n"
+                 "    return (vals[[0, 1, 2]].T + bias) / scale\n")
+DEGREES_GYRO = ("def gyro_to_rads(vals, n_rest=200):\n    raw = vals[[4, 5, 3]].T.astype(float)\n"
+                "    return 3300 / 1023 * 0.3 * (raw - raw[:n_rest].mean(axis=0))   # deg/s\n")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def default_data():
+    old = os.environ.get("ALOHAMORA_DATA")
+    os.environ["ALOHAMORA_DATA"] = str(DEFAULT_DATA)
+    yield
+    os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    out = tmp_path_factory.mktemp("course")
+    assignments.build(out)
+    return out
+
+
+def release(course, lesson):
+    return nbformat.read(course / "release" / lesson / f"{lesson}.ipynb", as_version=4)
+
+
+def solved(course, lesson, replace=None):
+    """The release with every solution cell filled in from the source, except ``replace`` {grade_id: code}."""
+    source = {c.metadata["nbgrader"]["grade_id"]: c for c in nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb",
+                                                                               as_version=4).cells
+              if "nbgrader" in c.metadata}
+    nb = release(course, lesson)
+    for cell in nb.cells:
+        meta = cell.metadata.get("nbgrader", {})
+        if meta.get("solution") and not meta.get("grade"):
+            cell.source = (replace or {}).get(meta["grade_id"], source[meta["grade_id"]].source)
+    return nb
+
+
+@pytest.fixture(scope="module")
+def graded(course, tmp_path_factory):
+    subs = tmp_path_factory.mktemp("submissions")
+    for lesson in LESSONS:
+        for student, nb in [("teacher", nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb", as_version=4)),
+                            ("blank", release(course, lesson))]:
+            (subs / student).mkdir(exist_ok=True)
+            nbformat.write(nb, subs / student / f"{lesson}.ipynb")
+    lesson = "01-raw-to-physical"
+    for student, fix in [("handout", {"ex-accel_to_mps2": HANDOUT_ACCEL}), ("degrees", {"ex-gyro_to_rads": DEGREES_GYRO})]:
+        (subs / student).mkdir()
+        nbformat.write(solved(course, lesson, fix), subs / student / f"{lesson}.ipynb")
+    out = tmp_path_factory.mktemp("graded")
+    results = assignments.grade(subs, json_out=out / "scores.json", feedback=out / "feedback")
+    return {(r.student, r.lesson): r for r in results}, out
+
+
+def test_the_release_is_stubbed_without_hidden_tests_or_outputs(course):
+    for lesson in LESSONS:
+        nb = release(course, lesson)
+        text = "\n".join(c.source for c in nb.cells)
+        assert "BEGIN SOLUTION" not in text and "HIDDEN TESTS" not in text and "thorough=True" not in text
+        stubs = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("solution")]
+        assert len(stubs) >= 2 and all("raise NotImplementedError()" in c.source for c in stubs)
+        graded_cells = [c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade")
+                        and not c.metadata["nbgrader"]["solution"]]
+        assert len(graded_cells) >= 2 and all(c.metadata["nbgrader"]["points"] > 0 for c in graded_cells)
+        assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")
+        assert (course / "release" / lesson / "README.md").is_file()
+    assert (course / "gradebook.db").is_file() and (course / "nbgrader_config.py").is_file()
+
+
+def test_build_never_overwrites_a_folder_it_did_not_create(tmp_path):
+    (tmp_path / "mine.txt").write_text("keep me")
+    proc = subprocess.run([sys.executable, "-m", "alohamora_lib", "assignments", "build", "--out", str(tmp_path)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "not made by 'assignments'" in proc.stderr and "Traceback" not in proc.stderr
+    assert (tmp_path / "mine.txt").read_text() == "keep me" and not (tmp_path / "source").exists()
+
+
+def test_the_source_notebooks_grade_100_percent(graded):
+    results, _ = graded
+    for lesson in LESSONS:
+        r = results[("teacher", lesson)]
+        assert r.max_score >= 4 and r.score == r.max_score, assignments.table([r])
+        assert all(e.status == "passed" for e in r.exercises if not e.manual)
+
+
+def test_the_untouched_release_grades_0_not_attempted(graded):
+    results, _ = graded
+    for lesson in LESSONS:
+        r = results[("blank", lesson)]
+        assert r.score == 0 and r.max_score > 0
+        assert all(e.status == "not attempted" for e in r.exercises), assignments.table([r])
+
+
+@pytest.mark.parametrize("student, exercise, hint", [("handout", "test-accel_to_mps2", "handout"),
+                                                      ("degrees", "test-gyro_to_rads", "degrees")])
+def test_a_typical_mistake_loses_exactly_its_points_and_feedback_gives_the_hint(graded, student, exercise, hint):
+    results, out = graded
+    r = results[(student, "01-raw-to-physical")]
+    lost = {e.id: e.max_points - e.points for e in r.exercises if not e.manual}
+    assert lost[exercise] > 0 and all(v == 0 for k, v in lost.items() if k != exercise), assignments.table([r])
+    assert r.score == r.max_score - lost[exercise]
+    bad = next(e for e in r.exercises if e.id == exercise)
+    assert bad.status == "failed" and HINTS[hint] in bad.reason
+    page = html.unescape(re.sub(r"<[^>]+>", "", (out / "feedback" / student / "01-raw-to-physical.html").read_text()))
+    assert HINTS[hint] in page
+
+
+def test_the_json_scores_and_the_fallback_line_in_the_feedback(graded):
+    _, out = graded
+    scores = json.loads((out / "scores.json").read_text())
+    assert len(scores) == 2 * len(LESSONS) + 2
+    one = next(s for s in scores if s["student"] == "teacher" and s["lesson"] == "01-raw-to-physical")
+    assert {"student", "lesson", "file", "score", "max_score", "exercises", "feedback"} <= set(one)
+    assert {e["id"] for e in one["exercises"]} >= {"test-accel_to_mps2", "test-gyro_to_rads"}
+    page = (out / "feedback" / "blank" / "01-raw-to-physical.html").read_text()
+    assert "accel_to_mps2 is not written yet: the rest of the lesson uses the library" in html.unescape(page)
+
+
+def test_the_release_runs_under_nbval_with_the_stubs_raising(course, tmp_path):
+    for lesson in LESSONS:
+        shutil.copy(course / "release" / lesson / f"{lesson}.ipynb", tmp_path)
+    env = dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA), MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider",
+                           "--rootdir", str(tmp_path), *sorted(map(str, tmp_path.glob("*.ipynb")))],
+                          capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-2000:]
+
+
+def test_nbgrader_validate_passes_on_the_source_notebooks(tmp_path):
+    paths = [str(REPO / "notebooks" / f"{lesson}.ipynb") for lesson in LESSONS]
+    proc = subprocess.run([sys.executable, "-m", "nbgrader", "validate", *paths], capture_output=True, text=True,
+                          cwd=tmp_path, env=dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA), MPLBACKEND="Agg"))
+    assert proc.stdout.count("Success! Your notebook passes all the tests.") == len(LESSONS), proc.stdout[-4000:]
+    assert "VALIDATION FAILED" not in proc.stdout
+
+
+def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, tmp_path):
+    lesson = "01-raw-to-physical"
+    subs = tmp_path / "subs"
+    for student, code in [("looping", "while True:\n    pass"), ("crashing", "import os\nos._exit(1)")]:
+        (subs / student).mkdir(parents=True)
+        nbformat.write(solved(course, lesson, {"ex-accel_to_mps2": code}), subs / student / f"{lesson}.ipynb")
+    (subs / "garbled").mkdir()
+    (subs / "garbled" / f"{lesson}.ipynb").write_text('{"cells": [')
+    (subs / "stranger").mkdir()
+    nbformat.write(nbformat.v4.new_notebook(), subs / "stranger" / "notes.ipynb")
+    proc = subprocess.run([sys.executable, "-m", "alohamora_lib", "assignments", "grade", str(subs),
+                           "--json", str(tmp_path / "s.json"), "--cell-timeout", "10"],
+                          capture_output=True, text=True, env=dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA)))
+    assert proc.returncode == 0 and "Traceback" not in proc.stdout + proc.stderr, proc.stdout + proc.stderr
+    scores = {s["student"]: s for s in json.loads((tmp_path / "s.json").read_text())}
+    assert all(s["score"] == 0 for name, s in scores.items() if name != "looping")
+    looping = {e["id"]: e for e in scores["looping"]["exercises"]}
+    assert looping["test-accel_to_mps2"]["points"] == 0 and "time limit" in looping["test-accel_to_mps2"]["reason"]
+    assert looping["test-gyro_to_rads"]["status"] == "passed"     # the rest of the notebook was still graded
+    assert "kernel died" in scores["crashing"]["reason"]
+    assert "not a readable notebook" in scores["garbled"]["reason"]
+    assert "not one of the graded lessons" in scores["stranger"]["reason"]
+    assert "reason:" in proc.stdout

@@ -1,0 +1,123 @@
+"""The graded exercises' self-checks: the library's versions pass, the usual mistakes fail with their hint."""
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from alohamora_lib import checks
+from alohamora_lib.checks import HINTS, REFERENCES, CheckFailed, NotAttempted
+from paths import DEFAULT_DATA
+
+K = 3300 / 1023 * np.pi / 180 * 0.3
+
+
+@pytest.fixture(autouse=True)
+def default_data(monkeypatch):
+    monkeypatch.setenv("ALOHAMORA_DATA", str(DEFAULT_DATA))
+
+
+CHECKS = {
+    "accel_to_mps2": (checks.check_accel_to_mps2, ["accel_to_mps2"]),
+    "gyro_to_rads": (checks.check_gyro_to_rads, ["gyro_to_rads"]),
+    "overlap_mask": (checks.check_overlap_mask, ["overlap_mask"]),
+    "slerp": (checks.check_slerp, ["slerp"]),
+    "gyro_step": (checks.check_gyro_step, ["gyro_step"]),
+    "integrate": (checks.check_integrate, ["integrate"]),
+    "roll_pitch": (checks.check_roll_pitch, ["roll_pitch"]),
+    "gravity_in_body": (checks.check_gravity_in_body, ["gravity_in_body"]),
+    "complementary_step": (checks.check_complementary_step, ["complementary_step"]),
+    "alpha_tau": (checks.check_alpha_tau, ["alpha_from_tau", "tau_from_alpha"]),
+}
+
+
+@pytest.mark.parametrize("thorough", [False, True], ids=["visible", "hidden"])
+@pytest.mark.parametrize("exercise", sorted(CHECKS))
+def test_the_library_version_passes_in_one_line(exercise, thorough, capsys):
+    check, names = CHECKS[exercise]
+    check(*[REFERENCES[n] for n in names], thorough=thorough)
+    out = [line for line in capsys.readouterr().out.splitlines() if not line.startswith("data:")]
+    assert len(out) == 1 and "passed" in out[0], out
+
+
+def rows(vals, order):
+    return np.asarray(vals)[order].T.astype(float)
+
+
+MISTAKES = {
+    "handout accel formula": (checks.check_accel_to_mps2, lambda v, p: (rows(v, [0, 1, 2]) + p[1]) / p[0], "handout"),
+    "accel in g": (checks.check_accel_to_mps2, lambda v, p: rows(v, [0, 1, 2]) * p[0] + p[1], "in_g"),
+    "gyro in degrees": (checks.check_gyro_to_rads, lambda v, n=200: np.degrees(
+        K * (rows(v, [4, 5, 3]) - rows(v, [4, 5, 3])[:n].mean(axis=0))), "degrees"),
+    "gyro rows as stored": (checks.check_gyro_to_rads, lambda v, n=200: K * (
+        rows(v, [3, 4, 5]) - rows(v, [3, 4, 5])[:n].mean(axis=0)), "gyro_rows"),
+    "bias over the whole set": (checks.check_gyro_to_rads, lambda v, n=200: K * (
+        rows(v, [4, 5, 3]) - rows(v, [4, 5, 3]).mean(axis=0)), "bias_motion"),
+    "bias after the rest": (checks.check_gyro_to_rads, lambda v, n=200: K * (
+        rows(v, [4, 5, 3]) - rows(v, [4, 5, 3])[n:2 * n].mean(axis=0)), "bias_motion"),
+    "overlap with strict ends": (checks.check_overlap_mask, lambda a, b: (a > b[0]) & (a < b[-1]), "strict"),
+    "overlap as indices": (checks.check_overlap_mask, lambda a, b: np.flatnonzero((a >= b[0]) & (a <= b[-1])),
+                           "not_mask"),
+    "slerp increment on the wrong side": (checks.check_slerp, lambda R, ts, t: _slerp_world(R, ts, t), "left_right"),
+    "gyro step on the left": (checks.check_gyro_step, lambda q, a, b, dt: (
+        Rotation.from_rotvec(0.5 * (a + b) * dt) * Rotation.from_quat(q)).as_quat(), "left_right"),
+    "gyro step scalar first": (checks.check_gyro_step, lambda q, a, b, dt: np.roll(
+        checks.reference_gyro_step(q, a, b, dt), 1), "scalar_first"),
+    "gyro step without the mean rate": (checks.check_gyro_step, lambda q, a, b, dt: (
+        Rotation.from_quat(q) * Rotation.from_rotvec(b * dt)).as_quat(), "trapezoid"),
+    "roll with atan": (checks.check_roll_pitch, lambda a: np.column_stack(
+        [np.arctan(a[:, 1] / a[:, 2]), np.arctan2(-a[:, 0], np.hypot(a[:, 1], a[:, 2]))]), "atan"),
+    "tilt in degrees": (checks.check_roll_pitch, lambda a: np.degrees(checks.reference_roll_pitch(a)), "degrees"),
+    "alpha the wrong way round": (checks.check_complementary_step, lambda h, s, a, al: (
+        (1 - al) * s.inv().apply(h) + al * a / np.linalg.norm(a)), "alpha_swap"),
+    "filter step turning the wrong way": (checks.check_complementary_step, lambda h, s, a, al: (
+        al * s.apply(h) + (1 - al) * a / np.linalg.norm(a)), "left_right"),
+}
+
+
+def _slerp_world(R, ts, t):
+    i = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2)
+    s = (t - ts[i]) / (ts[i + 1] - ts[i])
+    return R[i] * Rotation.from_rotvec(s[:, None] * (R[i + 1] * R[i].inv()).as_rotvec())
+
+
+@pytest.mark.parametrize("mistake", sorted(MISTAKES))
+def test_a_usual_mistake_fails_with_its_hint(mistake):
+    check, func, hint = MISTAKES[mistake]
+    with pytest.raises(CheckFailed) as err:
+        check(func)
+    text = str(err.value)
+    assert "expected:" in text and "got:" in text and "case '" in text, text
+    assert HINTS[hint] in text, text
+
+
+def test_alpha_the_wrong_way_round_in_alpha_from_tau():
+    with pytest.raises(CheckFailed, match="wrong way round"):
+        checks.check_alpha_tau(lambda tau, dt=0.01: dt / (tau + dt), REFERENCES["tau_from_alpha"])
+
+
+def test_a_stub_is_not_attempted_and_the_fallback_says_so_once(capsys):
+    def accel_to_mps2(vals, params):
+        raise NotImplementedError()
+
+    with pytest.raises(NotAttempted, match="not attempted"):
+        checks.check_accel_to_mps2(accel_to_mps2)
+    fallback = checks.yours_or_library(accel_to_mps2)
+    vals, params = np.full((6, 4), 500), checks.PARAMS
+    assert np.allclose(fallback(vals, params), REFERENCES["accel_to_mps2"](vals, params))
+    fallback(vals, params)
+    assert capsys.readouterr().out.count("accel_to_mps2 is not written yet") == 1
+    with pytest.raises(NotAttempted):  # the check tests the student's own function, not the fallback
+        checks.check_accel_to_mps2(fallback)
+
+
+def test_a_crashing_function_is_reported_in_one_message():
+    with pytest.raises(CheckFailed, match=r"raised ZeroDivisionError"):
+        checks.check_overlap_mask(lambda a, b: 1 / 0)
+
+
+def test_importing_the_library_does_not_import_nbgrader():
+    code = "import sys, alohamora_lib, alohamora_lib.cli, alohamora_lib.checks; print('nbgrader' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
