@@ -199,9 +199,10 @@ def _student_id(text: str) -> str:
 
 
 def _submissions(target: Path) -> list[tuple[str, Path]]:
-    """``(student, notebook)`` pairs: a single file, or every ``.ipynb`` under a folder (student = subfolder)."""
-    if target.is_file():
-        return [(_student_id(target.stem), target)]
+    """``(student, notebook)`` pairs: a single file (student = its folder), or every ``.ipynb`` under a folder
+    (student = its subfolder, or the file's name for files directly in the folder)."""
+    if target.is_file():  # the student is the folder it was collected into
+        return [(_student_id(target.resolve().parent.name), target)]
     if not target.is_dir():
         raise AlohamoraDataError(f"{target}: no such file or folder")
     found = sorted(p for p in target.rglob("*.ipynb") if ".ipynb_checkpoints" not in p.parts)
