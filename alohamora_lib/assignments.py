@@ -382,7 +382,7 @@ def table(results: list[Result]) -> str:
         width = max([len(e.id) for e in r.exercises] + [8])
         for e in r.exercises:
             pts = f"{e.points:g} / {e.max_points:g}" if not e.manual else f"  - / {e.max_points:g}"
-            lines.append(f"  {e.id:<{width}}  {pts:>9}  {e.status}" + (f": {e.reason}" if e.reason and
+            lines.append(f"  {e.id.removeprefix('test-'):<{width}}  {pts:>9}  {e.status}" + (f": {e.reason}" if e.reason and
                                                                           e.reason != r.reason else ""))
     return "\n".join(lines)
 

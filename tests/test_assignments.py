@@ -167,7 +167,7 @@ def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, t
     (subs / "stranger").mkdir()
     nbformat.write(nbformat.v4.new_notebook(), subs / "stranger" / "notes.ipynb")
     proc = subprocess.run([sys.executable, "-m", "alohamora_lib", "assignments", "grade", str(subs),
-                           "--json", str(tmp_path / "s.json"), "--cell-timeout", "10"],
+                           "--json", str(tmp_path / "s.json"), "--cell-timeout", "5"],
                           capture_output=True, text=True, env=dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA)))
     assert proc.returncode == 0 and "Traceback" not in proc.stdout + proc.stderr, proc.stdout + proc.stderr
     scores = {s["student"]: s for s in json.loads((tmp_path / "s.json").read_text())}
