@@ -349,6 +349,10 @@ def _collect(course: Path, queued: list[Result], log: str) -> None:
                 e.points = float(g.auto_score) if g is not None and g.auto_score is not None else 0.0
                 if e.points >= e.max_points:
                     e.status = "passed"
+                elif e.id not in cells:
+                    e.status, e.reason = "failed", "its test cell is missing from the submission (deleted?)"
+                elif e.id.startswith("test-") and e.id.replace("test-", "ex-", 1) not in cells:
+                    e.status, e.reason = "failed", "its solution cell is missing from the submission (deleted?)"
                 else:
                     e.status, e.reason = _explain(cells.get(e.id, {}), cells.get(e.id.replace("test-", "ex-", 1)))
             r.score = sum(e.points for e in r.exercises if not e.manual)

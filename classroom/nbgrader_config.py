@@ -18,3 +18,5 @@ c.Execute.timeout = 120
 # The lessons print a few lines per cell; keep a runaway print loop from filling the gradebook.
 c.LimitOutput.max_lines = 400
 c.LimitOutput.max_traceback = 60
+# A test cell deleted from a submission is put back (with a note) and run, so it still scores.
+c.OverwriteCells.add_missing_cells = True

@@ -162,6 +162,11 @@ def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, t
     for student, code in [("looping", "while True:\n    pass"), ("crashing", "import os\nos._exit(1)")]:
         (subs / student).mkdir(parents=True)
         nbformat.write(solved(course, lesson, {"ex-accel_to_mps2": code}), subs / student / f"{lesson}.ipynb")
+    deleted = solved(course, lesson)
+    deleted.cells = [c for c in deleted.cells if c.metadata.get("nbgrader", {}).get("grade_id") not in
+                     ("test-accel_to_mps2", "ex-gyro_to_rads")]
+    (subs / "deleting").mkdir()
+    nbformat.write(deleted, subs / "deleting" / f"{lesson}.ipynb")
     (subs / "garbled").mkdir()
     (subs / "garbled" / f"{lesson}.ipynb").write_text('{"cells": [')
     (subs / "stranger").mkdir()
@@ -171,11 +176,15 @@ def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, t
                           capture_output=True, text=True, env=dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA)))
     assert proc.returncode == 0 and "Traceback" not in proc.stdout + proc.stderr, proc.stdout + proc.stderr
     scores = {s["student"]: s for s in json.loads((tmp_path / "s.json").read_text())}
-    assert all(s["score"] == 0 for name, s in scores.items() if name != "looping")
+    assert all(s["score"] == 0 for name, s in scores.items() if name not in ("looping", "deleting"))
     looping = {e["id"]: e for e in scores["looping"]["exercises"]}
     assert looping["test-accel_to_mps2"]["points"] == 0 and "time limit" in looping["test-accel_to_mps2"]["reason"]
     assert looping["test-gyro_to_rads"]["status"] == "passed"     # the rest of the notebook was still graded
     assert "kernel died" in scores["crashing"]["reason"]
+    deleting = {e["id"]: e for e in scores["deleting"]["exercises"]}
+    assert deleting["test-accel_to_mps2"]["status"] == "passed"    # nbgrader put the deleted test cell back
+    assert deleting["test-gyro_to_rads"]["points"] == 0 and "solution cell is missing" in \
+        deleting["test-gyro_to_rads"]["reason"]
     assert "not a readable notebook" in scores["garbled"]["reason"]
     assert "not one of the graded lessons" in scores["stranger"]["reason"]
     assert "reason:" in proc.stdout
