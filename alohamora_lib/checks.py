@@ -15,15 +15,17 @@ version while the student's is not written yet. Only the library's public API is
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import inspect
+import io
 import warnings
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import (DEFAULT_TAU, GRAVITY, align, alpha_for, complementary, convert, find_datasets, integrate_gyro,
-               load_dataset, prepare, tilt_from_gravity, time_constant)
+               load_dataset, prepare, resolve_root, tilt_from_gravity, time_constant)
 from .rotations import euler_zyx, from_euler_zyx, up_in_body
 
 G = GRAVITY
@@ -139,22 +141,25 @@ def _passed(name: str, cases: int) -> None:
     print(f"{name}: all {cases} cases passed.")
 
 
-@functools.lru_cache(maxsize=None)
 def _datasets(every: bool):
     """Raw sets of the data folder in use (the first training set, or all): the lessons' own data."""
-    infos = find_datasets()
-    training = [d.number for d in infos if d.has_vicon]
-    numbers = [d.number for d in infos] if every else training[:1]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return tuple(load_dataset(n) for n in numbers)
+    return _loaded(str(resolve_root(report=False).path), every)[0]
 
 
-@functools.lru_cache(maxsize=None)
 def _prepared(every: bool):
-    with warnings.catch_warnings():
+    """The training sets of :func:`_datasets`, prepared (physical units, Vicon on the IMU clock)."""
+    return _loaded(str(resolve_root(report=False).path), every)[1]
+
+
+@functools.lru_cache(maxsize=4)
+def _loaded(root: str, every: bool):
+    with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()):  # the lesson said which data
         warnings.simplefilter("ignore")
-        return tuple(prepare(d) for d in _datasets(every) if d.rots is not None)
+        infos = find_datasets(root)
+        training = [d.number for d in infos if d.has_vicon]
+        numbers = [d.number for d in infos] if every else training[:1]
+        raw = tuple(load_dataset(n, root) for n in numbers)
+        return raw, tuple(prepare(d) for d in raw if d.rots is not None)
 
 
 # --- the library's version of every exercise, with the exercise's signature -------------------------------

@@ -37,7 +37,7 @@ CHECKS = {
 def test_the_library_version_passes_in_one_line(exercise, thorough, capsys):
     check, names = CHECKS[exercise]
     check(*[REFERENCES[n] for n in names], thorough=thorough)
-    out = [line for line in capsys.readouterr().out.splitlines() if not line.startswith("data:")]
+    out = capsys.readouterr().out.splitlines()
     assert len(out) == 1 and "passed" in out[0], out
 
 
