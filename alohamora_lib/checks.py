@@ -78,12 +78,14 @@ def _show(x) -> str:
 
 
 def _unwrap(func):
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     if not callable(func):
         raise CheckFailed(f"expected a function, got {type(func).__name__}: pass the function itself, without ()")
     return inspect.unwrap(func)
 
 
 def _call(name: str, case: str, func, *args):
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -96,6 +98,7 @@ def _call(name: str, case: str, func, *args):
 
 
 def _fail(name: str, case: str, expected, got, hint: str | None):
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     lines = [f"{name}: case '{case}' failed.", f"  expected: {_show(expected)}", f"  got:      {_show(got)}"]
     if hint:
         lines.append(f"  hint: {hint}")
@@ -109,6 +112,7 @@ def _close(a, b, atol) -> bool:
 
 def _compare(name, case, got, expected, mistakes=(), atol=1e-6, hint=None):
     """Pass if ``got`` matches ``expected``; otherwise fail with the hint of the first mistake it matches."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     try:
         got_arr = np.asarray(got, dtype=float)
     except (TypeError, ValueError):
@@ -264,6 +268,7 @@ def _accel_mistakes(vals, params):
 
 def check_accel_to_mps2(accel_to_mps2, thorough: bool = False) -> None:
     """Check ``accel_to_mps2(vals, params) -> (N, 3)`` m/s²: ``9.81 * (raw * s + b)`` on rows 0-2."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "accel_to_mps2", _unwrap(accel_to_mps2)
     rng = np.random.default_rng(1)
     cases = [("one sample of a board lying flat", np.array([[511], [501], [605], [370], [374], [376]]), PARAMS),
@@ -309,6 +314,7 @@ def _rest_then_motion(rng, n=400, rest=200):
 
 def check_gyro_to_rads(gyro_to_rads, thorough: bool = False) -> None:
     """Check ``gyro_to_rads(vals, n_rest=200) -> (N, 3)`` rad/s ``[wx, wy, wz]``, bias from the first n_rest samples."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "gyro_to_rads", _unwrap(gyro_to_rads)
     rng = np.random.default_rng(2)
     cases = [("rest for 200 samples, then turning", _rest_then_motion(rng), 200),
@@ -328,6 +334,7 @@ def check_gyro_to_rads(gyro_to_rads, thorough: bool = False) -> None:
 
 def check_overlap_mask(overlap_mask, thorough: bool = False) -> None:
     """Check ``overlap_mask(imu_ts, vicon_ts) -> (N,)`` bool: True inside ``[vicon_ts[0], vicon_ts[-1]]``."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "overlap_mask", _unwrap(overlap_mask)
     imu = np.arange(6.0)
     cases = [("IMU 0..5 s, Vicon 1..4 s (ends inclusive)", imu, np.array([1.0, 2.5, 4.0])),
@@ -366,6 +373,7 @@ def _slerp_mistakes(R, ts, t):
 
 
 def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=1e-4):
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     if not isinstance(got, Rotation):
         _fail(name, case, expected, got, "return a scipy Rotation (e.g. R[i] * Rotation.from_rotvec(...))")
     if got.single or len(got) != len(expected):
@@ -384,6 +392,7 @@ def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=
 
 def check_slerp(slerp, thorough: bool = False) -> None:
     """Check ``slerp(R, ts, t) -> Rotation (N,)``: ``R_i * exp(s * log(R_i^-1 R_(i+1)))`` between the frames around t."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "slerp", _unwrap(slerp)
     tilted = Rotation.from_euler("x", 90, degrees=True)
     cases = [("identity to 90° about z, t = 0, 0.25, 0.5, 1 s", Rotation.from_euler("z", [[0], [90]], degrees=True),
@@ -435,6 +444,7 @@ def _same_quat(a, b, tol=1e-6) -> bool:
 
 def check_gyro_step(gyro_step, thorough: bool = False) -> None:
     """Check ``gyro_step(q, w_prev, w, dt) -> (4,)`` ``[x, y, z, w]``: ``q * exp((w_prev + w) / 2 * dt)``."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "gyro_step", _unwrap(gyro_step)
     level = np.array([0.0, 0.0, 0.0, 1.0])
     tilted = Rotation.from_euler("x", 90, degrees=True).as_quat()
@@ -470,6 +480,7 @@ def check_gyro_step(gyro_step, thorough: bool = False) -> None:
 
 def check_integrate(integrate, thorough: bool = False) -> None:
     """Check ``integrate(t, gyro, start) -> Rotation (N,)``: ``start`` at t[0], then one gyro step per sample."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "integrate", _unwrap(integrate)
     t2 = np.arange(201) * 0.01
     y_then_x = np.zeros((201, 3))
@@ -498,6 +509,7 @@ def check_integrate(integrate, thorough: bool = False) -> None:
 
 def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
     """Check ``roll_pitch(accel) -> (N, 2)`` ``[roll, pitch]`` rad: ``atan2(ay, az)``, ``atan2(-ax, sqrt(ay² + az²))``."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "roll_pitch", _unwrap(roll_pitch)
     angles = np.radians([[0, 0], [30, 0], [0, -40], [120, 20], [-150, 10], [180, 0], [10, 80]])
     known = G * reference_gravity_in_body(angles[:, 0], angles[:, 1])
@@ -529,6 +541,7 @@ def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
 
 def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
     """Check ``gravity_in_body(roll, pitch) -> (N, 3)``: ``(-sin θ, sin φ cos θ, cos φ cos θ)``."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "gravity_in_body", _unwrap(gravity_in_body)
     cases = [("level", np.zeros(1), np.zeros(1)),
              ("rolled 30°, pitched -40°, both", np.radians([30, 0, 30]), np.radians([0, -40, 20])),
@@ -554,6 +567,7 @@ def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
 
 def check_complementary_step(complementary_step, thorough: bool = False) -> None:
     """Check ``complementary_step(h, step, accel, alpha) -> (3,)``: ``alpha * step⁻¹ h + (1 - alpha) a / |a|``."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "complementary_step", _unwrap(complementary_step)
     up = np.array([0.0, 0.0, 1.0])
     turn = Rotation.from_euler("x", 10, degrees=True)
@@ -594,6 +608,7 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
 
 def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> None:
     """Check ``alpha_from_tau(tau, dt) = tau / (tau + dt)`` and ``tau_from_alpha(alpha, dt) = alpha dt / (1 - alpha)``."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     a_func, t_func = _unwrap(alpha_from_tau), _unwrap(tau_from_alpha)
     cases = [(0.24, 0.01), (1.0, 0.01), (0.24, 0.005), (0.05, 0.02)]
     if thorough:
