@@ -11,10 +11,12 @@ true when the lessons or the library change. The tables go between ``<!-- NAME:s
 ``<!-- NAME:end -->`` markers.
 """
 import argparse
+import io
 import os
 import re
 import sys
 import time
+import tokenize
 import warnings
 from pathlib import Path
 
@@ -62,15 +64,23 @@ def exercises_table() -> str:
     return "\n".join(rows) + "\n"
 
 
+def statements(source: str) -> int:
+    """Logical lines of code (a statement wrapped over several lines counts once; comments, magics do not)."""
+    text = "\n".join(line for line in source.splitlines() if not line.lstrip().startswith(("%", "!")))
+    try:
+        return sum(tok.type == tokenize.NEWLINE for tok in tokenize.generate_tokens(io.StringIO(text).readline))
+    except (tokenize.TokenError, SyntaxError, IndentationError):
+        return len([x for x in text.splitlines() if x.strip() and not x.strip().startswith("#")])
+
+
 def sizes_table() -> str:
     """Per lesson: text and code size, points, and the reading and working time they imply."""
-    rows = ["| lesson | words of text | lines of code | graded points (auto + by hand) | reading (min) | "
+    rows = ["| lesson | words of text | statements of code | graded points (auto + by hand) | reading (min) | "
             "working (min) |", "|---|---:|---:|---|---:|---:|"]
     for lesson in LESSONS:
         cells = notebook(lesson).cells
         words = sum(len(re.findall(r"[A-Za-z]+", c.source)) for c in cells if c.cell_type == "markdown")
-        code = sum(len([x for x in c.source.splitlines() if x.strip() and not x.strip().startswith("#")])
-                   for c in cells if c.cell_type == "code" and "nbgrader" not in c.metadata)
+        code = sum(statements(c.source) for c in cells if c.cell_type == "code" and "nbgrader" not in c.metadata)
         meta = [c.metadata["nbgrader"] for c in cells if c.metadata.get("nbgrader", {}).get("grade")]
         auto = sum(m["points"] for m in meta if not m["solution"])
         manual = [m["points"] for m in meta if m["solution"]]
