@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from .errors import AlohamoraDataError, printable
+from .errors import AlohamoraDataError, DataRootWarning, printable
 from .estimators import DEFAULT_ALPHA
 from .repair import REPAIRED_ALPHA
 
@@ -92,10 +92,16 @@ def _alpha(text: str) -> float:
     return value
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its usage errors in one line, like every other error of the command line."""
+
+    def error(self, message):
+        self.exit(2, f"error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m alohamora_lib",
-                                     description="IMU attitude estimation against Vicon.")
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="python -m alohamora_lib", description="IMU attitude estimation against Vicon.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     data_help = "data folder in the course layout (default: $ALOHAMORA_DATA, data/course/, then the default data)"
 
     est = sub.add_parser("estimate",
@@ -143,12 +149,17 @@ def main(argv=None) -> int:
         args.seed = DEFAULT_SEED
     with warnings.catch_warnings():
         warnings.simplefilter("default")
+        warnings.simplefilter("error", DataRootWarning)  # a script must not run on the default data by mistake
         warnings.showwarning = lambda msg, *a, **k: tqdm.write(printable(f"warning: {msg}", sys.stderr),
                                                                     file=sys.stderr)
         try:
             args.run(args)
         except AlohamoraDataError as exc:
             say(f"error: {exc}", sys.stderr)
+            return 2
+        except DataRootWarning as exc:  # the lessons fall back to the default data; the command line refuses
+            problem = str(exc).split("; using the generated default data instead")[0]
+            say(f"error: {problem}; fix it, or unset it to use the default data", sys.stderr)
             return 2
         except OSError as exc:  # what could not be checked beforehand: a disk full, a file vanished
             where = f"{exc.filename}: " if exc.filename else ""

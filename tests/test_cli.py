@@ -83,3 +83,18 @@ def test_synthesize_regenerates_the_default_data(tmp_path):
     assert main(["synthesize", "--out", str(tmp_path / "d")]) == 0
     assert (tmp_path / "d" / "Train" / "IMU" / "imuRaw1.mat").is_file()
     assert (tmp_path / "d" / "Test" / "IMU" / "imuRaw3.mat").is_file()
+
+
+def test_a_wrong_data_variable_is_an_error_on_the_command_line_not_a_fallback(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("ALOHAMORA_DATA", str(tmp_path / "typo"))
+    assert main(["estimate", "--set", "1", "--out", str(tmp_path / "x.npz")]) == 2
+    err = capsys.readouterr().err
+    assert "typo" in err and "does not exist" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.npz").exists()
+
+
+def test_usage_errors_are_one_line(capsys):
+    with pytest.raises(SystemExit) as code:
+        main(["estimate", "--out", "x.npz"])
+    err = capsys.readouterr().err
+    assert code.value.code == 2 and len(err.strip().splitlines()) == 1 and "--help" in err
