@@ -20,5 +20,5 @@ def course_root():
     if root is None:
         if os.environ.get("ALOHAMORA_REQUIRE_COURSE_DATA"):
             pytest.fail("ALOHAMORA_REQUIRE_COURSE_DATA is set but the course data was not found")
-        pytest.skip("course data not found: set ALOHAMORA_DATA or put it in ../shared/course-data")
+        pytest.skip("course data not found: set ALOHAMORA_DATA or put it in data/course/")
     return root

@@ -39,7 +39,7 @@ def data_roots():
     return [pytest.param(DEFAULT_DATA, id="default-data"),
             pytest.param(course, id="course-data", marks=pytest.mark.skipif(
                 course is None and not os.environ.get("ALOHAMORA_REQUIRE_COURSE_DATA"),
-                reason="course data not found: set ALOHAMORA_DATA or put it in ../shared/course-data"))]
+                reason="course data not found: set ALOHAMORA_DATA or put it in data/course/"))]
 
 
 @pytest.mark.parametrize("root", data_roots())
