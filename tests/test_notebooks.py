@@ -27,7 +27,7 @@ def test_navigation_is_generated_and_no_link_is_dead():
 
 def test_every_lesson_has_exercises_with_solutions():
     for path in NOTEBOOKS:
-        if path.name.startswith("00-"):
+        if path.name.startswith("00-") or not path.name[:2].isdigit():  # the start page, the dashboard
             continue
         text = "".join("".join(c["source"]) for c in json.loads(path.read_text())["cells"])
         assert text.count("### BEGIN SOLUTION") >= 2 and text.count("### BEGIN SOLUTION") == text.count(

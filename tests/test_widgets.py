@@ -3,7 +3,7 @@ import matplotlib
 import numpy as np
 import pytest
 
-from alohamora_lib import alpha_for
+from alohamora_lib import DEFAULT_ALPHA, time_constant
 
 
 @pytest.fixture(scope="module")
@@ -11,7 +11,9 @@ def explorer(default_root):
     matplotlib.use("module://ipympl.backend_nbagg")
     from alohamora_lib.viz.widgets import Explorer
     try:
-        yield Explorer(default_root)
+        explorer = Explorer(default_root)
+        explorer.fig.canvas.syncing_data_url = False  # act as if a browser showed the canvas
+        yield explorer
     finally:
         matplotlib.use("Agg")
 
@@ -21,53 +23,104 @@ def canvas_png(fig):
     return np.asarray(fig.canvas.buffer_rgba()).copy()
 
 
-def test_the_widget_holds_the_controls_and_two_live_canvases(explorer):
+def test_the_widget_holds_the_controls_and_one_live_canvas(explorer):
     import ipywidgets as w
     kids = explorer.widget.children
     assert isinstance(kids[1], w.DOMWidget) and kids[1] is explorer.fig.canvas
-    assert kids[2] is explorer.boxes_fig.canvas
     assert explorer.set_select.options == (("set 1", 1), ("set 2", 2))
 
 
-def test_moving_alpha_recomputes_the_filter_and_updates_plots_and_readout(explorer):
-    explorer.tau_slider.value = 0.1
-    before_line = explorer.lines["complementary", 0].get_ydata().copy()
+def test_it_opens_on_the_set_without_gimbal_lock(explorer):
+    from alohamora_lib.viz.widgets import opening_set
+    pitch = {n: c.max_pitch for n, c in explorer.sets.items()}
+    assert opening_set(explorer.sets) == min(pitch, key=pitch.get) == explorer.set_select.value
+    assert max(pitch.values()) > pitch[explorer.set_select.value] + 10
+
+
+def test_the_default_alpha_is_on_the_slider_and_tau_moves_with_alpha(explorer):
+    assert explorer.alpha_slider.value == DEFAULT_ALPHA and explorer.alpha_slider.label == f"{DEFAULT_ALPHA:.3f}"
+    assert explorer.tau_slider.value == pytest.approx(time_constant(DEFAULT_ALPHA, 0.01))
+    explorer.alpha_slider.value = 0.99
+    assert explorer.tau_slider.value == pytest.approx(0.99)          # tau = 0.99 * 0.01 / 0.01 s
+    explorer.tau_slider.index = explorer.tau_slider.options.index(explorer.tau_slider.options[3])
+    assert explorer.alpha_slider.index == 3 and explorer.alpha == explorer.alpha_slider.options[3][1]
+    explorer.alpha_slider.value = DEFAULT_ALPHA
+
+
+def test_moving_alpha_recomputes_the_filter_and_updates_plot_and_readout(explorer):
+    explorer.alpha_slider.value = 0.9
+    before_line = explorer.lines["complementary", "tilt"].get_ydata().copy()
     before_text, before_err = explorer.readout.value, explorer.mean_tilt
     before_png = canvas_png(explorer.fig)
-    explorer.tau_slider.value = 2.0
-    assert explorer.alpha == pytest.approx(alpha_for(2.0, 0.01))
-    assert not np.allclose(explorer.lines["complementary", 0].get_ydata(), before_line)
+    explorer.alpha_slider.value = 0.995
+    assert explorer.tau == pytest.approx(time_constant(0.995, 0.01))
+    assert not np.allclose(explorer.lines["complementary", "tilt"].get_ydata(), before_line, equal_nan=True)
     assert explorer.mean_tilt != before_err and explorer.readout.value != before_text
-    assert f"alpha = {explorer.alpha:.4f}" in explorer.readout.value
-    assert explorer.curve_marker.get_xdata()[0] == pytest.approx(2.0)
-    assert not np.array_equal(canvas_png(explorer.fig), before_png)
+    assert "alpha = 0.995" in explorer.readout.value
+    assert explorer.curve_marker.get_xdata()[0] == pytest.approx(explorer.tau)
+    after_png = canvas_png(explorer.fig)
+    changed = np.any(after_png != before_png, axis=-1).mean()
+    assert changed > 0.01, f"one alpha change alters only {changed:.1%} of the figure"
+    # the comparison line stays at the default
+    assert np.nanmean(explorer.default_line.get_ydata()) == pytest.approx(
+        np.nanmean(explorer.current.default_tilt))
+    explorer.alpha_slider.value = DEFAULT_ALPHA
 
 
-def test_a_longer_time_constant_leans_on_the_gyro(explorer):
+def test_an_alpha_off_the_grid_is_refused(explorer):
+    from traitlets import TraitError
+    with pytest.raises(TraitError):
+        explorer.alpha_slider.value = 0.9617
+
+
+def test_a_larger_alpha_leans_on_the_gyro(explorer):
     def distance_to_gyro():
         cache = explorer.current
         return np.nanmean(np.abs(cache.tilt["complementary"] - cache.tilt["gyro"]))
 
-    explorer.tau_slider.value = 0.05
+    explorer.alpha_slider.value = 0.8
     short = distance_to_gyro()
-    explorer.tau_slider.value = 10 ** explorer.tau_slider.max
+    explorer.alpha_slider.value = explorer.alpha_slider.options[-1][1]
     assert distance_to_gyro() < short
+    explorer.alpha_slider.value = DEFAULT_ALPHA
 
 
-def test_the_time_scrubber_moves_the_cursor_and_turns_the_boxes(explorer):
-    explorer.time_slider.value = 100
-    before = canvas_png(explorer.boxes_fig)
-    explorer.time_slider.value = 2000
-    t = explorer.current.prep.t[2000]
-    assert all(c.get_xdata()[0] == pytest.approx(t) for c in explorer.cursors)
-    assert explorer.clock.get_text() == f"t = {t:.2f} s"
-    assert not np.array_equal(canvas_png(explorer.boxes_fig), before)
+def test_the_time_slider_is_in_seconds_and_turns_the_boxes_and_the_ghosts(explorer):
+    explorer.time_slider.value = 1.0
+    before = canvas_png(explorer.fig)
+    explorer.time_slider.value = 20.0
+    t = explorer.current.prep.t
+    i = explorer.index
+    assert t[i] - t[0] <= 20.0 < t[i + 1] - t[0]
+    assert all(c.get_xdata()[0] == pytest.approx(t[i]) for c in explorer.cursors)
+    assert explorer.play.value == 200                        # play resumes from 20 s in 0.1 s ticks
+    assert not np.array_equal(canvas_png(explorer.fig), before)
+
+
+def test_playing_advances_time_and_pausing_keeps_it(explorer):
+    explorer.time_slider.value = 3.0
+    explorer.play.value += 5                                 # five ticks of the browser's Play
+    assert explorer.time_slider.value == pytest.approx(3.5)
+    explorer.play_button.value = True
+    assert explorer.play_button.description == "■ pause"
+    explorer.play_button.value = False                       # pause: time stays where it is
+    assert explorer.play_button.description == "▶ play" and explorer.time_slider.value == pytest.approx(3.5)
+
+
+def test_every_estimate_box_carries_vicon_as_a_ghost(explorer):
+    from alohamora_lib.viz.widgets import _ghost_segments
+    explorer.time_slider.value = 10.0
+    truth = explorer.current.estimates["vicon"][explorer.index]
+    assert set(explorer.ghosts) == {"gyro", "accel", "complementary"}
+    for ghost in explorer.ghosts.values():
+        np.testing.assert_allclose(ghost._segments3d, _ghost_segments(truth))
 
 
 def test_switching_sets_replaces_the_data(explorer):
-    explorer.set_select.value = 2
-    n = len(explorer.current.prep)
-    assert explorer.lines["vicon", 0].get_xdata().size == n
-    assert explorer.time_slider.max == n - 1 and explorer.play.max == n - 1
-    assert "set 2" in explorer.readout.value
     explorer.set_select.value = 1
+    n = len(explorer.current.prep)
+    t = explorer.current.prep.t
+    assert explorer.lines["vicon", 0].get_xdata().size == n
+    assert explorer.time_slider.max == pytest.approx(t[-1] - t[0])
+    assert explorer.lines["complementary", 0].get_xdata().size == n
+    explorer.set_select.value = 2

@@ -21,14 +21,16 @@ REPO = Path(__file__).resolve().parent.parent
 NOTEBOOKS = REPO / "notebooks"
 README = REPO / "README.md"
 NAME = re.compile(r"^(\d\d[a-z]?)-([a-z0-9-]+)\.ipynb$")
+#: Notebooks outside the lesson sequence (no number, no nav cells), e.g. the explorer dashboard.
+EXTRA = re.compile(r"^[a-z][a-z0-9-]*\.ipynb$")
 LINK = re.compile(r"\]\(([^)\s]+)\)|<img [^>]*src=\"([^\"]+)\"")
 
 
 def lessons() -> list[Path]:
     found = sorted(p for p in NOTEBOOKS.glob("*.ipynb") if NAME.match(p.name))
-    bad = [p.name for p in NOTEBOOKS.glob("*.ipynb") if not NAME.match(p.name)]
+    bad = [p.name for p in NOTEBOOKS.glob("*.ipynb") if not NAME.match(p.name) and not EXTRA.match(p.name)]
     if bad:
-        raise SystemExit(f"notebook names must be NN-kebab-case.ipynb: {bad}")
+        raise SystemExit(f"notebook names must be NN-kebab-case.ipynb (lessons) or kebab-case.ipynb: {bad}")
     return found
 
 

@@ -1,4 +1,4 @@
-"""The complementary-filter explorer: tune alpha, scrub time, watch Euler angles, tilt error and the rig.
+"""The complementary-filter explorer: tune alpha, scrub time, watch the error and the rig.
 
 In a notebook::
 
@@ -6,11 +6,16 @@ In a notebook::
     from alohamora_lib.viz.widgets import Explorer
     Explorer().widget
 
-The controls are a set selector, a time-constant slider (log-spaced, seconds, with the
-alpha it means shown beside it) and a time scrubber with Play. Moving alpha recomputes
-the filter from the cached gyro integration (a few ms) and updates the artists of the
-figures in place; moving time turns the four boxes (gyro, accelerometer, complementary,
-Vicon) and moves a cursor across the plots.
+Controls: a set selector, a slider on **alpha** (the gyro weight per 100 Hz sample, as the
+handout names it) with the time constant tau it means on a second slider kept in step,
+a time slider in seconds and a play/pause button. One figure, sized for a 1366×768
+laptop screen: roll, pitch and yaw against Vicon, each estimate's tilt error (zoomed on
+the complementary filter's), the mean error against alpha, and four boxes (gyro,
+accelerometer, complementary, Vicon) with Vicon's attitude drawn as a wireframe ghost
+over every estimate's box.
+
+Moving alpha recomputes the filter from the cached gyro integration (a few ms); what
+alpha and time move is drawn over a cached background (blitting), never a full redraw.
 """
 from __future__ import annotations
 
@@ -19,33 +24,50 @@ from dataclasses import dataclass
 
 import ipywidgets as w
 import matplotlib.pyplot as plt
+from matplotlib.colors import to_hex
 import numpy as np
+from mpl_toolkits.mplot3d.art3d import Line3DCollection
 from scipy.spatial.transform import Rotation
 
 from .. import metrics
 from ..constants import COURSE_DT
 from ..data import Prepared, find_datasets, load_dataset
 from ..errors import DataRepairWarning
-from ..estimators import DEFAULT_ALPHA, alpha_for, complementary_from_gyro, time_constant
+from ..estimators import DEFAULT_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
 from .plotting import ANGLES, COLORS, LABELS
-from .rotplot import rotplot, update_box
+from .rotplot import HALF_SIZE, _CORNERS, draw_box, update_box
 
-#: Time constants (s) of the error-vs-alpha curves.
-CURVE_TAUS = np.geomspace(0.02, 5.0, 24)
 #: The course's sample period (s), at which the handout's alpha is meant.
 DT = COURSE_DT
+#: The alpha slider's values: gyro weight per 100 Hz sample, tau = 0.01 s ... 10 s
+#: (about evenly spaced in log tau); :data:`DEFAULT_ALPHA` is one of them.
+ALPHA_GRID = (0.5, 0.7, 0.8, 0.85, 0.9, 0.93, 0.94, 0.95, 0.96, 0.97, 0.98, 0.985, 0.99, 0.993, 0.995, 0.997,
+              0.998, 0.999)
+#: Time constants (s) of :data:`ALPHA_GRID` at 100 Hz.
+TAU_GRID = tuple(time_constant(a, DT) for a in ALPHA_GRID)
+#: Seconds the play button advances per tick (one tick every :data:`PLAY_INTERVAL` ms: real time).
+PLAY_STEP = 0.1
+PLAY_INTERVAL = 100
 PANELS = ("gyro", "accel", "complementary", "vicon")
+ESTIMATES = ("gyro", "accel", "complementary")
+#: The 12 edges of the box as pairs of corner indices (corners differ in one sign).
+_EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(_CORNERS[i] != _CORNERS[j]) == 1]
+
+assert DEFAULT_ALPHA in ALPHA_GRID
 
 
 @dataclass
 class _SetCache:
     prep: Prepared
-    estimates: dict          # gyro, accel (Rotations); complementary recomputed per alpha
+    estimates: dict          # gyro, accel, vicon (Rotations); complementary recomputed per alpha
     euler: dict              # name -> (N, 3) deg
     tilt: dict               # name -> (N,) deg, NaN in Vicon gaps
-    curve: np.ndarray        # mean tilt error per CURVE_TAUS
+    default_tilt: np.ndarray # complementary at DEFAULT_ALPHA, (N,) deg
+    curve: np.ndarray        # mean tilt error per ALPHA_GRID, deg
+    max_pitch: float         # Vicon's largest |pitch|, deg
+    wraps: int               # jumps across ±180° of Vicon's roll and yaw
 
 
 def _tilt_series(est, prep):
@@ -60,11 +82,34 @@ def _load(number, root) -> _SetCache:
         prep = prepare(load_dataset(number, root))
     est = run_estimators(prep, alpha=DEFAULT_ALPHA)
     curve = np.array([np.nanmean(_tilt_series(complementary_from_gyro(prep.t, est["gyro"], prep.accel, tau=tau),
-                                              prep)) for tau in CURVE_TAUS])
+                                              prep)) for tau in TAU_GRID])
+    est = {k: est[k] for k in ESTIMATES}
     est["vicon"] = prep.truth
     euler = {k: euler_degrees(v) for k, v in est.items()}
-    tilt = {k: _tilt_series(est[k], prep) for k in ("gyro", "accel", "complementary")}
-    return _SetCache(prep, est, euler, tilt, curve)
+    tilt = {k: _tilt_series(est[k], prep) for k in ESTIMATES}
+    vicon = euler["vicon"][np.isfinite(euler["vicon"]).all(axis=1)]
+    wraps = int((np.abs(np.diff(vicon[:, [0, 2]], axis=0)) > 180).sum())
+    return _SetCache(prep, est, euler, tilt, tilt["complementary"].copy(), curve,
+                     float(np.max(np.abs(vicon[:, 1]))), wraps)
+
+
+def t_span(prep) -> float:
+    """Duration (s) of a prepared set."""
+    return float(prep.t[-1] - prep.t[0])
+
+
+def opening_set(sets: dict) -> int:
+    """The set to open on: fewest ±180° wraps of Vicon's roll and yaw, then the smallest max |pitch|.
+
+    Near pitch ±90° (gimbal lock) roll and yaw swing and wrap, which hides alpha's effect.
+    """
+    return min(sets, key=lambda n: (sets[n].wraps, sets[n].max_pitch))
+
+
+def _ghost_segments(rot: Rotation) -> np.ndarray:
+    """``(12, 2, 3)`` world coordinates of the box's edges at attitude ``rot``."""
+    corners = rot.apply(_CORNERS * HALF_SIZE)
+    return corners[np.array(_EDGES)]
 
 
 class Explorer:
@@ -76,89 +121,148 @@ class Explorer:
         Data folder (see :func:`alohamora_lib.data.resolve_root`).
     numbers : list of int, optional
         Training sets to offer; all sets with Vicon by default.
+    number : int, optional
+        Set to open on; by default :func:`opening_set` (no gimbal lock if there is a choice).
 
     Attributes
     ----------
-    set_select, tau_slider, time_slider, play : ipywidgets controls
+    set_select, alpha_slider, tau_slider, time_slider, play_button : ipywidgets controls
+        ``alpha_slider`` takes the values of :data:`ALPHA_GRID`; ``tau_slider`` moves with it
+        (tau = alpha*dt/(1-alpha) at 100 Hz); ``time_slider`` is in seconds from the set's start.
     readout : ipywidgets.HTML
-        Alpha, time constant and mean tilt errors of the current setting.
-    fig, boxes_fig : matplotlib figures (plots; four rotplot boxes)
+        One line: alpha, tau and the mean tilt errors of the current setting.
+    fig : matplotlib figure (plots and the four boxes)
     widget : ipywidgets.VBox
         Everything, to display in a notebook.
     """
 
-    def __init__(self, root=None, numbers=None):
+    def __init__(self, root=None, numbers=None, number=None):
         infos = [d.number for d in find_datasets(root) if d.has_vicon]
         numbers = infos if numbers is None else list(numbers)
         if not numbers:
             raise ValueError("the explorer needs at least one training set (with Vicon)")
         self.sets = {n: _load(n, root) for n in numbers}
-        self.set_select = w.Dropdown(options=[(f"set {n}", n) for n in numbers], value=numbers[0],
-                                     description="data set")
-        self.tau_slider = w.FloatLogSlider(value=time_constant(DEFAULT_ALPHA, DT), base=10, min=-1.7, max=0.7,
-                                           step=0.05, description="tau (s)", readout_format=".3f",
-                                           continuous_update=True)
-        self.time_slider = w.IntSlider(value=0, min=0, max=1, description="sample", continuous_update=True,
-                                       layout=w.Layout(width="60%"))
-        self.play = w.Play(value=0, min=0, max=1, step=10, interval=100, description="play")
-        w.jslink((self.play, "value"), (self.time_slider, "value"))
-        self.readout = w.HTML()
+        first = opening_set(self.sets) if number is None else number
+        narrow = w.Layout(width="auto")
+        self.set_select = w.Dropdown(options=[(f"set {n}", n) for n in numbers], value=first,
+                                     description="data", layout=w.Layout(width="130px"),
+                                     style={"description_width": "34px"})
+        self.alpha_slider = w.SelectionSlider(options=[(f"{a:.3f}", a) for a in ALPHA_GRID], value=DEFAULT_ALPHA,
+                                              description="alpha (gyro weight)", continuous_update=True,
+                                              layout=w.Layout(width="400px"), style={"description_width": "132px"})
+        self.tau_slider = w.SelectionSlider(options=[(f"{t:.3g} s", t) for t in TAU_GRID],
+                                            value=time_constant(DEFAULT_ALPHA, DT), description="tau",
+                                            continuous_update=True, layout=w.Layout(width="290px"),
+                                            style={"description_width": "30px"})
+        w.link((self.alpha_slider, "index"), (self.tau_slider, "index"))
+        self.time_slider = w.FloatSlider(value=0.0, min=0.0, max=1.0, step=0.05, description="time (s)",
+                                         readout_format=".2f", continuous_update=True,
+                                         layout=w.Layout(width="640px"), style={"description_width": "60px"})
+        # The Play widget ticks in the browser; its own stop button would rewind, so it stays
+        # hidden and one toggle button (linked in the browser) plays and pauses where it is.
+        self.play = w.Play(value=0, min=0, max=1, step=1, interval=PLAY_INTERVAL, layout=w.Layout(display="none"))
+        self.play_button = w.ToggleButton(value=False, description="▶ play", tooltip="play / pause",
+                                          layout=w.Layout(width="90px"))
+        w.jslink((self.play_button, "value"), (self.play, "playing"))
+        self.readout = w.HTML(layout=narrow)
         self._outputs = {}
-        self._build_figures()
-        self.set_select.observe(lambda change: self.show_set(change["new"]), names="value")
-        self.tau_slider.observe(lambda change: self.set_tau(change["new"]), names="value")
-        self.time_slider.observe(lambda change: self.set_time(change["new"]), names="value")
+        self._syncing_time = False
         self._layout_frozen = False
-        self.show_set(numbers[0])
-        controls = w.VBox([w.HBox([self.set_select, self.tau_slider]), w.HBox([self.play, self.time_slider]),
-                           self.readout])
+        self._background = None
+        self._build_figure()
+        self.set_select.observe(lambda change: self.show_set(change["new"]), names="value")
+        self.alpha_slider.observe(lambda change: self.set_alpha(change["new"]), names="value")
+        self.time_slider.observe(lambda change: self._time_moved(change["new"]), names="value")
+        self.play.observe(lambda change: self._play_ticked(change["new"]), names="value")
+        self.play_button.observe(lambda change: setattr(self.play_button, "description",
+                                                        "■ pause" if change["new"] else "▶ play"), names="value")
+        self.show_set(first)
+        controls = w.VBox([w.HBox([self.set_select, self.alpha_slider, self.tau_slider]),
+                           w.HBox([self.play_button, self.time_slider, self.play]), self.readout],
+                          layout=w.Layout(margin="0 0 2px 0"))
         # An ipympl canvas draws when the browser shows it (a draw before that breaks its first
         # image); any other canvas shows a static image, drawn now.
-        self.widget = w.VBox([controls, self._view(self.fig), self._view(self.boxes_fig)])
+        self.widget = w.VBox([controls, self._view(self.fig)])
 
-    # -- figures ---------------------------------------------------------------------------
-    def _build_figures(self):
+    # -- figure ----------------------------------------------------------------------------
+    def _build_figure(self):
         with plt.ioff():
-            self.fig = plt.figure(figsize=(9.0, 6.4), layout="constrained")  # fits a notebook's width
-            self.boxes_fig, self.boxes = rotplot({LABELS[n] if n != "vicon" else "Vicon": Rotation.identity()
-                                                  for n in PANELS}, panel_size=2.2)
-        self.clock = self.boxes_fig.text(0.01, 0.03, "", fontsize=10, family="monospace")
-        grid = self.fig.add_gridspec(4, 3)
-        self.axes = [self.fig.add_subplot(grid[i, :2]) for i in range(4)]
-        for ax in self.axes[1:]:
-            ax.sharex(self.axes[0])
-        self.curve_ax = self.fig.add_subplot(grid[:, 2])
+            # 900 x 490 px at 100 dpi: below the controls, inside JupyterLab on a 1366x768 laptop screen
+            # with the file browser open
+            self.fig = plt.figure(figsize=(9.0, 4.9), layout="constrained")
+        left, right = self.fig.subfigures(1, 2, width_ratios=[1.75, 1], wspace=0.0)
+        self.axes = list(left.subplots(4, 1, sharex=True, gridspec_kw={"height_ratios": [1, 1, 1, 1.5]}))
+        right_grid = right.add_gridspec(3, 2, height_ratios=[1, 1, 0.75], hspace=0.0, wspace=0.0)
+        self.curve_ax = right.add_subplot(right_grid[2, :])
+        small = 7.5
         self.lines = {}
         for i, (ax, angle) in enumerate(zip(self.axes, ANGLES)):
             for name in PANELS:
                 self.lines[name, i] = ax.plot([], [], color=COLORS[name], label=LABELS[name],
-                                              lw=2.0 if name == "vicon" else 1.0,
-                                              alpha=0.6 if name == "vicon" else 0.9)[0]
-            ax.set_ylabel(f"{angle} (deg)")
-        for name in ("gyro", "accel", "complementary"):
-            self.lines[name, "tilt"] = self.axes[3].plot([], [], color=COLORS[name], lw=1.0)[0]
-        self.axes[3].set_ylabel("tilt error (deg)")
-        self.axes[3].set_xlabel("time (s)")
-        self.axes[0].legend(loc="upper left", ncol=4, fontsize=7)
-        self.cursors = [ax.axvline(0, color="0.3", lw=0.8, ls="--", animated=True) for ax in self.axes]
+                                              lw=1.8 if name == "vicon" else 0.9,
+                                              alpha=0.55 if name == "vicon" else 0.9)[0]
+            ax.set_ylabel(f"{angle} (°)", fontsize=small, labelpad=1)
+            ax.tick_params(labelsize=small, labelbottom=False, pad=1)
+        tilt_ax = self.axes[3]
+        self.default_line, = tilt_ax.plot([], [], color="0.35", lw=0.9, ls=(0, (2, 1.5)),
+                                          label=f"complementary at alpha = {DEFAULT_ALPHA}")
+        for name in ESTIMATES:
+            self.lines[name, "tilt"] = tilt_ax.plot([], [], color=COLORS[name],
+                                                    lw=1.3 if name == "complementary" else 0.7,
+                                                    alpha=1.0 if name == "complementary" else 0.55)[0]
+        tilt_ax.set_ylabel("tilt error (°)", fontsize=small, labelpad=1)
+        tilt_ax.set_xlabel("time (s)", fontsize=small, labelpad=1)
+        tilt_ax.tick_params(labelsize=small, pad=1)
+        tilt_ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=6.5, handlelength=1.6,
+                       borderaxespad=0.1, frameon=False)
+        self.axes[0].legend(loc="lower left", bbox_to_anchor=(0, 1.0), ncol=4, fontsize=small, frameon=False,
+                            borderaxespad=0.1, handlelength=1.5, columnspacing=1.0)
+        self.cursors = [ax.axvline(0, color="0.3", lw=0.8, ls="--") for ax in self.axes]
         for ax in self.axes + [self.curve_ax]:
             ax.grid(alpha=0.3)
-        self.curve_lines = {n: self.curve_ax.plot(CURVE_TAUS, c.curve, color="0.75", lw=1)[0]
+        taus = np.array(TAU_GRID)
+        self.curve_lines = {n: self.curve_ax.plot(taus, c.curve, color="0.75", lw=1)[0]
                             for n, c in self.sets.items()}
         self.curve_ax.set_xscale("log")
-        self.curve_ax.set_xlabel("time constant tau (s)")
-        self.curve_ax.set_ylabel("mean tilt error (deg)")
-        self.curve_marker = self.curve_ax.axvline(self.tau_slider.value, color=COLORS["complementary"], lw=1.5,
-                                                  animated=True)
-        self.curve_dot, = self.curve_ax.plot([], [], "o", color=COLORS["complementary"], animated=True)
-        self.curve_ax.set_title("error vs time constant\n(grey: other sets)", fontsize=9)
-        # what alpha and time move is drawn over a cached background (blitting): no full redraw
-        self.animated = [self.lines["complementary", i] for i in (0, 1, 2, "tilt")]
-        self.animated += [self.curve_marker, self.curve_dot, *self.cursors]
-        for artist in self.animated:
+        ticks = [a for a in (0.8, 0.96, 0.99, 0.998) if a in ALPHA_GRID]
+        self.curve_ax.set_xticks([time_constant(a, DT) for a in ticks], [f"{a:g}" for a in ticks])
+        self.curve_ax.minorticks_off()
+        self.curve_ax.set_xlabel("alpha", fontsize=small, labelpad=1)
+        self.curve_ax.set_ylabel("mean tilt\nerror (°)", fontsize=small, labelpad=1)
+        self.curve_ax.set_title("by alpha (grey: the other sets)", fontsize=small, pad=2)
+        self.curve_ax.tick_params(labelsize=6.5, pad=1)
+        self.curve_marker = self.curve_ax.axvline(1.0, color=COLORS["complementary"], lw=1.2)
+        self.curve_dot, = self.curve_ax.plot([], [], "o", ms=4, color=COLORS["complementary"])
+
+        self.boxes, self.ghosts = {}, {}
+        box_axes = [right.add_subplot(right_grid[i // 2, i % 2], projection="3d") for i in range(4)]
+        for ax, name in zip(box_axes, PANELS):
+            title = "Vicon (truth)" if name == "vicon" else LABELS[name]
+            self.boxes[name] = draw_box(ax, Rotation.identity(), "")
+            ax.text2D(0.5, 0.97, title, transform=ax.transAxes, ha="center", va="top", fontsize=8.5,
+                      color=COLORS[name])
+            ax.set(xlim=(-0.85, 0.85), ylim=(-0.85, 0.85), zlim=(-0.85, 0.85))
+            if name != "vicon":
+                self.ghosts[name] = Line3DCollection(_ghost_segments(Rotation.identity()), colors="k",
+                                                     linewidths=1.1, linestyles=(0, (3, 2)), zorder=10)
+                ax.add_collection3d(self.ghosts[name])
+        self.box_axes = dict(zip(PANELS, box_axes))
+        self.box_axes["vicon"].text2D(0.5, 0.03, "(dashed over the others)", transform=self.box_axes["vicon"].transAxes,
+                                      ha="center", va="bottom", fontsize=7.5, color="0.3")
+
+        # what alpha and time move is drawn over cached backgrounds (blitting): no full redraw.
+        # Two layers: the figure without what moves, and with what alpha moves (for time steps).
+        self.alpha_artists = [self.lines["complementary", i] for i in (0, 1, 2, "tilt")]
+        self.alpha_artists += [self.curve_marker, self.curve_dot]
+        self.time_artists = [*self.cursors, *self.boxes.values(), *self.ghosts.values()]
+        for artist in self.alpha_artists + self.time_artists:
             artist.set_animated(True)
-        self._background = None
+        self._with_alpha = None
         self.fig.canvas.mpl_connect("draw_event", self._on_draw)
+        # pyplot redraws a stale figure in full when interactive (as under %matplotlib widget): a
+        # second, full draw after every blit. The explorer redraws itself; a view change (dragging
+        # a box) still asks for a draw.
+        self.fig.stale_callback = None
 
     def _view(self, fig):
         canvas = fig.canvas
@@ -166,6 +270,7 @@ class Explorer:
             canvas.header_visible = False
             canvas.toolbar_visible = False
             canvas.resizable = False
+            canvas.footer_visible = False
             return canvas
         out = w.Output()  # any other backend: show a static image, re-displayed on change
         self._outputs[fig] = out
@@ -180,6 +285,18 @@ class Explorer:
         with out:
             display(fig)
 
+    def _draw_animated(self, what="alpha"):
+        """Draw what alpha moves (and keep that layer), then what time moves; or (``"time"``) only the latter."""
+        canvas = self.fig.canvas
+        if what == "alpha":
+            for artist in self.alpha_artists:
+                self.fig.draw_artist(artist)
+            self._with_alpha = canvas.copy_from_bbox(self.fig.bbox)
+        for artist in self.time_artists:
+            if hasattr(artist, "do_3d_projection"):  # 3-D artists project with their axes' last view first
+                artist.do_3d_projection()
+            self.fig.draw_artist(artist)
+
     def _on_draw(self, event):
         """After every full draw: keep the background, then draw the moving artists on it.
 
@@ -190,20 +307,25 @@ class Explorer:
             self.fig.set_layout_engine("none")
             self._layout_frozen = True
         self._background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
-        for artist in self.animated:
-            self.fig.draw_artist(artist)
+        self._draw_animated("alpha")
 
-    def _redraw(self, fig, fast=False):
-        """Full draw, or (``fast``, plots figure) restore the background and redraw only what moves."""
+    def _redraw(self, fast=None):
+        """Full draw, or (``fast`` = ``"alpha"`` or ``"time"``) restore a background and redraw only what moves."""
+        fig = self.fig
         if getattr(fig.canvas, "syncing_data_url", False):
             # an ipympl canvas whose browser view has not started yet (or never will, as under
             # nbval): drawing now would break its first image; the view asks for a draw itself
             return
-        if fast and fig is self.fig and self._background is not None and fig not in self._outputs:
-            fig.canvas.restore_region(self._background)
-            for artist in self.animated:
-                fig.draw_artist(artist)
+        if fast and self._background is not None and fig not in self._outputs:
+            if fast == "time" and self._with_alpha is not None:
+                fig.canvas.restore_region(self._with_alpha)
+            else:
+                fig.canvas.restore_region(self._background)
+                fast = "alpha"
+            self._draw_animated(fast)
             fig.canvas.blit(fig.bbox)
+            # drawn: else pyplot's post-execute hook (run after every widget message) draws it in full again
+            fig.stale = False
             return
         fig.canvas.draw()
         if fig in self._outputs:
@@ -216,7 +338,19 @@ class Explorer:
 
     @property
     def alpha(self) -> float:
-        return alpha_for(self.tau_slider.value, DT)
+        """Gyro weight per 100 Hz sample."""
+        return self.alpha_slider.value
+
+    @property
+    def tau(self) -> float:
+        """Time constant (s) of :attr:`alpha`."""
+        return time_constant(self.alpha, DT)
+
+    @property
+    def index(self) -> int:
+        """Sample shown: the last one at or before the time slider's value."""
+        t = self.current.prep.t
+        return int(np.clip(np.searchsorted(t - t[0], self.time_slider.value + 1e-9) - 1, 0, len(t) - 1))
 
     def show_set(self, number):
         """Show set ``number``: all lines, limits, the time range and the current alpha."""
@@ -229,60 +363,99 @@ class Explorer:
         for ax in self.axes:
             ax.set_xlim(t[0], t[-1])
         for i, ax in enumerate(self.axes[:3]):
-            shown = np.concatenate([cache.euler["vicon"][:, i], cache.euler["gyro"][:, i]])
+            shown = np.concatenate([cache.euler["vicon"][:, i], cache.euler["complementary"][:, i]])
             lo, hi = np.nanmin(shown), np.nanmax(shown)
-            pad = 0.15 * (hi - lo) + 5
+            pad = 0.12 * (hi - lo) + 4
             ax.set_ylim(lo - pad, hi + pad)
+        self.default_line.set_data(t, cache.default_tilt)
+        for name in ("gyro", "accel"):
+            self.lines[name, "tilt"].set_data(t, cache.tilt[name])
+        # zoomed on the complementary filter's error: the accelerometer's spikes and the gyro's drift run off the top
+        top = max(2.5 * np.nanpercentile(cache.default_tilt, 95), np.nanpercentile(cache.tilt["accel"], 75), 2.0)
+        self.axes[3].set_ylim(0, top)
         for n, line in self.curve_lines.items():
             line.set_color(COLORS["complementary"] if n == number else "0.8")
-            line.set_linewidth(2.0 if n == number else 1.0)
+            line.set_linewidth(1.8 if n == number else 0.9)
             line.set_zorder(3 if n == number else 2)
-        self.time_slider.max = self.play.max = len(t) - 1
-        self.axes[3].set_ylim(0, min(45.0, 1.2 * np.nanpercentile(cache.tilt["accel"], 99.5) + 1))
-        self.set_tau(self.tau_slider.value, redraw=False)
-        self.set_time(min(self.time_slider.value, len(t) - 1), redraw=False)
+        self.curve_ax.relim()
+        self.curve_ax.autoscale_view()
+        lo, hi = min(np.nanmin(c.curve) for c in self.sets.values()), cache.curve.max()
+        self.curve_ax.set_ylim(0.9 * lo, min(hi, 4 * cache.curve.min()) * 1.05)
+        duration = float(t[-1] - t[0])
+        self._syncing_time = True
+        self.time_slider.max = duration
+        self.play.max = int(np.ceil(duration / PLAY_STEP))
+        self.time_slider.value = min(self.time_slider.value, duration)
+        self._syncing_time = False
+        self.set_alpha(self.alpha, redraw=False)
         self._background = None
         if hasattr(self, "widget"):
-            self._redraw(self.fig)
-            self._redraw(self.boxes_fig)
+            self._redraw()
 
-    def set_tau(self, tau, redraw=True):
-        """Recompute the complementary filter for time constant ``tau`` (s) and update its artists."""
+    def set_alpha(self, alpha, redraw=True):
+        """Recompute the complementary filter for gyro weight ``alpha`` (per 100 Hz sample) and update its artists."""
+        if alpha != self.alpha_slider.value:
+            self.alpha_slider.value = alpha  # a value off the grid is refused by the slider; its observer calls back
+            return
         cache = self.current
         prep = cache.prep
+        tau = time_constant(alpha, DT)
         comp = complementary_from_gyro(prep.t, cache.estimates["gyro"], prep.accel, tau=tau)
         cache.estimates["complementary"] = comp
         cache.euler["complementary"] = euler_degrees(comp)
         cache.tilt["complementary"] = _tilt_series(comp, prep)
         for i in range(3):
             self.lines["complementary", i].set_data(prep.t, cache.euler["complementary"][:, i])
-        for name in ("gyro", "accel", "complementary"):
-            self.lines[name, "tilt"].set_data(prep.t, cache.tilt[name])
+        self.lines["complementary", "tilt"].set_data(prep.t, cache.tilt["complementary"])
         mean = {k: np.nanmean(v) for k, v in cache.tilt.items()}
         self.curve_marker.set_xdata([tau, tau])
         self.curve_dot.set_data([tau], [mean["complementary"]])
+        c = {k: to_hex(v) for k, v in COLORS.items()}
+        gaps = prep.repairs["in_gap"]
         self.readout.value = (
-            f"<b>alpha = {self.alpha:.4f}</b> (tau = {tau:.3f} s at {1 / DT:.0f} Hz) &nbsp;|&nbsp; mean tilt error: "
-            f"<b style='color:{COLORS['complementary']}'>complementary {mean['complementary']:.2f}°</b>, "
-            f"<span style='color:{COLORS['gyro']}'>gyro {mean['gyro']:.2f}°</span>, "
-            f"<span style='color:{COLORS['accel']}'>accel {mean['accel']:.2f}°</span>"
-            f" &nbsp;|&nbsp; set {prep.number}: {len(prep)} samples, {prep.repairs['in_gap']} in Vicon gaps (not scored)")
+            f"<span style='font-size:12px; white-space:nowrap'><b>alpha = {alpha:.3f}</b>, tau = {tau:.3g} s"
+            f" &nbsp;·&nbsp; mean tilt error: <b style='color:{c['complementary']}'>complementary "
+            f"{mean['complementary']:.2f}°</b> ({np.nanmean(cache.default_tilt):.2f}° at {DEFAULT_ALPHA}), "
+            f"<span style='color:{c['gyro']}'>gyro {mean['gyro']:.1f}°</span>, "
+            f"<span style='color:{c['accel']}'>accel {mean['accel']:.2f}°</span>"
+            + (f" &nbsp;·&nbsp; {gaps} samples in Vicon gaps unscored" if gaps else "") + "</span>")
         self.mean_tilt = mean["complementary"]
         self.set_time(self.time_slider.value, redraw=False)
         if redraw:
-            self._redraw(self.fig, fast=True)
-            self._redraw(self.boxes_fig)
+            self._redraw(fast="alpha")
 
-    def set_time(self, index, redraw=True):
-        """Move the cursor to sample ``index`` and turn the four boxes to that instant."""
+    def _time_moved(self, seconds):
+        if self._syncing_time:
+            return
+        self._syncing_time = True
+        self.play.value = int(round(seconds / PLAY_STEP))  # play resumes from here
+        self._syncing_time = False
+        self.set_time(seconds)
+
+    def _play_ticked(self, tick):
+        if self._syncing_time:
+            return
+        self._syncing_time = True
+        self.time_slider.value = min(tick * PLAY_STEP, self.time_slider.max)
+        self._syncing_time = False
+        self.set_time(self.time_slider.value)
+
+    def set_time(self, seconds, redraw=True):
+        """Move the cursor to ``seconds`` after the set's start and turn the four boxes to that instant."""
         cache = self.current
-        index = int(np.clip(index, 0, len(cache.prep) - 1))
+        if seconds != self.time_slider.value:
+            self._syncing_time = True
+            self.time_slider.value = seconds
+            self.play.value = int(round(self.time_slider.value / PLAY_STEP))
+            self._syncing_time = False
+        index = self.index
         when = cache.prep.t[index]
         for cursor in self.cursors:
             cursor.set_xdata([when, when])
-        for name, box in zip(PANELS, self.boxes.values()):
+        truth = cache.estimates["vicon"][index]
+        for name, box in self.boxes.items():
             update_box(box, cache.estimates[name][index])
-        self.clock.set_text(f"t = {when:.2f} s")
+            if name in self.ghosts:
+                self.ghosts[name].set_segments(_ghost_segments(truth))
         if redraw:
-            self._redraw(self.fig, fast=True)
-            self._redraw(self.boxes_fig)
+            self._redraw(fast="time")

@@ -1,120 +1,122 @@
-"""The explorer in a real JupyterLab, in headless Chromium: run lesson 05, move the slider,
-see the plot and the readout change. Skipped when Chromium or Playwright is missing
-(``.ci/run`` installs both and sets ALOHAMORA_REQUIRE_BROWSER)."""
+"""Every lesson in a real JupyterLab, in headless Chromium at a laptop's 1366×768: Run All, no
+error output, no stderr other than the library's own warnings; then the explorer of lesson 05:
+controls, plots and boxes on screen together, alpha moving it, key press to redraw timed.
+
+One JupyterLab server for the module, on the generated default data. Screenshots and the
+measured latency go to the artifacts folder (``$ALOHAMORA_ARTIFACTS``)."""
 import json
-import os
-import shutil
-import socket
-import subprocess
-import sys
-import time
-import urllib.request
-from pathlib import Path
+import re
+import statistics
 
 import pytest
 
-from paths import REPO
+from harness import (CANVAS, Lab, explorer_latency, open_notebook, readout, run_all, scroll_to, slider,
+                     slider_handle, wait_for_explorer)
+from paths import DEFAULT_DATA, REPO
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-
-
-def _missing():
-    try:
-        import playwright  # noqa: F401  (only whether it imports)
-    except ImportError:
-        return "playwright is not installed"
-    if not Path(CHROMIUM).exists():
-        return "chromium is not installed"
-    return None
-
-
-reason = _missing()
-pytestmark = pytest.mark.skipif(reason is not None and not os.environ.get("ALOHAMORA_REQUIRE_BROWSER"),
-                                reason=f"browser test: {reason}")
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+LAPTOP = (1366, 768)
+LESSONS = sorted(p.name for p in (REPO / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+WARNING = re.compile(r"\bDataRepairWarning\b")
 
 
 @pytest.fixture(scope="module")
-def lab(tmp_path_factory):
-    assert reason is None, reason
-    tmp = tmp_path_factory.mktemp("lab")
-    work = tmp / "work"
-    shutil.copytree(REPO / "notebooks", work)
-    env = dict(os.environ)
-    for name in ("JUPYTER_CONFIG_DIR", "JUPYTER_RUNTIME_DIR", "JUPYTERLAB_SETTINGS_DIR", "JUPYTERLAB_WORKSPACES_DIR",
-                 "IPYTHONDIR", "MPLCONFIGDIR"):
-        env[name] = str(tmp / name.lower())
-    env.pop("MPLBACKEND", None)
-    settings = Path(env["JUPYTERLAB_SETTINGS_DIR"]) / "@jupyterlab" / "apputils-extension"
-    settings.mkdir(parents=True)
-    (settings / "notification.jupyterlab-settings").write_text(json.dumps({"fetchNews": "false",
-                                                                           "checkForUpdates": False}))
-    tracker = Path(env["JUPYTERLAB_SETTINGS_DIR"]) / "@jupyterlab" / "notebook-extension"
-    tracker.mkdir(parents=True)  # render every cell, not only those in view, so that locators find them
-    (tracker / "tracker.jupyterlab-settings").write_text(json.dumps({"windowingMode": "none"}))
-    port, token = free_port(), "alohamora-test"
-    server = subprocess.Popen(
-        [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ServerApp.ip=127.0.0.1",
-         f"--ServerApp.port={port}", "--allow-root", f"--IdentityProvider.token={token}",
-         f"--ServerApp.root_dir={work}", "--LabApp.expose_app_in_browser=True"],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    base = f"http://127.0.0.1:{port}"
-    for _ in range(120):
-        try:
-            urllib.request.urlopen(f"{base}/api/status?token={token}", timeout=1)
-            break
-        except OSError:
-            time.sleep(0.5)
-    else:
-        server.kill()
-        pytest.fail("JupyterLab did not start")
-    yield base, token
-    server.terminate()
-    server.wait(10)
+def lab():
+    with Lab(env={"ALOHAMORA_DATA": str(DEFAULT_DATA)}) as server:
+        yield server
 
 
-def test_the_explorer_responds_to_its_slider_in_jupyterlab(lab, tmp_path):
-    from playwright.sync_api import sync_playwright
+def library_warning(text: str) -> bool:
+    """Whether a stderr text is only the library's DataRepairWarning lines (each maybe followed by its source line)."""
+    lines = [line for line in text.splitlines() if line.strip()]
+    previous_was_warning = False
+    for line in lines:
+        if WARNING.search(line):
+            previous_was_warning = True
+        elif previous_was_warning and line.startswith(" "):
+            previous_was_warning = False  # the source line Python's warnings module echoes after the message
+        else:
+            return False
+    return bool(lines)
 
-    base, token = lab
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
-        page = browser.new_context(viewport={"width": 1400, "height": 1000}).new_page()
-        page.goto(f"{base}/lab/tree/05-complementary-filter.ipynb?token={token}")
-        page.wait_for_selector(".jp-Notebook", timeout=60_000)
-        page.wait_for_function("document.body.innerText.includes('| Idle')", timeout=90_000)
-        page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
-        # ipympl draws into a canvas inside .jupyter-matplotlib-canvas-div (the first is the plots figure)
-        page.wait_for_function("[...document.querySelectorAll('.jupyter-matplotlib-canvas-div canvas')]"
-                               ".some(c => c.width > 0)", timeout=120_000)
-        canvas = page.locator(".jupyter-matplotlib-canvas-div canvas >> nth=0")
-        canvas.scroll_into_view_if_needed(timeout=60_000)
-        readout = page.locator(".widget-html-content", has_text="alpha =").first
-        readout.wait_for(timeout=60_000)
-        page.wait_for_function("document.body.innerText.includes('| Idle')", timeout=120_000)
-        readout.scroll_into_view_if_needed()
-        time.sleep(1.5)
-        before_text = readout.inner_text()
-        before_png = canvas.evaluate("c => c.toDataURL()")
-        page.screenshot(path=str(tmp_path / "before.png"))
-        handle = page.locator(".widget-slider .noUi-handle").first  # the time-constant slider
+
+def problems(state: list) -> list:
+    """Error outputs, stderr that is not the library's warning, and cells that never ran."""
+    found = []
+    for cell in state:
+        head = cell["source"].strip().splitlines()[0][:60] if cell["source"].strip() else ""
+        for out in cell["outputs"]:
+            if out["type"] == "error":
+                found.append(f"cell {cell['index']} ({head}): {out['ename']}: {out['evalue']}")
+            elif out["type"] == "stream" and out["name"] == "stderr" and not library_warning(out["text"]):
+                found.append(f"cell {cell['index']} ({head}): stderr: {out['text'][:300]!r}")
+        if cell["count"] is None and cell["source"].strip():
+            found.append(f"cell {cell['index']} ({head}) did not run")
+    return found
+
+
+def test_library_warning_recognises_only_the_warning_lines():
+    text = ("/x/preparation.py:80: DataRepairWarning: set 2: dropped 3 invalid Vicon frames\n"
+            "  warnings.warn(message, DataRepairWarning)\n")
+    assert library_warning(text) and library_warning("DataRepairWarning: set 2: 3 frames\n")
+    assert not library_warning("Traceback (most recent call last):\n") and not library_warning("")
+    assert not library_warning(text + "100%|#####| 6/6 [00:01<00:00]\n")
+
+
+@pytest.mark.parametrize("name", [n for n in LESSONS if not n.startswith("05-")])
+def test_the_lesson_runs_clean_in_jupyterlab(lab, artifacts, name):
+    with lab.page(LAPTOP) as page:
+        open_notebook(page, lab, name)
+        state = run_all(page)
+        page.screenshot(path=str(artifacts / f"lesson-{name[:2]}.png"))
+        lab.shutdown_kernels()
+    assert not problems(state), "\n".join(problems(state))
+
+
+def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(lab, artifacts):
+    with lab.page(LAPTOP) as page:
+        open_notebook(page, lab, "05-complementary-filter.ipynb")
+        state = run_all(page)
+        assert not problems(state), "\n".join(problems(state))
+        wait_for_explorer(page)
+        scroll_to(page, ".jp-OutputArea-output:has(.jupyter-matplotlib-canvas-div)")
+        page.wait_for_timeout(1000)
+        view = page.locator(".jp-NotebookPanel .jp-WindowedPanel-outer, .jp-NotebookPanel .jp-Notebook").first \
+            .bounding_box()
+        parts = {"alpha slider": slider_handle(page, "alpha"), "tau slider": slider_handle(page, "tau"),
+                 "time slider": slider_handle(page, "time"),
+                 "play button": page.locator(".widget-toggle-button", has_text="play").first,
+                 "readout": page.locator(".widget-html-content", has_text="alpha =").first,
+                 "figure": page.locator(CANVAS).first}
+        boxes = {k: v.bounding_box() for k, v in parts.items()}
+        track = slider(page, "time").locator(".noUi-target")
+        track.click(position={"x": 0.45 * track.bounding_box()["width"], "y": 3})  # time jumps to ~45 %
+        clock = slider(page, "time").locator(".widget-readout")
+        for _ in range(50):
+            if clock.inner_text().strip() not in ("", "0.00"):
+                break
+            page.wait_for_timeout(200)
+        page.wait_for_timeout(1500)
+        assert float(clock.inner_text()) > 5, clock.inner_text()
+        page.screenshot(path=str(artifacts / "explorer-1366x768-before.png"))
+        before_text, before_png = readout(page), page.locator(CANVAS).first.evaluate("c => c.toDataURL()")
+        ms = explorer_latency(page, steps=10)
+        handle = slider_handle(page, "alpha")
         handle.focus()
-        for _ in range(6):
+        for _ in range(4):
             page.keyboard.press("ArrowRight")
         page.wait_for_function("t => ![...document.querySelectorAll('.widget-html-content')]"
                                ".some(e => e.innerText === t)", arg=before_text, timeout=30_000)
-        time.sleep(1.5)
-        after_text = readout.inner_text()
-        after_png = canvas.evaluate("c => c.toDataURL()")
-        shot = os.environ.get("ALOHAMORA_SCREENSHOT")
-        page.screenshot(path=shot or str(tmp_path / "after.png"))
-        browser.close()
-    assert after_text != before_text and "alpha =" in after_text
+        page.wait_for_timeout(1500)
+        after_text, after_png = readout(page), page.locator(CANVAS).first.evaluate("c => c.toDataURL()")
+        page.screenshot(path=str(artifacts / "explorer-1366x768-after.png"))
+        lab.shutdown_kernels()
+    (artifacts / "explorer-latency.json").write_text(json.dumps(
+        {"what": "ms from an arrow key on the alpha slider to the canvas drawing the new image, JupyterLab, "
+                 "Chromium, default data", "ms": ms, "median": statistics.median(ms)}, indent=1))
+    print(f"explorer: key press to redraw, median {statistics.median(ms):.0f} ms, max {max(ms):.0f} ms")
+    for part, box in boxes.items():  # everything on screen together, inside the notebook's view
+        assert box is not None, f"{part} is not shown"
+        assert box["x"] >= view["x"] - 1 and box["x"] + box["width"] <= view["x"] + view["width"] + 1, (part, box)
+        assert box["y"] >= view["y"] - 1 and box["y"] + box["height"] <= view["y"] + view["height"] + 1, (part, box)
+    assert "alpha = 0.960" in before_text and after_text != before_text and "alpha = 0.990" in after_text
     assert after_png != before_png

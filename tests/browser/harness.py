@@ -1,0 +1,270 @@
+"""A JupyterLab (or Voilà) server and headless Chromium, driven by Playwright, for the browser tests.
+
+Recipe: Debian's Chromium (``apt-get install chromium``; Playwright never downloads a
+browser here), a server with throwaway config/runtime/settings folders, a token, and the
+notebooks copied to a temporary folder so that nothing is written into the repository.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+TOKEN = "alohamora-test"
+
+
+def missing() -> str | None:
+    """Why the browser tests cannot run here, or None."""
+    try:
+        import playwright  # noqa: F401  (only whether it imports)
+    except ImportError:
+        return "playwright is not installed"
+    if not Path(CHROMIUM).exists():
+        return "chromium is not installed"
+    return None
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_for(url: str, proc: subprocess.Popen, seconds: float = 90) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if proc.poll() is not None:
+            raise RuntimeError(f"the server exited with code {proc.returncode}")
+        try:
+            urllib.request.urlopen(url, timeout=2)
+            return
+        except OSError:
+            time.sleep(0.3)
+    raise RuntimeError(f"no answer from {url} after {seconds:.0f} s")
+
+
+class Lab:
+    """A JupyterLab server over a copy of ``notebooks/`` and one Chromium; a context manager.
+
+    ``env`` adds environment variables for the kernels (e.g. ``ALOHAMORA_DATA``);
+    ``voila`` serves the copy with Voilà instead of JupyterLab.
+    """
+
+    def __init__(self, env: dict | None = None, voila: bool = False):
+        self.extra_env, self.voila = dict(env or {}), voila
+
+    def __enter__(self) -> "Lab":
+        from playwright.sync_api import sync_playwright
+        self._tmp = tempfile.TemporaryDirectory(prefix="alohamora-browser-")
+        tmp = Path(self._tmp.name)
+        self.work = tmp / "work"
+        shutil.copytree(REPO / "notebooks", self.work)
+        env = dict(os.environ, **self.extra_env)
+        for name in ("JUPYTER_CONFIG_DIR", "JUPYTER_RUNTIME_DIR", "JUPYTERLAB_SETTINGS_DIR",
+                     "JUPYTERLAB_WORKSPACES_DIR", "IPYTHONDIR", "MPLCONFIGDIR"):
+            env[name] = str(tmp / name.lower())
+        env.pop("MPLBACKEND", None)
+        settings = Path(env["JUPYTERLAB_SETTINGS_DIR"]) / "@jupyterlab"
+        (settings / "apputils-extension").mkdir(parents=True)
+        (settings / "apputils-extension" / "notification.jupyterlab-settings").write_text(
+            json.dumps({"fetchNews": "false", "checkForUpdates": False}))
+        (settings / "notebook-extension").mkdir(parents=True)  # render every cell, not only those in view
+        (settings / "notebook-extension" / "tracker.jupyterlab-settings").write_text(
+            json.dumps({"windowingMode": "none"}))
+        self.port = free_port()
+        self.base = f"http://127.0.0.1:{self.port}"
+        if self.voila:
+            cmd = [sys.executable, "-m", "voila", "--no-browser", f"--port={self.port}", "--Voila.ip=127.0.0.1",
+                   f"--Voila.root_dir={self.work}"]
+            ready = f"{self.base}/voila/static/voila.js"  # not / (a request for a notebook runs it)
+        else:
+            cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ServerApp.ip=127.0.0.1",
+                   f"--ServerApp.port={self.port}", "--allow-root", f"--IdentityProvider.token={TOKEN}",
+                   f"--ServerApp.root_dir={self.work}", "--LabApp.expose_app_in_browser=True"]
+            ready = f"{self.base}/api/status?token={TOKEN}"
+        self.log = open(tmp / "server.log", "w")
+        self.server = subprocess.Popen(cmd, env=env, cwd=self.work, stdout=self.log, stderr=subprocess.STDOUT)
+        try:
+            if self.voila:
+                _wait_for_port(self.port, self.server)
+            else:
+                _wait_for(ready, self.server)
+            self._pw = sync_playwright().start()
+            self.browser = self._pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        except BaseException:
+            self._stop_server()
+            raise
+        return self
+
+    def _stop_server(self):
+        self.server.terminate()
+        try:
+            self.server.wait(15)
+        except subprocess.TimeoutExpired:
+            self.server.kill()
+            self.server.wait(5)
+        self.log.close()
+
+    def __exit__(self, *exc):
+        try:
+            self.browser.close()
+            self._pw.stop()
+        finally:
+            self._stop_server()
+            self._tmp.cleanup()
+
+    @contextlib.contextmanager
+    def page(self, size=(1366, 768)):
+        """A fresh browser page of ``size`` (width, height) px."""
+        context = self.browser.new_context(viewport={"width": size[0], "height": size[1]})
+        try:
+            yield context.new_page()
+        finally:
+            context.close()
+
+    def shutdown_kernels(self):
+        """Stop every kernel of the server (between lessons, to keep memory low)."""
+        req = urllib.request.Request(f"{self.base}/api/kernels?token={TOKEN}")
+        for kernel in json.load(urllib.request.urlopen(req, timeout=10)):
+            urllib.request.urlopen(urllib.request.Request(
+                f"{self.base}/api/kernels/{kernel['id']}?token={TOKEN}", method="DELETE"), timeout=10)
+
+
+def _wait_for_port(port: int, proc: subprocess.Popen, seconds: float = 90) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if proc.poll() is not None:
+            raise RuntimeError(f"the server exited with code {proc.returncode}")
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.3)
+    raise RuntimeError(f"nothing listens on port {port} after {seconds:.0f} s")
+
+
+IDLE = "document.body.innerText.includes('| Idle')"
+
+
+def open_notebook(page, lab: Lab, name: str, *, hide_sidebar: bool = False):
+    """Open ``name`` in JupyterLab and wait until its kernel is idle (the status bar says so)."""
+    page.goto(f"{lab.base}/lab/tree/{name}?token={TOKEN}")
+    page.wait_for_selector(".jp-Notebook", timeout=90_000)
+    # the notebook's own indicator says idle while the kernel still starts; the status bar does not
+    page.wait_for_function(IDLE, timeout=120_000)
+    if hide_sidebar:
+        page.evaluate("() => { const s = window.jupyterapp.shell; if (!s.leftCollapsed) s.collapseLeft(); }")
+
+
+CELLS_JS = """() => {
+  const cells = window.jupyterapp.shell.currentWidget.content.model.cells;
+  const out = [];
+  for (let i = 0; i < cells.length; i++) {
+    const c = cells.get(i);
+    if (c.type !== 'code') continue;
+    out.push({index: i, count: c.executionCount, source: c.sharedModel.getSource(),
+              outputs: c.outputs.toJSON().map(o => ({type: o.output_type, name: o.name || null,
+                text: Array.isArray(o.text) ? o.text.join('') : (o.text || ''), ename: o.ename || null,
+                evalue: o.evalue || null}))});
+  }
+  return out;
+}"""
+
+
+def cells(page) -> list[dict]:
+    """Every code cell of the open notebook: index, execution count, source and outputs (type, stream name, text)."""
+    return page.evaluate(CELLS_JS)
+
+
+def run_all(page, timeout: float = 300) -> list[dict]:
+    """Run All, then wait until every code cell has run (or one failed) and the kernel is idle; the cells."""
+    page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        time.sleep(0.5)
+        state = cells(page)
+        failed = any(o["type"] == "error" for c in state for o in c["outputs"])
+        done = all(c["count"] is not None for c in state)
+        if (done or failed) and page.evaluate(IDLE):
+            time.sleep(0.3)
+            if page.evaluate(IDLE):
+                return cells(page)
+    raise TimeoutError(f"Run All did not finish in {timeout:.0f} s")
+
+
+def scroll_to(page, selector: str, nth: int = 0):
+    """Scroll the notebook so that the ``nth`` element matching ``selector`` is at the top of the view."""
+    page.evaluate("([s, n]) => document.querySelectorAll(s)[n].scrollIntoView({block: 'start'})", [selector, nth])
+    time.sleep(0.3)
+
+
+# Explorer: the first ipympl canvas on the page; its draws are counted by patching drawImage.
+CANVAS = ".jupyter-matplotlib-canvas-div canvas"
+_PATCH_JS = """() => {
+  if (window.__draws) return;
+  window.__draws = [];
+  const orig = CanvasRenderingContext2D.prototype.drawImage;
+  CanvasRenderingContext2D.prototype.drawImage = function (...args) {
+    if (this.canvas.closest && this.canvas.closest('.jupyter-matplotlib-canvas-div')) window.__draws.push(performance.now());
+    return orig.apply(this, args);
+  };
+  window.__keys = [];
+  document.addEventListener('keydown', () => window.__keys.push(performance.now()), true);
+}"""
+
+
+def wait_for_explorer(page, timeout: float = 120):
+    """Wait until the explorer's canvas has drawn an image and its readout is shown."""
+    page.wait_for_function(f"[...document.querySelectorAll('{CANVAS}')].some(c => c.width > 0)",
+                           timeout=timeout * 1000)
+    page.locator(".widget-html-content", has_text="alpha =").first.wait_for(timeout=timeout * 1000)
+    page.evaluate(_PATCH_JS)
+
+
+def slider(page, description: str):
+    """The ipywidgets slider whose description contains ``description`` (its box: label, track, readout)."""
+    return page.locator(".widget-slider", has=page.locator(".widget-label", has_text=description)).first
+
+
+def slider_handle(page, description: str):
+    """The noUiSlider handle of :func:`slider`."""
+    return slider(page, description).locator(".noUi-handle")
+
+
+def readout(page) -> str:
+    return page.locator(".widget-html-content", has_text="alpha =").first.inner_text()
+
+
+def press_and_time(page, handle, key: str, timeout: float = 10) -> float:
+    """Press ``key`` on a focused slider handle; ms from the key press to the canvas drawing the new image.
+
+    The canvas draws the kernel's image when it arrives; the first draw after the key
+    counts (then a short quiet period makes sure the next press starts clean).
+    """
+    handle.focus()
+    page.evaluate("() => { window.__draws = []; window.__keys = []; }")
+    page.keyboard.press(key)
+    page.wait_for_function("() => window.__keys.length > 0 && window.__draws.some(d => d > window.__keys[0])",
+                           timeout=timeout * 1000)
+    ms = page.evaluate("() => window.__draws.find(d => d > window.__keys[0]) - window.__keys[0]")
+    time.sleep(0.25)
+    return ms
+
+
+def explorer_latency(page, steps: int = 10) -> list[float]:
+    """ms from an arrow key on the alpha slider to the redraw, ``steps`` times (right, then back left)."""
+    wait_for_explorer(page)
+    handle = slider_handle(page, "alpha")
+    keys = ["ArrowRight"] * (steps // 2) + ["ArrowLeft"] * (steps - steps // 2)
+    return [press_and_time(page, handle, key) for key in keys]
