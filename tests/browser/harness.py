@@ -64,6 +64,7 @@ class Lab:
 
     def __init__(self, env: dict | None = None, voila: bool = False):
         self.extra_env, self.voila = dict(env or {}), voila
+        self.pages = 0
 
     def __enter__(self) -> "Lab":
         from playwright.sync_api import sync_playwright
@@ -158,8 +159,12 @@ IDLE = "document.body.innerText.includes('| Idle')"
 
 
 def open_notebook(page, lab: Lab, name: str, *, hide_sidebar: bool = False):
-    """Open ``name`` in JupyterLab and wait until its kernel is idle (the status bar says so)."""
-    page.goto(f"{lab.base}/lab/tree/{name}?token={TOKEN}")
+    """Open ``name`` alone in JupyterLab and wait until its kernel is idle (the status bar says so).
+
+    Each page gets a workspace of its own, reset: else JupyterLab reopens the previous page's tabs.
+    """
+    lab.pages += 1
+    page.goto(f"{lab.base}/lab/workspaces/page{lab.pages}/tree/{name}?reset&token={TOKEN}")
     page.wait_for_selector(".jp-Notebook", timeout=90_000)
     # the notebook's own indicator says idle while the kernel still starts; the status bar does not
     page.wait_for_function(IDLE, timeout=120_000)

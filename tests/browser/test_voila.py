@@ -1,0 +1,39 @@
+"""The explorer under Voilà, as on a projector in class: the dashboard notebook renders the
+explorer alone, and its alpha slider redraws the figure and the readout."""
+import pytest
+
+from harness import CANVAS, Lab, readout, slider_handle, wait_for_explorer
+from paths import DEFAULT_DATA
+
+PROJECTOR = (1280, 720)
+
+
+@pytest.fixture(scope="module")
+def voila():
+    with Lab(env={"ALOHAMORA_DATA": str(DEFAULT_DATA)}, voila=True) as server:
+        yield server
+
+
+def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila, artifacts):
+    with voila.page(PROJECTOR) as page:
+        page.goto(f"{voila.base}/voila/render/explorer-dashboard.ipynb", wait_until="domcontentloaded",
+                  timeout=120_000)
+        wait_for_explorer(page, timeout=180)
+        page.wait_for_timeout(1500)
+        assert not page.locator(".jp-RenderedText[data-mime-type='application/vnd.jupyter.stderr']").count()
+        figure = page.locator(CANVAS).first
+        box = figure.bounding_box()
+        assert box["width"] > 800 and box["x"] + box["width"] <= PROJECTOR[0], box
+        page.screenshot(path=str(artifacts / "voila-1280x720-before.png"), full_page=True)
+        before_text, before_png = readout(page), figure.evaluate("c => c.toDataURL()")
+        handle = slider_handle(page, "alpha")
+        handle.focus()
+        for _ in range(3):
+            page.keyboard.press("ArrowLeft")
+        page.wait_for_function("t => ![...document.querySelectorAll('.widget-html-content')]"
+                               ".some(e => e.innerText === t)", arg=before_text, timeout=30_000)
+        page.wait_for_timeout(1500)
+        after_text, after_png = readout(page), figure.evaluate("c => c.toDataURL()")
+        page.screenshot(path=str(artifacts / "voila-1280x720-after.png"), full_page=True)
+    assert "alpha = 0.960" in before_text and "alpha = 0.930" in after_text
+    assert after_png != before_png
