@@ -268,8 +268,8 @@ def press_and_time(page, handle, key: str, timeout: float = 10) -> float:
 
 
 def explorer_latency(page, steps: int = 10) -> list[float]:
-    """ms from an arrow key on the alpha slider to the redraw, ``steps`` times (right, then back left)."""
+    """ms from an arrow key on the alpha slider to the redraw, ``steps`` times (right and left in turn)."""
     wait_for_explorer(page)
     handle = slider_handle(page, "alpha")
-    keys = ["ArrowRight"] * (steps // 2) + ["ArrowLeft"] * (steps - steps // 2)
+    keys = ["ArrowRight", "ArrowLeft"] * (steps // 2) + ["ArrowRight"] * (steps % 2)
     return [press_and_time(page, handle, key) for key in keys]

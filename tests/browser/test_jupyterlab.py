@@ -16,7 +16,9 @@ from paths import DEFAULT_DATA, REPO
 
 LAPTOP = (1366, 768)
 LESSONS = sorted(p.name for p in (REPO / "notebooks").glob("[0-9][0-9]-*.ipynb"))
-WARNING = re.compile(r"\bDataRepairWarning\b")
+#: The library's warnings a lesson may show: its data repairs, and the animation export's
+#: fallback where no ffmpeg is installed (alohamora_lib.viz.animation.export).
+WARNING = re.compile(r"\bDataRepairWarning: |\bUserWarning: no ffmpeg found: writing a GIF instead")
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +28,7 @@ def lab():
 
 
 def library_warning(text: str) -> bool:
-    """Whether a stderr text is only the library's DataRepairWarning lines (each maybe followed by its source line)."""
+    """Whether a stderr text is only the library's warning lines (each maybe followed by its source line)."""
     lines = [line for line in text.splitlines() if line.strip()]
     previous_was_warning = False
     for line in lines:
@@ -58,6 +60,9 @@ def test_library_warning_recognises_only_the_warning_lines():
     text = ("/x/preparation.py:80: DataRepairWarning: set 2: dropped 3 invalid Vicon frames\n"
             "  warnings.warn(message, DataRepairWarning)\n")
     assert library_warning(text) and library_warning("DataRepairWarning: set 2: 3 frames\n")
+    assert library_warning("/tmp/x.py:8: UserWarning: no ffmpeg found: writing a GIF instead of an MP4\n"
+                           "  path = export(anim, 'clip.mp4')\n")
+    assert not library_warning("/tmp/x.py:8: UserWarning: something else\n")
     assert not library_warning("Traceback (most recent call last):\n") and not library_warning("")
     assert not library_warning(text + "100%|#####| 6/6 [00:01<00:00]\n")
 

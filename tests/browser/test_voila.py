@@ -22,9 +22,10 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
         page.wait_for_timeout(1500)
         assert not page.locator(".jp-RenderedText[data-mime-type='application/vnd.jupyter.stderr']").count()
         figure = page.locator(CANVAS).first
-        box = figure.bounding_box()
+        box = figure.bounding_box()  # the whole explorer on one projector screen, no scrolling
         assert box["width"] > 800 and box["x"] + box["width"] <= PROJECTOR[0], box
-        page.screenshot(path=str(artifacts / "voila-1280x720-before.png"), full_page=True)
+        assert box["y"] + box["height"] <= PROJECTOR[1], box
+        page.screenshot(path=str(artifacts / "voila-1280x720-before.png"))
         before_text, before_png = readout(page), figure.evaluate("c => c.toDataURL()")
         handle = slider_handle(page, "alpha")
         handle.focus()
@@ -34,6 +35,6 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
                                ".some(e => e.innerText === t)", arg=before_text, timeout=30_000)
         page.wait_for_timeout(1500)
         after_text, after_png = readout(page), figure.evaluate("c => c.toDataURL()")
-        page.screenshot(path=str(artifacts / "voila-1280x720-after.png"), full_page=True)
+        page.screenshot(path=str(artifacts / "voila-1280x720-after.png"))
     assert "alpha = 0.960" in before_text and "alpha = 0.930" in after_text
     assert after_png != before_png
