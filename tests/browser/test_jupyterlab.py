@@ -72,7 +72,10 @@ def test_the_lesson_runs_clean_in_jupyterlab(lab, artifacts, name):
     with lab.page(LAPTOP) as page:
         open_notebook(page, lab, name)
         state = run_all(page)
-        page.screenshot(path=str(artifacts / f"lesson-{name[:2]}.png"))
+        page.screenshot(path=str(artifacts / f"lesson-{name[:2]}-end.png"))
+        if page.locator(".jp-OutputArea-output img").count():
+            scroll_to(page, ".jp-OutputArea-output img")
+            page.screenshot(path=str(artifacts / f"lesson-{name[:2]}-first-figure.png"))
         lab.shutdown_kernels()
     assert not problems(state), "\n".join(problems(state))
 

@@ -2,7 +2,7 @@
 explorer alone, and its alpha slider redraws the figure and the readout."""
 import pytest
 
-from harness import CANVAS, Lab, readout, slider_handle, wait_for_explorer
+from harness import CANVAS, Lab, readout, slider, slider_handle, wait_for_explorer
 from paths import DEFAULT_DATA
 
 PROJECTOR = (1280, 720)
@@ -36,5 +36,19 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
         page.wait_for_timeout(1500)
         after_text, after_png = readout(page), figure.evaluate("c => c.toDataURL()")
         page.screenshot(path=str(artifacts / "voila-1280x720-after.png"))
+        # ▶ plays (the browser's Play ticks, the kernel turns the boxes), ■ pauses where it is
+        clock = slider(page, "time").locator(".widget-readout")
+        button = page.locator(".widget-toggle-button").first
+        button.click()
+        page.wait_for_timeout(2000)
+        assert "pause" in button.inner_text()
+        button.click()
+        page.wait_for_timeout(500)
+        paused = float(clock.inner_text())
+        page.wait_for_timeout(1000)
+        still = float(clock.inner_text())
+        playing_png = figure.evaluate("c => c.toDataURL()")
     assert "alpha = 0.960" in before_text and "alpha = 0.930" in after_text
     assert after_png != before_png
+    assert paused > 0.5 and still == paused, (paused, still)
+    assert playing_png != after_png
