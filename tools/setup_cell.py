@@ -66,7 +66,8 @@ def render_readme(url: str) -> str:
                        for name in lessons)
     block = "\n".join([
         f"- **Binder** (nothing to install; a few minutes to start): "
-        f"[the lessons in JupyterLab](https://mybinder.org/v2/gh/{slug}/HEAD?urlpath=lab/tree/notebooks/00-start-here.ipynb)"
+        f"[the lessons in JupyterLab](https://mybinder.org/v2/gh/{slug}/HEAD"
+        "?urlpath=lab/tree/notebooks/00-start-here.ipynb)"
         f" · [the explorer alone, with Voilà](https://mybinder.org/v2/gh/{slug}/HEAD?urlpath=voila/render/notebooks/"
         "explorer-dashboard.ipynb)",
         f"- **Google Colab** (one lesson at a time; its first cell installs the library): {colab}",

@@ -93,11 +93,6 @@ def _load(number, root) -> _SetCache:
                      float(np.max(np.abs(vicon[:, 1]))), wraps)
 
 
-def t_span(prep) -> float:
-    """Duration (s) of a prepared set."""
-    return float(prep.t[-1] - prep.t[0])
-
-
 def opening_set(sets: dict) -> int:
     """The set to open on: fewest ±180° wraps of Vicon's roll and yaw, then the smallest max |pitch|.
 

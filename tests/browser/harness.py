@@ -221,7 +221,8 @@ _PATCH_JS = """() => {
   window.__draws = [];
   const orig = CanvasRenderingContext2D.prototype.drawImage;
   CanvasRenderingContext2D.prototype.drawImage = function (...args) {
-    if (this.canvas.closest && this.canvas.closest('.jupyter-matplotlib-canvas-div')) window.__draws.push(performance.now());
+    if (this.canvas.closest && this.canvas.closest('.jupyter-matplotlib-canvas-div'))
+      window.__draws.push(performance.now());
     return orig.apply(this, args);
   };
   window.__keys = [];
