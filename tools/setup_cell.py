@@ -61,8 +61,8 @@ def with_setup_cell(nb: dict, url: str) -> dict:
 
 def render_readme(url: str) -> str:
     slug = re.sub(r"^https://github\.com/", "", url)
-    lessons = sorted(p.name for p in NOTEBOOKS.glob("[0-9][0-9]-*.ipynb"))
-    colab = " · ".join(f"[{name[:2]}](https://colab.research.google.com/github/{slug}/blob/HEAD/notebooks/{name})"
+    lessons = sorted(p.name for p in NOTEBOOKS.glob("[0-9][0-9]*-*.ipynb"))
+    colab = " · ".join(f"[{name.split('-')[0]}](https://colab.research.google.com/github/{slug}/blob/HEAD/notebooks/{name})"
                        for name in lessons)
     block = "\n".join([
         f"- **Binder** (nothing to install; a few minutes to start): "

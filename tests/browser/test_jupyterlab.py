@@ -15,7 +15,7 @@ from harness import (CANVAS, Lab, explorer_latency, open_notebook, readout, run_
 from paths import DEFAULT_DATA, REPO
 
 LAPTOP = (1366, 768)
-LESSONS = sorted(p.name for p in (REPO / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+LESSONS = sorted(p.name for p in (REPO / "notebooks").glob("[0-9][0-9]*-*.ipynb"))
 #: The library's warnings a lesson may show: its data repairs, and the animation export's
 #: fallback where no ffmpeg is installed (alohamora_lib.viz.animation.export).
 WARNING = re.compile(r"\bDataRepairWarning: |\bUserWarning: no ffmpeg found: writing a GIF instead")
