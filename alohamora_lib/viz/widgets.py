@@ -178,6 +178,7 @@ class Explorer:
         # An ipympl canvas draws when the browser shows it (a draw before that breaks its first
         # image); any other canvas shows a static image, drawn now.
         self.widget = w.VBox([controls, self._view(self.fig)])
+        self.widget.add_class("alohamora-explorer")  # a handle for pages and tests
 
     # -- figure ----------------------------------------------------------------------------
     def _build_figure(self):

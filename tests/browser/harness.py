@@ -214,14 +214,15 @@ def scroll_to(page, selector: str, nth: int = 0):
     time.sleep(0.3)
 
 
-# Explorer: the first ipympl canvas on the page; its draws are counted by patching drawImage.
-CANVAS = ".jupyter-matplotlib-canvas-div canvas"
+# Explorer: its box carries this class; its canvas's draws are counted by patching drawImage.
+EXPLORER = ".alohamora-explorer"
+CANVAS = f"{EXPLORER} .jupyter-matplotlib-canvas-div canvas"
 _PATCH_JS = """() => {
   if (window.__draws) return;
   window.__draws = [];
   const orig = CanvasRenderingContext2D.prototype.drawImage;
   CanvasRenderingContext2D.prototype.drawImage = function (...args) {
-    if (this.canvas.closest && this.canvas.closest('.jupyter-matplotlib-canvas-div'))
+    if (this.canvas.closest && this.canvas.closest('.alohamora-explorer .jupyter-matplotlib-canvas-div'))
       window.__draws.push(performance.now());
     return orig.apply(this, args);
   };
@@ -234,13 +235,14 @@ def wait_for_explorer(page, timeout: float = 120):
     """Wait until the explorer's canvas has drawn an image and its readout is shown."""
     page.wait_for_function(f"[...document.querySelectorAll('{CANVAS}')].some(c => c.width > 0)",
                            timeout=timeout * 1000)
-    page.locator(".widget-html-content", has_text="alpha =").first.wait_for(timeout=timeout * 1000)
+    page.locator(f"{EXPLORER} .widget-html-content", has_text="alpha =").first.wait_for(timeout=timeout * 1000)
     page.evaluate(_PATCH_JS)
 
 
 def slider(page, description: str):
-    """The ipywidgets slider whose description contains ``description`` (its box: label, track, readout)."""
-    return page.locator(".widget-slider", has=page.locator(".widget-label", has_text=description)).first
+    """The explorer's slider whose description contains ``description`` (its box: label, track, readout)."""
+    return page.locator(f"{EXPLORER} .widget-slider",
+                        has=page.locator(".widget-label", has_text=description)).first
 
 
 def slider_handle(page, description: str):
@@ -249,7 +251,8 @@ def slider_handle(page, description: str):
 
 
 def readout(page) -> str:
-    return page.locator(".widget-html-content", has_text="alpha =").first.inner_text()
+    """The explorer's one-line readout."""
+    return page.locator(f"{EXPLORER} .widget-html-content", has_text="alpha =").first.inner_text()
 
 
 def press_and_time(page, handle, key: str, timeout: float = 10) -> float:

@@ -10,7 +10,7 @@ import statistics
 
 import pytest
 
-from harness import (CANVAS, Lab, explorer_latency, open_notebook, readout, run_all, scroll_to, slider,
+from harness import (CANVAS, EXPLORER, Lab, explorer_latency, open_notebook, readout, run_all, scroll_to, slider,
                      slider_handle, wait_for_explorer)
 from paths import DEFAULT_DATA, REPO
 
@@ -72,10 +72,10 @@ def test_the_lesson_runs_clean_in_jupyterlab(lab, artifacts, name):
     with lab.page(LAPTOP) as page:
         open_notebook(page, lab, name)
         state = run_all(page)
-        page.screenshot(path=str(artifacts / f"lesson-{name[:2]}-end.png"))
+        page.screenshot(path=str(artifacts / f"lesson-{name.split('-')[0]}-end.png"))
         if page.locator(".jp-OutputArea-output img").count():
             scroll_to(page, ".jp-OutputArea-output img")
-            page.screenshot(path=str(artifacts / f"lesson-{name[:2]}-first-figure.png"))
+            page.screenshot(path=str(artifacts / f"lesson-{name.split('-')[0]}-first-figure.png"))
         lab.shutdown_kernels()
     assert not problems(state), "\n".join(problems(state))
 
@@ -86,14 +86,14 @@ def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(l
         state = run_all(page)
         assert not problems(state), "\n".join(problems(state))
         wait_for_explorer(page)
-        scroll_to(page, ".jp-OutputArea-output:has(.jupyter-matplotlib-canvas-div)")
+        scroll_to(page, f".jp-OutputArea-output:has({EXPLORER})")
         page.wait_for_timeout(1000)
         view = page.locator(".jp-NotebookPanel .jp-WindowedPanel-outer, .jp-NotebookPanel .jp-Notebook").first \
             .bounding_box()
         parts = {"alpha slider": slider_handle(page, "alpha"), "tau slider": slider_handle(page, "tau"),
                  "time slider": slider_handle(page, "time"),
-                 "play button": page.locator(".widget-toggle-button", has_text="play").first,
-                 "readout": page.locator(".widget-html-content", has_text="alpha =").first,
+                 "play button": page.locator(f"{EXPLORER} .widget-toggle-button", has_text="play").first,
+                 "readout": page.locator(f"{EXPLORER} .widget-html-content", has_text="alpha =").first,
                  "figure": page.locator(CANVAS).first}
         boxes = {k: v.bounding_box() for k, v in parts.items()}
         track = slider(page, "time").locator(".noUi-target")
@@ -112,8 +112,8 @@ def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(l
         handle.focus()
         for _ in range(4):
             page.keyboard.press("ArrowRight")
-        page.wait_for_function("t => ![...document.querySelectorAll('.widget-html-content')]"
-                               ".some(e => e.innerText === t)", arg=before_text, timeout=30_000)
+        page.wait_for_function("([s, t]) => ![...document.querySelectorAll(s)].some(e => e.innerText === t)",
+                               arg=[f"{EXPLORER} .widget-html-content", before_text], timeout=30_000)
         page.wait_for_timeout(1500)
         after_text, after_png = readout(page), page.locator(CANVAS).first.evaluate("c => c.toDataURL()")
         page.screenshot(path=str(artifacts / "explorer-1366x768-after.png"))

@@ -2,7 +2,7 @@
 explorer alone, and its alpha slider redraws the figure and the readout."""
 import pytest
 
-from harness import CANVAS, Lab, readout, slider, slider_handle, wait_for_explorer
+from harness import CANVAS, EXPLORER, Lab, readout, slider, slider_handle, wait_for_explorer
 from paths import DEFAULT_DATA
 
 PROJECTOR = (1280, 720)
@@ -31,14 +31,14 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
         handle.focus()
         for _ in range(3):
             page.keyboard.press("ArrowLeft")
-        page.wait_for_function("t => ![...document.querySelectorAll('.widget-html-content')]"
-                               ".some(e => e.innerText === t)", arg=before_text, timeout=30_000)
+        page.wait_for_function("([s, t]) => ![...document.querySelectorAll(s)].some(e => e.innerText === t)",
+                               arg=[f"{EXPLORER} .widget-html-content", before_text], timeout=30_000)
         page.wait_for_timeout(1500)
         after_text, after_png = readout(page), figure.evaluate("c => c.toDataURL()")
         page.screenshot(path=str(artifacts / "voila-1280x720-after.png"))
         # ▶ plays (the browser's Play ticks, the kernel turns the boxes), ■ pauses where it is
         clock = slider(page, "time").locator(".widget-readout")
-        button = page.locator(".widget-toggle-button").first
+        button = page.locator(f"{EXPLORER} .widget-toggle-button").first
         button.click()
         page.wait_for_timeout(2000)
         assert "pause" in button.inner_text()
