@@ -57,12 +57,12 @@ def problems(state: list) -> list:
 
 
 def test_library_warning_recognises_only_the_warning_lines():
-    text = ("/x/preparation.py:80: DataRepairWarning: set 2: dropped 3 invalid Vicon frames\n"
+    text = ("preparation.py:80: DataRepairWarning: set 2: dropped 3 invalid Vicon frames\n"
             "  warnings.warn(message, DataRepairWarning)\n")
     assert library_warning(text) and library_warning("DataRepairWarning: set 2: 3 frames\n")
-    assert library_warning("/tmp/x.py:8: UserWarning: no ffmpeg found: writing a GIF instead of an MP4\n"
+    assert library_warning("cell.py:8: UserWarning: no ffmpeg found: writing a GIF instead of an MP4\n"
                            "  path = export(anim, 'clip.mp4')\n")
-    assert not library_warning("/tmp/x.py:8: UserWarning: something else\n")
+    assert not library_warning("cell.py:8: UserWarning: something else\n")
     assert not library_warning("Traceback (most recent call last):\n") and not library_warning("")
     assert not library_warning(text + "100%|#####| 6/6 [00:01<00:00]\n")
 
