@@ -28,6 +28,9 @@ def test_the_setup_cell_installs_only_when_the_library_is_missing():
     assert [c["cell_type"] for c in once["cells"]] == ["markdown", "code", "code"]
     twice = setup_cell.with_setup_cell(once, "https://example.org/other")
     assert len(twice["cells"]) == 3 and "other" in "".join(twice["cells"][1]["source"])
+    assert "id" not in twice["cells"][1]
+    with_ids = {"nbformat_minor": 5, "cells": [dict(c, id=f"c{i}") for i, c in enumerate(nb["cells"][:1])]}
+    assert setup_cell.with_setup_cell(with_ids, "https://example.org/repo")["cells"][-1]["id"] == "setup"
 
 
 def test_setup_turns_on_colabs_widget_manager_only_on_colab(monkeypatch):

@@ -48,6 +48,8 @@ def with_setup_cell(nb: dict, url: str) -> dict:
     cell = {"cell_type": "code", "execution_count": None, "metadata": {"tags": [TAG]}, "outputs": [],
             "source": cell_source(url).splitlines(keepends=True)}
     cells = nb["cells"]
+    if nb.get("nbformat_minor", 0) >= 5 or any("id" in c for c in cells):  # nbformat 4.5: every cell has an id
+        cell = {"id": "setup", **cell}
     tagged = [i for i, c in enumerate(cells) if TAG in c.get("metadata", {}).get("tags", [])]
     if tagged:
         cells[tagged[0]] = cell
