@@ -84,30 +84,42 @@ class Lab:
         (settings / "notebook-extension").mkdir(parents=True)  # render every cell, not only those in view
         (settings / "notebook-extension" / "tracker.jupyterlab-settings").write_text(
             json.dumps({"windowingMode": "none"}))
-        self.port = free_port()
-        self.base = f"http://127.0.0.1:{self.port}"
-        if self.voila:
-            cmd = [sys.executable, "-m", "voila", "--no-browser", f"--port={self.port}", "--Voila.ip=127.0.0.1",
-                   f"--Voila.root_dir={self.work}"]
-            ready = f"{self.base}/voila/static/voila.js"  # not / (a request for a notebook runs it)
-        else:
-            cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ServerApp.ip=127.0.0.1",
-                   f"--ServerApp.port={self.port}", "--allow-root", f"--IdentityProvider.token={TOKEN}",
-                   f"--ServerApp.root_dir={self.work}", "--LabApp.expose_app_in_browser=True"]
-            ready = f"{self.base}/api/status?token={TOKEN}"
-        self.log = open(tmp / "server.log", "w")
-        self.server = subprocess.Popen(cmd, env=env, cwd=self.work, stdout=self.log, stderr=subprocess.STDOUT)
+        for attempt in range(3):  # a port found free can be taken by another process before the server binds it
+            self._start_server(env, tmp)
+            try:
+                if self.voila:
+                    _wait_for_port(self.port, self.server)
+                else:
+                    _wait_for(self.ready, self.server)
+                break
+            except RuntimeError as exc:
+                exited = self.server.poll() is not None  # died on its own (a taken port), not slow
+                self._stop_server()
+                if attempt == 2 or not exited:
+                    tail = (tmp / "server.log").read_text()[-1500:]
+                    raise RuntimeError(f"{exc}; the server's log ends with:\n{tail}") from None
         try:
-            if self.voila:
-                _wait_for_port(self.port, self.server)
-            else:
-                _wait_for(ready, self.server)
             self._pw = sync_playwright().start()
             self.browser = self._pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
         except BaseException:
             self._stop_server()
             raise
         return self
+
+    def _start_server(self, env, tmp):
+        self.port = free_port()
+        self.base = f"http://127.0.0.1:{self.port}"
+        if self.voila:
+            cmd = [sys.executable, "-m", "voila", "--no-browser", f"--port={self.port}", "--Voila.ip=127.0.0.1",
+                   f"--Voila.root_dir={self.work}"]
+            self.ready = f"{self.base}/voila/static/voila.js"  # not / (a request for a notebook runs it)
+        else:
+            cmd = [sys.executable, "-m", "jupyter", "lab", "--no-browser", "--ServerApp.ip=127.0.0.1",
+                   f"--ServerApp.port={self.port}", "--allow-root", f"--IdentityProvider.token={TOKEN}",
+                   f"--ServerApp.root_dir={self.work}", "--LabApp.expose_app_in_browser=True"]
+            self.ready = f"{self.base}/api/status?token={TOKEN}"
+        self.log = open(tmp / "server.log", "a")
+        self.server = subprocess.Popen(cmd, env=env, cwd=self.work, stdout=self.log, stderr=subprocess.STDOUT)
 
     def _stop_server(self):
         self.server.terminate()
