@@ -142,7 +142,7 @@ def test_the_release_runs_under_nbval_with_the_stubs_raising(course, tmp_path):
     for lesson in LESSONS:
         shutil.copy(course / "release" / lesson / f"{lesson}.ipynb", tmp_path)
     env = dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA), MPLBACKEND="Agg")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider",
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
                            "--rootdir", str(tmp_path), *sorted(map(str, tmp_path.glob("*.ipynb")))],
                           capture_output=True, text=True, env=env, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-2000:]
