@@ -89,8 +89,7 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..constants import ACCEL_NEAR_ZERO
-from .common import check_gain, check_inputs, coast, increments, start_attitude
+from .common import check_gain, check_inputs, coast, increments, start_attitude, unit_vectors
 
 #: Gain of the gravity step, rad/s: the rate at which the accelerometer may turn the estimate.
 #: Tuned on the six course training sets (see the module docstring and ``benchmarks/tuning.py``):
@@ -139,10 +138,7 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
     beta = check_gain("beta", beta, "rad/s")
     start = start_attitude(initial, accel).as_quat()
     steps = increments(t, coast(gyro, valid))           # (N, 4) scalar-last exp(w_bar dt / 2), vectorised
-    norm = np.linalg.norm(accel, axis=1)
-    ok = norm > ACCEL_NEAR_ZERO
-    unit = np.zeros_like(accel)
-    unit[ok] = accel[ok] / norm[ok, None]
+    unit, ok = unit_vectors(accel)
     step_len = np.zeros(t.size)
     step_len[1:] = beta * np.diff(t)        # length of the gravity step at each sample
     step_len[~ok] = 0.0

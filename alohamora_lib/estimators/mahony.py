@@ -80,9 +80,8 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..constants import ACCEL_NEAR_ZERO
 from ..errors import AlohamoraDataError
-from .common import check_gain, check_inputs, coast, start_attitude
+from .common import check_gain, check_inputs, coast, start_attitude, unit_vectors
 
 #: Proportional gain, 1/s (crossover frequency, time constant 1/kp = 0.25 s). Tuned by
 #: leave-one-set-out on the six course training sets; see the module docstring.
@@ -163,10 +162,7 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
     start = start_attitude(initial, accel).as_quat()
     dt = np.diff(t)
     mean_rate = 0.5 * (gyro[1:] + gyro[:-1])
-    norm = np.linalg.norm(accel, axis=1)
-    ok = norm > ACCEL_NEAR_ZERO
-    unit = np.zeros_like(accel)
-    unit[ok] = accel[ok] / norm[ok, None]
+    unit, ok = unit_vectors(accel)
     x, y, z, w = (float(c) for c in start)
     bx, by, bz = (float(c) for c in b0)
     kp, ki = float(kp), float(ki)
