@@ -22,6 +22,7 @@ from pathlib import Path
 
 import nbformat
 import numpy as np
+from markers import splice
 
 REPO = Path(__file__).resolve().parent.parent
 GUIDE = REPO / "INSTRUCTOR.md"
@@ -33,13 +34,6 @@ CODE_LINES_PER_MINUTE = 6
 #: Minutes of work per graded point, and per answer graded by hand.
 MINUTES_PER_POINT = 8
 MINUTES_PER_ANSWER = 15
-
-
-def splice(text: str, name: str, content: str) -> str:
-    pattern = re.compile(rf"(<!-- {name}:start -->\n).*?(<!-- {name}:end -->)", re.S)
-    if not pattern.search(text):
-        raise SystemExit(f"INSTRUCTOR.md has no <!-- {name}:start --> ... <!-- {name}:end --> markers")
-    return pattern.sub(lambda m: m.group(1) + content + m.group(2), text)
 
 
 def notebook(lesson):
@@ -131,11 +125,11 @@ def answers_table(root) -> str:
 
 def render(data) -> str:
     text = GUIDE.read_text()
-    text = splice(text, "exercises", exercises_table())
-    text = splice(text, "sizes", sizes_table())
-    text = splice(text, "answers-default", answers_table(REPO / "data"))
+    text = splice(text, "exercises", exercises_table(), "INSTRUCTOR.md")
+    text = splice(text, "sizes", sizes_table(), "INSTRUCTOR.md")
+    text = splice(text, "answers-default", answers_table(REPO / "data"), "INSTRUCTOR.md")
     if data is not None:
-        text = splice(text, "answers-course", answers_table(data))
+        text = splice(text, "answers-course", answers_table(data), "INSTRUCTOR.md")
     return text
 
 

@@ -7,23 +7,16 @@ Runs ``python -m alohamora_lib report`` on the course data and splices its
 set's Euler figure to ``docs/img/``.
 """
 import argparse
-import re
 import shutil
 import tempfile
 from pathlib import Path
 
 from alohamora_lib.report import make_report
+from markers import splice
 
 REPO = Path(__file__).resolve().parent.parent
 README = REPO / "README.md"
 FIGURE_SET = 4
-
-
-def splice(text: str, name: str, content: str) -> str:
-    pattern = re.compile(rf"(<!-- {name}:start -->\n).*?(<!-- {name}:end -->)", re.S)
-    if not pattern.search(text):
-        raise SystemExit(f"README.md has no <!-- {name}:start --> ... <!-- {name}:end --> markers")
-    return pattern.sub(lambda m: m.group(1) + content + m.group(2), text)
 
 
 def main():
@@ -34,7 +27,7 @@ def main():
         make_report(tmp, args.data, animation=False, progress=False)
         table = (Path(tmp) / "errors.md").read_text()
         shutil.copy(Path(tmp) / f"set{FIGURE_SET}-euler.png", REPO / "docs" / "img" / "course-set4-euler.png")
-    README.write_text(splice(README.read_text(), "accuracy", table))
+    README.write_text(splice(README.read_text(), "accuracy", table, "README.md"))
     print("README.md accuracy table and docs/img/course-set4-euler.png updated")
 
 

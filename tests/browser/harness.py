@@ -267,6 +267,18 @@ def readout(page) -> str:
     return page.locator(f"{EXPLORER} .widget-html-content", has_text="alpha =").first.inner_text()
 
 
+def move_alpha(page, key: str, presses: int, settle_ms: int = 1500) -> None:
+    """Press ``key`` ``presses`` times on the alpha slider and wait for the readout to change, then settle."""
+    before = readout(page)
+    handle = slider_handle(page, "alpha")
+    handle.focus()
+    for _ in range(presses):
+        page.keyboard.press(key)
+    page.wait_for_function("([s, t]) => ![...document.querySelectorAll(s)].some(e => e.innerText === t)",
+                           arg=[f"{EXPLORER} .widget-html-content", before], timeout=30_000)
+    page.wait_for_timeout(settle_ms)
+
+
 def press_and_time(page, handle, key: str, timeout: float = 10) -> float:
     """Press ``key`` on a focused slider handle; ms from the key press to the canvas drawing the new image.
 

@@ -10,8 +10,8 @@ import statistics
 
 import pytest
 
-from harness import (CANVAS, EXPLORER, Lab, explorer_latency, open_notebook, readout, run_all, scroll_to, slider,
-                     slider_handle, wait_for_explorer)
+from harness import (CANVAS, EXPLORER, Lab, explorer_latency, move_alpha, open_notebook, readout, run_all, scroll_to,
+                     slider, slider_handle, wait_for_explorer)
 from paths import DEFAULT_DATA, REPO
 
 LAPTOP = (1366, 768)
@@ -108,13 +108,7 @@ def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(l
         page.screenshot(path=str(artifacts / "explorer-1366x768-before.png"))
         before_text, before_png = readout(page), page.locator(CANVAS).first.evaluate("c => c.toDataURL()")
         ms = explorer_latency(page, steps=10)
-        handle = slider_handle(page, "alpha")
-        handle.focus()
-        for _ in range(4):
-            page.keyboard.press("ArrowRight")
-        page.wait_for_function("([s, t]) => ![...document.querySelectorAll(s)].some(e => e.innerText === t)",
-                               arg=[f"{EXPLORER} .widget-html-content", before_text], timeout=30_000)
-        page.wait_for_timeout(1500)
+        move_alpha(page, "ArrowRight", 4)
         after_text, after_png = readout(page), page.locator(CANVAS).first.evaluate("c => c.toDataURL()")
         page.screenshot(path=str(artifacts / "explorer-1366x768-after.png"))
         lab.shutdown_kernels()

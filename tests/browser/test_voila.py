@@ -2,7 +2,7 @@
 explorer alone, and its alpha slider redraws the figure and the readout."""
 import pytest
 
-from harness import CANVAS, EXPLORER, Lab, readout, slider, slider_handle, wait_for_explorer
+from harness import CANVAS, EXPLORER, Lab, move_alpha, readout, slider, wait_for_explorer
 from paths import DEFAULT_DATA
 
 PROJECTOR = (1280, 720)
@@ -27,13 +27,7 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
         assert box["y"] + box["height"] <= PROJECTOR[1], box
         page.screenshot(path=str(artifacts / "voila-1280x720-before.png"))
         before_text, before_png = readout(page), figure.evaluate("c => c.toDataURL()")
-        handle = slider_handle(page, "alpha")
-        handle.focus()
-        for _ in range(3):
-            page.keyboard.press("ArrowLeft")
-        page.wait_for_function("([s, t]) => ![...document.querySelectorAll(s)].some(e => e.innerText === t)",
-                               arg=[f"{EXPLORER} .widget-html-content", before_text], timeout=30_000)
-        page.wait_for_timeout(1500)
+        move_alpha(page, "ArrowLeft", 3)
         after_text, after_png = readout(page), figure.evaluate("c => c.toDataURL()")
         page.screenshot(path=str(artifacts / "voila-1280x720-after.png"))
         # ▶ plays (the browser's Play ticks, the kernel turns the boxes), ■ pauses where it is
