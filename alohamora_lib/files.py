@@ -6,7 +6,9 @@
 * :func:`write_atomic` writes into a temporary file beside the target and renames it into
   place, so that a run killed mid-write leaves no truncated file; with ``exclusive`` it claims
   the final name with a hard link, which fails if another run created it meanwhile;
-* :class:`FolderLock` keeps two runs from writing into one folder at once.
+* :class:`FolderLock` keeps two runs from writing into one folder at once;
+* :func:`claimed_folder` makes (or reuses) a command's output folder under that lock, refusing
+  a non-empty folder the command did not make.
 """
 from __future__ import annotations
 
@@ -175,3 +177,23 @@ def _alive(pid: int) -> bool:
     except PermissionError:
         return True
     return True
+
+
+@contextlib.contextmanager
+def claimed_folder(out: Path, marker: str, command: str, force: bool = False):
+    """Make (or reuse) ``out`` for ``command`` and hold its lock while the block writes into it.
+
+    The folder is checked under the lock: a second run at once is told another run holds it,
+    never that the first run's half-written files are someone else's. A non-empty folder
+    without ``marker`` (the file that says ``command`` made it) is refused unless ``force``.
+    """
+    out = Path(out)
+    check_output_folder(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with FolderLock(out):
+        if not force and not (out / marker).is_file():
+            if any(p.name != FolderLock.NAME for p in out.iterdir()):
+                raise AlohamoraDataError(f"{out}: not empty and not made by '{command}'; choose another folder "
+                                         "or pass --force")
+        write_text(out / marker, f"Written by 'python -m alohamora_lib {command}'; safe to overwrite.\n")
+        yield out

@@ -11,7 +11,7 @@ import numpy as np
 from .align import MAX_GAP
 from .data import find_datasets, load_dataset, resolve_root
 from .errors import AlohamoraDataError
-from .files import FolderLock, check_output_folder, write_atomic, write_text
+from .files import claimed_folder, write_atomic, write_text
 from .estimators import DEFAULT_ALPHA, ESTIMATORS, METHODS
 from .pipeline import euler_degrees, run_estimators, score
 from .preparation import prepare
@@ -19,18 +19,6 @@ from .preparation import prepare
 MARKER = ".alohamora-report"
 #: Most samples per line of a report's Euler figure (longer recordings are drawn at every k-th sample).
 MAX_PLOTTED = 20_000
-
-
-def _output_folder(out: Path, force: bool) -> Path:
-    """Make (or reuse) the output folder, refusing one the report did not make unless ``force``."""
-    check_output_folder(out)
-    if out.is_dir() and not force and not (out / MARKER).is_file():
-        held = [p.name for p in out.iterdir() if p.name != FolderLock.NAME]
-        if held:
-            raise AlohamoraDataError(f"{out}: not empty and not made by 'report'; choose another folder or pass "
-                                     "--force")
-    out.mkdir(parents=True, exist_ok=True)
-    return out
 
 
 def _not_scored(prep) -> str | None:
@@ -103,7 +91,7 @@ def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = Fals
     from tqdm.auto import tqdm
 
     base = resolve_root(root).path
-    out = _output_folder(Path(out), force)
+    out = Path(out)
     infos = find_datasets(base)
     if numbers:
         unknown = sorted(set(numbers) - {d.number for d in infos})
@@ -111,8 +99,7 @@ def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = Fals
             raise AlohamoraDataError(f"no set(s) {unknown} in {base}; available sets: {[d.number for d in infos]}")
         infos = [d for d in infos if d.number in numbers]
     results, not_scored, animations = {}, {}, []
-    with FolderLock(out):
-        write_text(out / MARKER, "Written by 'python -m alohamora_lib report'; safe to overwrite.\n")
+    with claimed_folder(out, MARKER, "report", force):
         for info in tqdm(infos, desc="sets", unit="set", disable=not progress):
             prep = prepare(load_dataset(info.number, base))
             estimates = run_estimators(prep, alpha=alpha)

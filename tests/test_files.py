@@ -82,6 +82,19 @@ def test_two_reports_into_one_folder_at_once_one_is_refused(tmp_path, default_ro
     assert not [p for p in out.iterdir() if p.name.endswith(".part")]
 
 
+@pytest.mark.parametrize("command", ["report", "synthesize"])
+def test_a_folder_another_run_is_filling_is_refused_as_busy_not_as_foreign(tmp_path, default_root, command,
+                                                                           capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / ".errors.json.x1y2.part").write_text("{")  # the first run's file, half written
+    args = ["--data", str(default_root), "--no-animation"] if command == "report" else []
+    with FolderLock(out):  # the first run holds the folder
+        assert main([command, "--out", str(out), *args]) == 2
+    assert "another run" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == [".errors.json.x1y2.part"]
+
+
 def test_a_lock_left_by_a_killed_run_is_taken_over(tmp_path):
     proc = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
     (tmp_path / FolderLock.NAME).write_text(proc.stdout.strip())  # that process has ended
