@@ -9,6 +9,20 @@ from paths import DEFAULT_DATA, course_data_root
 matplotlib.use("Agg")
 
 
+def pytest_collection_modifyitems(config, items):
+    """Spread the suite over the workers (``-n auto --dist loadgroup``) so that they finish together.
+
+    A file's tests stay on one worker (their module fixtures are built once) unless the file
+    names its own ``xdist_group``; a test marked ``slow`` outside such a group runs as a unit
+    of its own. The slow tests and groups are handed out first, the quick ones fill in behind.
+    """
+    for item in items:
+        if not item.get_closest_marker("xdist_group"):
+            alone = item.get_closest_marker("slow") is not None
+            item.add_marker(pytest.mark.xdist_group(item.nodeid if alone else str(item.path)))
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
 @pytest.fixture(scope="session")
 def default_root():
     return DEFAULT_DATA

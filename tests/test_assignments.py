@@ -17,6 +17,7 @@ from alohamora_lib.checks import HINTS
 from paths import DEFAULT_DATA, REPO
 
 pytest.importorskip("nbgrader", reason="nbgrader not installed: pip install -r requirements.txt")
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("assignments")]  # one course, built and graded once
 
 LESSONS = assignments.LESSONS
 HANDOUT_ACCEL = ("def accel_to_mps2(vals, params):\n    scale, bias = params\n"

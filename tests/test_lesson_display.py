@@ -51,3 +51,18 @@ def test_inline_animation_is_offline_and_wide():
     assert len(frames) == len(anim.frame_samples)
     png = base64.b64decode(re.sub(r"\\\n|\\n|\s", "", frames[0]))
     assert struct.unpack(">I", png[16:20])[0] >= 800                 # frame width, px
+
+
+def test_euler_lines_break_where_an_angle_wraps_and_nowhere_else():
+    from alohamora_lib.viz.plotting import break_at_wraps, plot_euler
+
+    t = np.arange(6) * 0.01
+    yaw = np.array([170.0, 178.0, -179.0, 179.0, -175.0, -170.0])  # three wraps, each a short turn
+    bt, by = break_at_wraps(t, yaw)
+    assert np.isnan(by).sum() == 3 and np.array_equal(by[~np.isnan(by)], yaw)
+    assert np.array_equal(np.isnan(bt), np.isnan(by))
+    assert np.nanmax(np.abs(np.diff(by))) <= 180  # no drawn segment crosses the panel
+    smooth = np.linspace(-170, 170, 50)  # a fast turn, never wrapping: one unbroken line
+    assert not np.isnan(break_at_wraps(np.arange(50), smooth)[1]).any()
+    fig = plot_euler(t, {"vicon": np.column_stack([yaw, np.zeros(6), yaw])})
+    assert np.isnan(fig.axes[0].lines[0].get_ydata()).sum() == 3

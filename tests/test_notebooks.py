@@ -20,6 +20,17 @@ def test_notebooks_are_stored_without_outputs(path):
         f"{path.name} has outputs: clear them before committing (jupyter nbconvert --clear-output --inplace)"
 
 
+#: Longest code line a lesson shows (black's default): a 1366-px screen shows it without scrolling.
+MAX_CODE_LINE = 88
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_code_lines_fit_the_cell_without_scrolling(path):
+    cells = [c for c in json.loads(path.read_text())["cells"] if c["cell_type"] == "code"]
+    long = [line.rstrip("\n") for c in cells for line in c["source"] if len(line.rstrip("\n")) > MAX_CODE_LINE]
+    assert not long, f"{path.name}: code lines over {MAX_CODE_LINE} characters: {long}"
+
+
 def test_navigation_is_generated_and_no_link_is_dead():
     proc = subprocess.run([sys.executable, str(REPO / "tools" / "nav.py"), "--check"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -43,6 +54,7 @@ def data_roots():
 
 
 @pytest.mark.parametrize("root", data_roots())
+@pytest.mark.slow
 def test_every_notebook_runs_under_nbval(root, tmp_path):
     assert root is not None, "ALOHAMORA_REQUIRE_COURSE_DATA is set but the course data was not found"
     env = dict(os.environ, ALOHAMORA_DATA=str(root), MPLBACKEND="Agg")

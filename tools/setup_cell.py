@@ -34,7 +34,7 @@ def repository() -> str:
 
 def cell_source(url: str) -> str:
     return (
-        "# Setup: where the library is missing (Colab, a fresh hub) install it; then prepare the front end\n"
+        "# Setup: install the library where it is missing (Colab, a fresh hub); start the widgets\n"
         "try:\n"
         "    import alohamora_lib\n"
         "except ImportError:\n"

@@ -14,6 +14,8 @@ from harness import (CANVAS, EXPLORER, Lab, explorer_latency, move_alpha, open_n
                      slider, slider_handle, wait_for_explorer)
 from paths import DEFAULT_DATA, REPO
 
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("jupyterlab")]  # one server for the module
+
 LAPTOP = (1366, 768)
 LESSONS = sorted(p.name for p in (REPO / "notebooks").glob("[0-9][0-9]*-*.ipynb"))
 #: The library's warnings a lesson may show: its data repairs, and the animation export's
