@@ -47,3 +47,15 @@ def test_inline_and_exported_animations_are_complete(tmp_path):
     assert path.exists()
     if path.suffix == ".gif":
         assert Image.open(path).n_frames == 10
+
+
+@pytest.mark.parametrize("title", ["one line", "a title\non two lines"])
+def test_the_figure_title_sits_above_the_panel_titles_inside_the_figure(title):
+    fig, _ = rotplot.rotplot({"level": Rotation.identity(), "turned": Rotation.from_euler("z", 45, degrees=True)},
+                             title=title)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    head = fig._suptitle.get_window_extent(renderer)
+    panels = [ax.title.get_window_extent(renderer) for ax in fig.axes]
+    assert head.y0 > max(p.y1 for p in panels) and head.y1 <= fig.bbox.y1
+    plt.close(fig)

@@ -53,7 +53,7 @@ def update_box(faces: Poly3DCollection, rot: Rotation) -> None:
     faces.set_verts(box_faces(rot))
 
 
-def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6):
+def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6, title: str = ""):
     """Draw one box per attitude, side by side.
 
     Parameters
@@ -64,6 +64,10 @@ def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6):
         Titles when ``rotations`` is a single Rotation or a sequence.
     fig : Figure, optional
         Figure to draw on (cleared first).
+    panel_size : float
+        Width and height of one panel, inches.
+    title : str, optional
+        The figure's title, in a band of its own above the panel titles.
 
     Returns
     -------
@@ -75,13 +79,17 @@ def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6):
     if not isinstance(rotations, dict):
         rotations = dict(zip(titles or [f"{i}" for i in range(len(rotations))], rotations))
     n = len(rotations)
+    band = 0.4 * len(title.splitlines()) if title else 0.0  # inches for the figure's title
     if fig is None:
-        fig = plt.figure(figsize=(panel_size * n, panel_size + 0.3))
+        fig = plt.figure(figsize=(panel_size * n, panel_size + 0.3 + band))
     else:
         fig.clear()
     boxes = {}
     for i, (name, rot) in enumerate(rotations.items()):
         ax = fig.add_subplot(1, n, i + 1, projection="3d")
         boxes[name] = draw_box(ax, rot if rot.single else rot[0], name)
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.9, wspace=0)
+    height = fig.get_figheight()
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=1 - (0.28 + band) / height, wspace=0)
+    if title:
+        fig.suptitle(title, y=1 - 0.08 / height, va="top")
     return fig, boxes
