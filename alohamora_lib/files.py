@@ -195,5 +195,22 @@ def claimed_folder(out: Path, marker: str, command: str, force: bool = False):
             if any(p.name != FolderLock.NAME for p in out.iterdir()):
                 raise AlohamoraDataError(f"{out}: not empty and not made by '{command}'; choose another folder "
                                          "or pass --force")
+        _remove_leftovers(out)
         write_text(out / marker, f"Written by 'python -m alohamora_lib {command}'; safe to overwrite.\n")
         yield out
+
+
+def _remove_leftovers(out: Path) -> None:
+    """Remove, loudly, the half-written files (``.NAME.XXXX.part``) that a killed run left in ``out``.
+
+    Called under the folder's lock: no other run is writing there, so every such file is a leftover.
+    """
+    import warnings
+
+    leftovers = sorted(p for p in out.rglob(".*.part") if p.is_file())
+    for path in leftovers:
+        path.unlink()
+    if leftovers:
+        shown = ", ".join(str(p.relative_to(out)) for p in leftovers[:3]) + (", ..." if len(leftovers) > 3 else "")
+        warnings.warn(f"{out}: removed {len(leftovers)} half-written file(s) left by a run that was killed: {shown}",
+                      stacklevel=3)

@@ -105,6 +105,21 @@ def test_a_lock_left_by_a_killed_run_is_taken_over(tmp_path):
     assert not (tmp_path / FolderLock.NAME).exists()
 
 
+def test_a_report_after_a_killed_one_takes_the_folder_over_and_removes_its_half_files(tmp_path, default_root):
+    out = tmp_path / "report"
+    assert main(["report", "--data", str(default_root), "--out", str(out), "--no-animation"]) == 0
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    (out / FolderLock.NAME).write_text(dead.stdout.strip())  # the killed run's lock, its process gone
+    old = os.path.getmtime(out / FolderLock.NAME) - 60
+    os.utime(out / FolderLock.NAME, (old, old))
+    (out / ".set1-euler.png.k3j2.part").write_bytes(b"\x89PNG half")  # and its half-written figure
+    proc = subprocess.run([sys.executable, "-m", "alohamora_lib", "report", "--data", str(default_root), "--out",
+                           str(out), "--no-animation"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "removed 1 half-written file(s) left by a run that was killed: .set1-euler.png.k3j2.part" in proc.stderr
+    assert not [p for p in out.iterdir() if p.name.endswith(".part") or p.name == FolderLock.NAME]
+
+
 def test_report_animation_is_an_mp4_and_its_progress_moves_per_frame(tmp_path, default_root, capsys):
     from alohamora_lib.report import make_report
 
