@@ -120,7 +120,17 @@ def test_switching_sets_replaces_the_data(explorer):
     explorer.set_select.value = 1
     n = len(explorer.current.prep)
     t = explorer.current.prep.t
-    assert explorer.lines["vicon", 0].get_xdata().size == n
+    assert np.isfinite(explorer.lines["vicon", 0].get_xdata()).sum() == n  # (a NaN at each ±180° wrap)
     assert explorer.time_slider.max == pytest.approx(t[-1] - t[0])
-    assert explorer.lines["complementary", 0].get_xdata().size == n
+    assert np.isfinite(explorer.lines["complementary", 0].get_xdata()).sum() == n
     explorer.set_select.value = 2
+
+
+def test_no_euler_line_of_the_explorer_is_drawn_across_a_wrap(explorer):
+    for number in (1, 2):
+        explorer.set_select.value = number
+        explorer.alpha_slider.value = 0.99
+        for (name, i), line in explorer.lines.items():
+            if i != "tilt":
+                assert not (np.abs(np.diff(line.get_ydata())) > 180).any(), (number, name, i)
+    explorer.alpha_slider.value = DEFAULT_ALPHA

@@ -36,7 +36,7 @@ from ..errors import DataRepairWarning
 from ..estimators import DEFAULT_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
-from .plotting import ANGLES, COLORS, LABELS
+from .plotting import ANGLES, COLORS, LABELS, break_at_wraps
 from .rotplot import HALF_SIZE, _CORNERS, draw_box, update_box
 
 #: The course's sample period (s), at which the handout's alpha is meant.
@@ -355,7 +355,7 @@ class Explorer:
         for (name, i), line in self.lines.items():
             if i == "tilt":
                 continue
-            line.set_data(t, cache.euler[name][:, i])
+            line.set_data(*break_at_wraps(t, cache.euler[name][:, i]))  # a wrap at ±180° is a gap
         for ax in self.axes:
             ax.set_xlim(t[0], t[-1])
         for i, ax in enumerate(self.axes[:3]):
@@ -401,7 +401,7 @@ class Explorer:
         cache.euler["complementary"] = euler_degrees(comp)
         cache.tilt["complementary"] = _tilt_series(comp, prep)
         for i in range(3):
-            self.lines["complementary", i].set_data(prep.t, cache.euler["complementary"][:, i])
+            self.lines["complementary", i].set_data(*break_at_wraps(prep.t, cache.euler["complementary"][:, i]))
         self.lines["complementary", "tilt"].set_data(prep.t, cache.tilt["complementary"])
         mean = {k: np.nanmean(v) for k, v in cache.tilt.items()}
         self.curve_marker.set_xdata([tau, tau])
