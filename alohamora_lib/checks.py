@@ -54,6 +54,8 @@ HINTS = {
     "euler_lerp": "the interpolation takes the long way round ±180°: interpolate the rotation "
                   "R_i * exp(s * log(R_i^-1 R_(i+1))), not Euler angles or matrix entries",
     "not_normalised": "divide the accelerometer reading by its length: only its direction, a / |a|, is blended",
+    "step_forward": "the gravity direction is turned the wrong way: h is a direction in the previous body frame, and "
+                    "the body turned by step, so in the new frame it is step⁻¹ h: step.inv().apply(h)",
     "tau_dt": "tau and alpha are linked through the sample period: tau = alpha * dt / (1 - alpha), alpha = tau / (tau + dt)",
 }
 
@@ -138,6 +140,18 @@ def _compare(name, case, got, expected, mistakes=(), atol=1e-6, hint=None):
         ratio = got_arr[finite] / expected[finite]
         if np.allclose(ratio, 180 / np.pi, rtol=1e-3):
             _fail(name, case, shown_expected, shown_got, HINTS["degrees"])
+        factor = float(np.median(ratio))
+        if np.allclose(ratio, factor, rtol=1e-3) and abs(factor - 1) > 1e-3:
+            _fail(name, case, shown_expected, shown_got,
+                  f"every value is {factor:.4g} times the expected one: one constant factor is off (1000: mV and "
+                  "V; 9.81: g and m/s²; 57.3: degrees and radians; -1: a sign)")
+    size = np.abs(expected).max() if expected.size else 0.0
+    worst = np.abs(got_arr - expected).max() if got_arr.size else np.inf
+    if np.isfinite(worst) and size > 0 and worst < 0.01 * size:
+        close = (f"close, but not within the tolerance: the largest difference is {100 * worst / size:.2g} % of the "
+                 "values' size; look for a slightly wrong constant (1023 steps, not 1024) or a median where a mean "
+                 "is asked")
+        hint = f"{close}. {hint}" if hint else close
     _fail(name, case, shown_expected, shown_got, hint)
 
 
@@ -584,7 +598,7 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         got = _call(name, case, func, h.copy(), step, accel.copy(), alpha)
         a_unit = accel / np.linalg.norm(accel)
         mistakes = [("alpha_swap", (1 - alpha) * step.inv().apply(h) + alpha * a_unit),
-                    ("left_right", alpha * step.apply(h) + (1 - alpha) * a_unit),
+                    ("step_forward", alpha * step.apply(h) + (1 - alpha) * a_unit),
                     ("not_normalised", alpha * step.inv().apply(h) + (1 - alpha) * accel)]
         _compare(name, case, got, reference_complementary_step(h, step, accel, alpha), mistakes, atol=1e-9,
                  hint="h_next = alpha * step.inv().apply(h) + (1 - alpha) * accel / np.linalg.norm(accel)")

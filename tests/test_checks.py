@@ -72,8 +72,22 @@ MISTAKES = {
     "alpha the wrong way round": (checks.check_complementary_step, lambda h, s, a, al: (
         (1 - al) * s.inv().apply(h) + al * a / np.linalg.norm(a)), "alpha_swap"),
     "filter step turning the wrong way": (checks.check_complementary_step, lambda h, s, a, al: (
-        al * s.apply(h) + (1 - al) * a / np.linalg.norm(a)), "left_right"),
+        al * s.apply(h) + (1 - al) * a / np.linalg.norm(a)), "step_forward"),
 }
+
+
+@pytest.mark.parametrize("func, says", [
+    (lambda v, n=200: K / 1000 * (rows(v, [4, 5, 3]) - rows(v, [4, 5, 3])[:n].mean(axis=0)),
+     "every value is 0.001 times the expected one"),  # 3.3 V where 3300 mV is meant
+    (lambda v, n=200: -K * (rows(v, [4, 5, 3]) - rows(v, [4, 5, 3])[:n].mean(axis=0)),
+     "every value is -1 times the expected one"),
+    (lambda v, n=200: K * 1023 / 1024 * (rows(v, [4, 5, 3]) - np.median(rows(v, [4, 5, 3])[:n], axis=0)),
+     "close, but not within the tolerance"),
+])
+def test_an_unlisted_mistake_still_gets_told_its_size(func, says):
+    with pytest.raises(CheckFailed) as err:
+        checks.check_gyro_to_rads(func)
+    assert says in str(err.value), str(err.value)
 
 
 def _slerp_world(R, ts, t):
