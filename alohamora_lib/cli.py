@@ -68,7 +68,7 @@ def _report(args) -> None:
     outside_data(Path(args.out), args.data)
 
     results = make_report(args.out, args.data, args.alpha, force=args.force, animation=not args.no_animation,
-                          numbers=args.sets)
+                          numbers=args.sets, progress=sys.stderr.isatty())  # no bars in a log file
     say(f"wrote {args.out}: {len(results)} scored set(s); see errors.md")
 
 

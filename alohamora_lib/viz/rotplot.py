@@ -36,8 +36,9 @@ def draw_box(ax, rot: Rotation, title: str = "") -> Poly3DCollection:
     """Draw the box for ``rot`` on a 3-D axes (world axes for reference); returns the faces' artist."""
     faces = Poly3DCollection(box_faces(rot), facecolors=FACE_COLORS, edgecolors="k", linewidths=0.6)
     ax.add_collection3d(faces)
-    for axis, color in zip(np.eye(3), ("#d62728", "#2ca02c", "#1f77b4")):
-        ax.plot(*np.stack([np.zeros(3), 1.35 * axis]).T, color=color, lw=0.8, alpha=0.5)
+    for axis, color, name in zip(np.eye(3), ("#d62728", "#2ca02c", "#1f77b4"), "xyz"):
+        ax.plot(*np.stack([np.zeros(3), 1.35 * axis]).T, color=color, lw=1.1, alpha=0.8)
+        ax.text(*(1.5 * axis), name, color=color, fontsize=8, ha="center", va="center")  # the world's axes
     lim = 1.1
     ax.set(xlim=(-lim, lim), ylim=(-lim, lim), zlim=(-lim, lim))
     ax.set_box_aspect((1, 1, 1))
