@@ -58,6 +58,20 @@ def test_a_2000_dps_gyro_runs_through_every_estimator_and_only_deg_s_warns():
         complementary(rec.t, np.degrees(rec.gyro), rec.accel)
 
 
+#: Each estimator with each units mistake it can notice (gyro integration takes no
+#: accelerometer; accelerometer tilt uses only its direction, in any unit).
+UNIT_MISTAKES = [(name, "ms") for name in sorted(ESTIMATORS)] + [
+    (name, "g") for name in sorted(ESTIMATORS) if name not in ("gyro", "gyro_euler", "accel")]
+
+
+@pytest.mark.parametrize("name, mistake", UNIT_MISTAKES)
+def test_time_in_ms_or_accel_in_g_warns_in_every_estimator_that_takes_them(name, mistake):
+    rec = simulate_imu(200, 20, seed=2)
+    t, accel = (rec.t * 1000, rec.accel) if mistake == "ms" else (rec.t, rec.accel / 9.81)
+    with pytest.warns(ImplausibleDataWarning, match="is t in ms or µs" if mistake == "ms" else "is it in g"):
+        ESTIMATORS[name].run(t, rec.gyro, accel, initial=rec.truth[0])
+
+
 def test_the_acceleration_gate_keeps_a_10_g_burst_from_tilting_the_estimate():
     rec = simulate_imu(200, 30, seed=6, bursts=12, shake=0.0)
     gated = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0])

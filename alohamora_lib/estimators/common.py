@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..constants import ACCEL_NEAR_ZERO, IMPLAUSIBLE_RATE
+from ..constants import ACCEL_NEAR_ZERO, GRAVITY, IMPLAUSIBLE_RATE, SAMPLE_PERIOD_RANGE
 from ..errors import AlohamoraDataError, ImplausibleDataWarning
 from ..rotations import from_euler_zyx, rotvec_to_quat
 
@@ -26,6 +26,10 @@ def check_time(t) -> np.ndarray:
         raise AlohamoraDataError("t holds NaN/Inf")
     if np.any(np.diff(t) <= 0):
         raise AlohamoraDataError("t must increase strictly")
+    step = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    if step > SAMPLE_PERIOD_RANGE[1]:
+        warnings.warn(f"t steps by {step:.4g} (median), slower than any IMU if these are seconds: is t in ms or "
+                      "µs? The estimators take seconds", ImplausibleDataWarning, stacklevel=4)
     return t
 
 
@@ -46,11 +50,18 @@ def check_inputs(t, gyro, accel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Checked ``t (N,)`` s, ``gyro (N, 3)`` rad/s and ``accel (N, 3)`` m/s².
 
     Any finite rate is accepted; rates beyond :data:`~alohamora_lib.constants.IMPLAUSIBLE_RATE`
-    (past what any MEMS gyro reports) only warn, since they usually mean deg/s.
+    (past what any MEMS gyro reports) only warn, since they usually mean deg/s; so do a median
+    sample period over half a second (ms or µs?) and an accelerometer whose median length is
+    about 1 (g?).
     """
     t = check_time(t)
     gyro = check_gyro(gyro, t.size)
     accel = check_vectors("accel", accel, t.size)
+    length = float(np.median(np.linalg.norm(accel, axis=1))) if t.size else GRAVITY
+    if 0.5 < length < 2.0:
+        warnings.warn(f"accel's median length is {length:.3g}: is it in g? The estimators take m/s² (multiply by "
+                      f"{GRAVITY}); the complementary filter's gate and the rest detector measure in m/s²",
+                      ImplausibleDataWarning, stacklevel=3)
     return t, gyro, accel
 
 
