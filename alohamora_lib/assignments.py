@@ -5,12 +5,18 @@
 and runs nbgrader's own ``generate_assignment`` in it: solutions become
 ``raise NotImplementedError()`` stubs, hidden tests are removed, outputs are cleared.
 
+Building again into such a folder rewrites ``source/`` and ``release/`` of the five lessons
+and keeps ``gradebook.db`` (its students and grades) and the instructor's ``nbgrader_config.py``.
+
 ``python -m alohamora_lib assignments grade SUBMISSION.ipynb|FOLDER`` runs nbgrader's
 ``autograde`` (a fresh kernel per notebook, a time limit per cell and per run, a sqlite
 gradebook in a temporary course folder) and prints a score table per exercise; ``--json``
-writes it for an LMS, ``--feedback DIR`` writes nbgrader's feedback (the graded notebook as
-HTML, with each failed check's hint). A notebook that crashes, loops or is not a notebook
-gets a score and a reason, never a traceback.
+writes it for an LMS (merged into a scores file it wrote before), ``--feedback DIR`` writes
+nbgrader's feedback (the graded notebook as HTML, with each failed check's hint),
+``--course DIR`` grades against an instructor's course folder's ``source/`` instead of the
+repository's ``notebooks/``, ``--hand-grades CSV`` adds the points of the answers graded by
+hand. A notebook that crashes, loops or is not a notebook gets a score and a reason, never a
+traceback.
 
 nbgrader is an optional dependency (``pip install alohamora_lib[classroom]``); it is only
 imported, in a subprocess, when these commands run.
@@ -43,11 +49,11 @@ NOTEBOOK_TIMEOUT = 600
 
 @dataclass
 class Exercise:
-    """One graded cell's result: ``points`` of ``max_points``, a status and the reason in words."""
+    """One graded cell's result: ``points`` of ``max_points`` (None: graded by hand, not yet), status, reason."""
 
     id: str
     max_points: float
-    points: float = 0.0
+    points: float | None = 0.0
     status: str = "not graded"
     reason: str = ""
     manual: bool = False
@@ -55,26 +61,56 @@ class Exercise:
 
 @dataclass
 class Result:
-    """One submitted notebook: its student, lesson, file, autograded score and exercises."""
+    """One submitted notebook: its student, lesson, file, points and exercises.
+
+    ``auto_points`` of ``auto_max`` are autograded; ``manual_points`` of ``manual_max`` are graded by
+    hand, ``manual_pending`` of them not yet (``manual_points`` is None while none is graded).
+    """
 
     student: str
     lesson: str | None
     file: str
-    score: float = 0.0
-    max_score: float = 0.0
-    manual_points: float = 0.0
+    auto_points: float = 0.0
+    auto_max: float = 0.0
+    manual_points: float | None = None
+    manual_max: float = 0.0
+    manual_pending: float = 0.0
     reason: str = ""
+    notes: list[str] = field(default_factory=list)
     exercises: list[Exercise] = field(default_factory=list)
+    data: str = ""
     feedback: str | None = None
+
+    def totals(self) -> None:
+        """Recompute the totals from the exercises."""
+        auto = [e for e in self.exercises if not e.manual]
+        manual = [e for e in self.exercises if e.manual]
+        self.auto_points = sum(e.points or 0.0 for e in auto)
+        self.auto_max = sum(e.max_points for e in auto)
+        self.manual_max = sum(e.max_points for e in manual)
+        self.manual_pending = sum(e.max_points for e in manual if e.points is None)
+        graded = [e.points for e in manual if e.points is not None]
+        self.manual_points = sum(graded) if graded else None
+
+
+class Graded(list):
+    """The :class:`Result` list of a grade run, with ``messages``: what it wrote, merged or kept."""
+
+    messages: list[str]
 
 
 # --- the course folder --------------------------------------------------------------------------------------
 
-def _nbgrader_env() -> dict:
-    """The environment for nbgrader's subprocesses: this interpreter's scripts first (nbgrader calls alembic)."""
+def _nbgrader_env(data: Path | None = None) -> dict:
+    """The environment for nbgrader's subprocesses: this interpreter's scripts first (nbgrader calls alembic),
+    and ``$ALOHAMORA_DATA`` as an absolute path when the data came from it (the kernels run elsewhere)."""
+    from .data import ENV_VAR
+
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env.setdefault("MPLBACKEND", "Agg")
+    if data is not None and env.get(ENV_VAR):
+        env[ENV_VAR] = str(Path(data).resolve())
     return env
 
 
@@ -86,10 +122,10 @@ def _require_nbgrader() -> None:
                                  "(or pip install -r requirements.txt)")
 
 
-def _nbgrader(course: Path, *args: str, timeout: float) -> subprocess.CompletedProcess:
+def _nbgrader(course: Path, *args: str, timeout: float, data: Path | None = None) -> subprocess.CompletedProcess:
     """Run ``python -m nbgrader ARGS`` in the course folder; a run past ``timeout`` s is stopped, not raised."""
     try:
-        return subprocess.run([sys.executable, "-m", "nbgrader", *args], cwd=course, env=_nbgrader_env(),
+        return subprocess.run([sys.executable, "-m", "nbgrader", *args], cwd=course, env=_nbgrader_env(data),
                               capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired as exc:
         out = exc.stdout.decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
@@ -97,22 +133,38 @@ def _nbgrader(course: Path, *args: str, timeout: float) -> subprocess.CompletedP
         return subprocess.CompletedProcess(exc.cmd, -9, out, err + f"\nstopped after {timeout:.0f} s")
 
 
-def _source(lesson: str) -> Path:
+def _source(lesson: str, course: Path | None = None) -> Path:
+    """The lesson's source notebook: the repository's ``notebooks/``, or ``course/source/<lesson>/``."""
+    if course is not None:
+        path = Path(course) / "source" / lesson / f"{lesson}.ipynb"
+        if not path.is_file():
+            raise AlohamoraDataError(f"{path}: missing: the course folder has no source notebook of {lesson}")
+        return path
     path = NOTEBOOKS / f"{lesson}.ipynb"
     if not path.is_file():
         raise AlohamoraDataError(f"{path}: the lesson's source notebook is missing; run from a clone of the repository")
     return path
 
 
-def make_course(course: Path, lessons=LESSONS, cell_timeout: int = CELL_TIMEOUT) -> None:
-    """Write an nbgrader course folder: ``nbgrader_config.py`` and ``source/<lesson>/<lesson>.ipynb``."""
+def _config(cell_timeout: int, text: str | None = None) -> str:
+    """``classroom/nbgrader_config.py`` (or ``text``) with its one ``c.Execute.timeout`` line set to ``cell_timeout`` s."""
+    text = (CLASSROOM / "nbgrader_config.py").read_text() if text is None else text
+    line = f"c.Execute.timeout = {int(cell_timeout)}"
+    new, n = re.subn(r"(?m)^c\.Execute\.timeout\s*=.*$", line, text)
+    return new if n else text.rstrip("\n") + f"\n{line}\n"
+
+
+def make_course(course: Path, lessons=LESSONS, cell_timeout: int | None = CELL_TIMEOUT, source: Path | None = None,
+                config: bool = True) -> None:
+    """Write an nbgrader course folder: ``nbgrader_config.py`` (if ``config``) and ``source/<lesson>/<lesson>.ipynb``
+    from the repository's notebooks or from the course folder ``source``."""
     import nbformat
 
-    config = (CLASSROOM / "nbgrader_config.py").read_text()
     course.mkdir(parents=True, exist_ok=True)
-    (course / "nbgrader_config.py").write_text(config + f"\nc.Execute.timeout = {int(cell_timeout)}\n")
+    if config:
+        (course / "nbgrader_config.py").write_text(_config(CELL_TIMEOUT if cell_timeout is None else cell_timeout))
     for lesson in lessons:
-        nb = nbformat.read(_source(lesson), as_version=4)
+        nb = nbformat.read(_source(lesson, source), as_version=4)
         for cell in nb.cells:
             if cell.cell_type == "code":
                 cell.outputs, cell.execution_count = [], None
@@ -134,20 +186,38 @@ def _check_out_folder(out: Path) -> None:
         raise AlohamoraDataError(f"{out}: not empty and not made by 'assignments'; choose a new folder")
 
 
-def build(out, cell_timeout: int = CELL_TIMEOUT) -> Path:
+def _students(gradebook: Path) -> int:
+    from nbgrader.api import Gradebook
+
+    with Gradebook(f"sqlite:///{gradebook}") as gb:
+        return len(gb.students)
+
+
+def build(out, cell_timeout: int | None = None, messages: list | None = None) -> Path:
     """Build the course folder ``out`` and its student release ``out/release/<lesson>/``; returns ``out/release``.
 
-    Refuses a non-empty folder that an earlier build did not create.
+    Refuses a non-empty folder that an earlier build did not create. A rebuild rewrites ``source/`` and
+    ``release/`` of the lessons and keeps ``gradebook.db`` and ``nbgrader_config.py`` (``cell_timeout``, s,
+    when given, updates only its ``c.Execute.timeout`` line); what was kept is appended to ``messages``.
     """
     _require_nbgrader()
     out = Path(out)
     _check_out_folder(out)
-    for part in ("source", "release", "gradebook.db"):
-        target = out / part
-        shutil.rmtree(target) if target.is_dir() else target.unlink(missing_ok=True)
+    messages = [] if messages is None else messages
+    config = out / "nbgrader_config.py"
+    if config.is_file():
+        if cell_timeout is not None:
+            config.write_text(_config(cell_timeout, config.read_text()))
+        messages.append(f"kept {config} (your edits)" + (f"; set its c.Execute.timeout = {cell_timeout}"
+                                                          if cell_timeout is not None else ""))
+    if (out / "gradebook.db").is_file():
+        messages.append(f"kept {out / 'gradebook.db'} ({_students(out / 'gradebook.db')} students, their grades)")
+    for lesson in LESSONS:
+        for part in ("source", "release"):
+            shutil.rmtree(out / part / lesson, ignore_errors=True)
     out.mkdir(parents=True, exist_ok=True)
     (out / MARKER).write_text("made by python -m alohamora_lib assignments build; safe to rebuild\n")
-    make_course(out, cell_timeout=cell_timeout)
+    make_course(out, cell_timeout=cell_timeout, config=not config.is_file())
     _generate(out)
     readme = (CLASSROOM / "README-students.md").read_text()
     for lesson in LESSONS:
@@ -172,26 +242,45 @@ def _check_release(path: Path) -> None:
 
 # --- grading ------------------------------------------------------------------------------------------------
 
-def _graded_cells(lesson: str) -> list[dict]:
-    """The source notebook's graded cells: ``{"id", "points", "manual"}`` in notebook order."""
+def _graded_cells(lesson: str, source: Path | None = None) -> list[dict]:
+    """The source notebook's graded cells in notebook order: ``{"id", "points", "manual", "writes"}``
+    (``writes``: the functions its solution cell defines, for a test cell)."""
     import nbformat
 
+    nb = nbformat.read(_source(lesson, source), as_version=4)
+    solutions = {c.metadata["nbgrader"].get("grade_id"): c.source for c in nb.cells if "nbgrader" in c.metadata}
     cells = []
-    for cell in nbformat.read(_source(lesson), as_version=4).cells:
+    for cell in nb.cells:
         meta = cell.metadata.get("nbgrader", {})
         if meta.get("grade"):
+            ex = solutions.get(meta["grade_id"].replace("test-", "ex-", 1), "") if not meta.get("solution") else ""
             cells.append({"id": meta["grade_id"], "points": float(meta.get("points", 0)),
-                          "manual": bool(meta.get("solution"))})
+                          "manual": bool(meta.get("solution")), "writes": re.findall(r"(?m)^def (\w+)", ex)})
     return cells
 
 
-def _lesson_of(nb, path: Path) -> str | None:
-    """Which lesson a submission is: by its graded cells' ids, else by its file name."""
-    ids = {c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells} - {None}
-    best = max(LESSONS, key=lambda lesson: len(ids & {c["id"] for c in _graded_cells(lesson)}))
-    if ids & {c["id"] for c in _graded_cells(best)}:
+def _lesson_in_name(stem: str) -> str | None:
+    """The lesson a file name names: ``01-raw-to-physical``, ``alice_01-raw-to-physical``, or ``01...``."""
+    return (next((lesson for lesson in LESSONS if lesson in stem), None)
+            or next((lesson for lesson in LESSONS if stem.startswith(lesson[:2])), None))
+
+
+def _split_name(stem: str) -> tuple[str, str] | None:
+    """``(student, lesson)`` of an LMS file name ``<student>_<lesson>`` or ``<student>-<lesson>``, else None."""
+    for lesson in LESSONS:
+        m = re.fullmatch(rf"(.+?)[_-]{re.escape(lesson)}", stem)
+        if m:
+            return _student_id(m.group(1)), lesson
+    return None
+
+
+def _lesson_of(nb, path: Path, cells: dict) -> str | None:
+    """Which lesson a submission is: by its graded cells' ids, else (or if unreadable) by its file name."""
+    ids = {c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells} - {None} if nb is not None else set()
+    best = max(LESSONS, key=lambda lesson: len(ids & {c["id"] for c in cells[lesson]}))
+    if ids & {c["id"] for c in cells[best]}:
         return best
-    return next((lesson for lesson in LESSONS if path.stem.startswith(lesson[:2])), None)
+    return _lesson_in_name(path.stem)
 
 
 def _student_id(text: str) -> str:
@@ -199,10 +288,12 @@ def _student_id(text: str) -> str:
 
 
 def _submissions(target: Path) -> list[tuple[str, Path]]:
-    """``(student, notebook)`` pairs: a single file (student = its folder), or every ``.ipynb`` under a folder
-    (student = its subfolder, or the file's name for files directly in the folder)."""
-    if target.is_file():  # the student is the folder it was collected into
-        return [(_student_id(target.resolve().parent.name), target)]
+    """``(student, notebook)`` pairs: a single file (student = the ``<student>`` of ``<student>_<lesson>.ipynb``,
+    else its folder), or every ``.ipynb`` under a folder (student = its subfolder; for files directly in the
+    folder, the ``<student>`` of ``<student>_<lesson>.ipynb`` or ``<student>-<lesson>.ipynb``, else the name)."""
+    if target.is_file():
+        split = _split_name(target.stem)
+        return [(split[0] if split else _student_id(target.resolve().parent.name), target)]
     if not target.is_dir():
         raise AlohamoraDataError(f"{target}: no such file or folder")
     found = sorted(p for p in target.rglob("*.ipynb") if ".ipynb_checkpoints" not in p.parts)
@@ -211,7 +302,11 @@ def _submissions(target: Path) -> list[tuple[str, Path]]:
     pairs = []
     for p in found:
         rel = p.relative_to(target)
-        pairs.append((_student_id(rel.parts[0] if len(rel.parts) > 1 else p.stem), p))
+        if len(rel.parts) > 1:
+            pairs.append((_student_id(rel.parts[0]), p))
+        else:
+            split = _split_name(p.stem)
+            pairs.append((split[0] if split else _student_id(p.stem), p))
     return pairs
 
 
@@ -256,6 +351,20 @@ def _explain(cell, solution=None) -> tuple[str, str]:
     return "failed", reason + (f" {hint}" if hint else "")
 
 
+def _library_call(code: str, writes: list[str]) -> str | None:
+    """What in a solution cell calls the library's version of the functions it should write, or None."""
+    code = "\n".join(line.split("#")[0] for line in code.splitlines())
+    if "REFERENCES" in code:
+        return "checks.REFERENCES"
+    for name in writes:
+        m = re.search(rf"\b\w+\s*\.\s*{name}\s*\(", code)
+        if m:
+            return m.group(0).replace(" ", "").rstrip("(")
+        if re.search(rf"(?m)^\s*from\s+alohamora_lib\S*\s+import\s.*\b{name}\b", code):
+            return f"imports {name} from alohamora_lib"
+    return None
+
+
 def _crash_reason(log: str, student: str, lesson: str) -> str:
     for pattern, reason in [("DeadKernelError", "the kernel died while running it (os._exit, a crash, memory?)"),
                             ("Kernel died", "the kernel died while running it (os._exit, a crash, memory?)"),
@@ -266,61 +375,158 @@ def _crash_reason(log: str, student: str, lesson: str) -> str:
     return f"nbgrader could not grade it (see its log for student {student}, lesson {lesson})"
 
 
+# --- hand grades and the scores file ----------------------------------------------------------------------
+
+HAND_GRADE_COLUMNS = ("student", "lesson", "grade_id", "points")
+
+
+def read_hand_grades(path, cells: dict | None = None) -> dict:
+    """Hand grades from a CSV with columns ``student,lesson,grade_id,points`` (``comment`` optional):
+    ``{(student, lesson, grade_id): points}``. An empty ``points`` is skipped (not graded yet)."""
+    import csv
+
+    path = Path(path)
+    cells = cells if cells is not None else {lesson: _graded_cells(lesson) for lesson in LESSONS}
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as f:
+            rows = list(csv.DictReader(f))
+            header = rows[0].keys() if rows else []
+    except OSError as exc:
+        raise AlohamoraDataError(f"{path}: cannot read the hand grades ({exc.strerror or exc})") from None
+    if rows and not set(HAND_GRADE_COLUMNS) <= set(header):
+        raise AlohamoraDataError(f"{path}: the hand grades need the columns {','.join(HAND_GRADE_COLUMNS)}")
+    grades = {}
+    for line, row in enumerate(rows, start=2):
+        if not (row.get("points") or "").strip():
+            continue
+        lesson = _lesson_in_name((row["lesson"] or "").strip())
+        manual = {c["id"]: c["points"] for c in cells.get(lesson, []) if c["manual"]}
+        gid = (row["grade_id"] or "").strip()
+        if gid not in manual:
+            raise AlohamoraDataError(f"{path}, line {line}: {gid!r} is not a hand-graded answer of "
+                                     f"{lesson or row['lesson']!r}")
+        try:
+            points = float(row["points"])
+        except ValueError:
+            raise AlohamoraDataError(f"{path}, line {line}: points {row['points']!r} is not a number") from None
+        if not 0 <= points <= manual[gid]:
+            raise AlohamoraDataError(f"{path}, line {line}: {points:g} points for {gid} is outside 0-{manual[gid]:g}")
+        grades[(_student_id(row["student"].strip()), lesson, gid)] = points
+    return grades
+
+
+def _read_scores(path: Path) -> list[dict]:
+    """An existing scores file written by ``grade --json`` (a list of results), or [] if there is none."""
+    if not path.exists():
+        return []
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise AlohamoraDataError(f"{path}: exists and is not a scores file of 'assignments grade' ({exc}); "
+                                 "choose another --json") from None
+    if not (isinstance(old, list) and all(isinstance(r, dict) and {"student", "lesson", "file", "exercises"} <= set(r)
+                                          for r in old)):
+        raise AlohamoraDataError(f"{path}: exists and is not a scores file of 'assignments grade'; choose another --json")
+    return old
+
+
+def _key(r: dict) -> tuple:
+    return (r["student"], r["lesson"]) if r["lesson"] else (r["student"], r["file"])
+
+
+def write_scores(path, results: list[Result]) -> str:
+    """Write ``results`` to the JSON file ``path``, merged by (student, lesson) into the file if ``grade`` wrote it
+    before (a new result replaces the old one); returns what it did, in words."""
+    path = Path(path)
+    old = _read_scores(path)
+    new = [asdict(r) for r in results]
+    fresh = {_key(r): r for r in new}
+    merged = [fresh.pop(_key(r), r) for r in old]
+    replaced = len(new) - len(fresh)
+    merged += list(fresh.values())
+    path.write_text(json.dumps(merged, indent=2) + "\n")
+    if not old:
+        return f"wrote {path} ({len(merged)} results)"
+    return (f"merged into {path}: {replaced} replaced, {len(fresh)} added, {len(old) - replaced} kept "
+            f"({len(merged)} results)")
+
+
+# --- grading ----------------------------------------------------------------------------------------------
+
 def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT,
-          notebook_timeout: int = NOTEBOOK_TIMEOUT) -> list[Result]:
+          notebook_timeout: int = NOTEBOOK_TIMEOUT, course=None, hand_grades=None) -> Graded:
     """Autograde one submitted notebook or a folder of them; returns one :class:`Result` per notebook.
 
-    ``feedback``: a folder for nbgrader's HTML feedback, ``<student>/<lesson>.html``.
+    ``feedback``: a folder for nbgrader's HTML feedback, ``<student>/<lesson>.html``. ``course``: an
+    instructor's course folder whose ``source/`` (points, tests) is graded against, instead of the
+    repository's ``notebooks/``. ``hand_grades``: a CSV of hand grades (:func:`read_hand_grades`).
+    ``json_out``: merged into a scores file it wrote before. Time limits in s.
     """
     import nbformat
+
+    from .data import resolve_root
 
     _require_nbgrader()
     target = Path(target)
     if feedback is not None:
         _check_out_folder(Path(feedback))
-    results, queued = [], []
+    if json_out is not None:
+        _read_scores(Path(json_out))  # refuse a foreign file before grading, not after
+    if course is not None:
+        course = Path(course)
+        if not (course / "source").is_dir():
+            raise AlohamoraDataError(f"{course}: not a course folder (it has no source/); "
+                                     "make one with 'assignments build --out'")
+    cells = {lesson: _graded_cells(lesson, course) if course is None or (course / "source" / lesson).is_dir()
+             else [] for lesson in LESSONS}
+    hand = read_hand_grades(hand_grades, cells) if hand_grades is not None else {}
+    data = resolve_root(report=False)
+    results, queued = Graded(), []
+    results.messages = []
     with tempfile.TemporaryDirectory(prefix="alohamora-grade-") as tmp:
-        course = Path(tmp)
+        tmp = Path(tmp)
         seen = set()
         for student, path in _submissions(target):
             nb, problem = _read_submission(path)
-            lesson = _lesson_of(nb, path) if nb is not None else None
-            result = Result(student=student, lesson=lesson, file=str(path))
+            lesson = _lesson_of(nb, path, cells)
+            result = Result(student=student, lesson=lesson, file=str(path), data=str(data))
             if nb is not None and lesson is None:
                 problem = "not one of the graded lessons (no graded cells of lessons 01-05, no lesson file name)"
             if lesson is not None:
-                result.exercises = [Exercise(c["id"], c["points"], manual=c["manual"]) for c in _graded_cells(lesson)]
-                result.max_score = sum(e.max_points for e in result.exercises if not e.manual)
-                result.manual_points = sum(e.max_points for e in result.exercises if e.manual)
+                if not cells[lesson]:
+                    _source(lesson, course)  # the course folder has no source of this lesson: say so
+                result.exercises = [Exercise(c["id"], c["points"], manual=c["manual"]) for c in cells[lesson]]
             if (student, lesson) in seen:
                 problem = f"a second submission of {lesson} by {student}: grade it on its own"
             results.append(result)
             if problem:
                 result.reason = problem
                 for e in result.exercises:
-                    e.status, e.reason = "failed", problem
+                    e.status, e.reason, e.points = "failed", problem, 0.0
+                result.totals()
                 continue
             seen.add((student, lesson))
-            dest = course / "submitted" / student / lesson / f"{lesson}.ipynb"
+            dest = tmp / "submitted" / student / lesson / f"{lesson}.ipynb"
             dest.parent.mkdir(parents=True, exist_ok=True)
             nbformat.write(nb, dest)
             queued.append(result)
         lessons = sorted({r.lesson for r in queued})
         if queued:
-            make_course(course, lessons, cell_timeout)
-            _generate(course)
+            make_course(tmp, lessons, cell_timeout, source=course)
+            _generate(tmp)
             budget = notebook_timeout * len(queued)
-            proc = _nbgrader(course, "autograde", "*", "--create", timeout=budget)
-            _collect(course, queued, proc.stderr + proc.stdout)
+            proc = _nbgrader(tmp, "autograde", "*", "--create", timeout=budget, data=data.path)
+            _collect(tmp, queued, proc.stderr + proc.stdout, cells, hand, cell_timeout)
             if feedback is not None:
-                _feedback(course, queued, Path(feedback))
+                _feedback(tmp, queued, Path(feedback))
     if json_out is not None:
-        Path(json_out).write_text(json.dumps([asdict(r) for r in results], indent=2) + "\n")
+        results.messages.append(write_scores(json_out, results))
     return results
 
 
-def _collect(course: Path, queued: list[Result], log: str) -> None:
-    """Scores from nbgrader's gradebook; status and reason of each exercise from the graded notebook."""
+def _collect(course: Path, queued: list[Result], log: str, cells: dict, hand: dict, cell_timeout: int) -> None:
+    """Scores from nbgrader's gradebook (hand grades written into it); status and reason of each exercise from the
+    graded notebook."""
     import nbformat
     from nbgrader.api import Gradebook, MissingEntry
 
@@ -330,32 +536,68 @@ def _collect(course: Path, queued: list[Result], log: str) -> None:
             if not graded.is_file():
                 r.reason = _crash_reason(log, r.student, r.lesson)
                 for e in r.exercises:
-                    e.status, e.reason = "failed", r.reason
+                    e.status, e.reason, e.points = "failed", r.reason, 0.0
+                r.totals()
                 continue
-            cells = {c.metadata.get("nbgrader", {}).get("grade_id"): c for c in nbformat.read(graded, as_version=4).cells}
+            nb = nbformat.read(graded, as_version=4)
+            by_id = {c.metadata.get("nbgrader", {}).get("grade_id"): c for c in nb.cells}
             try:
                 sub = gb.find_submission_notebook(r.lesson, r.lesson, r.student)
                 scores = {g.name: g for g in sub.grades}
             except MissingEntry:
                 scores = {}
+            writes = {c["id"]: c["writes"] for c in cells[r.lesson]}
             for e in r.exercises:
                 g = scores.get(e.id)
                 if e.manual:
-                    e.status = "to grade by hand"
-                    e.points = 0.0
-                    if g is not None and g.auto_score is not None and not g.needs_manual_grade:
-                        e.status, e.reason = "not attempted", "the answer cell is unchanged"
+                    e.status, e.points = "to grade by hand", None
+                    if (r.student, r.lesson, e.id) in hand:
+                        e.points, e.status = hand[(r.student, r.lesson, e.id)], "graded by hand"
+                        if g is not None:
+                            g.manual_score, g.needs_manual_grade = e.points, False
+                    elif g is not None and g.auto_score is not None and not g.needs_manual_grade:
+                        e.status, e.reason, e.points = "not attempted", "the answer cell is unchanged", 0.0
                     continue
                 e.points = float(g.auto_score) if g is not None and g.auto_score is not None else 0.0
+                ex_id = e.id.replace("test-", "ex-", 1)
                 if e.points >= e.max_points:
                     e.status = "passed"
-                elif e.id not in cells:
+                    call = _library_call(by_id[ex_id].source, writes.get(e.id, [])) if ex_id in by_id else None
+                    if call:
+                        e.reason = f"note: the solution calls the library ({call}); full marks by the course's policy"
+                elif e.id not in by_id:
                     e.status, e.reason = "failed", "its test cell is missing from the submission (deleted?)"
-                elif e.id.startswith("test-") and e.id.replace("test-", "ex-", 1) not in cells:
+                elif e.id.startswith("test-") and ex_id not in by_id:
                     e.status, e.reason = "failed", "its solution cell is missing from the submission (deleted?)"
                 else:
-                    e.status, e.reason = _explain(cells.get(e.id, {}), cells.get(e.id.replace("test-", "ex-", 1)))
-            r.score = sum(e.points for e in r.exercises if not e.manual)
+                    e.status, e.reason = _explain(by_id.get(e.id, {}), by_id.get(ex_id))
+            gb.db.commit()
+            explained = {x for e in r.exercises if e.status == "failed" for x in (e.id, e.id.replace("test-", "ex-", 1))}
+            for number, c in enumerate(nb.cells, start=1):
+                gid = c.metadata.get("nbgrader", {}).get("grade_id")
+                if c.cell_type == "code" and gid not in explained and any(
+                        o.get("output_type") == "error" and o.get("ename") in TIMEOUTS for o in c.get("outputs", [])):
+                    r.notes.append(f"cell {number}{f' ({gid})' if gid else ''} was stopped by the time limit "
+                                   f"({cell_timeout} s per cell); the cells after it ran on")
+            r.totals()
+
+
+def _pending_html(page: str, r: Result) -> str:
+    """nbgrader's feedback page, saying that the answers graded by hand are pending (not 0) where they are."""
+    pending = [e for e in r.exercises if e.manual and e.points is None]
+    if not pending:
+        return page
+    note = (f"Autograded: {r.auto_points:g} / {r.auto_max:g} points. The {len(pending)} answers graded by hand "
+            f"({r.manual_pending:g} points) are not graded yet: pending, not lost.")
+    page = re.sub(r"(<h4>[^<]*?\(Score: )([\d.]+ / [\d.]+)\)</h4>",
+                  lambda m: f"{m.group(1)}{m.group(2)} so far; {r.manual_pending:g} points graded by hand pending)"
+                            f"</h4>\n<p class=\"alohamora-pending\"><b>{note}</b></p>", page, count=1)
+    for e in pending:
+        page = re.sub(rf'(<a href="#{re.escape(e.id)}">[^<]*</a>) \(Score: [\d.]+ / ([\d.]+)\)',
+                      r"\1 (Score: pending / \2, graded by hand)", page)
+        page = re.sub(rf'(<a name="{re.escape(e.id)}"></a>.*?)Score: [\d.]+ / ([\d.]+)',
+                      r"\1Score: pending / \2 (graded by hand)", page, count=1, flags=re.S)
+    return page
 
 
 def _feedback(course: Path, queued: list[Result], out: Path) -> None:
@@ -367,7 +609,7 @@ def _feedback(course: Path, queued: list[Result], out: Path) -> None:
         if html.is_file():
             dest = out / r.student / f"{r.lesson}.html"
             dest.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(html, dest)
+            dest.write_text(_pending_html(html.read_text(encoding="utf-8"), r), encoding="utf-8")
             r.feedback = str(dest)
     if not any(r.feedback for r in queued) and proc.returncode != 0:
         raise AlohamoraDataError(f"{out}: nbgrader generate_feedback failed: {_first_line(proc.stderr)}")
@@ -378,14 +620,19 @@ def table(results: list[Result]) -> str:
     lines = []
     for r in results:
         head = f"{r.student} · {r.lesson or '?'} · {Path(r.file).name}"
-        lines.append(f"{head}: {r.score:g} / {r.max_score:g} autograded points"
-                     + (f" ({100 * r.score / r.max_score:.0f} %)" if r.max_score else "")
-                     + (f"; {r.manual_points:g} more to grade by hand" if r.manual_points else ""))
+        hand = ""
+        if r.manual_max:
+            done = r.manual_max - r.manual_pending
+            hand = (f"; by hand {r.manual_points or 0:g} / {done:g}" if done else "; by hand") + \
+                   (f", {r.manual_pending:g} points pending (not graded yet, not lost)" if r.manual_pending else "")
+        lines.append(f"{head}: {r.auto_points:g} / {r.auto_max:g} autograded points"
+                     + (f" ({100 * r.auto_points / r.auto_max:.0f} %)" if r.auto_max else "") + hand)
         if r.reason:
             lines.append(f"  reason: {r.reason}")
+        lines += [f"  note: {n}" for n in r.notes]
         width = max([len(e.id) for e in r.exercises] + [8])
         for e in r.exercises:
-            pts = f"{e.points:g} / {e.max_points:g}" if not e.manual else f"  - / {e.max_points:g}"
+            pts = f"{'-' if e.points is None else f'{e.points:g}'} / {e.max_points:g}"
             lines.append(f"  {e.id.removeprefix('test-'):<{width}}  {pts:>9}  {e.status}" + (f": {e.reason}" if e.reason and
                                                                           e.reason != r.reason else ""))
     return "\n".join(lines)
@@ -394,17 +641,25 @@ def table(results: list[Result]) -> str:
 # --- command line -------------------------------------------------------------------------------------------
 
 def _build_cmd(args) -> None:
-    release = build(args.out, cell_timeout=args.cell_timeout)
+    messages = []
+    release = build(args.out, cell_timeout=args.cell_timeout, messages=messages)
     print(f"wrote the course folder {args.out} and the student release {release} "
-          f"({len(LESSONS)} assignments: {', '.join(LESSONS)})")
+          f"({len(LESSONS)} assignments: {', '.join(LESSONS)}; source/ and release/ of each rewritten from notebooks/)")
+    for m in messages:
+        print(m)
 
 
 def _grade_cmd(args) -> None:
+    from .data import resolve_root
+
+    print(resolve_root(report=False))  # the data the hidden tests use: the kernels resolve it the same way
+    if args.course:
+        print(f"grading against the course folder {args.course} (its source/)")
     results = grade(args.submission, json_out=args.json, feedback=args.feedback, cell_timeout=args.cell_timeout,
-                    notebook_timeout=args.timeout)
+                    notebook_timeout=args.timeout, course=args.course, hand_grades=args.hand_grades)
     print(table(results))
-    if args.json:
-        print(f"wrote {args.json}")
+    for m in results.messages:
+        print(m)
     if args.feedback:
         print(f"wrote feedback to {args.feedback}")
 
@@ -414,13 +669,19 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser("assignments", help="graded assignments with nbgrader: build a release, grade")
     sub = parser.add_subparsers(dest="assignments_command", required=True)
     b = sub.add_parser("build", help="an nbgrader course folder and its student release (solutions stubbed)")
-    b.add_argument("--out", required=True, help="course folder to create (refuses a non-empty folder it did not make)")
-    b.add_argument("--cell-timeout", type=int, default=CELL_TIMEOUT, help=f"s per cell when grading (default {CELL_TIMEOUT})")
+    b.add_argument("--out", required=True, help="course folder to create or rebuild (keeps its gradebook.db and "
+                                                "nbgrader_config.py; refuses a non-empty folder it did not make)")
+    b.add_argument("--cell-timeout", type=int, default=None,
+                   help=f"s per cell when grading (default {CELL_TIMEOUT}; on a rebuild, sets it in the kept config)")
     b.set_defaults(run=_build_cmd)
     g = sub.add_parser("grade", help="autograde submissions: a score table per exercise")
-    g.add_argument("submission", help="a submitted .ipynb, or a folder of them (one subfolder per student)")
-    g.add_argument("--json", help="write the scores to this JSON file (for an LMS)")
+    g.add_argument("submission", help="a submitted .ipynb, or a folder of them (one subfolder per student, "
+                                      "or files named <student>_<lesson>.ipynb)")
+    g.add_argument("--json", help="write the scores to this JSON file (for an LMS); merged into one it wrote before")
     g.add_argument("--feedback", help="folder for nbgrader's HTML feedback, <student>/<lesson>.html")
+    g.add_argument("--course", help="grade against this course folder's source/ (made by build, maybe edited) "
+                                    "instead of the repository's notebooks/")
+    g.add_argument("--hand-grades", help="CSV of hand grades: student,lesson,grade_id,points (see INSTRUCTOR.md)")
     g.add_argument("--cell-timeout", type=int, default=CELL_TIMEOUT, help=f"s per cell (default {CELL_TIMEOUT})")
     g.add_argument("--timeout", type=int, default=NOTEBOOK_TIMEOUT,
                    help=f"s per notebook for the whole run (default {NOTEBOOK_TIMEOUT})")

@@ -13,7 +13,8 @@ c.CourseDirectory.course_id = "alohamora"
 c.ClearSolutions.code_stub = {"python": "# YOUR CODE HERE\nraise NotImplementedError()"}
 c.ClearSolutions.text_stub = "YOUR ANSWER HERE"
 # Grading runs every submitted notebook in a fresh kernel; a cell that runs longer than this
-# many seconds (an endless loop) is stopped and its tests score 0.
+# many seconds (an endless loop) is stopped and its tests score 0. `assignments build
+# --cell-timeout S` sets this one line; a rebuild keeps the rest of your edits.
 c.Execute.timeout = 120
 # The lessons print a few lines per cell; keep a runaway print loop from filling the gradebook.
 c.LimitOutput.max_lines = 400

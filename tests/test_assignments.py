@@ -1,6 +1,7 @@
 """Classroom assignments end to end, with nbgrader: build the release, grade source, untouched and
 mistaken submissions, feedback with hints, the release under nbval, nbgrader validate on the sources,
-and broken submissions that get a score and a reason. Runs on the default data."""
+broken submissions that get a score and a reason, a rebuild that keeps the gradebook and the config,
+grading against an edited course folder, hand grades and merged scores. Runs on the default data."""
 import html
 import json
 import os
@@ -71,8 +72,43 @@ def graded(course, tmp_path_factory):
         (subs / student).mkdir()
         nbformat.write(solved(course, lesson, fix), subs / student / f"{lesson}.ipynb")
     out = tmp_path_factory.mktemp("graded")
-    results = assignments.grade(subs, json_out=out / "scores.json", feedback=out / "feedback")
+    (out / "hand.csv").write_text("student,lesson,grade_id,points,comment\nteacher,01,answer-01-1,1.5,rest: good\n"
+                                  "teacher,01-raw-to-physical,answer-01-2,,not yet\n")
+    results = assignments.grade(subs, json_out=out / "scores.json", feedback=out / "feedback",
+                                hand_grades=out / "hand.csv")
+    shutil.copy(out / "scores.json", out / "scores-first.json")
     return {(r.student, r.lesson): r for r in results}, out
+
+
+@pytest.fixture(scope="module")
+def regraded(course, graded, tmp_path_factory):
+    """An instructor's copy of the course: a student added, course_id edited, rebuilt, a test's points raised
+    from 3 to 4 in its source/; then the teacher's lesson 01 resubmitted with a last cell that loops, graded
+    against that course into the same scores.json."""
+    from nbgrader.api import Gradebook
+
+    mine = tmp_path_factory.mktemp("mine") / "course"
+    shutil.copytree(course, mine)
+    with Gradebook(f"sqlite:///{mine / 'gradebook.db'}") as gb:
+        gb.add_student("alice")
+    config = mine / "nbgrader_config.py"
+    config.write_text(config.read_text().replace('course_id = "alohamora"', 'course_id = "aero-2025"'))
+    messages = []
+    assignments.build(mine, messages=messages)
+    lesson = "01-raw-to-physical"
+    src = mine / "source" / lesson / f"{lesson}.ipynb"
+    nb = nbformat.read(src, as_version=4)
+    next(c for c in nb.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "test-accel_to_mps2"
+         ).metadata["nbgrader"]["points"] = 4
+    nbformat.write(nb, src)
+    again = nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb", as_version=4)
+    again.cells.append(nbformat.v4.new_code_cell("while True:\n    pass"))
+    resub = tmp_path_factory.mktemp("resubmitted") / "teacher" / f"{lesson}.ipynb"
+    resub.parent.mkdir()
+    nbformat.write(again, resub)
+    _, out = graded
+    results = assignments.grade(resub, json_out=out / "scores.json", course=mine, cell_timeout=5)
+    return mine, messages, results, out
 
 
 def test_the_release_is_stubbed_without_hidden_tests_or_outputs(course):
@@ -88,6 +124,39 @@ def test_the_release_is_stubbed_without_hidden_tests_or_outputs(course):
         assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")
         assert (course / "release" / lesson / "README.md").is_file()
     assert (course / "gradebook.db").is_file() and (course / "nbgrader_config.py").is_file()
+    assert (course / "nbgrader_config.py").read_text().count("c.Execute.timeout") == 1
+    readme = (course / "release" / "README.md").read_text()
+    assert "as a comment or a string" in readme and "replacing the `raise" in readme
+
+
+def test_a_rebuild_keeps_the_gradebook_and_the_instructors_config(regraded):
+    from nbgrader.api import Gradebook
+
+    mine, messages, _, _ = regraded
+    with Gradebook(f"sqlite:///{mine / 'gradebook.db'}") as gb:
+        assert [s.id for s in gb.students] == ["alice"]
+    assert 'course_id = "aero-2025"' in (mine / "nbgrader_config.py").read_text()
+    assert any("kept" in m and "nbgrader_config.py" in m for m in messages)
+    assert any("kept" in m and "gradebook.db (1 students" in m for m in messages), messages
+    assert "raise NotImplementedError()" in (mine / "release" / "01-raw-to-physical" / "01-raw-to-physical.ipynb"
+                                             ).read_text()
+
+
+def test_grading_against_a_course_folder_honours_its_points_and_merges_the_scores(regraded):
+    _, _, results, out = regraded
+    (r,) = results
+    assert (r.student, r.lesson) == ("teacher", "01-raw-to-physical")
+    accel = next(e for e in r.exercises if e.id == "test-accel_to_mps2")
+    assert accel.max_points == 4 and accel.points == 4 and r.auto_points == r.auto_max == 7, assignments.table([r])
+    assert any("stopped by the time limit (5 s per cell)" in n for n in r.notes), r.notes   # full marks, yet a note
+    assert "note: cell" in assignments.table([r])
+    first = json.loads((out / "scores-first.json").read_text())
+    merged = json.loads((out / "scores.json").read_text())
+    assert len(merged) == len(first) == 2 * len(LESSONS) + 2
+    assert [(s["student"], s["lesson"]) for s in merged] == [(s["student"], s["lesson"]) for s in first]
+    entry = next(s for s in merged if (s["student"], s["lesson"]) == ("teacher", "01-raw-to-physical"))
+    assert entry["auto_max"] == 7 and entry["notes"]
+    assert any("merged into" in m and "1 replaced, 0 added, 11 kept" in m for m in results.messages), results.messages
 
 
 def test_build_never_overwrites_a_folder_it_did_not_create(tmp_path):
@@ -102,16 +171,17 @@ def test_the_source_notebooks_grade_100_percent(graded):
     results, _ = graded
     for lesson in LESSONS:
         r = results[("teacher", lesson)]
-        assert r.max_score >= 4 and r.score == r.max_score, assignments.table([r])
-        assert all(e.status == "passed" for e in r.exercises if not e.manual)
+        assert r.auto_max >= 4 and r.auto_points == r.auto_max, assignments.table([r])
+        assert all(e.status == "passed" and "calls the library" not in e.reason for e in r.exercises if not e.manual)
 
 
 def test_the_untouched_release_grades_0_not_attempted(graded):
     results, _ = graded
     for lesson in LESSONS:
         r = results[("blank", lesson)]
-        assert r.score == 0 and r.max_score > 0
+        assert r.auto_points == 0 and r.auto_max > 0
         assert all(e.status == "not attempted" for e in r.exercises), assignments.table([r])
+        assert r.manual_pending == 0 and r.manual_points == 0   # unchanged answer cells: graded 0, nothing pending
 
 
 @pytest.mark.parametrize("student, exercise, hint", [("handout", "test-accel_to_mps2", "handout"),
@@ -121,7 +191,7 @@ def test_a_typical_mistake_loses_exactly_its_points_and_feedback_gives_the_hint(
     r = results[(student, "01-raw-to-physical")]
     lost = {e.id: e.max_points - e.points for e in r.exercises if not e.manual}
     assert lost[exercise] > 0 and all(v == 0 for k, v in lost.items() if k != exercise), assignments.table([r])
-    assert r.score == r.max_score - lost[exercise]
+    assert r.auto_points == r.auto_max - lost[exercise]
     bad = next(e for e in r.exercises if e.id == exercise)
     assert bad.status == "failed" and HINTS[hint] in bad.reason
     page = html.unescape(re.sub(r"<[^>]+>", "", (out / "feedback" / student / "01-raw-to-physical.html").read_text()))
@@ -130,13 +200,60 @@ def test_a_typical_mistake_loses_exactly_its_points_and_feedback_gives_the_hint(
 
 def test_the_json_scores_and_the_fallback_line_in_the_feedback(graded):
     _, out = graded
-    scores = json.loads((out / "scores.json").read_text())
+    scores = json.loads((out / "scores-first.json").read_text())
     assert len(scores) == 2 * len(LESSONS) + 2
-    one = next(s for s in scores if s["student"] == "teacher" and s["lesson"] == "01-raw-to-physical")
-    assert {"student", "lesson", "file", "score", "max_score", "exercises", "feedback"} <= set(one)
-    assert {e["id"] for e in one["exercises"]} >= {"test-accel_to_mps2", "test-gyro_to_rads"}
+    one = next(s for s in scores if s["student"] == "teacher" and s["lesson"] == "02-aligning-vicon")
+    assert {"student", "lesson", "file", "auto_points", "auto_max", "manual_points", "manual_max", "manual_pending",
+            "exercises", "feedback", "data"} <= set(one)
+    assert {e["id"] for e in one["exercises"]} >= {"test-overlap_mask", "test-slerp"}
+    assert one["data"] == f"data: {DEFAULT_DATA} (from $ALOHAMORA_DATA)"
+    # hand-graded answers not graded yet: null, pending, not 0
+    assert one["manual_points"] is None and one["manual_pending"] == one["manual_max"] == 6
+    assert all(e["points"] is None and e["status"] == "to grade by hand" for e in one["exercises"] if e["manual"])
     page = (out / "feedback" / "blank" / "01-raw-to-physical.html").read_text()
     assert "accel_to_mps2 is not written yet: the rest of the lesson uses the library" in html.unescape(page)
+
+
+def test_hand_grades_from_a_csv_and_the_feedback_says_what_is_pending(graded):
+    results, out = graded
+    r = results[("teacher", "01-raw-to-physical")]
+    hand = {e.id: e for e in r.exercises if e.manual}
+    assert hand["answer-01-1"].points == 1.5 and hand["answer-01-1"].status == "graded by hand"
+    assert hand["answer-01-2"].points is None and hand["answer-01-3"].points is None     # an empty cell: not yet
+    assert r.manual_points == 1.5 and r.manual_pending == 4 and r.manual_max == 6
+    assert "by hand 1.5 / 2, 4 points pending (not graded yet, not lost)" in assignments.table([r])
+    page = html.unescape(re.sub(r"<[^>]+>", "", (out / "feedback" / "teacher" / "01-raw-to-physical.html").read_text()))
+    assert "4 points graded by hand pending" in page and "pending, not lost" in page
+    assert "Score: pending / 2.0 (graded by hand)" in page and "Score: 1.5 / 2.0" in page
+
+
+def test_bad_hand_grades_and_a_foreign_scores_file_are_refused_in_one_line(tmp_path):
+    (tmp_path / "h.csv").write_text("student,lesson,grade_id,points\nalice,01,answer-01-1,3\n")
+    with pytest.raises(assignments.AlohamoraDataError, match=r"h.csv, line 2: 3 points for answer-01-1 is outside 0-2"):
+        assignments.read_hand_grades(tmp_path / "h.csv")
+    (tmp_path / "h.csv").write_text("student,lesson,grade_id,points\nalice,01,test-accel_to_mps2,3\n")
+    with pytest.raises(assignments.AlohamoraDataError, match="is not a hand-graded answer of '01-raw-to-physical'"):
+        assignments.read_hand_grades(tmp_path / "h.csv")
+    (tmp_path / "other.json").write_text('{"grades": []}')
+    with pytest.raises(assignments.AlohamoraDataError, match="other.json: exists and is not a scores file"):
+        assignments.write_scores(tmp_path / "other.json", [])
+
+
+def test_lms_file_names_give_the_student_and_the_lesson(tmp_path):
+    for name in ("alice_01-raw-to-physical", "alice-02-aligning-vicon", "bob_smith_03-gyro-integration", "notes"):
+        (tmp_path / f"{name}.ipynb").write_text("{}")
+    pairs = {p.name: student for student, p in assignments._submissions(tmp_path)}
+    assert pairs == {"alice_01-raw-to-physical.ipynb": "alice", "alice-02-aligning-vicon.ipynb": "alice",
+                     "bob_smith_03-gyro-integration.ipynb": "bob_smith", "notes.ipynb": "notes"}
+    assert assignments._submissions(tmp_path / "alice_01-raw-to-physical.ipynb")[0][0] == "alice"
+    assert assignments._lesson_in_name("alice_01-raw-to-physical") == "01-raw-to-physical"
+
+
+def test_a_solution_calling_the_library_is_flagged():
+    assert assignments._library_call("def slerp(R, t, tk):\n    return align.slerp(R, t, tk)", ["slerp"]) == "align.slerp"
+    assert assignments._library_call("f = REFERENCES['slerp']", ["slerp"]) == "checks.REFERENCES"
+    assert "imports slerp" in assignments._library_call("from alohamora_lib.align import slerp", ["slerp"])
+    assert assignments._library_call("def slerp(R, t, tk):\n    # not align.slerp(R)\n    return R", ["slerp"]) is None
 
 
 def test_the_release_runs_under_nbval_with_the_stubs_raising(course, tmp_path):
@@ -177,7 +294,7 @@ def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, t
                           capture_output=True, text=True, env=dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA)))
     assert proc.returncode == 0 and "Traceback" not in proc.stdout + proc.stderr, proc.stdout + proc.stderr
     scores = {s["student"]: s for s in json.loads((tmp_path / "s.json").read_text())}
-    assert all(s["score"] == 0 for name, s in scores.items() if name not in ("looping", "deleting"))
+    assert all(s["auto_points"] == 0 for name, s in scores.items() if name not in ("looping", "deleting"))
     looping = {e["id"]: e for e in scores["looping"]["exercises"]}
     assert looping["test-accel_to_mps2"]["points"] == 0 and "time limit" in looping["test-accel_to_mps2"]["reason"]
     assert looping["test-gyro_to_rads"]["status"] == "passed"     # the rest of the notebook was still graded
@@ -187,5 +304,7 @@ def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, t
     assert deleting["test-gyro_to_rads"]["points"] == 0 and "solution cell is missing" in \
         deleting["test-gyro_to_rads"]["reason"]
     assert "not a readable notebook" in scores["garbled"]["reason"]
+    assert scores["garbled"]["lesson"] == lesson and scores["garbled"]["auto_max"] == 6   # 0 / 6, by its file name
     assert "not one of the graded lessons" in scores["stranger"]["reason"]
     assert "reason:" in proc.stdout
+    assert proc.stdout.startswith(f"data: {DEFAULT_DATA} (from $ALOHAMORA_DATA)\n"), proc.stdout[:300]
