@@ -102,7 +102,9 @@ def regraded(course, graded, tmp_path_factory):
          ).metadata["nbgrader"]["points"] = 4
     nbformat.write(nb, src)
     again = nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb", as_version=4)
-    again.cells.append(nbformat.v4.new_code_cell("while True:\n    pass"))
+    loop = nbformat.v4.new_code_cell("while True:\n    pass")
+    del loop["id"]  # the lessons are nbformat 4.4, without cell ids
+    again.cells.append(loop)
     resub = tmp_path_factory.mktemp("resubmitted") / "teacher" / f"{lesson}.ipynb"
     resub.parent.mkdir()
     nbformat.write(again, resub)
