@@ -10,7 +10,7 @@ import numpy as np
 from tqdm import tqdm
 
 from .errors import AlohamoraDataError, DataRootWarning, printable
-from .estimators import DEFAULT_ALPHA
+from .estimators import DEFAULT_ALPHA, DEFAULT_TAU
 from .repair import REPAIRED_ALPHA
 
 
@@ -29,7 +29,7 @@ def _estimate(args) -> None:
         prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
         alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else DEFAULT_ALPHA)
         truth_key = "vicon"
-    estimates = run_estimators(prep, "all", alpha=alpha)
+    estimates = run_estimators(prep, "all", alpha=None if args.tau is not None else alpha, tau=args.tau)
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
     if prep.truth is not None:
         arrays[truth_key] = prep.truth.as_quat()
@@ -45,7 +45,7 @@ def _recording(args):
         raise AlohamoraDataError(f"{args.recording}: --repair and --data are for the course sets (--set), "
                                  "not for --recording")
     return load_recording(args.recording, time_unit=args.time_unit, gyro_unit=args.gyro_unit,
-                          accel_unit=args.accel_unit)
+                          accel_unit=args.accel_unit, accel_sign=args.accel_sign)
 
 
 def outside_data(out: Path, data) -> None:
@@ -92,6 +92,13 @@ def _alpha(text: str) -> float:
     return value
 
 
+def _tau(text: str) -> float:
+    value = float(text)
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"tau is a time constant in seconds and must be > 0, got {value}")
+    return value
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse, with its usage errors in one line, like every other error of the command line."""
 
@@ -115,8 +122,13 @@ def build_parser() -> argparse.ArgumentParser:
         est.add_argument(f"--{what}-unit", choices=choices, help=f"--recording: {what} unit, if the file does not say")
     est.add_argument("--out", required=True,
                      help="output .npz: t and one (M, 4) [x y z w] array per estimator[, vicon or truth]")
-    est.add_argument("--alpha", type=_alpha, default=None,
-                     help=f"gyro weight at 100 Hz (default {DEFAULT_ALPHA}; {REPAIRED_ALPHA} with --repair)")
+    est.add_argument("--accel-sign", type=int, choices=[1, -1], default=None,
+                     help="--recording: -1 for an accelerometer that reads -1 g on z face up (iOS CoreMotion)")
+    weight = est.add_mutually_exclusive_group()
+    weight.add_argument("--alpha", type=_alpha, default=None,
+                        help=f"gyro weight at 100 Hz (default {DEFAULT_ALPHA}; {REPAIRED_ALPHA} with --repair)")
+    weight.add_argument("--tau", type=_tau, default=None,
+                        help=f"time constant, s, the same filter at any rate (default {DEFAULT_TAU} s)")
     est.add_argument("--repair", action="store_true",
                      help="repair the inputs first: gyro dropouts, gyro scale, clock offset, Vicon glitches")
     est.add_argument("--force", action="store_true", help="overwrite an existing output file")
@@ -142,6 +154,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The library's keyword arguments that its messages name, as this command line's flags.
+_FLAGS = {"time_unit=": "--time-unit ", "gyro_unit=": "--gyro-unit ", "accel_unit=": "--accel-unit ",
+          "accel_sign=": "--accel-sign "}
+
+
+def _as_flags(text: str) -> str:
+    """A library message for the command line: ``pass time_unit=ms`` becomes ``pass --time-unit ms``."""
+    for keyword, flag in _FLAGS.items():
+        text = text.replace(keyword, flag)
+    return text
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     if getattr(args, "seed", 0) is None:
@@ -150,12 +174,19 @@ def main(argv=None) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("default")
         warnings.simplefilter("error", DataRootWarning)  # a script must not run on the default data by mistake
-        warnings.showwarning = lambda msg, *a, **k: tqdm.write(printable(f"warning: {msg}", sys.stderr),
-                                                                    file=sys.stderr)
+        shown = set()  # one line per warning, however many estimators raise it
+
+        def show(msg, *args, **kwargs):
+            line = printable(_as_flags(f"warning: {msg}"), sys.stderr)
+            if line not in shown:
+                shown.add(line)
+                tqdm.write(line, file=sys.stderr)
+
+        warnings.showwarning = show
         try:
             args.run(args)
         except AlohamoraDataError as exc:
-            say(f"error: {exc}", sys.stderr)
+            say(_as_flags(f"error: {exc}"), sys.stderr)
             return 2
         except DataRootWarning as exc:  # the lessons fall back to the default data; the command line refuses
             problem = str(exc).split("; using the generated default data instead")[0]

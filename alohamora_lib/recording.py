@@ -193,7 +193,7 @@ def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndar
     step = float(np.median(np.diff(t)))
     lo, hi = SAMPLE_PERIOD_RANGE
     if not lo <= step <= hi:
-        hint = "ms or finer read as s?" if step > hi else "s read as a finer unit?"
+        hint = "a finer unit (ms, µs) read as a coarser one?" if step > hi else "a coarser unit read as a finer one?"
         raise AlohamoraDataError(f"{path}: the median time step is {step:.3g} s ({1 / step:.3g} Hz), outside "
                                  f"{lo:g}-{hi:g} s: is the time unit right ({hint})? {_how('time')}")
     peak = float(np.abs(gyro).max())
@@ -271,8 +271,11 @@ def _read_table(text: str, where: str) -> tuple[list[str], np.ndarray]:
                 try:
                     float(cell)
                 except ValueError:
+                    why = (": an empty cell; a sensor logged at another rate leaves gaps: save each sensor in its "
+                           "own CSV (Gyroscope.csv and Accelerometer.csv in one folder, read on their own clocks)"
+                           if not cell.strip() else "")
                     raise AlohamoraDataError(f"{where}: line {start + 2 + i}, column {names[j]!r}: {cell!r} is not "
-                                             "a number") from None
+                                             f"a number{why}") from None
         raise
     return names, data
 
@@ -329,7 +332,8 @@ def _columns(names: list[str], data: np.ndarray, where: str, units: dict, need=(
 
 
 def _expected(kind: str) -> str:
-    return {"time": f"one of {list(_TIME_NAMES)} (e.g. 't[s]')", "gyro": "gyro_x, gyro_y, gyro_z (or gx.., wx..)",
+    return {"time": f"one of {list(_TIME_NAMES)} (e.g. 't[s]'; rename a column such as 'micros' to 't[us]')",
+            "gyro": "gyro_x, gyro_y, gyro_z (or gx.., wx..)",
             "accel": "accel_x, accel_y, accel_z (or ax.., acc_x..)", "truth": "qx, qy, qz, qw"}[kind]
 
 
@@ -351,7 +355,8 @@ def _finite(where: str, kind: str, values: np.ndarray) -> np.ndarray:
     bad = ~np.isfinite(values)
     if bad.any():
         row = int(np.argmax(bad.any(axis=1)))
-        raise AlohamoraDataError(f"{where}: {kind} holds {bad.sum()} NaN/Inf value(s), first at sample {row}")
+        raise AlohamoraDataError(f"{where}: {kind} holds {bad.sum()} NaN/Inf value(s), first at sample {row} (data "
+                                 f"row {row + 1}); drop or fill those rows before loading")
     return values
 
 
@@ -364,8 +369,13 @@ def _drop_repeated(where: str, t: np.ndarray, arrays: list, repairs: dict, key: 
         if keep.sum() < 2 or dropped > 0.5 * keep.size:
             raise AlohamoraDataError(f"{where}: {dropped} of {keep.size} samples repeat a timestamp: "
                                      "too many to repair")
-        warnings.warn(f"{where}: dropped {dropped} of {keep.size} samples (repeated timestamps)", DataRepairWarning,
-                      stacklevel=4)
+        coarse = ""
+        if dropped > 0.05 * keep.size:  # many repeats: the clock's resolution, not a glitch
+            resolution = float(np.diff(np.unique(t)).min())
+            coarse = (f"; the time column moves in steps of {resolution:.3g} s, coarser than the sensor samples: "
+                      "export finer timestamps (µs, or s with more decimals)")
+        warnings.warn(f"{where}: dropped {dropped} of {keep.size} samples (repeated timestamps){coarse}",
+                      DataRepairWarning, stacklevel=4)
     if keep.sum() < 2:
         raise AlohamoraDataError(f"{where}: fewer than two samples")
     return t[keep], [None if a is None else a[keep] for a in arrays], np.flatnonzero(keep)

@@ -66,3 +66,9 @@ def test_euler_lines_break_where_an_angle_wraps_and_nowhere_else():
     assert not np.isnan(break_at_wraps(np.arange(50), smooth)[1]).any()
     fig = plot_euler(t, {"vicon": np.column_stack([yaw, np.zeros(6), yaw])})
     assert np.isnan(fig.axes[0].lines[0].get_ydata()).sum() == 3
+
+
+def test_one_line_cuts_paths_but_leaves_units_alone():
+    text = "/tmp/x1/rec.csv: state the gyro unit (e.g. 'gyro_x[rad/s]') or pass gyro_unit=rad/s|deg/s"
+    assert one_line(text) == "rec.csv: state the gyro unit (e.g. 'gyro_x[rad/s]') or pass gyro_unit=rad/s|deg/s"
+    assert one_line("C:\\Users\\me\\viconRot1.mat: 3 frames") == "viconRot1.mat: 3 frames"

@@ -158,6 +158,31 @@ def test_repeated_timestamps_are_dropped_and_counted(tmp_path, session):
     assert 10 not in prep.imu_index and 20 not in prep.imu_index
 
 
+def test_a_time_column_coarser_than_the_samples_is_named_as_the_cause(tmp_path, session):
+    s = dict(session, t=np.floor(session["t"] * 50) / 50)  # 100 Hz samples, timestamps in 20 ms steps
+    path = write_recording(s, tmp_path / "coarse.csv")
+    with pytest.warns(DataRepairWarning, match="moves in steps of 0.02 s, coarser than the sensor samples"):
+        load_recording(path)
+
+
+def test_an_empty_cell_says_a_sensor_may_run_on_another_clock(tmp_path):
+    path = _csv(tmp_path, rows=[f"{0.01 * i},0.1,0.2,0.3" + (",0.0,0.0,9.81" if i % 2 else ",,," ) for i in range(50)])
+    with pytest.raises(AlohamoraDataError, match="an empty cell; a sensor logged at another rate leaves gaps"):
+        load_recording(path)
+
+
+def test_the_command_line_takes_tau_and_shows_each_warning_once(tmp_path, session):
+    path = write_recording(dict(session, gyro=np.degrees(session["gyro"]) * 20), tmp_path / "fast.csv")
+    proc = run("estimate", "--recording", str(path), "--tau", "2", "--out", "est.npz", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if "beyond what MEMS gyros report" in line]
+    assert len(lines) == len(set(lines)) >= 1, proc.stderr
+    assert run("estimate", "--recording", str(path), "--out", "default.npz", cwd=tmp_path).returncode == 0
+    tau2, default = np.load(tmp_path / "est.npz"), np.load(tmp_path / "default.npz")
+    assert not np.allclose(tau2["complementary"], default["complementary"])  # tau reached the filter
+    assert np.allclose(tau2["gyro"], default["gyro"])
+
+
 def _csv(tmp_path, header="t[s],gx[rad/s],gy[rad/s],gz[rad/s],ax[m/s^2],ay[m/s^2],az[m/s^2]", rows=None,
          name="bad.csv"):
     if rows is None:
@@ -316,6 +341,8 @@ def test_cli_estimate_recording_end_to_end(tmp_path, session):
     (["--recording", "rec.csv", "--gyro-unit", "rad/s", "--time-unit", "s", "--accel-unit", "m/s2", "--repair"],
      "--repair and --data are for the course sets"),
     (["--recording", "nothing.csv"], "no such file or folder"),
+    (["--recording", "rec.csv", "--time-unit", "s"], "or pass --gyro-unit rad/s|deg/s"),  # its flags, not keywords
+    (["--recording", "good.csv", "--tau", "0"], "must be > 0"),
 ])
 def test_cli_recording_errors_are_one_line_and_exit_2(tmp_path, session, args, message):
     write_recording(session, tmp_path / "good.csv")
@@ -364,3 +391,15 @@ def test_sensor_logger_ios_needs_the_sign_stated(tmp_path, session):
     (folder / "Gravity.csv").unlink()
     with pytest.raises(AlohamoraDataError, match="Accelerometer.csv is acceleration without gravity"):
         load_recording(folder, accel_sign=-1)
+
+
+def test_a_folder_of_one_csv_per_sensor_is_read_on_two_clocks(tmp_path):
+    t, ta = np.arange(0, 10, 0.005), np.arange(0.001, 10, 0.01)  # gyro 200 Hz, accelerometer 100 Hz, offset
+    np.savetxt(tmp_path / "Gyroscope.csv", np.column_stack([t, 0 * t, 0 * t, 0.1 + 0 * t]), delimiter=",",
+               header="t[s],gyro_x[rad/s],gyro_y[rad/s],gyro_z[rad/s]", comments="")
+    np.savetxt(tmp_path / "Accelerometer.csv", np.column_stack([ta, 0 * ta, 0 * ta, GRAVITY + 0 * ta]),
+               delimiter=",", header="t[s],accel_x[m/s^2],accel_y[m/s^2],accel_z[m/s^2]", comments="")
+    with pytest.warns(DataRepairWarning, match="outside the accelerometer's time span"):
+        prep = load_recording(tmp_path)
+    assert prep.repairs["accel_samples"] == ta.size and len(prep) == t.size - 2
+    assert np.allclose(prep.accel, [0, 0, GRAVITY]) and np.allclose(prep.gyro[:, 2], 0.1)

@@ -27,7 +27,7 @@ def check_time(t) -> np.ndarray:
     if np.any(np.diff(t) <= 0):
         raise AlohamoraDataError("t must increase strictly")
     step = float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    if step > SAMPLE_PERIOD_RANGE[1]:
+    if t.size >= 10 and step > SAMPLE_PERIOD_RANGE[1]:  # a recording, not a step or two
         warnings.warn(f"t steps by {step:.4g} (median), slower than any IMU if these are seconds: is t in ms or "
                       "µs? The estimators take seconds", ImplausibleDataWarning, stacklevel=4)
     return t

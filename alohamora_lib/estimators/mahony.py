@@ -109,7 +109,7 @@ def _turn(w, x, y, z, rx, ry, rz):
 
 def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initial: Rotation | None = None,
            valid=None, bias: np.ndarray | None = None, return_bias: bool = False):
-    """Mahony's explicit complementary filter with gyro-bias estimation.
+    """Mahony's explicit complementary filter (with gyro-bias estimation when ``ki`` > 0; off by default).
 
     .. math:: e = \\hat a \\times R^T e_z, \\quad \\dot b = -k_I e, \\quad
               \\dot q = \\tfrac12\\, q \\otimes (0,\\ \\omega - b + k_P e)

@@ -12,11 +12,11 @@ import warnings
 from collections import Counter
 from contextlib import contextmanager
 
-_PATH = re.compile(r"(?:[A-Za-z]:)?(?:[\\/][^\s\\/:()]+)+[\\/]([^\s\\/:()]+)")
+_PATH = re.compile(r"(?<![^\s'\"(\[])(?:[A-Za-z]:)?(?:[\\/][^\s\\/:()]+)+[\\/]([^\s\\/:()]+)")
 
 
 def one_line(message: str) -> str:
-    """``message`` on one line, with absolute file paths cut to the file's name."""
+    """``message`` on one line, with absolute file paths cut to the file's name (``rad/s|deg/s`` is no path)."""
     return " ".join(_PATH.sub(r"\1", str(message)).split())
 
 
