@@ -14,10 +14,13 @@ explanation fits, which: "IMUParams rows swapped?", "timestamps in ms?"):
   than those of the transposed rotations (world-to-body stored by mistake);
 * **overlap** — the truth covers a meaningful part of the IMU's recording
   (:data:`~alohamora_lib.constants.MIN_OVERLAP`);
-* **clock offset** — an offset at the edge of its search range is a failure to find one.
+* **clock offset** — an offset at the edge of its search range is a failure to find one;
+* **gyro against gravity** — as the body tilts, gravity turns in the body frame at the rate the
+  gyro reports (``du/dt = u × ω`` for its direction ``u``): a gyro that says it turns 57 times
+  faster, or the other way, is in another unit or has a flipped axis.
 
 :func:`alohamora_lib.data.load_dataset` runs the first two, :func:`alohamora_lib.preparation.prepare`
-the others.
+the next four, :func:`alohamora_lib.recording.load_recording` the last.
 """
 from __future__ import annotations
 
@@ -26,7 +29,7 @@ from scipy.spatial.transform import Rotation
 
 from .constants import (ADC_FULL_SCALE, GRAVITY, MIN_OVERLAP, MIN_RATE_AGREEMENT, REST_GRAVITY_TOLERANCE,
                         SAMPLE_PERIOD_RANGE, STUCK_SAMPLES)
-from .errors import AlohamoraDataError
+from .errors import AlohamoraDataError, ImplausibleDataWarning
 
 #: Row names of the raw ``vals`` array, in the file's order.
 CHANNELS = ("ax", "ay", "az", "wz", "wx", "wy")
@@ -158,3 +161,67 @@ def check_truth_frame(source, t: np.ndarray, gyro: np.ndarray, truth: Rotation, 
         f"{source}: truth-frame check: the gyro's rates agree {stored:+.2f} with the Vicon body rates as stored "
         f"and {transposed:+.2f} with the transposed rotations', expected at least {MIN_RATE_AGREEMENT} as stored "
         f"(1 = the same): {why}")
+
+
+#: Smoothing window of :func:`gyro_gravity_factor`, s: longer than the accelerometer's noise, shorter than a tilt.
+GRAVITY_SMOOTHING = 0.1
+#: Least tilting (RMS of ``|u × ω|``, rad/s) and least correlation for a verdict of :func:`check_gyro_turns_gravity`.
+MIN_TILTING, MIN_CORRELATION = 0.02, 0.5
+
+
+def gyro_gravity_factor(t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> tuple[float, float, float]:
+    """How fast gravity turns in the body frame as a multiple of what the gyro says: ``(factor, correlation, tilting)``.
+
+    ``t`` (N,) s, ``gyro`` (N, 3) rad/s (less its median: a still, biased gyro is no verdict), ``accel``
+    (N, 3). Both are smoothed over
+    :data:`GRAVITY_SMOOTHING`; the factor is the least-squares slope of ``du/dt`` on ``u × ω``
+    (about 0.9-1 for a right gyro: linear acceleration and noise pull it a little below 1),
+    the correlation says how well the two agree, ``tilting`` is the RMS of ``|u × ω|``, rad/s.
+    """
+    from scipy.ndimage import uniform_filter1d
+
+    width = max(1, int(round(GRAVITY_SMOOTHING / float(np.median(np.diff(t))))))
+    norm = np.linalg.norm(accel, axis=1, keepdims=True)
+    up = uniform_filter1d(accel / np.where(norm > 0, norm, 1.0), width, axis=0, mode="nearest")
+    rate = uniform_filter1d(gyro - np.median(gyro, axis=0), width, axis=0, mode="nearest")  # a bias turns nothing
+    predicted, seen = np.cross(up, rate).ravel(), np.gradient(up, t, axis=0).ravel()
+    energy = float(predicted @ predicted)
+    if energy == 0.0 or not np.any(seen):
+        return float("nan"), 0.0, 0.0
+    return (float(predicted @ seen) / energy, float(np.corrcoef(predicted, seen)[0, 1]),
+            float(np.sqrt(energy / t.size)))
+
+
+def check_gyro_turns_gravity(source, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> None:
+    """The gyro must turn gravity as the accelerometer sees it turn: not 57 times faster or slower, not backwards.
+
+    No verdict on a recording that hardly tilts. A gyro that does not agree at all while the
+    body tilts (axes swapped?) only warns: strong linear acceleration can blur the agreement.
+    """
+    import warnings
+
+    if t.size < 20:
+        return
+    factor, correlation, tilting = gyro_gravity_factor(t, gyro, accel)
+    if tilting < MIN_TILTING:
+        return
+    if abs(correlation) < MIN_CORRELATION:
+        warnings.warn(f"{source}: gyro-against-gravity check: while the body tilts, the gyro's rates agree only "
+                      f"{correlation:+.2f} with the turning of gravity in the accelerometer (a right gyro: 0.8-0.9): "
+                      "are the gyro's axes in the accelerometer's order, each with its sign?", ImplausibleDataWarning,
+                      stacklevel=4)
+        return
+    if factor < 0:
+        raise AlohamoraDataError(
+            f"{source}: gyro-against-gravity check: gravity turns the other way than the gyro says (factor "
+            f"{factor:.2f}, a right gyro about 0.9-1): the gyro's signs are flipped, or the axes are not the "
+            "accelerometer's")
+    for slower, unit in ((np.pi / 180, "deg/s read as rad/s"), (180 / np.pi, "rad/s read as deg/s")):
+        if 0.5 * slower < factor < 2 * slower:
+            raise AlohamoraDataError(
+                f"{source}: gyro-against-gravity check: gravity turns {factor:.3g} times as fast as the gyro says "
+                f"(a right gyro: about 0.9-1): {unit}? State the gyro's unit in the header or the arguments")
+    if not 1 / 8 < factor < 8:
+        raise AlohamoraDataError(
+            f"{source}: gyro-against-gravity check: gravity turns {factor:.3g} times as fast as the gyro says "
+            "(a right gyro: about 0.9-1): the gyro's unit or scale is wrong")

@@ -83,6 +83,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .constants import GRAVITY, IMPLAUSIBLE_RATE, SAMPLE_PERIOD_RANGE
+from . import plausibility
 from .data import MAX_IMU_STEP, Prepared
 from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
 
@@ -213,6 +214,7 @@ def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndar
             hint = "not gravity's 9.81"
         raise AlohamoraDataError(f"{path}: the accelerometer's median magnitude is {g:.3g} m/s^2 ({hint}); "
                                  + _how("accel"))
+    plausibility.check_gyro_turns_gravity(path, t, gyro, accel)
 
 
 def _split_header(cell: str) -> tuple[str, str | None]:

@@ -539,6 +539,29 @@ def _(tmp):
     return lambda: prepare(data.load_dataset(1, root), repair=True)
 
 
+@case("plausibility", "a recording's slow gyro in deg/s, labelled rad/s (under 40 rad/s)", "error")
+def _(tmp):
+    from scipy.spatial.transform import Rotation
+
+    from alohamora_lib.recording import load_recording, write_recording
+    t = np.arange(0, 30, 0.01)
+    roll = 0.3 * np.sin(0.5 * t)  # rocking gently, 8.6 deg/s at most
+    gyro = np.column_stack([0.15 * np.cos(0.5 * t), 0 * t, 0 * t])
+    accel = Rotation.from_euler("x", roll[:, None]).inv().apply([0.0, 0.0, 9.81])
+    assert np.abs(np.degrees(gyro)).max() < 40  # the rate warning stays silent: only gravity can tell
+    path = write_recording({"t": t, "gyro": np.degrees(gyro), "accel": accel}, tmp / "phone.csv")
+    return lambda: load_recording(path)
+
+
+@case("plausibility", "a recording whose gyro signs are flipped", "error")
+def _(tmp):
+    from alohamora_lib.recording import load_recording, write_recording
+    from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+    rec = simulate_imu(100, 30, seed=4, sensor=GOOD_IMU)
+    path = write_recording({"t": rec.t, "gyro": -rec.gyro, "accel": rec.accel}, tmp / "phone.csv")
+    return lambda: load_recording(path)
+
+
 @case("plausibility", "too short for the gyro bias (150 samples)", "error")
 def _(tmp):
     root = copy_default(tmp)

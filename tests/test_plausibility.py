@@ -1,4 +1,5 @@
 """The plausibility checks: they refuse what no rig produces, and real data passes them with room to spare."""
+import re
 import warnings
 
 import numpy as np
@@ -8,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from alohamora_lib import data, plausibility, prepare
 from alohamora_lib.constants import GRAVITY, MIN_OVERLAP, MIN_RATE_AGREEMENT, REST_GRAVITY_TOLERANCE
 from alohamora_lib.convert import accel_to_mps2
-from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning
+from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
 from alohamora_lib.rotations import body_rates
 
 
@@ -98,3 +99,45 @@ def test_the_truth_frame_check_says_which_fits():
                                        body_rates)
     still = np.zeros_like(gyro)  # a rig that never moves: no verdict
     plausibility.check_truth_frame("v.mat", t, still, truth.inv(), usable, body_rates)
+
+
+@pytest.fixture(scope="module")
+def phone():
+    from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+    return simulate_imu(200, 30, seed=4, sensor=GOOD_IMU)
+
+
+def test_a_right_gyro_turns_gravity_as_the_accelerometer_sees_it(phone):
+    factor, correlation, tilting = plausibility.gyro_gravity_factor(phone.t, phone.gyro, phone.accel)
+    assert 0.85 < factor < 1.05 and correlation > 0.8 and tilting > 1
+    plausibility.check_gyro_turns_gravity("rec.csv", phone.t, phone.gyro, phone.accel)  # no error
+
+
+@pytest.mark.parametrize("gyro, says", [
+    (lambda g: np.degrees(g), "deg/s read as rad/s?"),
+    (lambda g: np.radians(g), "rad/s read as deg/s?"),
+    (lambda g: -g, "gravity turns the other way than the gyro says"),
+    (lambda g: 10 * g, "the gyro's unit or scale is wrong"),
+])
+def test_a_gyro_in_another_unit_or_turning_backwards_is_refused(phone, gyro, says):
+    with pytest.raises(AlohamoraDataError, match=re.escape(says)):
+        plausibility.check_gyro_turns_gravity("rec.csv", phone.t, gyro(phone.gyro), phone.accel)
+
+
+def test_swapped_gyro_axes_warn_and_a_still_biased_gyro_gets_no_verdict(phone):
+    with pytest.warns(ImplausibleDataWarning, match="axes in the accelerometer's order"):
+        plausibility.check_gyro_turns_gravity("rec.csv", phone.t, phone.gyro[:, [1, 0, 2]], phone.accel)
+    rng = np.random.default_rng(0)
+    t = np.arange(0, 20, 0.01)
+    still_gyro = 0.05 + rng.normal(0, 0.01, (t.size, 3))  # a cheap gyro's bias, lying on a table
+    still_accel = [0, 0, 9.81] + rng.normal(0, 0.05, (t.size, 3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plausibility.check_gyro_turns_gravity("rec.csv", t, still_gyro, still_accel)
+
+
+def test_every_course_set_turns_gravity_as_its_gyro_says(course_root):
+    for number in range(1, 7):
+        prep, _, _ = prepare_quietly(course_root, number, repair=None)
+        factor, correlation, _ = plausibility.gyro_gravity_factor(prep.t, prep.gyro, prep.accel)
+        assert 0.8 < factor < 1.1 and correlation > 0.7, (number, factor, correlation)

@@ -172,7 +172,9 @@ def test_an_empty_cell_says_a_sensor_may_run_on_another_clock(tmp_path):
 
 
 def test_the_command_line_takes_tau_and_shows_each_warning_once(tmp_path, session):
-    path = write_recording(dict(session, gyro=np.degrees(session["gyro"]) * 20), tmp_path / "fast.csv")
+    fast = dict(session, t=session["t"] / 60, gyro=session["gyro"] * 60)  # the same motion, 60 times as fast
+    assert np.abs(fast["gyro"]).max() > 40  # past any MEMS gyro: every estimator warns
+    path = write_recording(fast, tmp_path / "fast.csv")
     proc = run("estimate", "--recording", str(path), "--tau", "2", "--out", "est.npz", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     lines = [line for line in proc.stderr.splitlines() if "beyond what MEMS gyros report" in line]
