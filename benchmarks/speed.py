@@ -56,7 +56,8 @@ def main():
     methods = {"ours integrate_gyro": lambda p, s: integrate_gyro(p.t, p.gyro, initial=s)}
     methods.update(available(METHODS))
     print(f"set {number}: {n} samples, median of {args.runs} runs")
-    print(f"{'method':<22}{'ms':>10}{'us/sample':>11}")
+    width = max(map(len, methods)) + 2
+    print(f"{'method':<{width}}{'ms':>8}{'us/sample':>11}")
     for name, fn in methods.items():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -67,7 +68,7 @@ def main():
                 fn(rec, start)
                 times.append(time.perf_counter() - t0)
         ms = 1e3 * float(np.median(times))
-        print(f"{name:<22}{ms:>10.1f}{1e3 * ms / n:>11.2f}")
+        print(f"{name:<{width}}{ms:>8.1f}{1e3 * ms / n:>11.2f}")
 
 
 if __name__ == "__main__":
