@@ -64,7 +64,8 @@ class Result:
     """One submitted notebook: its student, lesson, file, points and exercises.
 
     ``auto_points`` of ``auto_max`` are autograded; ``manual_points`` of ``manual_max`` are graded by
-    hand, ``manual_pending`` of them not yet (``manual_points`` is None while none is graded).
+    hand, ``manual_pending`` of them not yet (``manual_points`` is None while none is graded);
+    ``points`` of ``max_points`` is the total so far.
     """
 
     student: str
@@ -80,9 +81,11 @@ class Result:
     exercises: list[Exercise] = field(default_factory=list)
     data: str = ""
     feedback: str | None = None
+    points: float = 0.0
+    max_points: float = 0.0
 
     def totals(self) -> None:
-        """Recompute the totals from the exercises."""
+        """Recompute the totals from the exercises (``points`` of ``max_points``: both parts, pending ones as 0)."""
         auto = [e for e in self.exercises if not e.manual]
         manual = [e for e in self.exercises if e.manual]
         self.auto_points = sum(e.points or 0.0 for e in auto)
@@ -91,6 +94,8 @@ class Result:
         self.manual_pending = sum(e.max_points for e in manual if e.points is None)
         graded = [e.points for e in manual if e.points is not None]
         self.manual_points = sum(graded) if graded else None
+        self.points = self.auto_points + (self.manual_points or 0.0)
+        self.max_points = self.auto_max + self.manual_max
 
 
 class Graded(list):
@@ -266,9 +271,11 @@ def _lesson_in_name(stem: str) -> str | None:
 
 
 def _split_name(stem: str) -> tuple[str, str] | None:
-    """``(student, lesson)`` of an LMS file name ``<student>_<lesson>`` or ``<student>-<lesson>``, else None."""
+    """``(student, lesson)`` of an LMS file name, else None: ``<student>_<lesson>`` or ``<student>-<lesson>``,
+    also with the numeric ids Canvas puts after the name (``lee_48213_991234_<lesson>``) and its ``-1`` after
+    a resubmitted file's name."""
     for lesson in LESSONS:
-        m = re.fullmatch(rf"(.+?)[_-]{re.escape(lesson)}", stem)
+        m = re.fullmatch(rf"(.+?)(?:[_-]\d+)*[_-]{re.escape(lesson)}(?:-\d+)?", stem)
         if m:
             return _student_id(m.group(1)), lesson
     return None
@@ -382,7 +389,7 @@ HAND_GRADE_COLUMNS = ("student", "lesson", "grade_id", "points")
 
 def read_hand_grades(path, cells: dict | None = None) -> dict:
     """Hand grades from a CSV with columns ``student,lesson,grade_id,points`` (``comment`` optional):
-    ``{(student, lesson, grade_id): points}``. An empty ``points`` is skipped (not graded yet)."""
+    ``{(student, lesson, grade_id): (points, comment)}``. An empty ``points`` is skipped (not graded yet)."""
     import csv
 
     path = Path(path)
@@ -411,7 +418,7 @@ def read_hand_grades(path, cells: dict | None = None) -> dict:
             raise AlohamoraDataError(f"{path}, line {line}: points {row['points']!r} is not a number") from None
         if not 0 <= points <= manual[gid]:
             raise AlohamoraDataError(f"{path}, line {line}: {points:g} points for {gid} is outside 0-{manual[gid]:g}")
-        grades[(_student_id(row["student"].strip()), lesson, gid)] = points
+        grades[(_student_id(row["student"].strip()), lesson, gid)] = (points, (row.get("comment") or "").strip())
     return grades
 
 
@@ -519,6 +526,12 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
             _collect(tmp, queued, proc.stderr + proc.stdout, cells, hand, cell_timeout)
             if feedback is not None:
                 _feedback(tmp, queued, Path(feedback))
+    graded = {(r.student, r.lesson) for r in results}
+    unused = sorted({(student, lesson) for student, lesson, _ in hand} - graded)
+    if unused:
+        listed = ", ".join(f"{student} {lesson}" for student, lesson in unused)
+        results.messages.append(f"warning: {hand_grades}: hand grades for {listed} match no submission graded here "
+                                "(a typo in the student's name?); they were not used")
     if json_out is not None:
         results.messages.append(write_scores(json_out, results))
     return results
@@ -544,17 +557,20 @@ def _collect(course: Path, queued: list[Result], log: str, cells: dict, hand: di
             try:
                 sub = gb.find_submission_notebook(r.lesson, r.lesson, r.student)
                 scores = {g.name: g for g in sub.grades}
+                comments = {c.name: c for c in sub.comments}
             except MissingEntry:
-                scores = {}
+                scores, comments = {}, {}
             writes = {c["id"]: c["writes"] for c in cells[r.lesson]}
             for e in r.exercises:
                 g = scores.get(e.id)
                 if e.manual:
                     e.status, e.points = "to grade by hand", None
                     if (r.student, r.lesson, e.id) in hand:
-                        e.points, e.status = hand[(r.student, r.lesson, e.id)], "graded by hand"
+                        (e.points, e.reason), e.status = hand[(r.student, r.lesson, e.id)], "graded by hand"
                         if g is not None:
                             g.manual_score, g.needs_manual_grade = e.points, False
+                        if e.reason and e.id in comments:
+                            comments[e.id].manual_comment = e.reason
                     elif g is not None and g.auto_score is not None and not g.needs_manual_grade:
                         e.status, e.reason, e.points = "not attempted", "the answer cell is unchanged", 0.0
                     continue
@@ -622,11 +638,11 @@ def table(results: list[Result]) -> str:
         head = f"{r.student} · {r.lesson or '?'} · {Path(r.file).name}"
         hand = ""
         if r.manual_max:
-            done = r.manual_max - r.manual_pending
-            hand = (f"; by hand {r.manual_points or 0:g} / {done:g}" if done else "; by hand") + \
-                   (f", {r.manual_pending:g} points pending (not graded yet, not lost)" if r.manual_pending else "")
+            hand = f"; by hand {r.manual_points or 0:g} / {r.manual_max:g}" + (
+                f" so far, {r.manual_pending:g} of them pending (not graded yet, not lost)" if r.manual_pending else "")
         lines.append(f"{head}: {r.auto_points:g} / {r.auto_max:g} autograded points"
-                     + (f" ({100 * r.auto_points / r.auto_max:.0f} %)" if r.auto_max else "") + hand)
+                     + (f" ({100 * r.auto_points / r.auto_max:.0f} %)" if r.auto_max else "") + hand
+                     + (f"; total {r.points:g} / {r.max_points:g}" if r.manual_max else ""))
         if r.reason:
             lines.append(f"  reason: {r.reason}")
         lines += [f"  note: {n}" for n in r.notes]
@@ -661,7 +677,9 @@ def _grade_cmd(args) -> None:
     for m in results.messages:
         print(m)
     if args.feedback:
-        print(f"wrote feedback to {args.feedback}")
+        without = [f"{r.student} {r.lesson or Path(r.file).name}" for r in results if not r.feedback]
+        print(f"wrote feedback for {len(results) - len(without)} of {len(results)} notebooks to {args.feedback}"
+              + (f" (none for {', '.join(without)}: see their reasons above)" if without else ""))
 
 
 def register(subparsers) -> None:

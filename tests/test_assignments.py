@@ -72,11 +72,14 @@ def graded(course, tmp_path_factory):
         (subs / student).mkdir()
         nbformat.write(solved(course, lesson, fix), subs / student / f"{lesson}.ipynb")
     out = tmp_path_factory.mktemp("graded")
-    (out / "hand.csv").write_text("student,lesson,grade_id,points,comment\nteacher,01,answer-01-1,1.5,rest: good\n"
-                                  "teacher,01-raw-to-physical,answer-01-2,,not yet\n")
+    (out / "hand.csv").write_text("student,lesson,grade_id,points,comment\n"
+                                  "teacher,01,answer-01-1,1.5,rest length right; why 200 is safe missing\n"
+                                  "teacher,01-raw-to-physical,answer-01-2,,not yet\n"
+                                  "teahcer,01,answer-01-3,2,\n")  # a typo: no such student
     results = assignments.grade(subs, json_out=out / "scores.json", feedback=out / "feedback",
                                 hand_grades=out / "hand.csv")
     shutil.copy(out / "scores.json", out / "scores-first.json")
+    out.joinpath("messages.txt").write_text("\n".join(results.messages))
     return {(r.student, r.lesson): r for r in results}, out
 
 
@@ -221,12 +224,18 @@ def test_hand_grades_from_a_csv_and_the_feedback_says_what_is_pending(graded):
     r = results[("teacher", "01-raw-to-physical")]
     hand = {e.id: e for e in r.exercises if e.manual}
     assert hand["answer-01-1"].points == 1.5 and hand["answer-01-1"].status == "graded by hand"
+    assert hand["answer-01-1"].reason == "rest length right; why 200 is safe missing"   # the grader's comment
     assert hand["answer-01-2"].points is None and hand["answer-01-3"].points is None     # an empty cell: not yet
     assert r.manual_points == 1.5 and r.manual_pending == 4 and r.manual_max == 6
-    assert "by hand 1.5 / 2, 4 points pending (not graded yet, not lost)" in assignments.table([r])
+    assert (r.points, r.max_points) == (r.auto_points + 1.5, r.auto_max + 6)
+    line = assignments.table([r]).splitlines()[0]
+    assert f"by hand 1.5 / 6 so far, 4 of them pending (not graded yet, not lost); total {r.points:g} / 12" in line
     page = html.unescape(re.sub(r"<[^>]+>", "", (out / "feedback" / "teacher" / "01-raw-to-physical.html").read_text()))
     assert "4 points graded by hand pending" in page and "pending, not lost" in page
     assert "Score: pending / 2.0 (graded by hand)" in page and "Score: 1.5 / 2.0" in page
+    assert "why 200 is safe missing" in page
+    assert "hand grades for teahcer 01-raw-to-physical match no submission graded here (a typo" in \
+        (out / "messages.txt").read_text()
 
 
 def test_bad_hand_grades_and_a_foreign_scores_file_are_refused_in_one_line(tmp_path):
@@ -242,11 +251,14 @@ def test_bad_hand_grades_and_a_foreign_scores_file_are_refused_in_one_line(tmp_p
 
 
 def test_lms_file_names_give_the_student_and_the_lesson(tmp_path):
-    for name in ("alice_01-raw-to-physical", "alice-02-aligning-vicon", "bob_smith_03-gyro-integration", "notes"):
+    for name in ("alice_01-raw-to-physical", "alice-02-aligning-vicon", "bob_smith_03-gyro-integration", "notes",
+                 "lee_48213_991234_04-accelerometer-tilt", "gina_05-complementary-filter-1"):  # Canvas's ids, -1
         (tmp_path / f"{name}.ipynb").write_text("{}")
     pairs = {p.name: student for student, p in assignments._submissions(tmp_path)}
     assert pairs == {"alice_01-raw-to-physical.ipynb": "alice", "alice-02-aligning-vicon.ipynb": "alice",
-                     "bob_smith_03-gyro-integration.ipynb": "bob_smith", "notes.ipynb": "notes"}
+                     "bob_smith_03-gyro-integration.ipynb": "bob_smith", "notes.ipynb": "notes",
+                     "lee_48213_991234_04-accelerometer-tilt.ipynb": "lee",
+                     "gina_05-complementary-filter-1.ipynb": "gina"}
     assert assignments._submissions(tmp_path / "alice_01-raw-to-physical.ipynb")[0][0] == "alice"
     assert assignments._lesson_in_name("alice_01-raw-to-physical") == "01-raw-to-physical"
 
