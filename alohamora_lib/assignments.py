@@ -101,7 +101,9 @@ class Result:
 class Graded(list):
     """The :class:`Result` list of a grade run, with ``messages``: what it wrote, merged or kept."""
 
-    messages: list[str]
+    def __init__(self, *results):
+        super().__init__(*results)
+        self.messages: list[str] = []
 
 
 # --- the course folder --------------------------------------------------------------------------------------
@@ -489,7 +491,6 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     hand = read_hand_grades(hand_grades, cells) if hand_grades is not None else {}
     data = resolve_root(report=False)
     results, queued = Graded(), []
-    results.messages = []
     with tempfile.TemporaryDirectory(prefix="alohamora-grade-") as tmp:
         tmp = Path(tmp)
         seen = set()

@@ -16,6 +16,7 @@ import contextlib
 import errno
 import os
 import tempfile
+import warnings
 from pathlib import Path
 
 from .errors import AlohamoraDataError
@@ -205,8 +206,6 @@ def _remove_leftovers(out: Path) -> None:
 
     Called under the folder's lock: no other run is writing there, so every such file is a leftover.
     """
-    import warnings
-
     leftovers = sorted(p for p in out.rglob(".*.part") if p.is_file())
     for path in leftovers:
         path.unlink()

@@ -24,6 +24,8 @@ the next four, :func:`alohamora_lib.recording.load_recording` the last.
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -198,8 +200,6 @@ def check_gyro_turns_gravity(source, t: np.ndarray, gyro: np.ndarray, accel: np.
     No verdict on a recording that hardly tilts. A gyro that does not agree at all while the
     body tilts (axes swapped?) only warns: strong linear acceleration can blur the agreement.
     """
-    import warnings
-
     if t.size < 20:
         return
     factor, correlation, tilting = gyro_gravity_factor(t, gyro, accel)
@@ -216,8 +216,8 @@ def check_gyro_turns_gravity(source, t: np.ndarray, gyro: np.ndarray, accel: np.
             f"{source}: gyro-against-gravity check: gravity turns the other way than the gyro says (factor "
             f"{factor:.2f}, a right gyro about 0.9-1): the gyro's signs are flipped, or the axes are not the "
             "accelerometer's")
-    for slower, unit in ((np.pi / 180, "deg/s read as rad/s"), (180 / np.pi, "rad/s read as deg/s")):
-        if 0.5 * slower < factor < 2 * slower:
+    for unit_factor, unit in ((np.pi / 180, "deg/s read as rad/s"), (180 / np.pi, "rad/s read as deg/s")):
+        if 0.5 * unit_factor < factor < 2 * unit_factor:
             raise AlohamoraDataError(
                 f"{source}: gyro-against-gravity check: gravity turns {factor:.3g} times as fast as the gyro says "
                 f"(a right gyro: about 0.9-1): {unit}? State the gyro's unit in the header or the arguments")

@@ -24,12 +24,12 @@ def check_time(t) -> np.ndarray:
         raise AlohamoraDataError(f"t must be a non-empty 1-D array of seconds, got shape {t.shape}")
     if not np.all(np.isfinite(t)):
         raise AlohamoraDataError("t holds NaN/Inf")
-    if np.any(np.diff(t) <= 0):
+    steps = np.diff(t)
+    if np.any(steps <= 0):
         raise AlohamoraDataError("t must increase strictly")
-    step = float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    if t.size >= 10 and step > SAMPLE_PERIOD_RANGE[1]:  # a recording, not a step or two
-        warnings.warn(f"t steps by {step:.4g} (median), slower than any IMU if these are seconds: is t in ms or "
-                      "µs? The estimators take seconds", ImplausibleDataWarning, stacklevel=4)
+    if t.size >= 10 and np.median(steps) > SAMPLE_PERIOD_RANGE[1]:  # a recording, not a step or two
+        warnings.warn(f"t steps by {np.median(steps):.4g} (median), slower than any IMU if these are seconds: is t "
+                      "in ms or µs? The estimators take seconds", ImplausibleDataWarning, stacklevel=4)
     return t
 
 
@@ -57,7 +57,7 @@ def check_inputs(t, gyro, accel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     t = check_time(t)
     gyro = check_gyro(gyro, t.size)
     accel = check_vectors("accel", accel, t.size)
-    length = float(np.median(np.linalg.norm(accel, axis=1))) if t.size else GRAVITY
+    length = float(np.median(np.linalg.norm(accel, axis=1)))  # check_time refused an empty t
     if 0.5 < length < 2.0:
         warnings.warn(f"accel's median length is {length:.3g}: is it in g? The estimators take m/s² (multiply by "
                       f"{GRAVITY}); the complementary filter's gate and the rest detector measure in m/s²",
