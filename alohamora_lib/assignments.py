@@ -338,28 +338,6 @@ def _first_line(text: str) -> str:
     return next((line.strip() for line in text.splitlines() if line.strip()), "")
 
 
-TIMEOUTS = ("CellTimeoutError", "KeyboardInterrupt", "TimeoutError")
-
-
-def _explain(cell, solution=None) -> tuple[str, str]:
-    """Status and reason of a failed test cell, from its error output (and its solution cell's)."""
-    for o in (solution or {}).get("outputs", []):
-        if o.get("output_type") == "error" and o.get("ename") in TIMEOUTS:
-            return "failed", "stopped: the solution cell ran longer than the time limit (an endless loop?)"
-    errors = [o for o in cell.get("outputs", []) if o.get("output_type") == "error"]
-    if not errors:
-        return "failed", "the cell did not run (an earlier cell stopped the kernel?)"
-    err = errors[-1]
-    name, value = err.get("ename", ""), err.get("evalue", "")
-    if name == "NotAttempted" or (name == "NotImplementedError" and not value):
-        return "not attempted", "the function still raises NotImplementedError"
-    if name in TIMEOUTS:
-        return "failed", "stopped: it ran longer than the time limit (an endless loop?)"
-    hint = next((line.strip() for line in value.splitlines() if line.strip().startswith("hint:")), "")
-    reason = f"{name}: {_first_line(value)}" if value else name
-    return "failed", reason + (f" {hint}" if hint else "")
-
-
 def _library_call(code: str, writes: list[str]) -> str | None:
     """What in a solution cell calls the library's version of the functions it should write, or None."""
     code = "\n".join(line.split("#")[0] for line in code.splitlines())
@@ -372,16 +350,6 @@ def _library_call(code: str, writes: list[str]) -> str | None:
         if re.search(rf"(?m)^\s*from\s+alohamora_lib\S*\s+import\s.*\b{name}\b", code):
             return f"imports {name} from alohamora_lib"
     return None
-
-
-def _crash_reason(log: str, student: str, lesson: str) -> str:
-    for pattern, reason in [("DeadKernelError", "the kernel died while running it (os._exit, a crash, memory?)"),
-                            ("Kernel died", "the kernel died while running it (os._exit, a crash, memory?)"),
-                            ("stopped after", "stopped: the whole notebook ran longer than the time limit"),
-                            ("CellTimeoutError", "stopped: a cell ran longer than the time limit")]:
-        if pattern in log:
-            return reason
-    return f"nbgrader could not grade it (see its log for student {student}, lesson {lesson})"
 
 
 # --- hand grades and the scores file ----------------------------------------------------------------------
@@ -463,173 +431,15 @@ def write_scores(path, results: list[Result]) -> str:
 # --- grading ----------------------------------------------------------------------------------------------
 
 def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT,
-          notebook_timeout: int = NOTEBOOK_TIMEOUT, course=None, hand_grades=None) -> Graded:
-    """Autograde one submitted notebook or a folder of them; returns one :class:`Result` per notebook.
-
-    ``feedback``: a folder for nbgrader's HTML feedback, ``<student>/<lesson>.html``. ``course``: an
-    instructor's course folder whose ``source/`` (points, tests) is graded against, instead of the
-    repository's ``notebooks/``. ``hand_grades``: a CSV of hand grades (:func:`read_hand_grades`).
-    ``json_out``: merged into a scores file it wrote before. Time limits in s.
-    """
-    import nbformat
-
-    from .data import resolve_root
+          notebook_timeout: int = NOTEBOOK_TIMEOUT, course=None, hand_grades=None, jobs: int | None = None,
+          memory: int | None = None) -> Graded:
+    """Autograde one submitted notebook or a folder of them, each in its own sandbox: :func:`grading.grade`."""
+    from . import grading
 
     _require_nbgrader()
-    target = Path(target)
-    if feedback is not None:
-        _check_out_folder(Path(feedback))
-    if json_out is not None:
-        _read_scores(Path(json_out))  # refuse a foreign file before grading, not after
-    if course is not None:
-        course = Path(course)
-        if not (course / "source").is_dir():
-            raise AlohamoraDataError(f"{course}: not a course folder (it has no source/); "
-                                     "make one with 'assignments build --out'")
-    cells = {lesson: _graded_cells(lesson, course) if course is None or (course / "source" / lesson).is_dir()
-             else [] for lesson in LESSONS}
-    hand = read_hand_grades(hand_grades, cells) if hand_grades is not None else {}
-    data = resolve_root(report=False)
-    results, queued = Graded(), []
-    with tempfile.TemporaryDirectory(prefix="alohamora-grade-") as tmp:
-        tmp = Path(tmp)
-        seen = set()
-        for student, path in _submissions(target):
-            nb, problem = _read_submission(path)
-            lesson = _lesson_of(nb, path, cells)
-            result = Result(student=student, lesson=lesson, file=str(path), data=str(data))
-            if nb is not None and lesson is None:
-                problem = "not one of the graded lessons (no graded cells of lessons 01-05, no lesson file name)"
-            if lesson is not None:
-                if not cells[lesson]:
-                    _source(lesson, course)  # the course folder has no source of this lesson: say so
-                result.exercises = [Exercise(c["id"], c["points"], manual=c["manual"]) for c in cells[lesson]]
-            if (student, lesson) in seen:
-                problem = f"a second submission of {lesson} by {student}: grade it on its own"
-            results.append(result)
-            if problem:
-                result.reason = problem
-                for e in result.exercises:
-                    e.status, e.reason, e.points = "failed", problem, 0.0
-                result.totals()
-                continue
-            seen.add((student, lesson))
-            dest = tmp / "submitted" / student / lesson / f"{lesson}.ipynb"
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            nbformat.write(nb, dest)
-            queued.append(result)
-        lessons = sorted({r.lesson for r in queued})
-        if queued:
-            make_course(tmp, lessons, cell_timeout, source=course)
-            _generate(tmp)
-            budget = notebook_timeout * len(queued)
-            proc = _nbgrader(tmp, "autograde", "*", "--create", timeout=budget, data=data.path)
-            _collect(tmp, queued, proc.stderr + proc.stdout, cells, hand, cell_timeout)
-            if feedback is not None:
-                _feedback(tmp, queued, Path(feedback))
-    graded = {(r.student, r.lesson) for r in results}
-    unused = sorted({(student, lesson) for student, lesson, _ in hand} - graded)
-    if unused:
-        listed = ", ".join(f"{student} {lesson}" for student, lesson in unused)
-        results.messages.append(f"warning: {hand_grades}: hand grades for {listed} match no submission graded here "
-                                "(a typo in the student's name?); they were not used")
-    if json_out is not None:
-        results.messages.append(write_scores(json_out, results))
-    return results
-
-
-def _collect(course: Path, queued: list[Result], log: str, cells: dict, hand: dict, cell_timeout: int) -> None:
-    """Scores from nbgrader's gradebook (hand grades written into it); status and reason of each exercise from the
-    graded notebook."""
-    import nbformat
-    from nbgrader.api import Gradebook, MissingEntry
-
-    with Gradebook(f"sqlite:///{course / 'gradebook.db'}") as gb:
-        for r in queued:
-            graded = course / "autograded" / r.student / r.lesson / f"{r.lesson}.ipynb"
-            if not graded.is_file():
-                r.reason = _crash_reason(log, r.student, r.lesson)
-                for e in r.exercises:
-                    e.status, e.reason, e.points = "failed", r.reason, 0.0
-                r.totals()
-                continue
-            nb = nbformat.read(graded, as_version=4)
-            by_id = {c.metadata.get("nbgrader", {}).get("grade_id"): c for c in nb.cells}
-            try:
-                sub = gb.find_submission_notebook(r.lesson, r.lesson, r.student)
-                scores = {g.name: g for g in sub.grades}
-                comments = {c.name: c for c in sub.comments}
-            except MissingEntry:
-                scores, comments = {}, {}
-            writes = {c["id"]: c["writes"] for c in cells[r.lesson]}
-            for e in r.exercises:
-                g = scores.get(e.id)
-                if e.manual:
-                    e.status, e.points = "to grade by hand", None
-                    if (r.student, r.lesson, e.id) in hand:
-                        (e.points, e.reason), e.status = hand[(r.student, r.lesson, e.id)], "graded by hand"
-                        if g is not None:
-                            g.manual_score, g.needs_manual_grade = e.points, False
-                        if e.reason and e.id in comments:
-                            comments[e.id].manual_comment = e.reason
-                    elif g is not None and g.auto_score is not None and not g.needs_manual_grade:
-                        e.status, e.reason, e.points = "not attempted", "the answer cell is unchanged", 0.0
-                    continue
-                e.points = float(g.auto_score) if g is not None and g.auto_score is not None else 0.0
-                ex_id = e.id.replace("test-", "ex-", 1)
-                if e.points >= e.max_points:
-                    e.status = "passed"
-                    call = _library_call(by_id[ex_id].source, writes.get(e.id, [])) if ex_id in by_id else None
-                    if call:
-                        e.reason = f"note: the solution calls the library ({call}); full marks by the course's policy"
-                elif e.id not in by_id:
-                    e.status, e.reason = "failed", "its test cell is missing from the submission (deleted?)"
-                elif e.id.startswith("test-") and ex_id not in by_id:
-                    e.status, e.reason = "failed", "its solution cell is missing from the submission (deleted?)"
-                else:
-                    e.status, e.reason = _explain(by_id.get(e.id, {}), by_id.get(ex_id))
-            gb.db.commit()
-            explained = {x for e in r.exercises if e.status == "failed" for x in (e.id, e.id.replace("test-", "ex-", 1))}
-            for number, c in enumerate(nb.cells, start=1):
-                gid = c.metadata.get("nbgrader", {}).get("grade_id")
-                if c.cell_type == "code" and gid not in explained and any(
-                        o.get("output_type") == "error" and o.get("ename") in TIMEOUTS for o in c.get("outputs", [])):
-                    r.notes.append(f"cell {number}{f' ({gid})' if gid else ''} was stopped by the time limit "
-                                   f"({cell_timeout} s per cell); the cells after it ran on")
-            r.totals()
-
-
-def _pending_html(page: str, r: Result) -> str:
-    """nbgrader's feedback page, saying that the answers graded by hand are pending (not 0) where they are."""
-    pending = [e for e in r.exercises if e.manual and e.points is None]
-    if not pending:
-        return page
-    note = (f"Autograded: {r.auto_points:g} / {r.auto_max:g} points. The {len(pending)} answers graded by hand "
-            f"({r.manual_pending:g} points) are not graded yet: pending, not lost.")
-    page = re.sub(r"(<h4>[^<]*?\(Score: )([\d.]+ / [\d.]+)\)</h4>",
-                  lambda m: f"{m.group(1)}{m.group(2)} so far; {r.manual_pending:g} points graded by hand pending)"
-                            f"</h4>\n<p class=\"alohamora-pending\"><b>{note}</b></p>", page, count=1)
-    for e in pending:
-        page = re.sub(rf'(<a href="#{re.escape(e.id)}">[^<]*</a>) \(Score: [\d.]+ / ([\d.]+)\)',
-                      r"\1 (Score: pending / \2, graded by hand)", page)
-        page = re.sub(rf'(<a name="{re.escape(e.id)}"></a>.*?)Score: [\d.]+ / ([\d.]+)',
-                      r"\1Score: pending / \2 (graded by hand)", page, count=1, flags=re.S)
-    return page
-
-
-def _feedback(course: Path, queued: list[Result], out: Path) -> None:
-    proc = _nbgrader(course, "generate_feedback", "*", "--force", timeout=NOTEBOOK_TIMEOUT)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / MARKER).write_text("made by python -m alohamora_lib assignments grade --feedback\n")
-    for r in queued:
-        html = course / "feedback" / r.student / r.lesson / f"{r.lesson}.html"
-        if html.is_file():
-            dest = out / r.student / f"{r.lesson}.html"
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            dest.write_text(_pending_html(html.read_text(encoding="utf-8"), r), encoding="utf-8")
-            r.feedback = str(dest)
-    if not any(r.feedback for r in queued) and proc.returncode != 0:
-        raise AlohamoraDataError(f"{out}: nbgrader generate_feedback failed: {_first_line(proc.stderr)}")
+    return grading.grade(target, json_out=json_out, feedback=feedback, cell_timeout=cell_timeout,
+                         notebook_timeout=notebook_timeout, course=course, hand_grades=hand_grades, jobs=jobs,
+                         memory=grading.MEMORY_LIMIT if memory is None else memory)
 
 
 def table(results: list[Result]) -> str:
@@ -673,7 +483,8 @@ def _grade_cmd(args) -> None:
     if args.course:
         print(f"grading against the course folder {args.course} (its source/)")
     results = grade(args.submission, json_out=args.json, feedback=args.feedback, cell_timeout=args.cell_timeout,
-                    notebook_timeout=args.timeout, course=args.course, hand_grades=args.hand_grades)
+                    notebook_timeout=args.timeout, course=args.course, hand_grades=args.hand_grades,
+                    jobs=args.jobs, memory=int(args.memory_limit * 2**30) if args.memory_limit else 0)
     print(table(results))
     for m in results.messages:
         print(m)
@@ -703,5 +514,8 @@ def register(subparsers) -> None:
     g.add_argument("--hand-grades", help="CSV of hand grades: student,lesson,grade_id,points (see INSTRUCTOR.md)")
     g.add_argument("--cell-timeout", type=int, default=CELL_TIMEOUT, help=f"s per cell (default {CELL_TIMEOUT})")
     g.add_argument("--timeout", type=int, default=NOTEBOOK_TIMEOUT,
-                   help=f"s per notebook for the whole run (default {NOTEBOOK_TIMEOUT})")
+                   help=f"s per notebook, all its cells and tests (default {NOTEBOOK_TIMEOUT})")
+    g.add_argument("--jobs", type=int, default=None, help="notebooks graded at once (default: the machine's cores)")
+    g.add_argument("--memory-limit", type=float, default=8,
+                   help="GB of memory per notebook, its kernel included (default 8; 0: no limit)")
     g.set_defaults(run=_grade_cmd)

@@ -1,0 +1,299 @@
+"""``assignments grade``: every submission graded in its own sandbox, in parallel, one result per notebook.
+
+For each (student, lesson) one submission is graded, chosen by a stated rule (:func:`choose`);
+the others are named in its notes. Each is run by :mod:`alohamora_lib.autograde` (the
+student's code in a sandbox, the checks here) in a throw-away folder of its own, ``jobs`` at a
+time, with a time limit per cell, per call of a graded function and per notebook, and a memory
+limit. The feedback page is the graded notebook as HTML (nbconvert), with the score of each
+exercise beside its cell and a summary at the top. nbgrader's gradebook is not used for grading:
+no submission can reach it.
+"""
+from __future__ import annotations
+
+import html
+import os
+import re
+import shutil
+import tempfile
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict
+from multiprocessing import get_context
+from pathlib import Path
+
+from . import autograde, sandbox
+from .assignments import (CELL_TIMEOUT, LESSONS, MARKER, NOTEBOOK_TIMEOUT, Exercise, Graded, Result, _check_out_folder,
+                          _graded_cells, _lesson_of, _library_call, _read_scores, _read_submission, _source,
+                          _submissions, read_hand_grades, write_scores)
+from .errors import AlohamoraDataError
+
+#: Bytes of memory (address space) the sandboxed notebook and its kernel may use.
+MEMORY_LIMIT = 8 * 2**30
+COPY = re.compile(r"-Copy\d+$")
+
+
+def choose(candidates: list[tuple[Path, object]]) -> tuple[int, str]:
+    """Which of one student's submissions of one lesson is graded, and the rule in words.
+
+    ``candidates``: ``(path, notebook or None)``. The rule: a readable notebook before an unreadable
+    one, a file not named like JupyterLab's ``-Copy1`` before a copy, then the latest modified.
+    """
+    def key(i):
+        path, nb = candidates[i]
+        return (nb is not None, not COPY.search(path.stem), path.stat().st_mtime if path.exists() else 0.0, str(path))
+    best = max(range(len(candidates)), key=key)
+    return best, "a readable notebook first, then one not named -Copy1, then the latest modified"
+
+
+def _points(cells) -> dict:
+    return {c["id"]: c["points"] for c in cells}
+
+
+def _solutions(source_nb) -> dict:
+    return {c.metadata["nbgrader"]["grade_id"]: c.source for c in source_nb.cells
+            if c.metadata.get("nbgrader", {}).get("solution") and not c.metadata["nbgrader"].get("grade")}
+
+
+def _exercises(result: Result, cells, run: autograde.Graded, submitted_nb, source_nb, hand: dict,
+               missing: list) -> None:
+    """Fill ``result``'s exercises from the outcomes, the answers and the hand grades."""
+    answers = {c.metadata.get("nbgrader", {}).get("grade_id"): c.source for c in submitted_nb.cells}
+    published = _solutions(source_nb)
+    for e, c in zip(result.exercises, cells):
+        if e.manual:
+            if e.id in missing:
+                e.status, e.reason, e.points = "not attempted", "the answer cell is missing (deleted?)", 0.0
+            elif (result.student, result.lesson, e.id) in hand:
+                (e.points, e.reason), e.status = hand[(result.student, result.lesson, e.id)], "graded by hand"
+            elif autograde.is_stub(answers.get(e.id, "")):
+                e.status, e.reason, e.points = "not attempted", "the answer cell is unchanged", 0.0
+            else:
+                e.status, e.points = "to grade by hand", None
+            continue
+        ex_id = e.id.replace("test-", "ex-", 1)
+        outcome = run.outcomes.get(e.id)
+        if ex_id in missing:
+            e.status, e.reason, e.points = "failed", "its solution cell is missing from the submission (deleted?)", 0.0
+        elif outcome is None:
+            e.status, e.points = "failed", 0.0
+            e.reason = f"not run: {run.reason}" if run.reason else "not run"
+        else:
+            e.status, e.reason, e.points = outcome.status, outcome.reason, outcome.points
+            timed_out = _timed_out(submitted_nb, ex_id)
+            if e.status != "passed" and timed_out:
+                e.reason = timed_out
+        if e.status == "passed":
+            calls = list(outcome.library if outcome else [])
+            static = _library_call(answers.get(ex_id, ""), c["writes"])
+            if static and not calls:
+                calls = [static]
+            if calls:
+                e.reason = f"note: the solution calls the library ({', '.join(calls[:3])}); full marks by the course's policy"
+            if ex_id in published and autograde.matches_published(answers.get(ex_id, ""), published[ex_id]):
+                result.notes.append(f"{ex_id}: the same code as the published solution (the source notebooks are "
+                                    "public), but for comments and layout")
+    result.totals()
+
+
+def _timed_out(nb, grade_id: str) -> str:
+    for cell in nb.cells:
+        if cell.metadata.get("nbgrader", {}).get("grade_id") == grade_id:
+            for o in cell.get("outputs", []):
+                if o.get("output_type") == "error" and o.get("ename") == "CellTimeoutError":
+                    return "stopped: the solution cell ran longer than the time limit (an endless loop?)"
+    return ""
+
+
+def _grade_job(job: dict) -> tuple[dict, str]:
+    """One submission, start to end (runs in a worker process): its result as a dict and its graded notebook."""
+    import nbformat
+
+    result = Result(**{k: v for k, v in job["result"].items() if k != "exercises"})
+    result.exercises = [Exercise(**e) for e in job["result"]["exercises"]]
+    source_nb = nbformat.read(job["source"], as_version=4)
+    submitted = nbformat.reads(job["notebook"], as_version=4)
+    run_nb, tests, missing = autograde.prepare(source_nb, submitted)
+    cells = job["cells"]
+    run = autograde.run(run_nb, tests, _points(cells), Path(job["workdir"]), cell_timeout=job["cell_timeout"],
+                        notebook_timeout=job["notebook_timeout"], memory=job["memory"],
+                        data=Path(job["data"]) if job["data"] else None, hide=job["hide"])
+    graded_nb = run.notebook
+    for cell in graded_nb.cells:  # each test cell shows what the test said, as the grader saw it
+        gid = cell.metadata.get("alohamora_test")
+        if gid and gid in tests:
+            cell.source = tests[gid].split("### BEGIN HIDDEN TESTS")[0].rstrip() or cell.source
+        if gid and gid in run.outcomes:
+            o = run.outcomes[gid]
+            cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text=o.printed or f"{o.status}\n")]
+    hand = {tuple(k.split("\t")): tuple(v) for k, v in job["hand"].items()}
+    result.reason = run.reason
+    result.notes += run.notes
+    _exercises(result, cells, run, submitted, source_nb, hand, missing)
+    explained = {x for e in result.exercises if e.status == "failed" for x in (e.id, e.id.replace("test-", "ex-", 1))}
+    for number, cell in enumerate(graded_nb.cells, start=1):
+        gid = cell.metadata.get("nbgrader", {}).get("grade_id")
+        if cell.cell_type == "code" and gid not in explained and any(
+                o.get("ename") == "CellTimeoutError" for o in cell.get("outputs", [])):
+            result.notes.append(f"cell {number}{f' ({gid})' if gid else ''} was stopped by the time limit "
+                                f"({job['cell_timeout']} s per cell); the cells after it ran on")
+    shutil.rmtree(job["workdir"], ignore_errors=True)
+    return asdict(result), nbformat.writes(graded_nb)
+
+
+def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT,
+          notebook_timeout: int = NOTEBOOK_TIMEOUT, course=None, hand_grades=None, jobs: int | None = None,
+          memory: int | None = MEMORY_LIMIT) -> Graded:
+    """Autograde one submitted notebook or a folder of them; returns one :class:`Result` per (student, lesson).
+
+    ``feedback``: a folder for the HTML feedback, ``<student>/<lesson>.html``. ``course``: an instructor's
+    course folder whose ``source/`` (points, tests) is graded against, instead of the repository's
+    ``notebooks/``. ``hand_grades``: a CSV of hand grades (:func:`read_hand_grades`). ``json_out``: merged
+    into a scores file it wrote before. ``jobs``: notebooks graded at once (default: the machine's cores).
+    Time limits in s, ``memory`` in bytes per notebook.
+    """
+    import nbformat
+
+    from .data import resolve_root
+
+    target = Path(target)
+    if feedback is not None:
+        _check_out_folder(Path(feedback))
+    if json_out is not None:
+        _read_scores(Path(json_out))  # refuse a foreign file before grading, not after
+    if course is not None:
+        course = Path(course)
+        if not (course / "source").is_dir():
+            raise AlohamoraDataError(f"{course}: not a course folder (it has no source/); "
+                                     "make one with 'assignments build --out'")
+    cells = {lesson: _graded_cells(lesson, course) if course is None or (course / "source" / lesson).is_dir()
+             else [] for lesson in LESSONS}
+    hand = read_hand_grades(hand_grades, cells) if hand_grades is not None else {}
+    data = resolve_root(report=False)
+    results = Graded()
+    if sandbox.isolation() != "bubblewrap":
+        results.messages.append(
+            "warning: bubblewrap is not installed or cannot run here: the notebooks ran "
+            + ("as the user nobody, with the rest of the machine visible" if sandbox.isolation() == "nobody" else
+               "with your rights: a notebook could read or change your files") + " (apt-get install bubblewrap)")
+    groups: dict = {}
+    for student, path in _submissions(target):
+        nb, problem = _read_submission(path)
+        lesson = _lesson_of(nb, path, cells)
+        groups.setdefault((student, lesson if nb is not None or lesson else str(path)), []).append((path, nb, problem))
+    tmp = Path(tempfile.mkdtemp(prefix="alohamora-grade-"))
+    hide = [tmp, target if target.is_dir() else target.parent, course, feedback, json_out, hand_grades, Path.cwd()]
+    queued, pending = [], []
+    try:
+        for (student, _), found in groups.items():
+            pick, rule = choose([(p, nb) for p, nb, _ in found])
+            path, nb, problem = found[pick]
+            lesson = _lesson_of(nb, path, cells)
+            result = Result(student=student, lesson=lesson, file=str(path), data=str(data))
+            for k, (other, _, _) in enumerate(found):
+                if k != pick:
+                    result.notes.append(f"also submitted, not graded: {other} (one submission per student and lesson "
+                                        f"is graded: {rule})")
+            if nb is not None and lesson is None:
+                problem = "not one of the graded lessons (no graded cells of lessons 01-05, no lesson file name)"
+            if lesson is not None:
+                if not cells[lesson]:
+                    _source(lesson, course)  # the course folder has no source of this lesson: say so
+                result.exercises = [Exercise(c["id"], c["points"], manual=c["manual"]) for c in cells[lesson]]
+            results.append(result)
+            if problem:
+                result.reason = problem
+                for e in result.exercises:
+                    e.status, e.reason, e.points = "failed", problem, 0.0
+                result.totals()
+                continue
+            queued.append({"result": asdict(result), "notebook": nbformat.writes(nb),
+                           "source": str(_source(lesson, course)), "cells": cells[lesson],
+                           "workdir": str(tmp / f"{len(queued):05d}"), "cell_timeout": int(cell_timeout),
+                           "notebook_timeout": float(notebook_timeout), "memory": memory,
+                           "data": str(data.path), "hide": [str(h) for h in hide if h is not None],
+                           "hand": {"\t".join(k): list(v) for k, v in hand.items() if k[:2] == (student, lesson)}})
+            pending.append(result)
+        done = _run_jobs(queued, jobs)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    for r, (fields, graded_nb) in zip(pending, done):
+        r.__dict__.update(Result(**{k: v for k, v in fields.items() if k != "exercises"}).__dict__)
+        r.exercises = [Exercise(**e) for e in fields["exercises"]]
+        r.graded_notebook = graded_nb
+    if feedback is not None:
+        _write_feedback(results, Path(feedback))
+    graded = {(r.student, r.lesson) for r in results}
+    unused = sorted({(student, lesson) for student, lesson, _ in hand} - graded)
+    if unused:
+        listed = ", ".join(f"{student} {lesson}" for student, lesson in unused)
+        results.messages.append(f"warning: {hand_grades}: hand grades for {listed} match no submission graded here "
+                                "(a typo in the student's name?); they were not used")
+    if json_out is not None:
+        results.messages.append(write_scores(json_out, results))
+    return results
+
+
+def _run_jobs(queued: list[dict], jobs: int | None) -> list:
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(queued) or 1))
+    if jobs == 1:
+        return [_grade_job(job) for job in queued]
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+        return list(pool.map(_grade_job, queued))
+
+
+# --- feedback ---------------------------------------------------------------------------------------------
+
+def _score_text(e: Exercise) -> str:
+    if e.manual and e.points is None:
+        return f"Score: pending / {e.max_points:.1f} (graded by hand)"
+    return f"Score: {e.points:g} / {e.max_points:.1f}" if e.points != int(e.points or 0) else \
+        f"Score: {e.points:.1f} / {e.max_points:.1f}"
+
+
+def feedback_notebook(r: Result, graded_nb):
+    """The graded notebook with a summary at the top and each exercise's score and reason after its cell."""
+    import copy
+
+    import nbformat
+
+    nb = copy.deepcopy(graded_nb)
+    by_id = {e.id: e for e in r.exercises}
+    cells = []
+    for cell in nb.cells:
+        cells.append(cell)
+        gid = cell.metadata.get("alohamora_test") or cell.metadata.get("nbgrader", {}).get("grade_id")
+        e = by_id.get(gid)
+        if e is not None and (cell.metadata.get("alohamora_test") or e.manual):
+            text = f"**{_score_text(e)}** — {e.status}" + (f": {html.escape(e.reason)}" if e.reason else "")
+            cells.append(nbformat.v4.new_markdown_cell(text))
+    pending = f"; {r.manual_pending:g} points graded by hand pending" if r.manual_pending else ""
+    lines = [f"# Feedback: {html.escape(r.student)}, {r.lesson}",
+             f"**Autograded: {r.auto_points:g} / {r.auto_max:g} points{pending}.**"
+             + (f" The answers graded by hand are not graded yet: pending, not lost." if r.manual_pending else ""),
+             "", "| exercise | score | status |", "|---|---:|---|"]
+    lines += [f"| {e.id} | {_score_text(e).removeprefix('Score: ')} | {e.status} |" for e in r.exercises]
+    if r.reason:
+        lines += ["", f"**Note:** {html.escape(r.reason)}"]
+    lines += [f"- {html.escape(n)}" for n in r.notes]
+    nb.cells = [nbformat.v4.new_markdown_cell("\n".join(lines))] + cells
+    return nb
+
+
+def _write_feedback(results, out: Path) -> None:
+    from nbconvert import HTMLExporter
+
+    exporter = HTMLExporter(template_name="lab")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / MARKER).write_text("made by python -m alohamora_lib assignments grade --feedback\n")
+    for r in results:
+        graded_nb = getattr(r, "graded_notebook", None)
+        if graded_nb is None:
+            continue
+        import nbformat
+
+        body, _ = exporter.from_notebook_node(feedback_notebook(r, nbformat.reads(graded_nb, as_version=4)))
+        dest = out / r.student / f"{r.lesson}.html"
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        part = dest.with_name(f".{dest.name}.part")
+        part.write_text(body, encoding="utf-8")
+        part.replace(dest)
+        r.feedback = str(dest)

@@ -1,0 +1,175 @@
+"""The part of grading that runs inside the sandbox, beside the student's kernel: it decides nothing.
+
+``python -m alohamora_lib.grading_worker WORKDIR CELL_TIMEOUT`` runs ``WORKDIR/run.ipynb`` cell by
+cell in a fresh kernel (the notebook :mod:`alohamora_lib.autograde` prepared: the instructor's
+locked cells, the student's answers). At each test cell it stops and tells the grader, which
+runs the instructor's test in its own process and calls the student's functions through this
+worker: each call's arguments and result cross as :mod:`alohamora_lib.wire` JSON. Nothing the
+notebook does can reach the grader's process, files or verdicts.
+
+Protocol, one JSON object a line (grader → worker on stdin, worker → grader on its stdout):
+``{"ready"}``; per test cell ``{"test": grade_id}``, then any number of ``{"call": name,
+"args": wire}`` → ``{"ok": wire, "library": [...]}`` or ``{"error": [type, message]}``, ended by
+``{"continue": true}``; at the end ``{"done": notebook}``; ``{"died": cell}`` if the kernel died.
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+MIME = "application/x-alohamora+json"
+#: The largest text of one output kept in the graded notebook, and of all outputs together (characters).
+MAX_OUTPUT = 100_000
+MAX_NOTEBOOK = 20_000_000
+CALL_TIMEOUT = 120
+
+# Defined in the kernel before the notebook runs: calls a function of the notebook's namespace on
+# wire-encoded arguments, notes which library functions it called directly, displays the result.
+KERNEL_SETUP = r'''
+def __alohamora_call__(name, payload):
+    import sys as _sys, os as _os
+    from IPython.display import display as _display
+    import alohamora_lib as _lib
+    from alohamora_lib import wire as _wire
+    here = _os.path.dirname(_lib.__file__) + _os.sep
+    called = set()
+
+    def profile(frame, event, arg):
+        if event == "call" and frame.f_code.co_filename.startswith(here):
+            back = frame.f_back
+            if back is not None and not back.f_code.co_filename.startswith(here):
+                module = frame.f_globals.get("__name__", "")
+                if not module.startswith("alohamora_lib.wire"):
+                    called.add(f"{module}.{frame.f_code.co_name}")
+    try:
+        args, kwargs = _wire.decode(payload)
+        func = globals()[name]
+        _sys.setprofile(profile)
+        try:
+            value = func(*args, **kwargs)
+        finally:
+            _sys.setprofile(None)
+        reply = {"ok": _wire.encode(value), "library": sorted(called)}
+    except KeyError:
+        reply = {"error": ["NameError", f"name {name!r} is not defined"]}
+    except BaseException as exc:
+        reply = {"error": [type(exc).__name__, str(exc)[:2000]]}
+    _display({"application/x-alohamora+json": reply}, raw=True)
+'''
+
+
+def _send(channel, message: dict) -> None:
+    channel.write(json.dumps(message) + "\n")
+    channel.flush()
+
+
+def _trim(nb) -> None:
+    """Keep the graded notebook small: long outputs cut, the whole bounded (a runaway print or a huge image)."""
+    total = 0
+    for cell in nb.cells:
+        kept = []
+        for out in cell.get("outputs", []):
+            size = len(json.dumps(out))
+            if total + size > MAX_NOTEBOOK or size > 5 * MAX_OUTPUT and "image/png" not in out.get("data", {}):
+                kept.append({"output_type": "stream", "name": "stdout",
+                             "text": f"[an output of {size:,} characters was left out of the graded copy]\n"})
+                continue
+            if out.get("output_type") == "stream" and len(out.get("text", "")) > MAX_OUTPUT:
+                out["text"] = out["text"][:MAX_OUTPUT] + "\n[... cut]\n"
+            total += size
+            kept.append(out)
+        cell["outputs"] = kept if cell.cell_type == "code" else cell.get("outputs", [])
+        if cell.cell_type != "code":
+            cell.pop("outputs", None)
+
+
+def _run_in_kernel(client, code: str, timeout: float):
+    """Outputs of ``code`` run in the kernel (not stored in the notebook); raises DeadKernelError."""
+    import nbformat
+
+    cell = nbformat.v4.new_code_cell(code)
+    client.timeout = timeout
+    first = client.nb.cells[0] if client.nb.cells else None
+    try:
+        client.execute_cell(cell, 0, store_history=False)
+    finally:  # nbclient stores the executed cell at the index given: put the notebook's own back
+        if first is not None:
+            client.nb.cells[0] = first
+    return cell.outputs
+
+
+def _call(client, request: dict) -> dict:
+    code = f"__alohamora_call__({request['call']!r}, {request['args']!r})"
+    start = time.monotonic()
+    outputs = _run_in_kernel(client, code, CALL_TIMEOUT)
+    for out in outputs:
+        reply = out.get("data", {}).get(MIME)
+        if isinstance(reply, dict):
+            return reply
+    if time.monotonic() - start >= CALL_TIMEOUT - 1:
+        return {"error": ["TimeoutError", f"the function ran longer than {CALL_TIMEOUT} s (an endless loop?)"]}
+    errors = [o for o in outputs if o.get("output_type") == "error"]
+    if errors:
+        return {"error": [errors[-1].get("ename", "Error"), errors[-1].get("evalue", "")]}
+    return {"error": ["RuntimeError", "the function gave no result (it ended its own process?)"]}
+
+
+def main(argv: list[str]) -> int:
+    import nbformat
+    from nbclient import NotebookClient
+    from nbclient.exceptions import DeadKernelError
+
+    workdir, cell_timeout = argv[0], int(argv[1])
+    channel = os.fdopen(os.dup(1), "w", buffering=1)
+    requests = sys.stdin
+    devnull = os.open(os.devnull, os.O_RDWR)
+    os.dup2(devnull, 1)  # nothing but the protocol reaches the grader on this channel
+    nb = nbformat.read(os.path.join(workdir, "run.ipynb"), as_version=4)
+    client = NotebookClient(nb, timeout=cell_timeout, kernel_name="python3", allow_errors=True,
+                            interrupt_on_timeout=True, iopub_timeout=60, record_timing=False,
+                            resources={"metadata": {"path": workdir}})
+    died = None
+    with client.setup_kernel(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL):
+        _run_in_kernel(client, KERNEL_SETUP, cell_timeout)
+        _send(channel, {"ready": True})
+        for index, cell in enumerate(nb.cells):
+            test = cell.metadata.get("alohamora_test")
+            if test:
+                _send(channel, {"test": test})
+                for line in requests:
+                    request = json.loads(line)
+                    if "continue" in request:
+                        break
+                    try:
+                        _send(channel, _call(client, request))
+                    except DeadKernelError:
+                        died = index
+                        _send(channel, {"error": ["DeadKernelError", "the kernel died while running the function"]})
+                if died is not None:
+                    break
+                continue
+            if cell.cell_type != "code":
+                continue
+            start = time.monotonic()
+            client.timeout = cell_timeout
+            try:
+                client.execute_cell(cell, index)
+            except DeadKernelError:
+                died = index
+                break
+            if time.monotonic() - start >= cell_timeout - 0.5:
+                cell.outputs.append(nbformat.v4.new_output(
+                    "error", ename="CellTimeoutError", traceback=[],
+                    evalue=f"stopped: the cell ran longer than the time limit ({cell_timeout} s per cell)"))
+    if died is not None:
+        _send(channel, {"died": died})
+    _trim(nb)
+    _send(channel, {"done": nbformat.writes(nb)})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
