@@ -35,9 +35,15 @@ from pathlib import Path
 
 from .errors import AlohamoraDataError
 
-REPO = Path(__file__).resolve().parent.parent
-NOTEBOOKS = REPO / "notebooks"
-CLASSROOM = REPO / "classroom"
+def _shipped(folder: str, package: str) -> Path:
+    """A folder of the repository (``notebooks``, ``classroom``), or where a plain install put it."""
+    here = Path(__file__).resolve().parent
+    installed = here / package
+    return installed if installed.is_dir() and any(installed.iterdir()) else here.parent / folder
+
+
+NOTEBOOKS = _shipped("notebooks", "lessons")
+CLASSROOM = _shipped("classroom", "classroom")
 #: The lessons with graded exercises; each becomes one nbgrader assignment of the same name.
 LESSONS = ("01-raw-to-physical", "02-aligning-vicon", "03-gyro-integration", "04-accelerometer-tilt",
            "05-complementary-filter")
@@ -149,7 +155,8 @@ def _source(lesson: str, course: Path | None = None) -> Path:
         return path
     path = NOTEBOOKS / f"{lesson}.ipynb"
     if not path.is_file():
-        raise AlohamoraDataError(f"{path}: the lesson's source notebook is missing; run from a clone of the repository")
+        raise AlohamoraDataError(f"{path}: the lesson's source notebook is missing (a broken install? "
+                                 "pip install alohamora_lib again, or run from a clone of the repository)")
     return path
 
 

@@ -54,7 +54,7 @@ def _solutions(source_nb) -> dict:
 
 
 def _exercises(result: Result, cells, run: autograde.Graded, submitted_nb, source_nb, hand: dict,
-               missing: list) -> None:
+               missing: list) -> None:  # noqa: C901  (one rule per outcome, in order)
     """Fill ``result``'s exercises from the outcomes, the answers and the hand grades."""
     answers = {c.metadata.get("nbgrader", {}).get("grade_id"): c.source for c in submitted_nb.cells}
     published = _solutions(source_nb)
@@ -78,7 +78,7 @@ def _exercises(result: Result, cells, run: autograde.Graded, submitted_nb, sourc
             e.reason = f"not run: {run.reason}" if run.reason else "not run"
         else:
             e.status, e.reason, e.points = outcome.status, outcome.reason, outcome.points
-            timed_out = _timed_out(submitted_nb, ex_id)
+            timed_out = _timed_out(run.notebook, ex_id)
             if e.status != "passed" and timed_out:
                 e.reason = timed_out
         if e.status == "passed":

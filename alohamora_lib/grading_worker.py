@@ -42,7 +42,7 @@ def __alohamora_call__(name, payload):
             back = frame.f_back
             if back is not None and not back.f_code.co_filename.startswith(here):
                 module = frame.f_globals.get("__name__", "")
-                if not module.startswith("alohamora_lib.wire"):
+                if not module.startswith("alohamora_lib.wire") and frame.f_code.co_name != "yours_first":
                     called.add(f"{module}.{frame.f_code.co_name}")
     try:
         args, kwargs = _wire.decode(payload)

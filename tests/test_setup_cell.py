@@ -47,3 +47,16 @@ def test_setup_turns_on_colabs_widget_manager_only_on_colab(monkeypatch):
     assert notebook.on_colab()
     notebook.setup()
     assert calls == ["on"]
+
+
+def test_without_a_repository_the_setup_cell_installs_nothing_and_does_not_fail(monkeypatch, capsys):
+    sys.path.insert(0, str(REPO / "tools"))
+    try:
+        import setup_cell
+    finally:
+        sys.path.pop(0)
+    source = setup_cell.cell_source(None)
+    assert "pip" not in source and "http" not in source
+    monkeypatch.setitem(sys.modules, "alohamora_lib.viz.notebook", None)   # the library is missing
+    exec(source, {})
+    assert "alohamora_lib is not installed here" in capsys.readouterr().out

@@ -3,12 +3,14 @@
     python tools/setup_cell.py           # write them
     python tools/setup_cell.py --check   # exit 1 if a notebook or the README is out of date
 
-The setup cell is each notebook's first code cell, tagged ``setup``. Where the library is
-missing (Google Colab, a fresh hub) it installs it with pip from the repository named in
-``pyproject.toml`` (``[project.urls] Repository``); then ``alohamora_lib.viz.notebook.setup()``
-turns on what the front end needs (Colab's widget manager). Re-run after changing the URL
-or adding a notebook. The README's block between ``<!-- open:start -->`` and
-``<!-- open:end -->`` is generated from the same URL.
+The setup cell is each notebook's first code cell, tagged ``setup``. When ``pyproject.toml``
+names the project's public repository (``[project.urls] Repository``), the cell installs the
+library with pip from it where the library is missing (Google Colab, a fresh hub), and the
+README's block between ``<!-- open:start -->`` and ``<!-- open:end -->`` links to Binder and
+Colab at that address. Without it, the cell installs nothing (it says the library is missing)
+and the README block says how to turn the links on. Either way the cell then calls
+``alohamora_lib.viz.notebook.setup()`` (Colab's widget manager). Re-run after setting the URL
+or adding a notebook.
 """
 from __future__ import annotations
 
@@ -24,15 +26,22 @@ README = REPO / "README.md"
 TAG = "setup"
 
 
-def repository() -> str:
-    """The repository's public URL, from ``pyproject.toml``."""
+def repository() -> str | None:
+    """The repository's public URL, from ``pyproject.toml`` (``[project.urls] Repository``), or None."""
     found = re.search(r'^Repository\s*=\s*"([^"]+)"', (REPO / "pyproject.toml").read_text(), re.M)
-    if not found:
-        raise SystemExit('pyproject.toml needs [project.urls] Repository = "https://github.com/OWNER/NAME"')
-    return found.group(1).rstrip("/")
+    return found.group(1).rstrip("/") if found else None
 
 
-def cell_source(url: str) -> str:
+def cell_source(url: str | None) -> str:
+    if url is None:
+        return (
+            "# Setup: start the widgets (the README's quick start installs the library)\n"
+            "try:\n"
+            "    from alohamora_lib.viz.notebook import setup\n"
+            "except ImportError:\n"
+            '    print("alohamora_lib is not installed here: see the quick start in the README")\n'
+            "else:\n"
+            "    setup()")
     return (
         "# Setup: install the library where it is missing (Colab, a fresh hub); start the widgets\n"
         "try:\n"
@@ -61,7 +70,21 @@ def with_setup_cell(nb: dict, url: str) -> dict:
     return nb
 
 
-def render_readme(url: str) -> str:
+NO_LINKS = (
+    "- **Binder and Google Colab**: no links yet — they need the project's public repository. A course that\n"
+    "  publishes its copy on GitHub sets its address in `pyproject.toml` (`[project.urls] Repository =\n"
+    '  "https://github.com/OWNER/NAME"`) and runs `python tools/setup_cell.py`: this list then links\n'
+    "  every lesson to Binder and Colab, and each notebook's first cell installs the library from that\n"
+    "  address where it is missing (until then that cell installs nothing).")
+
+
+def render_readme(url: str | None) -> str:
+    text = README.read_text()
+    pattern = re.compile(r"(<!-- open:start -->\n).*?(<!-- open:end -->)", re.S)
+    if not pattern.search(text):
+        raise SystemExit("README.md has no <!-- open:start --> ... <!-- open:end --> markers")
+    if url is None:
+        return pattern.sub(lambda m: m.group(1) + NO_LINKS + "\n" + m.group(2), text)
     slug = re.sub(r"^https://github\.com/", "", url)
     lessons = sorted(p.name for p in NOTEBOOKS.glob("[0-9][0-9]*-*.ipynb"))
     colab = " · ".join(f"[{name.split('-')[0]}](https://colab.research.google.com/github/{slug}/blob/HEAD/notebooks/{name})"
@@ -74,10 +97,6 @@ def render_readme(url: str) -> str:
         "explorer-dashboard.ipynb)",
         f"- **Google Colab** (one lesson at a time; its first cell installs the library): {colab}",
     ])
-    text = README.read_text()
-    pattern = re.compile(r"(<!-- open:start -->\n).*?(<!-- open:end -->)", re.S)
-    if not pattern.search(text):
-        raise SystemExit("README.md has no <!-- open:start --> ... <!-- open:end --> markers")
     return pattern.sub(lambda m: m.group(1) + block + "\n" + m.group(2), text)
 
 
