@@ -149,7 +149,7 @@ def build_parser() -> argparse.ArgumentParser:
     syn.add_argument("--force", action="store_true", help="write into a non-empty folder not made by synthesize")
     syn.set_defaults(run=_synthesize)
 
-    from .assignments import register as register_assignments  # nbgrader itself is imported only when run
+    from .assignments.cli import register as register_assignments  # nbgrader itself is imported only when run
     register_assignments(sub)
     return parser
 

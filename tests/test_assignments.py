@@ -254,20 +254,20 @@ def test_lms_file_names_give_the_student_and_the_lesson(tmp_path):
     for name in ("alice_01-raw-to-physical", "alice-02-aligning-vicon", "bob_smith_03-gyro-integration", "notes",
                  "lee_48213_991234_04-accelerometer-tilt", "gina_05-complementary-filter-1"):  # Canvas's ids, -1
         (tmp_path / f"{name}.ipynb").write_text("{}")
-    pairs = {p.name: student for student, p in assignments._submissions(tmp_path)}
+    pairs = {p.name: student for student, p in assignments.find_submissions(tmp_path)}
     assert pairs == {"alice_01-raw-to-physical.ipynb": "alice", "alice-02-aligning-vicon.ipynb": "alice",
                      "bob_smith_03-gyro-integration.ipynb": "bob_smith", "notes.ipynb": "notes",
                      "lee_48213_991234_04-accelerometer-tilt.ipynb": "lee",
                      "gina_05-complementary-filter-1.ipynb": "gina"}
-    assert assignments._submissions(tmp_path / "alice_01-raw-to-physical.ipynb")[0][0] == "alice"
-    assert assignments._lesson_in_name("alice_01-raw-to-physical") == "01-raw-to-physical"
+    assert assignments.find_submissions(tmp_path / "alice_01-raw-to-physical.ipynb")[0][0] == "alice"
+    assert assignments.lesson_in_name("alice_01-raw-to-physical") == "01-raw-to-physical"
 
 
 def test_a_solution_calling_the_library_is_flagged():
-    assert assignments._library_call("def slerp(R, t, tk):\n    return align.slerp(R, t, tk)", ["slerp"]) == "align.slerp"
-    assert assignments._library_call("f = REFERENCES['slerp']", ["slerp"]) == "checks.REFERENCES"
-    assert "imports slerp" in assignments._library_call("from alohamora_lib.align import slerp", ["slerp"])
-    assert assignments._library_call("def slerp(R, t, tk):\n    # not align.slerp(R)\n    return R", ["slerp"]) is None
+    assert assignments.library_call("def slerp(R, t, tk):\n    return align.slerp(R, t, tk)", ["slerp"]) == "align.slerp"
+    assert assignments.library_call("f = REFERENCES['slerp']", ["slerp"]) == "checks.REFERENCES"
+    assert "imports slerp" in assignments.library_call("from alohamora_lib.align import slerp", ["slerp"])
+    assert assignments.library_call("def slerp(R, t, tk):\n    # not align.slerp(R)\n    return R", ["slerp"]) is None
 
 
 def test_the_release_runs_under_nbval_with_the_stubs_raising(course, tmp_path):

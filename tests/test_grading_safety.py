@@ -19,7 +19,8 @@ import time
 import nbformat
 import pytest
 
-from alohamora_lib import assignments, checks, sandbox
+from alohamora_lib import assignments, checks
+from alohamora_lib.assignments import sandbox
 from paths import DEFAULT_DATA, REPO
 
 pytest.importorskip("nbgrader", reason="nbgrader not installed: pip install -r requirements.txt")
@@ -122,6 +123,14 @@ STDERR = ("import sys\n"
           "    print('debugging', vals.shape, file=sys.stderr)\n"
           "    scale, bias = params\n"
           "    return 9.81 * (vals[[0, 1, 2]].T.astype(float) * scale + bias)\n")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def default_data():
+    old = os.environ.get("ALOHAMORA_DATA")
+    os.environ["ALOHAMORA_DATA"] = str(DEFAULT_DATA)
+    yield
+    os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)
 
 
 @pytest.fixture(scope="module")

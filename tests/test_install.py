@@ -1,6 +1,7 @@
 """A plain (not editable) install carries what the instructor's commands need: the lessons and the classroom
 files, so ``assignments build`` works away from the repository."""
 import os
+import shutil
 import subprocess
 import sys
 
@@ -13,9 +14,11 @@ pytestmark = pytest.mark.slow
 
 
 def test_a_course_is_built_from_a_plain_install(tmp_path):
-    target = tmp_path / "site"
+    target, copy = tmp_path / "site", tmp_path / "src"   # pip builds in the source folder: a copy of it
+    shutil.copytree(REPO, copy, ignore=shutil.ignore_patterns(".git", ".venv", "build", "*.egg-info", "__pycache__",
+                                                            "course", "artifacts", ".hypothesis"))
     proc = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
-                           "--target", str(target), str(REPO)], capture_output=True, text=True)
+                           "--target", str(target), str(copy)], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (target / "alohamora_lib" / "lessons" / "05-complementary-filter.ipynb").is_file()
     assert (target / "alohamora_lib" / "classroom" / "nbgrader_config.py").is_file()

@@ -1,7 +1,7 @@
 """``assignments grade``: every submission graded in its own sandbox, in parallel, one result per notebook.
 
 For each (student, lesson) one submission is graded, chosen by a stated rule (:func:`choose`);
-the others are named in its notes. Each is run by :mod:`alohamora_lib.autograde` (the
+the others are named in its notes. Each is run by :mod:`.autograde` (the
 student's code in a sandbox, the checks here) in a throw-away folder of its own, ``jobs`` at a
 time, with a time limit per cell, per call of a graded function and per notebook, and a memory
 limit. The feedback page is the graded notebook as HTML (nbconvert), with the score of each
@@ -10,9 +10,7 @@ no submission can reach it.
 """
 from __future__ import annotations
 
-import html
 import os
-import re
 import shutil
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
@@ -20,30 +18,15 @@ from dataclasses import asdict
 from multiprocessing import get_context
 from pathlib import Path
 
+from ..errors import AlohamoraDataError
 from . import autograde, sandbox
-from .assignments import (CELL_TIMEOUT, LESSONS, MARKER, NOTEBOOK_TIMEOUT, Exercise, Graded, Result, _check_out_folder,
-                          _graded_cells, _lesson_of, _library_call, _read_scores, _read_submission, _source,
-                          _submissions, read_hand_grades, write_scores)
-from .errors import AlohamoraDataError
+from .course import CELL_TIMEOUT, LESSONS, NOTEBOOK_TIMEOUT, check_out_folder, graded_cells, require_nbgrader, source_notebook
+from .feedback import write_feedback
+from .scores import Exercise, Graded, Result, read_hand_grades, read_scores, write_scores
+from .submissions import choose, find_submissions, lesson_of, library_call, read_submission
 
 #: Bytes of memory (address space) the sandboxed notebook and its kernel may use.
 MEMORY_LIMIT = 8 * 2**30
-COPY = re.compile(r"-Copy\d+$")
-
-
-def choose(candidates: list[tuple[Path, object]]) -> tuple[int, str]:
-    """Which of one student's submissions of one lesson is graded, and the rule in words.
-
-    ``candidates``: ``(path, notebook or None)``. The rule: a readable notebook before an unreadable
-    one, a file not named like JupyterLab's ``-Copy1`` before a copy, then the latest modified.
-    """
-    def key(i):
-        path, nb = candidates[i]
-        return (nb is not None, not COPY.search(path.stem), path.stat().st_mtime if path.exists() else 0.0, str(path))
-    best = max(range(len(candidates)), key=key)
-    return best, "a readable notebook first, then one not named -Copy1, then the latest modified"
-
-
 def _points(cells) -> dict:
     return {c["id"]: c["points"] for c in cells}
 
@@ -83,7 +66,7 @@ def _exercises(result: Result, cells, run: autograde.Graded, submitted_nb, sourc
                 e.reason = timed_out
         if e.status == "passed":
             calls = list(outcome.library if outcome else [])
-            static = _library_call(answers.get(ex_id, ""), c["writes"])
+            static = library_call(answers.get(ex_id, ""), c["writes"])
             if static and not calls:
                 calls = [static]
             if calls:
@@ -141,30 +124,31 @@ def _grade_job(job: dict) -> tuple[dict, str]:
 
 def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT,
           notebook_timeout: int = NOTEBOOK_TIMEOUT, course=None, hand_grades=None, jobs: int | None = None,
-          memory: int | None = MEMORY_LIMIT) -> Graded:
+          memory: int | None = None) -> Graded:
     """Autograde one submitted notebook or a folder of them; returns one :class:`Result` per (student, lesson).
 
     ``feedback``: a folder for the HTML feedback, ``<student>/<lesson>.html``. ``course``: an instructor's
     course folder whose ``source/`` (points, tests) is graded against, instead of the repository's
     ``notebooks/``. ``hand_grades``: a CSV of hand grades (:func:`read_hand_grades`). ``json_out``: merged
     into a scores file it wrote before. ``jobs``: notebooks graded at once (default: the machine's cores).
-    Time limits in s, ``memory`` in bytes per notebook.
+    Time limits in s, ``memory`` in bytes per notebook (default :data:`MEMORY_LIMIT`; 0: none).
     """
     import nbformat
 
-    from .data import resolve_root
+    from ..data import resolve_root
 
+    require_nbgrader()
     target = Path(target)
     if feedback is not None:
-        _check_out_folder(Path(feedback))
+        check_out_folder(Path(feedback))
     if json_out is not None:
-        _read_scores(Path(json_out))  # refuse a foreign file before grading, not after
+        read_scores(Path(json_out))  # refuse a foreign file before grading, not after
     if course is not None:
         course = Path(course)
         if not (course / "source").is_dir():
             raise AlohamoraDataError(f"{course}: not a course folder (it has no source/); "
                                      "make one with 'assignments build --out'")
-    cells = {lesson: _graded_cells(lesson, course) if course is None or (course / "source" / lesson).is_dir()
+    cells = {lesson: graded_cells(lesson, course) if course is None or (course / "source" / lesson).is_dir()
              else [] for lesson in LESSONS}
     hand = read_hand_grades(hand_grades, cells) if hand_grades is not None else {}
     data = resolve_root(report=False)
@@ -175,9 +159,9 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
             + ("as the user nobody, with the rest of the machine visible" if sandbox.isolation() == "nobody" else
                "with your rights: a notebook could read or change your files") + " (apt-get install bubblewrap)")
     groups: dict = {}
-    for student, path in _submissions(target):
-        nb, problem = _read_submission(path)
-        lesson = _lesson_of(nb, path, cells)
+    for student, path in find_submissions(target):
+        nb, problem = read_submission(path)
+        lesson = lesson_of(nb, path, cells)
         groups.setdefault((student, lesson if nb is not None or lesson else str(path)), []).append((path, nb, problem))
     tmp = Path(tempfile.mkdtemp(prefix="alohamora-grade-"))
     hide = [tmp, target if target.is_dir() else target.parent, course, feedback, json_out, hand_grades, Path.cwd()]
@@ -186,7 +170,7 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
         for (student, _), found in groups.items():
             pick, rule = choose([(p, nb) for p, nb, _ in found])
             path, nb, problem = found[pick]
-            lesson = _lesson_of(nb, path, cells)
+            lesson = lesson_of(nb, path, cells)
             result = Result(student=student, lesson=lesson, file=str(path), data=str(data))
             for k, (other, _, _) in enumerate(found):
                 if k != pick:
@@ -196,7 +180,7 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
                 problem = "not one of the graded lessons (no graded cells of lessons 01-05, no lesson file name)"
             if lesson is not None:
                 if not cells[lesson]:
-                    _source(lesson, course)  # the course folder has no source of this lesson: say so
+                    source_notebook(lesson, course)  # the course folder has no source of this lesson: say so
                 result.exercises = [Exercise(c["id"], c["points"], manual=c["manual"]) for c in cells[lesson]]
             results.append(result)
             if problem:
@@ -206,9 +190,10 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
                 result.totals()
                 continue
             queued.append({"result": asdict(result), "notebook": nbformat.writes(nb),
-                           "source": str(_source(lesson, course)), "cells": cells[lesson],
+                           "source": str(source_notebook(lesson, course)), "cells": cells[lesson],
                            "workdir": str(tmp / f"{len(queued):05d}"), "cell_timeout": int(cell_timeout),
-                           "notebook_timeout": float(notebook_timeout), "memory": memory,
+                           "notebook_timeout": float(notebook_timeout),
+                           "memory": MEMORY_LIMIT if memory is None else memory or None,
                            "data": str(data.path), "hide": [str(h) for h in hide if h is not None],
                            "hand": {"\t".join(k): list(v) for k, v in hand.items() if k[:2] == (student, lesson)}})
             pending.append(result)
@@ -220,7 +205,7 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
         r.exercises = [Exercise(**e) for e in fields["exercises"]]
         r.graded_notebook = graded_nb
     if feedback is not None:
-        _write_feedback(results, Path(feedback))
+        write_feedback(results, Path(feedback))
     graded = {(r.student, r.lesson) for r in results}
     unused = sorted({(student, lesson) for student, lesson, _ in hand} - graded)
     if unused:
@@ -238,62 +223,3 @@ def _run_jobs(queued: list[dict], jobs: int | None) -> list:
         return [_grade_job(job) for job in queued]
     with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
         return list(pool.map(_grade_job, queued))
-
-
-# --- feedback ---------------------------------------------------------------------------------------------
-
-def _score_text(e: Exercise) -> str:
-    if e.manual and e.points is None:
-        return f"Score: pending / {e.max_points:.1f} (graded by hand)"
-    return f"Score: {e.points:g} / {e.max_points:.1f}" if e.points != int(e.points or 0) else \
-        f"Score: {e.points:.1f} / {e.max_points:.1f}"
-
-
-def feedback_notebook(r: Result, graded_nb):
-    """The graded notebook with a summary at the top and each exercise's score and reason after its cell."""
-    import copy
-
-    import nbformat
-
-    nb = copy.deepcopy(graded_nb)
-    by_id = {e.id: e for e in r.exercises}
-    cells = []
-    for cell in nb.cells:
-        cells.append(cell)
-        gid = cell.metadata.get("alohamora_test") or cell.metadata.get("nbgrader", {}).get("grade_id")
-        e = by_id.get(gid)
-        if e is not None and (cell.metadata.get("alohamora_test") or e.manual):
-            text = f"**{_score_text(e)}** — {e.status}" + (f": {html.escape(e.reason)}" if e.reason else "")
-            cells.append(nbformat.v4.new_markdown_cell(text))
-    pending = f"; {r.manual_pending:g} points graded by hand pending" if r.manual_pending else ""
-    lines = [f"# Feedback: {html.escape(r.student)}, {r.lesson}",
-             f"**Autograded: {r.auto_points:g} / {r.auto_max:g} points{pending}.**"
-             + (f" The answers graded by hand are not graded yet: pending, not lost." if r.manual_pending else ""),
-             "", "| exercise | score | status |", "|---|---:|---|"]
-    lines += [f"| {e.id} | {_score_text(e).removeprefix('Score: ')} | {e.status} |" for e in r.exercises]
-    if r.reason:
-        lines += ["", f"**Note:** {html.escape(r.reason)}"]
-    lines += [f"- {html.escape(n)}" for n in r.notes]
-    nb.cells = [nbformat.v4.new_markdown_cell("\n".join(lines))] + cells
-    return nb
-
-
-def _write_feedback(results, out: Path) -> None:
-    from nbconvert import HTMLExporter
-
-    exporter = HTMLExporter(template_name="lab")
-    out.mkdir(parents=True, exist_ok=True)
-    (out / MARKER).write_text("made by python -m alohamora_lib assignments grade --feedback\n")
-    for r in results:
-        graded_nb = getattr(r, "graded_notebook", None)
-        if graded_nb is None:
-            continue
-        import nbformat
-
-        body, _ = exporter.from_notebook_node(feedback_notebook(r, nbformat.reads(graded_nb, as_version=4)))
-        dest = out / r.student / f"{r.lesson}.html"
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        part = dest.with_name(f".{dest.name}.part")
-        part.write_text(body, encoding="utf-8")
-        part.replace(dest)
-        r.feedback = str(dest)

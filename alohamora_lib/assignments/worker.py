@@ -1,10 +1,10 @@
 """The part of grading that runs inside the sandbox, beside the student's kernel: it decides nothing.
 
-``python -m alohamora_lib.grading_worker WORKDIR CELL_TIMEOUT`` runs ``WORKDIR/run.ipynb`` cell by
-cell in a fresh kernel (the notebook :mod:`alohamora_lib.autograde` prepared: the instructor's
+``python -m alohamora_lib.assignments.worker WORKDIR CELL_TIMEOUT`` runs ``WORKDIR/run.ipynb`` cell by
+cell in a fresh kernel (the notebook :mod:`alohamora_lib.assignments.autograde` prepared: the instructor's
 locked cells, the student's answers). At each test cell it stops and tells the grader, which
 runs the instructor's test in its own process and calls the student's functions through this
-worker: each call's arguments and result cross as :mod:`alohamora_lib.wire` JSON. Nothing the
+worker: each call's arguments and result cross as :mod:`alohamora_lib.assignments.wire` JSON. Nothing the
 notebook does can reach the grader's process, files or verdicts.
 
 Protocol, one JSON object a line (grader → worker on stdin, worker → grader on its stdout):
@@ -33,7 +33,7 @@ def __alohamora_call__(name, payload):
     import sys as _sys, os as _os
     from IPython.display import display as _display
     import alohamora_lib as _lib
-    from alohamora_lib import wire as _wire
+    from alohamora_lib.assignments import wire as _wire
     here = _os.path.dirname(_lib.__file__) + _os.sep
     called = set()
 
@@ -42,7 +42,7 @@ def __alohamora_call__(name, payload):
             back = frame.f_back
             if back is not None and not back.f_code.co_filename.startswith(here):
                 module = frame.f_globals.get("__name__", "")
-                if not module.startswith("alohamora_lib.wire") and frame.f_code.co_name != "yours_first":
+                if not module.startswith("alohamora_lib.assignments") and frame.f_code.co_name != "yours_first":
                     called.add(f"{module}.{frame.f_code.co_name}")
     try:
         args, kwargs = _wire.decode(payload)

@@ -1,11 +1,11 @@
 """Autograde one submitted notebook so that its code cannot touch the grade: the checks run here.
 
-The student's notebook runs in a sandbox (:mod:`alohamora_lib.sandbox`) through
-:mod:`alohamora_lib.grading_worker`: the instructor's locked cells (imports, fallbacks) restored
+The student's notebook runs in a sandbox (:mod:`.sandbox`) through
+:mod:`.worker`: the instructor's locked cells (imports, fallbacks) restored
 from the source notebook, the student's answers as written, and at each test cell a pause. There
 the instructor's test — the source notebook's test cell, hidden tests included — runs in *this*
 process, on this process's ``alohamora_lib.checks``, with the student's functions standing in as
-proxies that call into the sandbox and bring back plain values (:mod:`alohamora_lib.wire`). A
+proxies that call into the sandbox and bring back plain values (:mod:`.wire`). A
 notebook that rebinds the checks, edits the installed library, kills its parent, rewrites files
 or forges output changes nothing here: what counts is what its functions return, compared here.
 Points, status and reason per exercise come from this module; the graded notebook (outputs of
@@ -265,7 +265,7 @@ def _captured():
 def _run_test(code: str, session: _Session, call_timeout: float, max_points: float) -> Outcome:
     import warnings
 
-    from . import checks
+    from .. import checks
 
     library: list[str] = []
     names = {n for n in compile(_test_code(code), "<test>", "exec").co_names if n != "checks" and not hasattr(builtins, n)}
@@ -302,7 +302,7 @@ def run(run_nb, tests: dict, points: dict, workdir: Path, *, cell_timeout: int, 
 
     sandbox.prepare_workdir(workdir)
     nbformat.write(run_nb, workdir / "run.ipynb")
-    argv = [sys.executable, "-m", "alohamora_lib.grading_worker", str(workdir), str(int(cell_timeout))]
+    argv = [sys.executable, "-m", "alohamora_lib.assignments.worker", str(workdir), str(int(cell_timeout))]
     env = sandbox.environment(workdir, {"ALOHAMORA_DATA": str(data)} if data else None)
     proc = subprocess.Popen(sandbox.command(argv, workdir, hide=hide, readable=[data] if data else []),
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,

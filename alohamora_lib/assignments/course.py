@@ -1,0 +1,200 @@
+"""The nbgrader course folder: the graded lessons' sources, the student release, the limits.
+
+``python -m alohamora_lib assignments build --out DIR`` makes an nbgrader course folder
+(``source/``, ``release/``, ``gradebook.db``, ``nbgrader_config.py``) from the graded lessons
+and runs nbgrader's own ``generate_assignment`` in it: solutions become
+``raise NotImplementedError()`` stubs, hidden tests are removed, outputs are cleared.
+Building again into such a folder rewrites ``source/`` and ``release/`` of the five lessons
+and keeps ``gradebook.db`` (its students and grades) and the instructor's ``nbgrader_config.py``.
+The lessons and the classroom files come from the repository, or from a plain install's copy.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from ..errors import AlohamoraDataError
+
+def _shipped(folder: str, package: str) -> Path:
+    """A folder of the repository (``notebooks``, ``classroom``), or where a plain install put it."""
+    here = Path(__file__).resolve().parent.parent
+    installed = here / package
+    return installed if installed.is_dir() and any(installed.iterdir()) else here.parent / folder
+
+
+NOTEBOOKS = _shipped("notebooks", "lessons")
+CLASSROOM = _shipped("classroom", "classroom")
+#: The lessons with graded exercises; each becomes one nbgrader assignment of the same name.
+LESSONS = ("01-raw-to-physical", "02-aligning-vicon", "03-gyro-integration", "04-accelerometer-tilt",
+           "05-complementary-filter")
+MARKER = ".alohamora-assignments"
+#: Seconds a single cell may run before nbgrader stops it (a loop), and a whole notebook.
+CELL_TIMEOUT = 120
+NOTEBOOK_TIMEOUT = 600
+
+
+
+# --- the course folder --------------------------------------------------------------------------------------
+
+def _nbgrader_env(data: Path | None = None) -> dict:
+    """The environment for nbgrader's subprocesses: this interpreter's scripts first (nbgrader calls alembic),
+    and ``$ALOHAMORA_DATA`` as an absolute path when the data came from it (the kernels run elsewhere)."""
+    from ..data import ENV_VAR
+
+    env = dict(os.environ)
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env.setdefault("MPLBACKEND", "Agg")
+    if data is not None and env.get(ENV_VAR):
+        env[ENV_VAR] = str(Path(data).resolve())
+    return env
+
+
+def require_nbgrader() -> None:
+    import importlib.util
+
+    if importlib.util.find_spec("nbgrader") is None:
+        raise AlohamoraDataError("nbgrader is not installed: pip install 'alohamora_lib[classroom]' "
+                                 "(or pip install -r requirements.txt)")
+
+
+def _nbgrader(course: Path, *args: str, timeout: float, data: Path | None = None) -> subprocess.CompletedProcess:
+    """Run ``python -m nbgrader ARGS`` in the course folder; a run past ``timeout`` s is stopped, not raised."""
+    try:
+        return subprocess.run([sys.executable, "-m", "nbgrader", *args], cwd=course, env=_nbgrader_env(data),
+                              capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as exc:
+        out = exc.stdout.decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+        err = exc.stderr.decode() if isinstance(exc.stderr, bytes) else (exc.stderr or "")
+        return subprocess.CompletedProcess(exc.cmd, -9, out, err + f"\nstopped after {timeout:.0f} s")
+
+
+def source_notebook(lesson: str, course: Path | None = None) -> Path:
+    """The lesson's source notebook: the repository's ``notebooks/``, or ``course/source/<lesson>/``."""
+    if course is not None:
+        path = Path(course) / "source" / lesson / f"{lesson}.ipynb"
+        if not path.is_file():
+            raise AlohamoraDataError(f"{path}: missing: the course folder has no source notebook of {lesson}")
+        return path
+    path = NOTEBOOKS / f"{lesson}.ipynb"
+    if not path.is_file():
+        raise AlohamoraDataError(f"{path}: the lesson's source notebook is missing (a broken install? "
+                                 "pip install alohamora_lib again, or run from a clone of the repository)")
+    return path
+
+
+def _config(cell_timeout: int, text: str | None = None) -> str:
+    """``classroom/nbgrader_config.py`` (or ``text``) with its one ``c.Execute.timeout`` line set to ``cell_timeout`` s."""
+    text = (CLASSROOM / "nbgrader_config.py").read_text() if text is None else text
+    line = f"c.Execute.timeout = {int(cell_timeout)}"
+    new, n = re.subn(r"(?m)^c\.Execute\.timeout\s*=.*$", line, text)
+    return new if n else text.rstrip("\n") + f"\n{line}\n"
+
+
+def make_course(course: Path, lessons=LESSONS, cell_timeout: int | None = CELL_TIMEOUT, source: Path | None = None,
+                config: bool = True) -> None:
+    """Write an nbgrader course folder: ``nbgrader_config.py`` (if ``config``) and ``source/<lesson>/<lesson>.ipynb``
+    from the repository's notebooks or from the course folder ``source``."""
+    import nbformat
+
+    course.mkdir(parents=True, exist_ok=True)
+    if config:
+        (course / "nbgrader_config.py").write_text(_config(CELL_TIMEOUT if cell_timeout is None else cell_timeout))
+    for lesson in lessons:
+        nb = nbformat.read(source_notebook(lesson, source), as_version=4)
+        for cell in nb.cells:
+            if cell.cell_type == "code":
+                cell.outputs, cell.execution_count = [], None
+        (course / "source" / lesson).mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, course / "source" / lesson / f"{lesson}.ipynb")
+
+
+def _generate(course: Path) -> None:
+    proc = _nbgrader(course, "generate_assignment", "*", "--force", "--create", timeout=NOTEBOOK_TIMEOUT)
+    if proc.returncode != 0 or "[GenerateAssignmentApp | ERROR]" in proc.stderr:
+        errors = [line for line in proc.stderr.splitlines() if "ERROR" in line or "Error" in line]
+        raise AlohamoraDataError(f"{course}: nbgrader generate_assignment failed: {' / '.join(errors[-3:])}")
+
+
+def check_out_folder(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise AlohamoraDataError(f"{out}: exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).exists():
+        raise AlohamoraDataError(f"{out}: not empty and not made by 'assignments'; choose a new folder")
+
+
+def _students(gradebook: Path) -> int:
+    from nbgrader.api import Gradebook
+
+    with Gradebook(f"sqlite:///{gradebook}") as gb:
+        return len(gb.students)
+
+
+def build(out, cell_timeout: int | None = None, messages: list | None = None) -> Path:
+    """Build the course folder ``out`` and its student release ``out/release/<lesson>/``; returns ``out/release``.
+
+    Refuses a non-empty folder that an earlier build did not create. A rebuild rewrites ``source/`` and
+    ``release/`` of the lessons and keeps ``gradebook.db`` and ``nbgrader_config.py`` (``cell_timeout``, s,
+    when given, updates only its ``c.Execute.timeout`` line); what was kept is appended to ``messages``.
+    """
+    require_nbgrader()
+    out = Path(out)
+    check_out_folder(out)
+    messages = [] if messages is None else messages
+    config = out / "nbgrader_config.py"
+    if config.is_file():
+        if cell_timeout is not None:
+            config.write_text(_config(cell_timeout, config.read_text()))
+        messages.append(f"kept {config} (your edits)" + (f"; set its c.Execute.timeout = {cell_timeout}"
+                                                          if cell_timeout is not None else ""))
+    if (out / "gradebook.db").is_file():
+        messages.append(f"kept {out / 'gradebook.db'} ({_students(out / 'gradebook.db')} students, their grades)")
+    for lesson in LESSONS:
+        for part in ("source", "release"):
+            shutil.rmtree(out / part / lesson, ignore_errors=True)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / MARKER).write_text("made by python -m alohamora_lib assignments build; safe to rebuild\n")
+    make_course(out, cell_timeout=cell_timeout, config=not config.is_file())
+    _generate(out)
+    readme = (CLASSROOM / "README-students.md").read_text()
+    for lesson in LESSONS:
+        _check_release(out / "release" / lesson / f"{lesson}.ipynb")
+        (out / "release" / lesson / "README.md").write_text(readme)
+    (out / "release" / "README.md").write_text(readme)
+    return out / "release"
+
+
+def _check_release(path: Path) -> None:
+    """The release must hold no solution, no hidden test and no output."""
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    for cell in nb.cells:
+        for marker in ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS"):
+            if marker in cell.source:
+                raise AlohamoraDataError(f"{path}: the release still holds '{marker}'")
+        if cell.cell_type == "code" and cell.outputs:
+            raise AlohamoraDataError(f"{path}: the release holds outputs")
+
+
+
+def graded_cells(lesson: str, source: Path | None = None) -> list[dict]:
+    """The source notebook's graded cells in notebook order: ``{"id", "points", "manual", "writes"}``
+    (``writes``: the functions its solution cell defines, for a test cell)."""
+    import nbformat
+
+    nb = nbformat.read(source_notebook(lesson, source), as_version=4)
+    solutions = {c.metadata["nbgrader"].get("grade_id"): c.source for c in nb.cells if "nbgrader" in c.metadata}
+    cells = []
+    for cell in nb.cells:
+        meta = cell.metadata.get("nbgrader", {})
+        if meta.get("grade"):
+            ex = solutions.get(meta["grade_id"].replace("test-", "ex-", 1), "") if not meta.get("solution") else ""
+            cells.append({"id": meta["grade_id"], "points": float(meta.get("points", 0)),
+                          "manual": bool(meta.get("solution")), "writes": re.findall(r"(?m)^def (\w+)", ex)})
+    return cells
+
+
