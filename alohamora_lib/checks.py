@@ -24,7 +24,7 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from . import (DEFAULT_TAU, GRAVITY, align, alpha_for, complementary, convert, find_datasets, integrate_gyro,
+from . import (COURSE_TAU, GRAVITY, align, alpha_for, complementary, convert, find_datasets, integrate_gyro,
                load_dataset, prepare, resolve_root, tilt_from_gravity, time_constant)
 from .rotations import euler_zyx, from_euler_zyx, up_in_body
 
@@ -610,10 +610,11 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         h = up_in_body(p.truth[0])[0]
         ups = [h]
         for k in range(1, n):
-            alpha = alpha_for(DEFAULT_TAU, t[k] - t[k - 1])  # the library's weight of this step
+            alpha = alpha_for(COURSE_TAU, t[k] - t[k - 1])  # the library's weight of this step
             h = np.asarray(_call(name, case, func, h, gyro_only[k - 1].inv() * gyro_only[k], accel[k], alpha), float)
             ups.append(h / np.linalg.norm(h))
-        expected = up_in_body(complementary(t, gyro, accel, tau=DEFAULT_TAU, gate=None, initial=p.truth[0]))
+        expected = up_in_body(complementary(t, gyro, accel, tau=COURSE_TAU, bias=None, gate=None,
+                                                   initial=p.truth[0]))
         _compare(name, case, np.array(ups), expected, atol=1e-6,
                  hint="the one-step cases pass but the loop does not: carry h from step to step unchanged")
         cases.append(case)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import warnings
 from pathlib import Path
@@ -10,14 +11,18 @@ import numpy as np
 from tqdm import tqdm
 
 from .errors import AlohamoraDataError, DataRootWarning, printable
-from .estimators import DEFAULT_ALPHA, DEFAULT_TAU
+from .estimators import COURSE_ALPHA, COURSE_TAU, DEFAULT_TAU
 from .repair import REPAIRED_ALPHA
+
+#: What ``estimate`` says of each bias mode.
+BIAS_WORDS = {"learn": "learnt while running (in motion and at rest)", "rest": "learnt at rest only",
+              "none": "as given"}
 
 
 def _estimate(args) -> None:
     from .data import load_dataset
     from .files import check_output_file, write_atomic
-    from .pipeline import run_estimators
+    from .pipeline import filter_settings, run_estimators
     from .preparation import prepare
 
     out = Path(args.out)
@@ -27,10 +32,18 @@ def _estimate(args) -> None:
     else:
         outside_data(out, args.data)
         prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
-        alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else DEFAULT_ALPHA)
+        alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else COURSE_ALPHA)
         truth_key = "vicon"
-    estimates = run_estimators(prep, "all", alpha=None if args.tau is not None else alpha, tau=args.tau)
-    arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()}}
+    alpha = None if args.tau is not None else alpha
+    bias = False if args.bias is None else (None if args.bias == "none" else args.bias)
+    params = {} if bias is False else {name: {"bias": bias} for name in ("complementary", "complementary_offline")}
+    settings = filter_settings(prep, tau=args.tau, alpha=alpha, bias=bias)
+    say(f"complementary filter: tau {settings['tau']:g} s, gyro bias: {BIAS_WORDS[settings['bias']]}, acceleration "
+        f"gate {settings['gate']:g} g" + (" (the course rig's tuning; --tau, --bias to choose)" if prep.number is not None
+                                         else " (the defaults for any IMU; --tau, --bias to choose)"))
+    estimates = run_estimators(prep, "all", alpha=alpha, tau=args.tau, params=params)
+    arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()},
+              "settings": np.array(json.dumps(settings))}
     if prep.truth is not None:
         arrays[truth_key] = prep.truth.as_quat()
     write_atomic(out, lambda fh: np.savez(fh, **arrays), exclusive=not args.force)
@@ -126,9 +139,13 @@ def build_parser() -> argparse.ArgumentParser:
                      help="--recording: -1 for an accelerometer that reads -1 g on z face up (iOS CoreMotion)")
     weight = est.add_mutually_exclusive_group()
     weight.add_argument("--alpha", type=_alpha, default=None,
-                        help=f"gyro weight at 100 Hz (default {DEFAULT_ALPHA}; {REPAIRED_ALPHA} with --repair)")
+                        help=f"gyro weight at 100 Hz (default {COURSE_ALPHA}; {REPAIRED_ALPHA} with --repair)")
     weight.add_argument("--tau", type=_tau, default=None,
-                        help=f"time constant, s, the same filter at any rate (default {DEFAULT_TAU} s)")
+                        help=f"time constant, s, the same filter at any rate (default: {DEFAULT_TAU} s for a "
+                             f"--recording, the rig's {COURSE_TAU} s for a --set)")
+    est.add_argument("--bias", choices=["learn", "rest", "none"], default=None,
+                     help="the gyro bias: learnt while running (the default for a --recording), learnt at rest "
+                          "only, or none (the default for a --set: its bias is taken at the start)")
     est.add_argument("--repair", action="store_true",
                      help="repair the inputs first: gyro dropouts, gyro scale, clock offset, Vicon glitches")
     est.add_argument("--force", action="store_true", help="overwrite an existing output file")
@@ -137,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("report", help="every method on every set: Euler figures and error tables")
     rep.add_argument("--data", help=data_help)
     rep.add_argument("--out", required=True, help="output folder")
-    rep.add_argument("--alpha", type=_alpha, default=DEFAULT_ALPHA, help=f"gyro weight (default {DEFAULT_ALPHA})")
+    rep.add_argument("--alpha", type=_alpha, default=COURSE_ALPHA, help=f"gyro weight (default {COURSE_ALPHA})")
     rep.add_argument("--force", action="store_true", help="write into a non-empty folder not made by report")
     rep.add_argument("--sets", type=int, nargs="+", metavar="N", help="only these sets (default: all found)")
     rep.add_argument("--no-animation", action="store_true", help="skip the rotplot animations (the slow part)")

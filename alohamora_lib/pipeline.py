@@ -6,10 +6,11 @@ from scipy.spatial.transform import Rotation
 
 from . import metrics
 from .data import Prepared
-from .estimators import ESTIMATORS, METHODS, estimator, tilt_from_gravity
+from .estimators import (COURSE_TAU, DEFAULT_BIAS, DEFAULT_GATE, DEFAULT_TAU, ESTIMATORS, METHODS, estimator,
+                         tilt_from_gravity, time_constant)
 from .rotations import euler_zyx
 
-__all__ = ["METHODS", "euler_degrees", "initial_attitude", "run_estimators", "score"]
+__all__ = ["METHODS", "euler_degrees", "filter_settings", "initial_attitude", "run_estimators", "score"]
 
 
 def initial_attitude(prep: Prepared) -> Rotation:
@@ -34,7 +35,10 @@ def run_estimators(prep: Prepared, names=METHODS, *, tau: float | None = None, a
         ``{name: {keyword: value}}``: more options per estimator.
 
     Returns ``{name: Rotation of length len(prep)}``. Samples that ``prep.gyro_valid`` marks as
-    a gyro fault are coasted through; the accelerometer's yaw is the start's.
+    a gyro fault are coasted through; the accelerometer's yaw is the start's. A course set
+    (``prep.number`` given) runs on the course rig's tuning — ``COURSE_TAU`` unless ``tau`` or
+    ``alpha`` says otherwise, the gyro bias as prepared (``bias=None``); any other recording on
+    the estimators' own defaults, for a modern IMU.
     """
     names = list(ESTIMATORS) if names == "all" else list(names)
     start = initial_attitude(prep)
@@ -44,10 +48,30 @@ def run_estimators(prep: Prepared, names=METHODS, *, tau: float | None = None, a
         est = estimator(name)
         options = dict((params or {}).get(name, {}))
         if est.time_constant:
-            options.setdefault("tau", tau)
+            course_tau = COURSE_TAU if prep.number is not None and tau is None and alpha is None else None
+            options.setdefault("tau", tau if course_tau is None else course_tau)
             options.setdefault("alpha", alpha)
+        if est.learns_bias and prep.number is not None:
+            options.setdefault("bias", None)
         out[name] = est.run(prep.t, prep.gyro, prep.accel, initial=start, valid=valid, **options)
     return out
+
+
+def filter_settings(prep: Prepared, *, tau: float | None = None, alpha: float | None = None,
+                    bias: str | None | bool = False) -> dict:
+    """What :func:`run_estimators` gives the complementary filter on ``prep``: ``{"tau", "bias", "gate"}``.
+
+    ``bias=False`` means "not stated" (the default for ``prep``); ``bias`` is then the mode used,
+    ``"none"`` for None.
+    """
+    course = prep.number is not None
+    if tau is None and alpha is None:
+        tau = COURSE_TAU if course else DEFAULT_TAU
+    elif alpha is not None:
+        tau = time_constant(alpha)
+    if bias is False:
+        bias = None if course else DEFAULT_BIAS
+    return {"tau": float(tau), "bias": "none" if bias is None else str(bias), "gate": DEFAULT_GATE}
 
 
 def score(prep: Prepared, estimates: dict[str, Rotation]) -> dict[str, dict[str, float]]:

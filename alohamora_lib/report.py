@@ -12,7 +12,7 @@ from .align import MAX_GAP
 from .data import find_datasets, load_dataset, resolve_root
 from .errors import AlohamoraDataError
 from .files import claimed_folder, write_atomic, write_text
-from .estimators import DEFAULT_ALPHA, ESTIMATORS, METHODS
+from .estimators import COURSE_ALPHA, ESTIMATORS, METHODS
 from .pipeline import euler_degrees, run_estimators, score
 from .preparation import prepare
 
@@ -74,7 +74,7 @@ def markdown_table(results: dict, alpha: float, not_scored: dict | None = None, 
     return "\n".join(lines) + "\n"
 
 
-def make_report(out, root=None, alpha: float = DEFAULT_ALPHA, force: bool = False, progress: bool = True,
+def make_report(out, root=None, alpha: float = COURSE_ALPHA, force: bool = False, progress: bool = True,
                 animation: bool = True, numbers=None) -> dict:
     """Write ``setN-euler.png`` for every set and ``errors.md`` / ``errors.json`` for the training sets.
 

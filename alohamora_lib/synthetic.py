@@ -207,6 +207,8 @@ CHEAP_IMU = {"gyro_noise": 2e-3, "gyro_bias": 0.02, "bias_drift": 0.01, "scale_e
 #: A calibrated modern MEMS IMU (a phone, a flight controller): a seconds-long best time constant.
 GOOD_IMU = {"gyro_noise": 1e-4, "gyro_bias": 0.002, "bias_drift": 0.001, "scale_error": (0.002, -0.002, 0.001),
             "accel_noise": 1.5e-3}
+#: A consumer-grade MEMS IMU: 7 times :data:`GOOD_IMU`'s gyro noise, bias and bias instability.
+CONSUMER_IMU = {**GOOD_IMU, "gyro_noise": 7e-4, "gyro_bias": 0.014, "bias_drift": 0.007, "accel_noise": 3e-3}
 
 
 def _flips(rng, duration, rest, count):
@@ -225,18 +227,21 @@ def _flip_angle(t, centres, widths):
 def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEFAULT_SEED, sensor: dict | None = None,
                  gyro_range: float = np.radians(2000.0), accel_range: float = 16 * GRAVITY, flips: int = 3,
                  bursts: int = 8, burst_peak: float = 10 * GRAVITY, shake: float = 0.15 * GRAVITY,
-                 jitter: float = 0.01) -> "Prepared":
+                 jitter: float = 0.01, pauses: int = 0, pause: float = 4.0) -> "Prepared":
     """A recording of any MEMS IMU at any rate: the same motion for the same ``seed``, whatever ``rate``.
 
     The motion: a rest of 3 s, then tumbling (roll ±40°, pitch ±30°, yaw ±120°, 0.1-1.5 Hz),
     ``flips`` fast 360° roll flips (peaks of 20-27 rad/s), the hand's shaking (linear
     acceleration of up to about ``shake`` m/s², 0.5-3 Hz: what no gate can remove) and
-    ``bursts`` short half-sine bursts of linear acceleration up to ``burst_peak`` (m/s²,
+    ``bursts`` short bursts of linear acceleration up to ``burst_peak`` (m/s², a push and
+    the stop after it, one full sine period: the body ends at rest, as a hand does;
     0.05-0.25 s each). The
     sensor (:data:`CHEAP_IMU` by default, or :data:`GOOD_IMU`): white noise given as a
     density (so the per-sample noise grows with the rate, as in a real sensor), a gyro bias
     that drifts slowly, a gyro scale error, and clipping at ``gyro_range`` (rad/s) and
-    ``accel_range`` (m/s²). Timestamps jitter by ``jitter`` of the period.
+    ``accel_range`` (m/s²). Timestamps jitter by ``jitter`` of the period. ``pauses``
+    rests of ``pause`` s each (the board put down: no motion, no linear acceleration, no
+    flip) are spread evenly over the motion, as in a recording that starts and stops.
 
     Returns
     -------
@@ -255,6 +260,9 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     phase = motion.uniform(0, 2 * np.pi, size=(3, 3))
     amp = np.radians([[25, 10, 5], [18, 8, 4], [80, 30, 10]])
     centres, widths = _flips(motion, duration, rest, flips)
+    stops = rest + (np.arange(pauses) + 1) * (duration - rest) / (pauses + 1)
+    clear = np.all(np.abs(centres[:, None] - stops[None, :]) > pause / 2 + 1.5, axis=1) if pauses else True
+    centres, widths = centres[clear], widths[clear]
     b_at = np.sort(motion.uniform(rest + 1.0, duration - 0.5, bursts))
     b_len = motion.uniform(0.05, 0.25, bursts)
     b_dir = motion.normal(size=(bursts, 3))
@@ -265,9 +273,17 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     drift_f = motion.uniform(0.005, 0.02, 3)
     bias0 = motion.normal(0, sensor["gyro_bias"], 3)
 
+    def moving(tt):
+        """1 while the board moves, 0 while it rests (the start and the pauses), smooth between."""
+        env = _envelope(tt, rest, ramp=2.0)
+        for c in stops:
+            env = env * (1.0 - _envelope(tt, c - pause / 2 - 1.0, ramp=1.0) * (1.0 - _envelope(tt, c + pause / 2,
+                                                                                                ramp=1.0)))
+        return env
+
     def attitude(tt):
         tt = np.asarray(tt, float)
-        env = _envelope(tt, rest, ramp=2.0)[..., None]
+        env = moving(tt)[..., None]
         ang = env * np.sum(amp * (np.sin(2 * np.pi * freq * tt[..., None, None] + phase) - np.sin(phase)), axis=-1)
         return from_euler_zyx(ang[..., 0] + _flip_angle(tt, centres, widths), ang[..., 1], ang[..., 2])
 
@@ -284,11 +300,11 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     gyro = body_rate * (1 + np.asarray(sensor["scale_error"])) + bias
     gyro += noise.normal(0, sensor["gyro_noise"] * np.sqrt(rate), gyro.shape)
     gyro = np.clip(gyro, -gyro_range, gyro_range)
-    lin = _envelope(t, rest, ramp=2.0)[:, None] * np.sum(s_amp * np.sin(2 * np.pi * s_freq * t[:, None, None]
+    lin = moving(t)[:, None] * np.sum(s_amp * np.sin(2 * np.pi * s_freq * t[:, None, None]
                                                                          + s_phase), axis=-1)
     for c, w, d in zip(b_at, b_len, b_dir):
         x = (t - c) / w
-        lin += np.where((x >= 0) & (x <= 1), np.sin(np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
+        lin += moving(c) * np.where((x >= 0) & (x <= 1), np.sin(2 * np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
     accel = truth.inv().apply(lin + [0.0, 0.0, GRAVITY])
     accel += noise.normal(0, sensor["accel_noise"] * np.sqrt(rate), accel.shape)
     accel = np.clip(accel, -accel_range, accel_range)

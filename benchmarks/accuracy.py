@@ -15,7 +15,7 @@ import argparse
 
 import numpy as np
 
-from alohamora_lib import DEFAULT_ALPHA, ESTIMATORS, metrics
+from alohamora_lib import COURSE_ALPHA, ESTIMATORS, metrics
 from alohamora_lib.estimators import complementary_from_gyro, integrate_gyro, time_constant
 from alohamora_lib.pipeline import initial_attitude, run_estimators
 from alohamora_lib.repair import REPAIRED_ALPHA, fit_gyro_scale
@@ -81,7 +81,7 @@ def main():
     parser.add_argument("--peers", action="store_true", help="also the peer libraries, on the same inputs")
     args = parser.parse_args()
     raw = training_sets(args.data)
-    table(raw, DEFAULT_ALPHA, "Inputs as they come")
+    table(raw, COURSE_ALPHA, "Inputs as they come")
     if args.sweep:
         sweep(raw, "Inputs as they come")
     if args.repair:

@@ -50,7 +50,7 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import DEFAULT_ALPHA, GRAVITY as G, complementary, madgwick, mahony, metrics
+from alohamora_lib import COURSE_ALPHA, GRAVITY as G, complementary, madgwick, mahony, metrics
 from alohamora_lib.repair import REPAIRED_ALPHA
 from alohamora_lib.pipeline import initial_attitude
 import common
@@ -92,15 +92,16 @@ def _need(package: str):
 
 # --- ours ------------------------------------------------------------------------------------
 
-ALPHA = {"value": DEFAULT_ALPHA}  # REPAIRED_ALPHA with --repair
+ALPHA = {"value": COURSE_ALPHA}  # REPAIRED_ALPHA with --repair
 
 
 def ours_complementary(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], initial=start, valid=prep.gyro_valid)
+    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], bias=None, initial=start,
+                         valid=prep.gyro_valid)
 
 
 def ours_complementary_offline(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], initial=start,
+    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], bias=None, initial=start,
                          valid=prep.gyro_valid, offline=True)
 
 

@@ -6,7 +6,7 @@ The motion and sensor are :func:`alohamora_lib.synthetic.simulate_imu`'s (a chea
 uncalibrated MEMS IMU with a ±2000 deg/s gyro, roll flips past 20 rad/s, bursts of linear
 acceleration up to 10 g, a drifting bias); the noise is a density, so faster sampling
 means noisier samples, as in a real sensor. Every filter starts from the true attitude.
-Columns: mean tilt error (deg) of the default filter (``tau = DEFAULT_TAU`` at every rate),
+Columns: mean tilt error (deg) of the default filter (``tau = COURSE_TAU`` at every rate),
 of the old per-sample weight (alpha = 0.96 at every rate: tau = 0.96 dt / 0.04, which is
 the default only at 100 Hz), of the default without its acceleration gate, of gyro
 integration and of accelerometer tilt. Then: which tau is best for the cheap and for a
@@ -17,7 +17,7 @@ import warnings
 
 import numpy as np
 
-from alohamora_lib import DEFAULT_TAU, accel_tilt, complementary, integrate_gyro, metrics, time_constant
+from alohamora_lib import COURSE_TAU, accel_tilt, complementary, integrate_gyro, metrics, time_constant
 from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
 
 RATES = (50, 100, 200, 400, 1000)
@@ -54,7 +54,7 @@ def main():
                     for rec in (simulate_imu(rate, args.duration, seed=s) for s in seeds)]
             table[rate] = {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
     names = list(table[RATES[0]])
-    print(f"Mean tilt error (deg), {args.seeds} motions of {args.duration:g} s, default tau = {DEFAULT_TAU} s")
+    print(f"Mean tilt error (deg), {args.seeds} motions of {args.duration:g} s, default tau = {COURSE_TAU} s")
     print(f"{'rate Hz':>8}" + "".join(f"{n:>19}" for n in names))
     for rate, row in table.items():
         print(f"{rate:>8}" + "".join(f"{row[n]:>19.3f}" for n in names))

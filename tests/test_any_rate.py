@@ -4,7 +4,7 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import (DEFAULT_ALPHA, DEFAULT_TAU, ESTIMATORS, AlohamoraDataError, alpha_for, complementary,
+from alohamora_lib import (COURSE_ALPHA, COURSE_TAU, ESTIMATORS, AlohamoraDataError, alpha_for, complementary,
                            metrics, rest_mask, online_gyro_bias, gyro_bias_at_rest, time_constant)
 from alohamora_lib.errors import ImplausibleDataWarning
 from alohamora_lib.estimators.common import linear_recursion
@@ -23,10 +23,10 @@ def test_the_linear_recursion_equals_its_loop_for_any_weights():
 
 def test_alpha_is_the_100_hz_equivalent_of_tau_and_giving_both_is_an_error():
     rec = simulate_imu(100, 8, seed=1)
-    by_alpha = complementary(rec.t, rec.gyro, rec.accel, alpha=DEFAULT_ALPHA, initial=rec.truth[0])
-    by_tau = complementary(rec.t, rec.gyro, rec.accel, tau=time_constant(DEFAULT_ALPHA), initial=rec.truth[0])
+    by_alpha = complementary(rec.t, rec.gyro, rec.accel, alpha=COURSE_ALPHA, initial=rec.truth[0])
+    by_tau = complementary(rec.t, rec.gyro, rec.accel, tau=time_constant(COURSE_ALPHA), initial=rec.truth[0])
     assert metrics.rotation_error(by_alpha, by_tau).max() < 1e-9
-    assert DEFAULT_TAU == pytest.approx(0.24) and alpha_for(DEFAULT_TAU) == pytest.approx(DEFAULT_ALPHA)
+    assert COURSE_TAU == pytest.approx(0.24) and alpha_for(COURSE_TAU) == pytest.approx(COURSE_ALPHA)
     with pytest.raises(AlohamoraDataError, match="not both"):
         complementary(rec.t, rec.gyro, rec.accel, tau=0.5, alpha=0.9)
     with pytest.raises(AlohamoraDataError, match="tau"):
@@ -41,7 +41,7 @@ def test_one_tau_means_the_same_filter_at_every_rate_where_one_alpha_does_not():
         dt = float(np.median(np.diff(rec.t)))
         errors[rate] = [metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], **kw),
                                            rec.truth).mean()
-                        for kw in ({}, {"tau": time_constant(DEFAULT_ALPHA, dt)})]
+                        for kw in ({}, {"tau": time_constant(COURSE_ALPHA, dt)})]
     assert errors[400][0] == pytest.approx(errors[50][0], rel=0.1)
     assert errors[50][1] > 1.05 * errors[50][0] and errors[400][1] > 1.05 * errors[400][0]
 

@@ -4,7 +4,7 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import DEFAULT_ALPHA, DataRepairWarning, data, metrics, prepare
+from alohamora_lib import COURSE_ALPHA, DataRepairWarning, data, metrics, prepare
 from alohamora_lib.pipeline import run_estimators
 
 TRAINING = [1, 2, 3, 4, 5, 6]
@@ -39,7 +39,7 @@ def test_set_6_has_129_nan_vicon_frames_dropped_loudly(course_root):
 def test_complementary_beats_gyro_and_accel_on_every_training_set(prepared, number):
     prep = prepared[number]
     errors = {m: metrics.tilt_error(e, prep.truth, prep.in_gap).mean()
-              for m, e in run_estimators(prep, alpha=DEFAULT_ALPHA).items()}
+              for m, e in run_estimators(prep, alpha=COURSE_ALPHA).items()}
     assert errors["complementary"] < min(errors["gyro"], errors["accel"]), errors
     assert errors["complementary"] < 2.0, errors
 

@@ -97,7 +97,7 @@ def test_time_constant_and_alpha_are_inverse():
     assert filters.time_constant(0.99, 0.01) == pytest.approx(0.99)
     assert filters.alpha_for(filters.time_constant(0.96)) == pytest.approx(0.96)
     assert filters.time_constant(1.0) == np.inf
-    assert 0 < filters.DEFAULT_ALPHA < 1
+    assert 0 < filters.COURSE_ALPHA < 1
 
 
 @pytest.mark.parametrize("alpha", [-0.1, 1.5])

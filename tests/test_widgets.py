@@ -3,7 +3,7 @@ import matplotlib
 import numpy as np
 import pytest
 
-from alohamora_lib import DEFAULT_ALPHA, time_constant
+from alohamora_lib import COURSE_ALPHA, time_constant
 
 
 @pytest.fixture(scope="module")
@@ -38,13 +38,13 @@ def test_it_opens_on_the_set_without_gimbal_lock(explorer):
 
 
 def test_the_default_alpha_is_on_the_slider_and_tau_moves_with_alpha(explorer):
-    assert explorer.alpha_slider.value == DEFAULT_ALPHA and explorer.alpha_slider.label == f"{DEFAULT_ALPHA:.3f}"
-    assert explorer.tau_slider.value == pytest.approx(time_constant(DEFAULT_ALPHA, 0.01))
+    assert explorer.alpha_slider.value == COURSE_ALPHA and explorer.alpha_slider.label == f"{COURSE_ALPHA:.3f}"
+    assert explorer.tau_slider.value == pytest.approx(time_constant(COURSE_ALPHA, 0.01))
     explorer.alpha_slider.value = 0.99
     assert explorer.tau_slider.value == pytest.approx(0.99)          # tau = 0.99 * 0.01 / 0.01 s
     explorer.tau_slider.index = explorer.tau_slider.options.index(explorer.tau_slider.options[3])
     assert explorer.alpha_slider.index == 3 and explorer.alpha == explorer.alpha_slider.options[3][1]
-    explorer.alpha_slider.value = DEFAULT_ALPHA
+    explorer.alpha_slider.value = COURSE_ALPHA
 
 
 def test_moving_alpha_recomputes_the_filter_and_updates_plot_and_readout(explorer):
@@ -64,7 +64,7 @@ def test_moving_alpha_recomputes_the_filter_and_updates_plot_and_readout(explore
     # the comparison line stays at the default
     assert np.nanmean(explorer.default_line.get_ydata()) == pytest.approx(
         np.nanmean(explorer.current.default_tilt))
-    explorer.alpha_slider.value = DEFAULT_ALPHA
+    explorer.alpha_slider.value = COURSE_ALPHA
 
 
 def test_an_alpha_off_the_grid_is_refused(explorer):
@@ -82,7 +82,7 @@ def test_a_larger_alpha_leans_on_the_gyro(explorer):
     short = distance_to_gyro()
     explorer.alpha_slider.value = explorer.alpha_slider.options[-1][1]
     assert distance_to_gyro() < short
-    explorer.alpha_slider.value = DEFAULT_ALPHA
+    explorer.alpha_slider.value = COURSE_ALPHA
 
 
 def test_the_time_slider_is_in_seconds_and_turns_the_boxes_and_the_ghosts(explorer):
@@ -133,4 +133,4 @@ def test_no_euler_line_of_the_explorer_is_drawn_across_a_wrap(explorer):
         for (name, i), line in explorer.lines.items():
             if i != "tilt":
                 assert not (np.abs(np.diff(line.get_ydata())) > 180).any(), (number, name, i)
-    explorer.alpha_slider.value = DEFAULT_ALPHA
+    explorer.alpha_slider.value = COURSE_ALPHA

@@ -7,8 +7,9 @@ is known to be wrong) among it. Each returns a body-to-world
 :class:`~scipy.spatial.transform.Rotation` of length N. :data:`ESTIMATORS` lists them.
 """
 from .common import tilt_from_gravity
-from .complementary import (DEFAULT_ALPHA, DEFAULT_GATE, DEFAULT_TAU, FAULT_TAU, alpha_for, complementary,
-                            complementary_euler, complementary_from_gyro, time_constant)
+from .bias import learn_gyro_bias
+from .complementary import (COURSE_ALPHA, COURSE_TAU, DEFAULT_BIAS, DEFAULT_GATE, DEFAULT_TAU, FAULT_TAU, alpha_for,
+                            complementary, complementary_euler, complementary_from_gyro, time_constant)
 from .gyro import integrate_gyro, integrate_gyro_euler
 from .madgwick import DEFAULT_BETA, madgwick
 from .mahony import DEFAULT_KI, DEFAULT_KP, mahony
@@ -16,7 +17,8 @@ from .registry import ESTIMATORS, METHODS, Estimator, estimator
 from .rest import gyro_bias_at_rest, online_gyro_bias, rest_mask
 from .tilt import accel_tilt
 
-__all__ = ["DEFAULT_ALPHA", "DEFAULT_BETA", "DEFAULT_GATE", "DEFAULT_KI", "DEFAULT_KP", "DEFAULT_TAU", "ESTIMATORS",
-           "Estimator", "FAULT_TAU", "METHODS", "accel_tilt", "alpha_for", "complementary", "complementary_euler",
-           "complementary_from_gyro", "estimator", "gyro_bias_at_rest", "integrate_gyro", "integrate_gyro_euler",
+__all__ = ["COURSE_ALPHA", "COURSE_TAU", "DEFAULT_BETA", "DEFAULT_BIAS", "DEFAULT_GATE", "DEFAULT_KI", "DEFAULT_KP",
+           "DEFAULT_TAU", "ESTIMATORS", "Estimator", "FAULT_TAU", "METHODS", "accel_tilt", "alpha_for", "complementary",
+           "complementary_euler", "complementary_from_gyro", "estimator", "gyro_bias_at_rest", "integrate_gyro",
+           "integrate_gyro_euler", "learn_gyro_bias",
            "madgwick", "mahony", "online_gyro_bias", "rest_mask", "tilt_from_gravity", "time_constant"]

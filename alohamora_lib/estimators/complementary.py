@@ -14,11 +14,14 @@ Choosing tau
 ------------
 ``tau`` should be about the time over which the gyro's own errors (bias, scale error,
 noise integrated into angle) grow as large as the accelerometer's short-term errors
-(linear acceleration, vibration). The course rig's raw gyro is poor (scale 5-9 % off,
-dropouts): its best ``tau`` is 0.24 s (:data:`DEFAULT_TAU`); repaired, 1.24 s
-(``repair.REPAIRED_TAU``). A calibrated modern MEMS IMU (a phone, a flight controller)
-does best with 1-5 s. With ground truth, sweep it: ``benchmarks/accuracy.py --sweep``
-does this for the course sets, ``benchmarks/rates.py`` for a simulated modern IMU.
+(linear acceleration, vibration). The defaults serve a calibrated modern MEMS IMU (a
+phone, a flight controller) at any rate: ``tau`` = :data:`DEFAULT_TAU` (2 s) with the gyro
+bias learnt while running (``bias="learn"``, :mod:`~alohamora_lib.estimators.bias`), so that
+a bias cannot build up over the long time constant. The course rig's raw gyro is poor
+(scale 5-9 % off, dropouts): its best ``tau`` is 0.24 s (:data:`COURSE_TAU`), repaired
+1.24 s (``repair.REPAIRED_TAU``), without bias learning; the course pipeline passes those.
+With ground truth, sweep it: ``benchmarks/accuracy.py --sweep`` for the course sets,
+``benchmarks/modern_imu.py`` for simulated modern IMUs.
 """
 from __future__ import annotations
 
@@ -31,6 +34,7 @@ from ..rotations import UP, euler_zyx, from_euler_zyx, minimal_rotation_quat, qu
 from .common import (check_gain, check_inputs, check_weight, linear_recursion, start_attitude, tilt_from_gravity,
                      unit_vectors, valid_mask)
 from .gyro import integrate_gyro
+from .bias import learn_gyro_bias
 from .rest import online_gyro_bias
 
 
@@ -49,15 +53,22 @@ def alpha_for(tau: float, dt: float = COURSE_DT) -> float:
 #: Chosen on the six course training sets: the mean tilt error against Vicon over
 #: alpha = 0.90 ... 0.97 is 1.72, 1.67, 1.64, 1.61, 1.59, **1.57**, 1.59 degrees
 #: (``python benchmarks/accuracy.py --sweep``); chosen leave-one-set-out it is 0.955-0.965.
-DEFAULT_ALPHA = 0.96
-#: Default time constant, s: :data:`DEFAULT_ALPHA` at 100 Hz. Short, because the course
-#: rig's raw gyro is poor; see "Choosing tau" above for other sensors.
-DEFAULT_TAU = round(time_constant(DEFAULT_ALPHA), 6)
+COURSE_ALPHA = 0.96
+#: The course rig's time constant, s: :data:`COURSE_ALPHA` at 100 Hz. Short, because the
+#: rig's raw gyro is poor; the course pipeline passes it (with ``bias=None``).
+COURSE_TAU = round(time_constant(COURSE_ALPHA), 6)
+#: The default time constant, s, for any calibrated modern IMU at any rate (with
+#: ``bias="learn"``): the best of a sweep over simulated modern IMUs at 100-1000 Hz
+#: (``python benchmarks/modern_imu.py`` prints the sweep).
+DEFAULT_TAU = 2.0
+#: How the gyro bias is handled by default: learnt while running (:mod:`.bias`).
+DEFAULT_BIAS = "learn"
+BIAS_MODES = (None, "rest", "learn")
 #: Time constant where the gyro is known to be faulty (``valid`` False). Through a dropout
 #: the gyro says nothing, so gravity must steer tilt quickly: as on raw data, 0.24 s. On the
 #: repaired course sets it lowers the mean tilt error from 1.09 to 1.02 degrees against
 #: keeping the clean-gyro time constant through the dropouts.
-FAULT_TAU = DEFAULT_TAU
+FAULT_TAU = COURSE_TAU
 #: Acceleration gate, as a fraction of g: the accelerometer is fully trusted while its
 #: magnitude is within ``gate * g`` of g, not at all beyond ``2 * gate * g``, linearly between
 #: (the correction's weight). A burst of linear acceleration then cannot tilt the estimate.
@@ -100,7 +111,7 @@ def accel_trust(accel: np.ndarray, gate: float | None) -> np.ndarray:
 
 def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | None = None,
                   initial: Rotation | None = None, valid=None, offline: bool = False,
-                  gate: float | None = DEFAULT_GATE, bias: str | None = None,
+                  gate: float | None = DEFAULT_GATE, bias: str | None = DEFAULT_BIAS,
                   fault_tau: float = FAULT_TAU) -> Rotation:
     """Complementary filter on the rotation: gyro for fast motion, gravity for slow tilt.
 
@@ -125,7 +136,8 @@ def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | No
     gyro : (N, 3) array, rad/s, body frame
     accel : (N, 3) array, m/s², body frame (points up at rest)
     tau : float, s
-        Time constant (default :data:`DEFAULT_TAU`); see the module's "Choosing tau".
+        Time constant (default :data:`DEFAULT_TAU`, for a modern IMU; the course rig's is
+        :data:`COURSE_TAU`); see the module's "Choosing tau".
     alpha : float in [0, 1]
         Instead of ``tau``: the handout's gyro weight per sample, meant at 100 Hz.
     initial : Rotation, optional
@@ -139,10 +151,12 @@ def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | No
     gate : float or None
         Acceleration gate (fraction of g, :func:`accel_trust`); None trusts every sample.
         A zero accelerometer reading (free fall) never contributes.
-    bias : None or "rest"
-        With ``"rest"``, the gyro bias is learnt online wherever the IMU rests
-        (:func:`~alohamora_lib.estimators.rest.online_gyro_bias`) and subtracted. Off by
-        default: on the course data, whose bias is taken at the start, it changes nothing.
+    bias : "learn", "rest" or None
+        ``"learn"`` (the default): the gyro bias is learnt while running, in motion from the
+        corrections gravity asks for and at rest from the gyro itself
+        (:func:`~alohamora_lib.estimators.bias.learn_gyro_bias`), and subtracted. ``"rest"``:
+        learnt only where the IMU rests (:func:`~alohamora_lib.estimators.rest.online_gyro_bias`).
+        None: the gyro as given (the course sets, whose bias is taken at the start).
     fault_tau : float, s
         Time constant through gyro faults.
 
@@ -152,10 +166,14 @@ def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | No
     """
     t, gyro, accel = check_inputs(t, gyro, accel)
     tau = resolve_tau(tau, alpha)
+    if bias not in BIAS_MODES:
+        raise AlohamoraDataError(f"bias must be 'learn', 'rest' or None, got {bias!r}")
     if bias == "rest":
         gyro = gyro - online_gyro_bias(t, gyro, accel)
-    elif bias is not None:
-        raise AlohamoraDataError(f"bias must be None or 'rest', got {bias!r}")
+    elif bias == "learn":
+        gain, trust, _ = _gains(t, accel, tau, gate, valid, fault_tau)
+        gyro = gyro - learn_gyro_bias(t, gyro, accel, gain=gain, trust=trust, initial=initial, valid=valid_mask(
+            valid, t.size))
     gyro_only = integrate_gyro(t, gyro, initial=start_attitude(initial, accel), valid=valid)
     return complementary_from_gyro(t, gyro_only, accel, tau=tau, offline=offline, valid=valid, gate=gate,
                                    fault_tau=fault_tau)
@@ -167,13 +185,7 @@ def complementary_from_gyro(t, gyro_only: Rotation, accel: np.ndarray, *, tau: f
     """:func:`complementary` given the gyro-integrated attitude ``(N,)``: lets a caller reuse it across time constants."""
     t = np.asarray(t, dtype=float)
     measured, ok = unit_vectors(np.asarray(accel, dtype=float))
-    step_gain = 1.0 - step_weights(t, tau)  # 1 - alpha_k, from the step's own dt
-    valid = valid_mask(valid, t.size)
-    if valid is not None:
-        step_gain[~valid] = 1.0 - step_weights(t, resolve_tau(fault_tau, None))[~valid]
-    trust = accel_trust(accel, gate) * ok
-    gain = step_gain * trust
-    gain[0] = 0.0  # the start attitude is given: the first correction comes with the second sample
+    gain, trust, step_gain = _gains(t, accel, tau, gate, valid, fault_tau)
     q = gyro_only.as_quat()
     u_world = quat_rotate(q, measured)
     # h_world_k = (1 - g_k) h_world_(k-1) + g_k u_k, from the initial attitude's up (UP)
@@ -187,6 +199,20 @@ def complementary_from_gyro(t, gyro_only: Rotation, accel: np.ndarray, *, tau: f
     gyro_up = quat_rotate(q, np.broadcast_to(UP, h_body.shape), inverse=True)
     # gyro_only * correction, on quaternion arrays: scipy's Rotation objects are much slower here
     return Rotation.from_quat(quat_multiply(q, minimal_rotation_quat(h_body, gyro_up)))
+
+
+def _gains(t, accel, tau, gate, valid, fault_tau) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(gain, trust, step_gain)``, each ``(N,)``: the accelerometer's weight per step, its gate's
+    part, and its time constant's part (``1 - alpha_k``, ``fault_tau`` where the gyro is faulty)."""
+    _, ok = unit_vectors(np.asarray(accel, dtype=float))
+    step_gain = 1.0 - step_weights(t, tau)  # 1 - alpha_k, from the step's own dt
+    valid = valid_mask(valid, t.size)
+    if valid is not None:
+        step_gain[~valid] = 1.0 - step_weights(t, resolve_tau(fault_tau, None))[~valid]
+    trust = accel_trust(accel, gate) * ok
+    gain = step_gain * trust
+    gain[0] = 0.0  # the start attitude is given: the first correction comes with the second sample
+    return gain, trust, step_gain
 
 
 def complementary_euler(t, gyro, accel, *, tau: float | None = None, alpha: float | None = None,

@@ -22,8 +22,8 @@ from .tilt import accel_tilt
 class Estimator:
     """One estimator: ``run(t, gyro, accel, *, initial=None, valid=None, **params) -> Rotation``.
 
-    ``time_constant`` says whether it takes ``tau=``/``alpha=``; ``realtime`` is False for
-    a filter that needs the whole record.
+    ``time_constant`` says whether it takes ``tau=``/``alpha=``, ``learns_bias`` whether it
+    takes ``bias=``; ``realtime`` is False for a filter that needs the whole record.
     """
 
     name: str
@@ -32,16 +32,18 @@ class Estimator:
     run: Callable[..., Rotation] = field(repr=False)
     time_constant: bool = False
     realtime: bool = True
+    learns_bias: bool = False
 
 
 ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
     Estimator("gyro", "gyro integration", "tab:blue", integrate_gyro),
     Estimator("accel", "accelerometer tilt", "tab:orange", accel_tilt),
-    Estimator("complementary", "complementary filter", "tab:green", complementary, time_constant=True),
+    Estimator("complementary", "complementary filter", "tab:green", complementary, time_constant=True,
+              learns_bias=True),
     Estimator("madgwick", "Madgwick filter", "tab:brown", madgwick),
     Estimator("mahony", "Mahony filter", "tab:cyan", mahony),
     Estimator("complementary_offline", "complementary, offline (zero-phase)", "tab:olive",
-              partial(complementary, offline=True), time_constant=True, realtime=False),
+              partial(complementary, offline=True), time_constant=True, realtime=False, learns_bias=True),
     Estimator("complementary_euler", "complementary (Euler form)", "tab:purple", complementary_euler,
               time_constant=True),
     Estimator("gyro_euler", "naive Euler-rate integration", "tab:red", integrate_gyro_euler),

@@ -33,7 +33,7 @@ from .. import metrics
 from ..constants import COURSE_DT
 from ..data import Prepared, find_datasets, load_dataset
 from ..errors import DataRepairWarning
-from ..estimators import DEFAULT_ALPHA, complementary_from_gyro, time_constant
+from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
 from .plotting import ANGLES, COLORS, LABELS, break_at_wraps
@@ -42,7 +42,7 @@ from .rotplot import HALF_SIZE, _CORNERS, draw_box, update_box
 #: The course's sample period (s), at which the handout's alpha is meant.
 DT = COURSE_DT
 #: The alpha slider's values: gyro weight per 100 Hz sample, tau = 0.01 s ... 10 s
-#: (about evenly spaced in log tau); :data:`DEFAULT_ALPHA` is one of them.
+#: (about evenly spaced in log tau); :data:`COURSE_ALPHA` is one of them.
 ALPHA_GRID = (0.5, 0.7, 0.8, 0.85, 0.9, 0.93, 0.94, 0.95, 0.96, 0.97, 0.98, 0.985, 0.99, 0.993, 0.995, 0.997,
               0.998, 0.999)
 #: Time constants (s) of :data:`ALPHA_GRID` at 100 Hz.
@@ -55,7 +55,7 @@ ESTIMATES = ("gyro", "accel", "complementary")
 #: The 12 edges of the box as pairs of corner indices (corners differ in one sign).
 _EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(_CORNERS[i] != _CORNERS[j]) == 1]
 
-assert DEFAULT_ALPHA in ALPHA_GRID
+assert COURSE_ALPHA in ALPHA_GRID
 
 
 @dataclass
@@ -64,7 +64,7 @@ class _SetCache:
     estimates: dict          # gyro, accel, vicon (Rotations); complementary recomputed per alpha
     euler: dict              # name -> (N, 3) deg
     tilt: dict               # name -> (N,) deg, NaN in Vicon gaps
-    default_tilt: np.ndarray # complementary at DEFAULT_ALPHA, (N,) deg
+    default_tilt: np.ndarray # complementary at COURSE_ALPHA, (N,) deg
     curve: np.ndarray        # mean tilt error per ALPHA_GRID, deg
     max_pitch: float         # Vicon's largest |pitch|, deg
     wraps: int               # jumps across ±180° of Vicon's roll and yaw
@@ -80,7 +80,7 @@ def _load(number, root) -> _SetCache:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DataRepairWarning)  # counted in prep.repairs, shown in the readout
         prep = prepare(load_dataset(number, root))
-    est = run_estimators(prep, alpha=DEFAULT_ALPHA)
+    est = run_estimators(prep, alpha=COURSE_ALPHA)
     curve = np.array([np.nanmean(_tilt_series(complementary_from_gyro(prep.t, est["gyro"], prep.accel, tau=tau),
                                               prep)) for tau in TAU_GRID])
     est = {k: est[k] for k in ESTIMATES}
@@ -142,11 +142,11 @@ class Explorer:
         self.set_select = w.Dropdown(options=[(f"set {n}", n) for n in numbers], value=first,
                                      description="data", layout=w.Layout(width="130px"),
                                      style={"description_width": "34px"})
-        self.alpha_slider = w.SelectionSlider(options=[(f"{a:.3f}", a) for a in ALPHA_GRID], value=DEFAULT_ALPHA,
+        self.alpha_slider = w.SelectionSlider(options=[(f"{a:.3f}", a) for a in ALPHA_GRID], value=COURSE_ALPHA,
                                               description="alpha (gyro weight)", continuous_update=True,
                                               layout=w.Layout(width="400px"), style={"description_width": "132px"})
         self.tau_slider = w.SelectionSlider(options=[(f"{t:.3g} s", t) for t in TAU_GRID],
-                                            value=time_constant(DEFAULT_ALPHA, DT), description="tau",
+                                            value=time_constant(COURSE_ALPHA, DT), description="tau",
                                             continuous_update=True, layout=w.Layout(width="290px"),
                                             style={"description_width": "30px"})
         w.link((self.alpha_slider, "index"), (self.tau_slider, "index"))
@@ -201,7 +201,7 @@ class Explorer:
             ax.tick_params(labelsize=small, labelbottom=False, pad=1)
         tilt_ax = self.axes[3]
         self.default_line, = tilt_ax.plot([], [], color="0.35", lw=0.9, ls=(0, (2, 1.5)),
-                                          label=f"complementary at alpha = {DEFAULT_ALPHA}")
+                                          label=f"complementary at alpha = {COURSE_ALPHA}")
         for name in ESTIMATES:
             self.lines[name, "tilt"] = tilt_ax.plot([], [], color=COLORS[name],
                                                     lw=1.3 if name == "complementary" else 0.7,
@@ -411,7 +411,7 @@ class Explorer:
         self.readout.value = (
             f"<span style='font-size:12px; white-space:nowrap'><b>alpha = {alpha:.3f}</b>, tau = {tau:.3g} s"
             f" &nbsp;·&nbsp; mean tilt error: <b style='color:{c['complementary']}'>complementary "
-            f"{mean['complementary']:.2f}°</b> ({np.nanmean(cache.default_tilt):.2f}° at {DEFAULT_ALPHA}), "
+            f"{mean['complementary']:.2f}°</b> ({np.nanmean(cache.default_tilt):.2f}° at {COURSE_ALPHA}), "
             f"<span style='color:{c['gyro']}'>gyro {mean['gyro']:.1f}°</span>, "
             f"<span style='color:{c['accel']}'>accel {mean['accel']:.2f}°</span>"
             + (f" &nbsp;·&nbsp; {gaps} samples in Vicon gaps unscored" if gaps else "") + "</span>")
