@@ -227,15 +227,16 @@ def _flip_angle(t, centres, widths):
 def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEFAULT_SEED, sensor: dict | None = None,
                  gyro_range: float = np.radians(2000.0), accel_range: float = 16 * GRAVITY, flips: int = 3,
                  bursts: int = 8, burst_peak: float = 10 * GRAVITY, shake: float = 0.15 * GRAVITY,
-                 jitter: float = 0.01, pauses: int = 0, pause: float = 4.0) -> "Prepared":
+                 jitter: float = 0.01, pauses: int = 0, pause: float = 4.0, stops: bool = False) -> "Prepared":
     """A recording of any MEMS IMU at any rate: the same motion for the same ``seed``, whatever ``rate``.
 
     The motion: a rest of 3 s, then tumbling (roll ±40°, pitch ±30°, yaw ±120°, 0.1-1.5 Hz),
     ``flips`` fast 360° roll flips (peaks of 20-27 rad/s), the hand's shaking (linear
     acceleration of up to about ``shake`` m/s², 0.5-3 Hz: what no gate can remove) and
-    ``bursts`` short bursts of linear acceleration up to ``burst_peak`` (m/s², a push and
-    the stop after it, one full sine period: the body ends at rest, as a hand does;
-    0.05-0.25 s each). The
+    ``bursts`` short half-sine bursts of linear acceleration up to ``burst_peak`` (m/s²,
+    0.05-0.25 s each; with ``stops`` each push is followed by its stop, one full sine
+    period, so that the body ends at rest as a hand does, and a filter that low-passes
+    acceleration in the world frame, as vqf does, sees what it expects). The
     sensor (:data:`CHEAP_IMU` by default, or :data:`GOOD_IMU`): white noise given as a
     density (so the per-sample noise grows with the rate, as in a real sensor), a gyro bias
     that drifts slowly, a gyro scale error, and clipping at ``gyro_range`` (rad/s) and
@@ -260,8 +261,8 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     phase = motion.uniform(0, 2 * np.pi, size=(3, 3))
     amp = np.radians([[25, 10, 5], [18, 8, 4], [80, 30, 10]])
     centres, widths = _flips(motion, duration, rest, flips)
-    stops = rest + (np.arange(pauses) + 1) * (duration - rest) / (pauses + 1)
-    clear = np.all(np.abs(centres[:, None] - stops[None, :]) > pause / 2 + 1.5, axis=1) if pauses else True
+    rests = rest + (np.arange(pauses) + 1) * (duration - rest) / (pauses + 1)
+    clear = np.all(np.abs(centres[:, None] - rests[None, :]) > pause / 2 + 1.5, axis=1) if pauses else True
     centres, widths = centres[clear], widths[clear]
     b_at = np.sort(motion.uniform(rest + 1.0, duration - 0.5, bursts))
     b_len = motion.uniform(0.05, 0.25, bursts)
@@ -276,7 +277,7 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     def moving(tt):
         """1 while the board moves, 0 while it rests (the start and the pauses), smooth between."""
         env = _envelope(tt, rest, ramp=2.0)
-        for c in stops:
+        for c in rests:
             env = env * (1.0 - _envelope(tt, c - pause / 2 - 1.0, ramp=1.0) * (1.0 - _envelope(tt, c + pause / 2,
                                                                                                 ramp=1.0)))
         return env
@@ -304,7 +305,7 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
                                                                          + s_phase), axis=-1)
     for c, w, d in zip(b_at, b_len, b_dir):
         x = (t - c) / w
-        lin += moving(c) * np.where((x >= 0) & (x <= 1), np.sin(2 * np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
+        lin += moving(c) * np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
     accel = truth.inv().apply(lin + [0.0, 0.0, GRAVITY])
     accel += noise.normal(0, sensor["accel_noise"] * np.sqrt(rate), accel.shape)
     accel = np.clip(accel, -accel_range, accel_range)

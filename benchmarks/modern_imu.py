@@ -68,7 +68,7 @@ def recordings(duration: float, seeds, rates=RATES, sensors=SENSORS):
             for seed in seeds:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
-                    rec = simulate_imu(rate, duration, seed=seed, sensor=spec, flips=8, pauses=5)
+                    rec = simulate_imu(rate, duration, seed=seed, sensor=spec, flips=8, pauses=5, stops=True)
                 yield f"{sensor} {rate} Hz seed {seed}", sensor, rate, rec
 
 

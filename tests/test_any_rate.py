@@ -4,11 +4,13 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import (COURSE_ALPHA, COURSE_TAU, ESTIMATORS, AlohamoraDataError, alpha_for, complementary,
+from alohamora_lib import (COURSE_ALPHA, COURSE_TAU, ESTIMATORS, AlohamoraDataError, accel_tilt, alpha_for, complementary,
+                           integrate_gyro,
                            metrics, rest_mask, online_gyro_bias, gyro_bias_at_rest, time_constant)
 from alohamora_lib.errors import ImplausibleDataWarning
+from alohamora_lib.estimators import learn_gyro_bias
 from alohamora_lib.estimators.common import linear_recursion
-from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+from alohamora_lib.synthetic import CONSUMER_IMU, GOOD_IMU, simulate_imu
 
 
 def test_the_linear_recursion_equals_its_loop_for_any_weights():
@@ -34,14 +36,15 @@ def test_alpha_is_the_100_hz_equivalent_of_tau_and_giving_both_is_an_error():
 
 
 def test_one_tau_means_the_same_filter_at_every_rate_where_one_alpha_does_not():
-    """The same motion at 50 and 400 Hz: tau's tilt error barely moves; the per-sample alpha is worse at both."""
+    """The same motion at 50 and 400 Hz: tau's tilt error barely moves; the per-sample alpha is worse at both
+    (the cheap sensor, at its own time constant)."""
     errors = {}
     for rate in (50, 400):
         rec = simulate_imu(rate, 20, seed=4)
         dt = float(np.median(np.diff(rec.t)))
         errors[rate] = [metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], **kw),
                                            rec.truth).mean()
-                        for kw in ({}, {"tau": time_constant(COURSE_ALPHA, dt)})]
+                        for kw in ({"tau": COURSE_TAU}, {"tau": time_constant(COURSE_ALPHA, dt)})]
     assert errors[400][0] == pytest.approx(errors[50][0], rel=0.1)
     assert errors[50][1] > 1.05 * errors[50][0] and errors[400][1] > 1.05 * errors[400][0]
 
@@ -74,8 +77,9 @@ def test_time_in_ms_or_accel_in_g_warns_in_every_estimator_that_takes_them(name,
 
 def test_the_acceleration_gate_keeps_a_10_g_burst_from_tilting_the_estimate():
     rec = simulate_imu(200, 30, seed=6, bursts=12, shake=0.0)
-    gated = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0])
-    open_ = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], gate=None)
+    cheap = {"tau": COURSE_TAU, "bias": None}  # the cheap sensor's own tuning
+    gated = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], **cheap)
+    open_ = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], gate=None, **cheap)
     assert metrics.tilt_error(gated, rec.truth).max() < 0.5 * metrics.tilt_error(open_, rec.truth).max()
 
 
@@ -112,3 +116,32 @@ def test_the_simulated_motion_is_the_same_at_every_rate():
     k = np.searchsorted(fast.t, slow.t).clip(0, len(fast) - 1)
     close = np.abs(fast.t[k] - slow.t) < 2e-4
     assert close.mean() > 0.1 and metrics.rotation_error(slow.truth[close], fast.truth[k[close]]).max() < 1.0
+
+
+@pytest.mark.parametrize("sensor", ["good", "consumer"])
+@pytest.mark.parametrize("rate", [50, 1000])
+def test_the_defaults_on_a_modern_imu_beat_gyro_alone_and_accelerometer_alone(sensor, rate):
+    """``complementary(t, gyro, accel)`` and nothing else, on a calibrated modern IMU with rests, 10 g pushes and
+    a drifting bias: better than either sensor alone, and near the best time constant (``benchmarks/modern_imu.py``)."""
+    spec = {"good": GOOD_IMU, "consumer": CONSUMER_IMU}[sensor]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rec = simulate_imu(rate, 40, seed=7, sensor={**spec, "gyro_bias": 0.02}, flips=3, pauses=2, stops=True)
+        default = metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel), rec.truth).mean()
+        gyro = metrics.tilt_error(integrate_gyro(rec.t, rec.gyro, initial=rec.truth[0]), rec.truth).mean()
+        accel = metrics.tilt_error(accel_tilt(rec.t, rec.gyro, rec.accel), rec.truth).mean()
+        unlearnt = metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, bias=None), rec.truth).mean()
+    assert default < 0.5 * gyro and default < 0.8 * accel, (default, gyro, accel)
+    assert default < 0.6 * unlearnt, (default, unlearnt)   # learning the 1.1 deg/s bias is what makes tau 2 s work
+
+
+def test_the_learnt_bias_follows_a_bias_that_changes_while_the_body_moves():
+    rec = simulate_imu(200, 120, seed=8, sensor={**GOOD_IMU, "gyro_bias": 0.0, "bias_drift": 0.0}, stops=True)
+    t = rec.t
+    true_bias = np.where(t[:, None] < 60, [0.01, -0.02, 0.015], [-0.015, 0.01, 0.02])  # a step at 60 s, in motion
+    gyro = rec.gyro + true_bias
+    learnt = learn_gyro_bias(t, gyro, rec.accel, trust=np.ones(len(t)))
+    for at in (55, 115):   # 55 s, and 55 s after the step (learnt in motion alone): all three axes within a
+        k = np.searchsorted(t, at)   # quarter of the step; the axis along gravity is the hardest to see
+        assert np.abs(learnt[k] - true_bias[k]).max() < 0.0075, (at, learnt[k], true_bias[k])
+    assert np.all(np.isfinite(learnt))

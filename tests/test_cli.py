@@ -18,7 +18,9 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     assert main(["estimate", "--data", str(default_root), "--set", "1", "--out", str(out), "--alpha", "0.9"]) == 0
     result = np.load(out)
     assert sorted(result.files) == ["accel", "complementary", "complementary_euler", "complementary_offline", "gyro",
-                                    "gyro_euler", "madgwick", "mahony", "t", "vicon"]
+                                    "gyro_euler", "madgwick", "mahony", "settings", "t", "vicon"]
+    # the filter's settings, stored: the course rig's time constant at the alpha given, its bias as given
+    assert json.loads(str(result["settings"])) == {"tau": pytest.approx(0.09), "bias": "none", "gate": 0.3}
     n = result["t"].size
     assert all(result[k].shape == (n, 4) for k in ("accel", "complementary", "gyro", "madgwick", "mahony", "vicon"))
     assert result["t"][0] > 1e9  # the file's own timestamps

@@ -48,7 +48,7 @@ def test_alpha_one_is_gyro_integration_and_alpha_zero_is_accel_tilt():
     rng = np.random.default_rng(3)
     noisy_accel = accel + rng.normal(0, 0.5, accel.shape)
     biased_gyro = gyro + 0.02
-    one = filters.complementary(t, biased_gyro, noisy_accel, alpha=1.0, initial=truth[0])
+    one = filters.complementary(t, biased_gyro, noisy_accel, alpha=1.0, bias=None, initial=truth[0])
     assert metrics.rotation_error(one, filters.integrate_gyro(t, biased_gyro, initial=truth[0])).max() < 1e-9
     zero = filters.complementary(t, biased_gyro, noisy_accel, alpha=0.0, initial=truth[0])
     assert metrics.tilt_error(zero[1:], filters.tilt_from_gravity(noisy_accel[1:])).max() < 1e-6
@@ -150,7 +150,7 @@ def test_the_vectorised_filter_equals_the_reference_loop():
     valid[300:380] = False
     for kwargs in ({}, {"valid": valid}):
         loop = reference_complementary(t, gyro, accel, filters.time_constant(0.97), truth[0], **kwargs)
-        fast = filters.complementary(t, gyro, accel, alpha=0.97, initial=truth[0], **kwargs)
+        fast = filters.complementary(t, gyro, accel, alpha=0.97, bias=None, initial=truth[0], **kwargs)
         assert metrics.rotation_error(loop, fast).max() < 1e-6
 
 
@@ -162,8 +162,8 @@ def test_invalid_gyro_samples_are_coasted_through():
     stuck[100:200] = 0.5  # a false rate where the gyro froze
     held = filters.integrate_gyro(t, stuck, initial=truth[0], valid=valid)[100:200]
     assert np.degrees((held[:-1].inv() * held[1:]).magnitude()).max() < 1e-9
-    coasted = filters.complementary(t, stuck, accel, alpha=0.99, initial=truth[0], valid=valid)
-    fooled = filters.complementary(t, stuck, accel, alpha=0.99, initial=truth[0])
+    coasted = filters.complementary(t, stuck, accel, alpha=0.99, bias=None, initial=truth[0], valid=valid)
+    fooled = filters.complementary(t, stuck, accel, alpha=0.99, bias=None, initial=truth[0])
     assert metrics.tilt_error(coasted, truth).mean() < metrics.tilt_error(fooled, truth).mean()
 
 

@@ -1,4 +1,5 @@
 """Any recording: our CSV and NPZ, phyphox's export on two clocks, units stated never guessed, one-line errors."""
+import json
 import subprocess
 import sys
 import warnings
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import ESTIMATORS, GRAVITY, Prepared, metrics
+from alohamora_lib import COURSE_TAU, ESTIMATORS, GRAVITY, Prepared, complementary, metrics
 from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
 from alohamora_lib.recording import load_recording, resample, write_recording
 from alohamora_lib.rotations import up_in_body
@@ -175,7 +176,7 @@ def test_the_command_line_takes_tau_and_shows_each_warning_once(tmp_path, sessio
     fast = dict(session, t=session["t"] / 60, gyro=session["gyro"] * 60)  # the same motion, 60 times as fast
     assert np.abs(fast["gyro"]).max() > 40  # past any MEMS gyro: every estimator warns
     path = write_recording(fast, tmp_path / "fast.csv")
-    proc = run("estimate", "--recording", str(path), "--tau", "2", "--out", "est.npz", cwd=tmp_path)
+    proc = run("estimate", "--recording", str(path), "--tau", "0.5", "--out", "est.npz", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     lines = [line for line in proc.stderr.splitlines() if "beyond what MEMS gyros report" in line]
     assert len(lines) == len(set(lines)) >= 1, proc.stderr
@@ -314,7 +315,11 @@ def test_a_400hz_2000dps_csv_runs_through_every_estimator_with_defaults(fast_csv
             tilt[name] = metrics.tilt_error(out, prep.truth).mean()
     # the fusing filters hold tilt on this fast motion; the lessons' foils do not
     assert max(tilt[k] for k in ("complementary", "complementary_offline", "madgwick", "mahony")) < 8, tilt
-    assert tilt["complementary"] < tilt["gyro"] and tilt["complementary"] < tilt["accel"], tilt
+    assert tilt["complementary"] < tilt["gyro"], tilt
+    # this cheap gyro (scale 4-9 % off) needs its own short time constant to beat the accelerometer too: the
+    # defaults are for a calibrated modern IMU (tests/test_any_rate.py)
+    cheap = complementary(prep.t, prep.gyro, prep.accel, initial=start, tau=COURSE_TAU, bias=None)
+    assert metrics.tilt_error(cheap, prep.truth).mean() < tilt["accel"], tilt
 
 
 def run(*args, cwd):
@@ -330,7 +335,9 @@ def test_cli_estimate_recording_end_to_end(tmp_path, session):
                "--accel-unit", "m/s2", "--out", "est.npz", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     out = np.load(tmp_path / "est.npz")
-    assert sorted(out.files) == sorted([*ESTIMATORS, "t", "truth"])
+    assert sorted(out.files) == sorted([*ESTIMATORS, "settings", "t", "truth"])
+    # any recording gets the defaults for a modern IMU, said in one line and stored
+    assert json.loads(str(out["settings"])) == {"tau": 2.0, "bias": "learn", "gate": 0.3}
     assert np.allclose(out["t"], session["t"]) and out["complementary"].shape == (600, 4)
     assert np.allclose(out["truth"], session["truth"].as_quat())
     est = Rotation.from_quat(out["complementary"])

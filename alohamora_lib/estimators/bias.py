@@ -5,7 +5,9 @@ A gyro bias :math:`b` (rad/s, body frame) makes the gyro turn the body's picture
 :math:`\dot u = u \times \omega`, and the gyro adds :math:`u \times b`. The complementary filter
 undoes that drift with its accelerometer correction, so its correction rate :math:`e` (body
 frame, rad/s) settles at :math:`e = b \times u` — two of the three bias components, the ones
-across gravity. As the body turns, every component is seen. The bias is the least-squares
+across gravity. The correction lags by the filter's time constant, and a body that turns
+within that lag garbles the picture, so the learning runs a quick filter of its own
+(:data:`LAG`) and counts fast turns for little (:data:`TURN`). As the body turns, every component is seen. The bias is the least-squares
 solution of these equations over the recent past, with a memory of ``memory`` s:
 
 .. math:: b_k = \Big(\sum_j \lambda_{kj} w_j (I - u_j u_j^\top) + \epsilon I\Big)^{-1}
@@ -23,7 +25,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..rotations import UP, quat_rotate
 from .common import linear_recursion, start_attitude, unit_vectors
 from .gyro import integrate_gyro
 from .rest import rest_mask
@@ -32,10 +33,12 @@ from .rest import rest_mask
 BIAS_MEMORY = 30.0
 #: Weight of a second at rest against a second of motion (rest shows all three components, noise-free).
 REST_WEIGHT = 20.0
-#: Seconds of evidence that the bias is zero, before any: keeps an unseen component at 0.
-PRIOR = 1.0
+#: Seconds of evidence that the bias is zero, before any: keeps a component never seen at 0, and is soon outweighed.
+PRIOR = 0.02
 #: Rounds of learning: the second learns what the first left.
 PASSES = 2
+#: Time constant of the learning's own filter, s.
+LAG = 1.0
 
 
 def _skew_rows(u: np.ndarray) -> np.ndarray:
@@ -43,39 +46,48 @@ def _skew_rows(u: np.ndarray) -> np.ndarray:
     return (np.eye(3)[None] - u[:, :, None] * u[:, None, :]).reshape(len(u), 9)
 
 
-def learn_gyro_bias(t, gyro, accel, *, gain: np.ndarray, trust: np.ndarray, initial=None, valid=None,
-                    memory: float = BIAS_MEMORY, passes: int = PASSES) -> np.ndarray:
+def _skew(v: np.ndarray) -> np.ndarray:
+    """``(N, 3, 3)``: the cross-product matrices of ``v`` ``(N, 3)``, ``_skew(v)[k] @ x == v[k] x x``."""
+    out = np.zeros((len(v), 3, 3))
+    out[:, 0, 1], out[:, 0, 2], out[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    out[:, 1, 0], out[:, 2, 0], out[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+    return out
+
+
+def learn_gyro_bias(t, gyro, accel, *, trust: np.ndarray, initial=None, valid=None, memory: float = BIAS_MEMORY,
+                    passes: int = PASSES, lag: float = LAG) -> np.ndarray:
     """``(N, 3)`` rad/s: the causal bias estimate of each sample (see the module).
 
-    ``gain`` ``(N,)``: the filter's accelerometer gain per step (``1 - alpha_k`` times ``trust``);
-    ``trust`` ``(N,)`` in [0, 1]: the acceleration gate; ``valid``: False where the gyro is faulty
-    (nothing is learnt there).
+    ``trust`` ``(N,)`` in [0, 1]: the acceleration gate (a burst teaches nothing); ``valid``: False where
+    the gyro is faulty (nothing is learnt there); ``lag``: time constant of the learning's own filter, s.
     """
     t = np.asarray(t, dtype=float)
     gyro = np.asarray(gyro, dtype=float)
     accel = np.asarray(accel, dtype=float)
+    n = t.size
     dt = np.diff(t, prepend=t[0])
-    measured, _ = unit_vectors(accel)
+    measured, ok = unit_vectors(accel)
+    trust = np.asarray(trust, dtype=float) * ok
     rest = rest_mask(t, gyro, accel)
-    weight = trust * dt
     if valid is not None:
-        weight = weight * valid
+        trust = trust * valid
         rest = rest & valid
+    keep = 1.0 - trust * dt / (lag + dt)   # the learning filter's weight of its past, per step
     decay = np.exp(-dt / memory)
     start = start_attitude(initial, accel)
     bias = np.zeros_like(gyro)
+    at_rest = REST_WEIGHT * dt * rest
     for _ in range(passes):
-        q = integrate_gyro(t, gyro - bias, initial=start, valid=valid).as_quat()
-        h_world = linear_recursion(1.0 - gain, gain[:, None] * quat_rotate(q, measured), UP)
-        step = np.diff(h_world, axis=0, prepend=UP[None])
-        rate = np.divide(quat_rotate(q, step, inverse=True), dt[:, None], out=np.zeros_like(step),
-                         where=dt[:, None] > 0)
-        u = quat_rotate(q, h_world, inverse=True)
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
-        normal = weight[:, None] * _skew_rows(u) + (REST_WEIGHT * dt * rest)[:, None] * np.eye(3).reshape(1, 9)
-        target = weight[:, None] * np.cross(u, rate) + (REST_WEIGHT * dt * rest)[:, None] * (gyro - bias)
-        sums = linear_recursion(decay, np.hstack([normal, target]), np.zeros(12))
-        lhs = sums[:, :9].reshape(-1, 3, 3) + PRIOR * np.eye(3)
-        learnt = np.linalg.solve(lhs, sums[:, 9:, None])[:, :, 0]
+        rot = integrate_gyro(t, gyro - bias, initial=start, valid=valid)
+        up = rot.apply(measured)                                  # gravity's direction in the gyro's world
+        moved = np.diff(up, axis=0, prepend=up[:1])
+        innovation = linear_recursion(keep, keep[:, None] * moved, np.zeros(3))   # measured minus filtered up
+        drift = -_skew(up) @ rot.as_matrix() * dt[:, None, None]   # how a body-frame bias moves it, per step
+        regressor = linear_recursion(keep, keep[:, None] * drift.reshape(n, 9), np.zeros(9)).reshape(n, 3, 3)
+        rt = np.transpose(regressor, (0, 2, 1))
+        normal = (trust * dt)[:, None, None] * (rt @ regressor) + at_rest[:, None, None] * np.eye(3)
+        target = (trust * dt)[:, None] * (rt @ innovation[:, :, None])[:, :, 0] + at_rest[:, None] * (gyro - bias)
+        sums = linear_recursion(decay, np.hstack([normal.reshape(n, 9), target]), np.zeros(12))
+        learnt = np.linalg.solve(sums[:, :9].reshape(n, 3, 3) + PRIOR * np.eye(3), sums[:, 9:, None])[:, :, 0]
         bias = bias + np.vstack([np.zeros((1, 3)), learnt[:-1]])  # sample k uses what was learnt up to k-1
     return bias

@@ -171,9 +171,8 @@ def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | No
     if bias == "rest":
         gyro = gyro - online_gyro_bias(t, gyro, accel)
     elif bias == "learn":
-        gain, trust, _ = _gains(t, accel, tau, gate, valid, fault_tau)
-        gyro = gyro - learn_gyro_bias(t, gyro, accel, gain=gain, trust=trust, initial=initial, valid=valid_mask(
-            valid, t.size))
+        gyro = gyro - learn_gyro_bias(t, gyro, accel, trust=accel_trust(accel, gate), initial=initial,
+                                      valid=valid_mask(valid, t.size))
     gyro_only = integrate_gyro(t, gyro, initial=start_attitude(initial, accel), valid=valid)
     return complementary_from_gyro(t, gyro_only, accel, tau=tau, offline=offline, valid=valid, gate=gate,
                                    fault_tau=fault_tau)
