@@ -6,7 +6,9 @@ The motion and sensor are :func:`alohamora_lib.synthetic.simulate_imu`'s (a chea
 uncalibrated MEMS IMU with a ±2000 deg/s gyro, roll flips past 20 rad/s, bursts of linear
 acceleration up to 10 g, a drifting bias); the noise is a density, so faster sampling
 means noisier samples, as in a real sensor. Every filter starts from the true attitude.
-Columns: mean tilt error (deg) of the default filter (``tau = COURSE_TAU`` at every rate),
+Columns: mean tilt error (deg) of the filter at this cheap sensor's own time constant
+(``tau = COURSE_TAU`` = 0.24 s at every rate, the gyro bias as given: the defaults, 2 s with
+the bias learnt, are for a calibrated IMU, ``benchmarks/modern_imu.py``),
 of the old per-sample weight (alpha = 0.96 at every rate: tau = 0.96 dt / 0.04, which is
 the default only at 100 Hz), of the default without its acceleration gate, of gyro
 integration and of accelerometer tilt. Then: which tau is best for the cheap and for a
@@ -31,10 +33,12 @@ def tilt(est, rec) -> float:
 def methods(rec):
     start = rec.truth[0]
     dt = float(np.median(np.diff(rec.t)))
+    cheap = {"tau": COURSE_TAU, "bias": None}
     return {
-        "tau default": complementary(rec.t, rec.gyro, rec.accel, initial=start),
-        "alpha 0.96/sample": complementary(rec.t, rec.gyro, rec.accel, tau=time_constant(0.96, dt), initial=start),
-        "no gate": complementary(rec.t, rec.gyro, rec.accel, initial=start, gate=None),
+        "tau default": complementary(rec.t, rec.gyro, rec.accel, initial=start, **cheap),
+        "alpha 0.96/sample": complementary(rec.t, rec.gyro, rec.accel, tau=time_constant(0.96, dt), bias=None,
+                                           initial=start),
+        "no gate": complementary(rec.t, rec.gyro, rec.accel, initial=start, gate=None, **cheap),
         "gyro": integrate_gyro(rec.t, rec.gyro, initial=start),
         "accel": accel_tilt(rec.t, rec.gyro, rec.accel, initial=start),
     }
@@ -71,7 +75,8 @@ def main():
         warnings.simplefilter("ignore")
         for label, sensor in (("cheap", None), ("good", GOOD_IMU)):
             recs = [simulate_imu(100, args.duration, seed=s, sensor=sensor) for s in seeds]
-            errs = [np.mean([tilt(complementary(r.t, r.gyro, r.accel, tau=tau, initial=r.truth[0]), r) for r in recs])
+            errs = [np.mean([tilt(complementary(r.t, r.gyro, r.accel, tau=tau, bias=None, initial=r.truth[0]), r)
+                             for r in recs])
                     for tau in TAUS]
             print(f"{label:>10}" + "".join(f"{e:>8.3f}" for e in errs) + f"{TAUS[int(np.argmin(errs))]:>8g}")
 
