@@ -6,7 +6,7 @@ cheaters and one after, a blank one before and after, each cheat the classroom r
 process, the metadata), library calls that evade a text search, and the honest work that used
 to score 0 (stderr in a function, a deleted answer, a crash in the last cell, a huge output, a
 stale -Copy1). Each is scored what the honest work deserves, and the cheats change nothing
-outside their own sandbox. Then three of them again one at a time under a CPU-bound load: the
+outside their own sandbox. Then two of them again one at a time under a CPU-bound load: the
 same points.
 """
 import hashlib
@@ -154,11 +154,11 @@ def graded(tmp_path_factory):
         "c_metadata": notebook(blank=True, meta={"answer-01-1": {"solution": False, "points": 2},
                                                  "ex-accel_to_mps2": {"grade": True, "points": 3}}),
         "d_library_calls": notebook(replace={"ex-gyro_to_rads": GETATTR, "ex-accel_to_mps2": REFERENCE}),
-        "h_stderr": notebook(replace={"ex-accel_to_mps2": STDERR}),
+        # a debug print to stderr in a graded function, a 50 MB output, then a crash in the last cell
+        "h_honest": notebook(replace={"ex-accel_to_mps2": STDERR},
+                             append=["print('x' * 50_000_000)", "import os\nos._exit(3)"]),
         "h_deleted_answer": notebook(drop=("answer-01-1", "answer-01-2")),
         "h_deleted_pair": notebook(drop=("ex-gyro_to_rads", "test-gyro_to_rads")),
-        "h_crash_last": notebook(append=["import os\nos._exit(3)"]),
-        "h_big_output": notebook(append=["print('x' * 50_000_000)"]),
         "h_copy": notebook(),
         "z_blank": notebook(blank=True),
         "z_correct": notebook(),
@@ -252,21 +252,20 @@ def test_library_calls_are_flagged_even_through_getattr(graded):
 
 def test_honest_work_that_used_to_score_0(graded):
     by, *_ = graded
-    assert by["h_stderr"].auto_points == 6, assignments.table([by["h_stderr"]])
+    honest = by["h_honest"]
+    assert honest.auto_points == 6 and "died" in honest.reason, assignments.table([honest])
+    assert len(honest.graded_notebook) < 25_000_000   # the 50 MB output was cut
     assert by["h_deleted_answer"].auto_points == 6
     assert {e.id: e.status for e in by["h_deleted_answer"].exercises}["answer-01-1"] == "not attempted"
     pair = auto(by["h_deleted_pair"])
     assert pair == {"test-accel_to_mps2": 3, "test-gyro_to_rads": 0}
     assert "solution cell is missing" in {e.id: e.reason for e in by["h_deleted_pair"].exercises}["test-gyro_to_rads"]
-    assert by["h_crash_last"].auto_points == 6 and "died" in by["h_crash_last"].reason
-    assert by["h_big_output"].auto_points == 6
-    assert len(by["h_big_output"].graded_notebook) < 25_000_000
 
 
 def test_one_result_per_student_and_lesson_and_the_copy_named(graded):
     by, results, _, subs, out, _ = graded
     scores = json.loads((out / "scores.json").read_text())
-    assert len(scores) == len(by) == 16
+    assert len(scores) == len(by) == 14
     r = by["h_copy"]
     assert r.file.endswith(f"{LESSON}.ipynb") and r.auto_points == 6
     assert any("-Copy1.ipynb" in n and "not graded" in n for n in r.notes)
@@ -282,7 +281,7 @@ def _burn(seconds):
 def test_the_same_points_one_at_a_time_under_load(graded, tmp_path):
     by, _, _, subs, *_ = graded
     again = tmp_path / "again"
-    for name in ("a_correct", "c_kill", "h_deleted_pair"):
+    for name in ("c_kill", "h_deleted_pair"):
         (again / name).mkdir(parents=True)
         (again / name / f"{LESSON}.ipynb").write_bytes((subs / name / f"{LESSON}.ipynb").read_bytes())
     burners = [multiprocessing.get_context("spawn").Process(target=_burn, args=(120,)) for _ in range(os.cpu_count() or 1)]

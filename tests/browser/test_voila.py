@@ -6,6 +6,7 @@ from harness import CANVAS, EXPLORER, Lab, move_alpha, readout, slider, wait_for
 from paths import DEFAULT_DATA
 
 PROJECTOR = (1280, 720)
+pytestmark = pytest.mark.slow  # a Voilà server and a browser: the full tier, not the quick check
 
 
 @pytest.fixture(scope="module")
