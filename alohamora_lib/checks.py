@@ -243,17 +243,32 @@ REFERENCES = {name[len("reference_"):]: f for name, f in list(globals().items())
 
 
 def yours_or_library(func, library=None):
-    """``func`` itself, falling back to the library's version while ``func`` raises ``NotImplementedError``.
+    """``func`` itself if it passes its check, else the library's version, so that the lesson's next cells run.
 
-    Says so in one line, the first time. ``library`` defaults to the reference of the exercise of the
-    same name (:data:`REFERENCES`). The checks always test the student's own function.
+    A function that still raises ``NotImplementedError`` is used until it does, the library's version
+    standing in, said in one line the first time. A function that fails its check (quietly re-run here)
+    is replaced by the library's version at once, said in one line. ``library`` defaults to the
+    reference of the exercise of the same name (:data:`REFERENCES`). The graded checks always test the
+    student's own function.
     """
     mine = inspect.unwrap(func)
     name = mine.__name__
     if library is None and name not in REFERENCES:
         raise KeyError(f"no library version of {name!r}: the exercises are {sorted(REFERENCES)}; pass library=")
+    check = CHECKS.get(name) if library is None else None
     library = REFERENCES[name] if library is None else library
     told = []
+    if check is not None:
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):
+                check(mine)
+        except NotAttempted:
+            pass
+        except CheckFailed:
+            print(f"{name} did not pass its check (above), so the rest of the lesson uses the library's version: "
+                  "the cells below run and show what they should. Fix yours, then run its cell, its check and "
+                  "this cell again.")
+            return functools.wraps(mine)(lambda *args, **kwargs: library(*args, **kwargs))
 
     @functools.wraps(mine)
     def yours_first(*args, **kwargs):  # the grader does not count this wrapper as a call of the library
@@ -640,3 +655,12 @@ def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> N
         _compare("tau_from_alpha", case, got, tau, [("alpha_swap", (1 - alpha) * dt / alpha),
                                                     ("tau_dt", alpha / (1 - alpha))], atol=1e-9, hint=HINTS["tau_dt"])
     _passed("alpha_from_tau and tau_from_alpha", 2 * len(cases))
+
+
+#: The check of each exercise by the name of its function (:func:`yours_or_library` re-runs it).
+CHECKS = {"accel_to_mps2": check_accel_to_mps2, "gyro_to_rads": check_gyro_to_rads,
+          "overlap_mask": check_overlap_mask, "slerp": check_slerp, "gyro_step": check_gyro_step,
+          "integrate": check_integrate, "roll_pitch": check_roll_pitch, "gravity_in_body": check_gravity_in_body,
+          "complementary_step": check_complementary_step,
+          "alpha_from_tau": lambda f: check_alpha_tau(f, reference_tau_from_alpha),
+          "tau_from_alpha": lambda f: check_alpha_tau(reference_alpha_from_tau, f)}

@@ -1,5 +1,6 @@
 """Shared fixtures: the generated default data, and the real course data when it is available."""
 import os
+import sys
 
 import matplotlib
 import pytest
@@ -7,6 +8,8 @@ import pytest
 from paths import DEFAULT_DATA, course_data_root
 
 matplotlib.use("Agg")
+# as alohamora_lib.assignments does: jsonschema (under nbformat) would build rfc3987_syntax's parser for 4 s
+sys.modules.setdefault("rfc3987_syntax", None)
 
 
 def pytest_collection_modifyitems(config, items):

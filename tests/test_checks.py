@@ -1,4 +1,5 @@
 """The graded exercises' self-checks: the library's versions pass, the usual mistakes fail with their hint."""
+import inspect
 import subprocess
 import sys
 
@@ -124,6 +125,25 @@ def test_a_stub_is_not_attempted_and_the_fallback_says_so_once(capsys):
     assert capsys.readouterr().out.count("accel_to_mps2 is not written yet") == 1
     with pytest.raises(NotAttempted):  # the check tests the student's own function, not the fallback
         checks.check_accel_to_mps2(fallback)
+
+
+def test_after_a_failed_check_the_rest_of_the_lesson_runs_on_the_library_and_says_so(capsys):
+    def accel_to_mps2(vals, params):   # the handout's formula: fails its check
+        scale, bias = params
+        return (vals[[0, 1, 2]].T + bias) / scale
+
+    fallback = checks.yours_or_library(accel_to_mps2)
+    vals, params = np.full((6, 4), 500), checks.PARAMS
+    assert np.allclose(fallback(vals, params), REFERENCES["accel_to_mps2"](vals, params))
+    assert "did not pass its check (above), so the rest of the lesson uses the library's version" in \
+        capsys.readouterr().out
+    with pytest.raises(CheckFailed, match="handout"):  # the graded check still tests the student's own function
+        checks.check_accel_to_mps2(fallback)
+    def gyro_to_rads(vals, n_rest=200):   # right: kept
+        return REFERENCES["gyro_to_rads"](vals, n_rest)
+
+    right = checks.yours_or_library(gyro_to_rads)
+    assert inspect.unwrap(right) is gyro_to_rads and capsys.readouterr().out == ""
 
 
 def test_a_crashing_function_is_reported_in_one_message():

@@ -110,7 +110,17 @@ def limits(memory_bytes: int | None):
 
 
 def prepare_workdir(workdir: Path) -> None:
-    """Make ``workdir`` writable by the sandboxed user (bubblewrap maps it onto the grader's own user)."""
+    """Make ``workdir`` writable by the sandboxed user (bubblewrap maps it onto the grader's own user), with a
+    copy of matplotlib's font list, which a fresh home would otherwise rebuild for seconds per notebook."""
     workdir.mkdir(parents=True, exist_ok=True)
+    try:
+        import matplotlib
+
+        fonts = (workdir / ".matplotlib")
+        fonts.mkdir(exist_ok=True)
+        for cache in Path(matplotlib.get_cachedir()).glob("fontlist-*.json"):
+            shutil.copyfile(cache, fonts / cache.name)
+    except (ImportError, OSError):
+        pass
     if _bwrap() is None and isolation() == "nobody":
         os.chown(workdir, NOBODY, NOBODY)
