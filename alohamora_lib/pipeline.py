@@ -37,8 +37,9 @@ def run_estimators(prep: Prepared, names=METHODS, *, tau: float | None = None, a
     Returns ``{name: Rotation of length len(prep)}``. Samples that ``prep.gyro_valid`` marks as
     a gyro fault are coasted through; the accelerometer's yaw is the start's. A course set
     (``prep.number`` given) runs on the course rig's tuning — ``COURSE_TAU`` unless ``tau`` or
-    ``alpha`` says otherwise, the gyro bias as prepared (``bias=None``); any other recording on
-    the estimators' own defaults, for a modern IMU.
+    ``alpha`` says otherwise, the gyro bias as prepared (``bias=None``), ``COURSE_BETA``,
+    ``COURSE_KP``, ``COURSE_KI`` (each estimator's ``course``); any other recording on the
+    estimators' own defaults, for a modern IMU.
     """
     names = list(ESTIMATORS) if names == "all" else list(names)
     start = initial_attitude(prep)
@@ -51,8 +52,9 @@ def run_estimators(prep: Prepared, names=METHODS, *, tau: float | None = None, a
             course_tau = COURSE_TAU if prep.number is not None and tau is None and alpha is None else None
             options.setdefault("tau", tau if course_tau is None else course_tau)
             options.setdefault("alpha", alpha)
-        if est.learns_bias and prep.number is not None:
-            options.setdefault("bias", None)
+        if prep.number is not None:  # a course set: the rig's own parameters
+            for key, value in est.course.items():
+                options.setdefault(key, value)
         out[name] = est.run(prep.t, prep.gyro, prep.accel, initial=start, valid=valid, **options)
     return out
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from alohamora_lib import complementary, metrics
+from alohamora_lib import complementary, madgwick, mahony, metrics
 from alohamora_lib.synthetic import CONSUMER_IMU, GOOD_IMU, simulate_imu
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -86,7 +86,9 @@ def main(argv=None) -> None:
         for name, sensor, rate, rec in recordings(duration, seeds, rates):
             row = {"recording": name, "sensor": sensor, "rate": rate}
             for method, run in (("ours defaults", lambda r: complementary(r.t, r.gyro, r.accel)),
-                                ("vqf defaults", vqf_defaults), ("imufusion defaults", imufusion_defaults)):
+                                ("vqf defaults", vqf_defaults), ("imufusion defaults", imufusion_defaults),
+                                ("ours Madgwick defaults", lambda r: madgwick(r.t, r.gyro, r.accel)),
+                                ("ours Mahony defaults", lambda r: mahony(r.t, r.gyro, r.accel))):
                 start = time.perf_counter()
                 row[method] = rmse(run(rec), rec.truth)
                 timing[method] = timing.get(method, 0.0) + time.perf_counter() - start
@@ -97,7 +99,8 @@ def main(argv=None) -> None:
             print(f"{name:<28}" + "".join(f"{row[m]:>9.3f}" for m in ("ours defaults", "vqf defaults",
                                                                       "imufusion defaults", "ours best tau"))
                   + f"   (best tau {best:g} s)", flush=True)
-    methods = ("ours defaults", "vqf defaults", "imufusion defaults", "ours best tau")
+    methods = ("ours defaults", "vqf defaults", "imufusion defaults", "ours best tau", "ours Madgwick defaults",
+               "ours Mahony defaults")
     mean = {m: float(np.mean([r[m] for r in rows])) for m in methods}
     print("\nInclination RMSE, deg, mean over the recordings:")
     print("| method | mean | " + " | ".join(f"{s} {r} Hz" for s in SENSORS for r in rates) + " |")

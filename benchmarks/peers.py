@@ -50,7 +50,8 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import COURSE_ALPHA, GRAVITY as G, complementary, madgwick, mahony, metrics
+from alohamora_lib import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, GRAVITY as G, complementary, madgwick,
+                           mahony, metrics)
 from alohamora_lib.repair import REPAIRED_ALPHA
 from alohamora_lib.pipeline import initial_attitude
 import common
@@ -111,11 +112,11 @@ def ours_complementary_rest_bias(prep, start):
 
 
 def ours_madgwick(prep, start):
-    return madgwick(prep.t, prep.gyro, prep.accel, initial=start)
+    return madgwick(prep.t, prep.gyro, prep.accel, beta=COURSE_BETA, initial=start)
 
 
 def ours_mahony(prep, start):
-    return mahony(prep.t, prep.gyro, prep.accel, initial=start)
+    return mahony(prep.t, prep.gyro, prep.accel, kp=COURSE_KP, ki=COURSE_KI, initial=start)
 
 
 # --- peers -----------------------------------------------------------------------------------

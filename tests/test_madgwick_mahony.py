@@ -7,8 +7,8 @@ from scipy.spatial.transform import Rotation
 
 from alohamora_lib import data, estimators as filters, metrics, prepare
 from alohamora_lib.errors import AlohamoraDataError
-from alohamora_lib.estimators.madgwick import DEFAULT_BETA, madgwick
-from alohamora_lib.estimators.mahony import DEFAULT_KI, DEFAULT_KP, mahony
+from alohamora_lib.estimators.madgwick import COURSE_BETA, madgwick
+from alohamora_lib.estimators.mahony import COURSE_KI, COURSE_KP, mahony
 from motion import jittered_time, moving_session as tumbling
 from alohamora_lib.rotations import from_euler_zyx, up_in_body
 
@@ -20,11 +20,11 @@ def constant(rot: Rotation, n: int) -> Rotation:
 
 
 def run_madgwick(t, gyro, accel, initial=None, **kw):
-    return madgwick(t, gyro, accel, beta=kw.get("beta", DEFAULT_BETA), initial=initial)
+    return madgwick(t, gyro, accel, beta=kw.get("beta", COURSE_BETA), initial=initial)
 
 
 def run_mahony(t, gyro, accel, initial=None, **kw):
-    return mahony(t, gyro, accel, kp=kw.get("kp", DEFAULT_KP), ki=kw.get("ki", DEFAULT_KI), initial=initial)
+    return mahony(t, gyro, accel, kp=kw.get("kp", COURSE_KP), ki=kw.get("ki", COURSE_KI), initial=initial)
 
 
 FILTERS = {"madgwick": run_madgwick, "mahony": run_mahony}
@@ -66,7 +66,7 @@ def test_a_static_tilted_rig_converges_to_the_accelerometer_tilt(name, roll, pit
     err = metrics.tilt_error(est, constant(truth, t.size))
     assert err[0] > 25
     # Madgwick's fixed-length step chatters within ~2 beta dt rad of the optimum; Mahony settles exactly
-    tol = np.degrees(2 * DEFAULT_BETA * 0.01) if name == "madgwick" else 1e-6
+    tol = np.degrees(2 * COURSE_BETA * 0.01) if name == "madgwick" else 1e-6
     assert err[-500:].max() < tol
     # and heading is never touched: yaw about world up is not observable from gravity
     assert abs(metrics.heading_error(est[-1:], constant(truth, 1))[0]) > 1
@@ -215,9 +215,9 @@ def test_both_beat_gyro_integration_on_the_default_data(default_root):
         start = prep.truth[0]
         tilt = {name: metrics.tilt_error(est, prep.truth, prep.in_gap).mean() for name, est in {
             "gyro": filters.integrate_gyro(prep.t, prep.gyro, initial=start),
-            "madgwick": madgwick(prep.t, prep.gyro, prep.accel, initial=start),
-            "mahony": mahony(prep.t, prep.gyro, prep.accel, initial=start),
-        }.items()}
+            "madgwick": madgwick(prep.t, prep.gyro, prep.accel, beta=COURSE_BETA, initial=start),
+            "mahony": mahony(prep.t, prep.gyro, prep.accel, kp=COURSE_KP, ki=COURSE_KI, initial=start),
+        }.items()}   # the default data is the course rig's: its gains
         assert tilt["madgwick"] < 0.5 * tilt["gyro"], (n, tilt)
         assert tilt["mahony"] < 0.5 * tilt["gyro"], (n, tilt)
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import COURSE_TAU, ESTIMATORS, GRAVITY, Prepared, complementary, metrics
+from alohamora_lib import COURSE_TAU, ESTIMATORS, GRAVITY, Prepared, metrics
 from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
 from alohamora_lib.recording import load_recording, resample, write_recording
 from alohamora_lib.rotations import up_in_body
@@ -310,16 +310,15 @@ def test_a_400hz_2000dps_csv_runs_through_every_estimator_with_defaults(fast_csv
         start = prep.truth[0]
         tilt = {}
         for name, est in ESTIMATORS.items():
-            out = est.run(prep.t, prep.gyro, prep.accel, initial=start)
+            out = est.run(prep.t, prep.gyro, prep.accel, initial=start)   # the defaults run, finite
             assert len(out) == len(prep) and np.all(np.isfinite(out.as_quat())), name
-            tilt[name] = metrics.tilt_error(out, prep.truth).mean()
-    # the fusing filters hold tilt on this fast motion; the lessons' foils do not
+            cheap = dict(est.course, **({"tau": COURSE_TAU} if est.time_constant else {}))
+            tilt[name] = metrics.tilt_error(est.run(prep.t, prep.gyro, prep.accel, initial=start, **cheap),
+                                            prep.truth).mean()
+    # this cheap gyro (scale 4-9 % off, as the course rig's) at the course rig's tuning: the fusing filters hold
+    # tilt on this fast motion, the lessons' foils do not (the defaults are for a calibrated modern IMU)
     assert max(tilt[k] for k in ("complementary", "complementary_offline", "madgwick", "mahony")) < 8, tilt
-    assert tilt["complementary"] < tilt["gyro"], tilt
-    # this cheap gyro (scale 4-9 % off) needs its own short time constant to beat the accelerometer too: the
-    # defaults are for a calibrated modern IMU (tests/test_any_rate.py)
-    cheap = complementary(prep.t, prep.gyro, prep.accel, initial=start, tau=COURSE_TAU, bias=None)
-    assert metrics.tilt_error(cheap, prep.truth).mean() < tilt["accel"], tilt
+    assert tilt["complementary"] < tilt["gyro"] and tilt["complementary"] < tilt["accel"], tilt
 
 
 def run(*args, cwd):

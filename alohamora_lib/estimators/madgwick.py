@@ -68,11 +68,14 @@ rounding error. The correction is skipped at a zero accelerometer sample (free f
 no gravity direction) and when :math:`\\nabla f = 0` (the estimate already agrees).
 Because the step has a fixed length, the estimate never settles exactly: at rest it
 chatters within about :math:`2\\beta\\,\\Delta t` rad of the accelerometer's tilt
-(0.2 deg at the default beta and 100 Hz).
+(0.2 deg at the course rig's beta and 100 Hz).
 
-The default gain
-----------------
-:data:`DEFAULT_BETA` was chosen by ``python benchmarks/tuning.py`` on the six course
+The gains
+---------
+:data:`DEFAULT_BETA` = 0.04 rad/s, for a calibrated modern IMU at any rate, is the best of
+beta = 0.01 ... 0.175 on simulated modern IMUs (``benchmarks/modern_imu.py``'s recordings:
+inclination RMSE 0.61 deg on the good sensor, 1.11 on the consumer one; 0.175: 1.83, 1.83),
+close to Madgwick's own 0.041. :data:`COURSE_BETA`, the course rig's, was chosen by ``python benchmarks/tuning.py`` on the six course
 training sets (start = Vicon's first attitude; score = mean tilt error against Vicon,
 Vicon gaps left out; beta = 0 ... 2 rad/s). Leave-one-set-out (tune on five sets, score
 the sixth) chose beta = 0.175, 0.15, 0.2, 0.175, 0.175, 0.15 for held-out sets 1-6 and
@@ -91,10 +94,12 @@ from scipy.spatial.transform import Rotation
 
 from .common import check_gain, check_inputs, coast, increments, start_attitude, unit_vectors
 
-#: Gain of the gravity step, rad/s: the rate at which the accelerometer may turn the estimate.
-#: Tuned on the six course training sets (see the module docstring and ``benchmarks/tuning.py``):
-#: mean tilt error 1.66 deg; leave-one-set-out chose 0.15-0.2, mean held-out error 1.69 deg.
-DEFAULT_BETA = 0.175
+#: Gain of the gravity step on the course rig, rad/s: the rate at which the accelerometer may turn
+#: the estimate. Tuned on the six course training sets (see the module docstring and
+#: ``benchmarks/tuning.py``): mean tilt error 1.66 deg; leave-one-set-out chose 0.15-0.2.
+COURSE_BETA = 0.175
+#: The default gain, rad/s, for a calibrated modern IMU (see the module docstring).
+DEFAULT_BETA = 0.04
 
 
 def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | None = None, valid=None) -> Rotation:

@@ -54,9 +54,14 @@ rotation that pulls the estimate by about :math:`\\omega\\,\\Delta t` (1.7 deg a
 1.57 deg, both at the best kp = 4). At a zero accelerometer sample (free fall) steps 2-3
 are skipped: the attitude follows the gyro and the bias is held.
 
-The default gains
------------------
-:data:`DEFAULT_KP` and :data:`DEFAULT_KI` were chosen by ``python benchmarks/tuning.py`` on
+The gains
+---------
+The defaults, :data:`DEFAULT_KP` = 0.5 1/s and :data:`DEFAULT_KI` = 0.05 1/s², for a
+calibrated modern IMU at any rate, are the best of kp = 0.25 ... 4 and ki = 0 ... 0.05 on
+simulated modern IMUs (``benchmarks/modern_imu.py``'s recordings: inclination RMSE 0.53 deg
+on the good sensor, 0.90 on the consumer one; kp = 4, ki = 0: 1.98, 1.99): a long time
+constant, with the integral term learning the bias. :data:`COURSE_KP` and :data:`COURSE_KI`,
+the course rig's, were chosen by ``python benchmarks/tuning.py`` on
 the six course training sets (start = Vicon's first attitude; score = mean tilt error
 against Vicon, Vicon gaps left out), over kp = 0.1 ... 20 1/s and ki = 0 ... 2 1/s².
 Leave-one-set-out (tune on five, score the sixth) chose kp = 3.5, 3.5, 4.5, 3.5, 4, 4 with
@@ -83,12 +88,15 @@ from scipy.spatial.transform import Rotation
 from ..errors import AlohamoraDataError
 from .common import check_gain, check_inputs, coast, start_attitude, unit_vectors
 
-#: Proportional gain, 1/s (crossover frequency, time constant 1/kp = 0.25 s). Tuned by
+#: Proportional gain on the course rig, 1/s (time constant 1/kp = 0.25 s). Tuned by
 #: leave-one-set-out on the six course training sets; see the module docstring.
-DEFAULT_KP = 4.0
-#: Integral gain, 1/s² (gyro-bias learning). Zero is best on the course data, whose bias is
-#: removed at start-up; see the module docstring for the numbers.
-DEFAULT_KI = 0.0
+COURSE_KP = 4.0
+#: Integral gain on the course rig, 1/s² (gyro-bias learning). Zero is best on the course data,
+#: whose bias is removed at start-up; see the module docstring for the numbers.
+COURSE_KI = 0.0
+#: The default gains for a calibrated modern IMU: 1/s and 1/s² (see the module docstring).
+DEFAULT_KP = 0.5
+DEFAULT_KI = 0.05
 
 
 def _turn(w, x, y, z, rx, ry, rz):

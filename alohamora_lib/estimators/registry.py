@@ -13,8 +13,8 @@ from scipy.spatial.transform import Rotation
 
 from .complementary import complementary, complementary_euler
 from .gyro import integrate_gyro, integrate_gyro_euler
-from .madgwick import madgwick
-from .mahony import mahony
+from .madgwick import COURSE_BETA, madgwick
+from .mahony import COURSE_KI, COURSE_KP, mahony
 from .tilt import accel_tilt
 
 
@@ -22,8 +22,9 @@ from .tilt import accel_tilt
 class Estimator:
     """One estimator: ``run(t, gyro, accel, *, initial=None, valid=None, **params) -> Rotation``.
 
-    ``time_constant`` says whether it takes ``tau=``/``alpha=``, ``learns_bias`` whether it
-    takes ``bias=``; ``realtime`` is False for a filter that needs the whole record.
+    ``time_constant`` says whether it takes ``tau=``/``alpha=``; ``course`` holds the course
+    rig's own parameters, which the pipeline passes on course sets (its time constant is
+    ``COURSE_TAU``); ``realtime`` is False for a filter that needs the whole record.
     """
 
     name: str
@@ -32,18 +33,19 @@ class Estimator:
     run: Callable[..., Rotation] = field(repr=False)
     time_constant: bool = False
     realtime: bool = True
-    learns_bias: bool = False
+    course: dict = field(default_factory=dict)
 
 
 ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
     Estimator("gyro", "gyro integration", "tab:blue", integrate_gyro),
     Estimator("accel", "accelerometer tilt", "tab:orange", accel_tilt),
     Estimator("complementary", "complementary filter", "tab:green", complementary, time_constant=True,
-              learns_bias=True),
-    Estimator("madgwick", "Madgwick filter", "tab:brown", madgwick),
-    Estimator("mahony", "Mahony filter", "tab:cyan", mahony),
+              course={"bias": None}),
+    Estimator("madgwick", "Madgwick filter", "tab:brown", madgwick, course={"beta": COURSE_BETA}),
+    Estimator("mahony", "Mahony filter", "tab:cyan", mahony, course={"kp": COURSE_KP, "ki": COURSE_KI}),
     Estimator("complementary_offline", "complementary, offline (zero-phase)", "tab:olive",
-              partial(complementary, offline=True), time_constant=True, realtime=False, learns_bias=True),
+              partial(complementary, offline=True), time_constant=True, realtime=False,
+              course={"bias": None}),
     Estimator("complementary_euler", "complementary (Euler form)", "tab:purple", complementary_euler,
               time_constant=True),
     Estimator("gyro_euler", "naive Euler-rate integration", "tab:red", integrate_gyro_euler),
