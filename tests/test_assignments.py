@@ -291,7 +291,8 @@ def test_nbgrader_validate_passes_on_the_source_notebooks(tmp_path):
 def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, tmp_path):
     lesson = "01-raw-to-physical"
     subs = tmp_path / "subs"
-    for student, code in [("looping", "while True:\n    pass"), ("crashing", "import os\nos._exit(1)")]:
+    for student, code in [("looping", "while True:\n    pass"), ("crashing", "import os\nos._exit(1)"),
+                          ("calls_loop", "def accel_to_mps2(vals, params):\n    while True:\n        pass")]:
         (subs / student).mkdir(parents=True)
         nbformat.write(solved(course, lesson, {"ex-accel_to_mps2": code}), subs / student / f"{lesson}.ipynb")
     deleted = solved(course, lesson)
@@ -308,10 +309,13 @@ def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, t
                           capture_output=True, text=True, env=dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA)))
     assert proc.returncode == 0 and "Traceback" not in proc.stdout + proc.stderr, proc.stdout + proc.stderr
     scores = {s["student"]: s for s in json.loads((tmp_path / "s.json").read_text())}
-    assert all(s["auto_points"] == 0 for name, s in scores.items() if name not in ("looping", "deleting"))
+    assert all(s["auto_points"] == 0 for name, s in scores.items() if name not in ("looping", "deleting", "calls_loop"))
     looping = {e["id"]: e for e in scores["looping"]["exercises"]}
     assert looping["test-accel_to_mps2"]["points"] == 0 and "time limit" in looping["test-accel_to_mps2"]["reason"]
     assert looping["test-gyro_to_rads"]["status"] == "passed"     # the rest of the notebook was still graded
+    calls = {e["id"]: e for e in scores["calls_loop"]["exercises"]}   # a function that loops only when called
+    assert calls["test-accel_to_mps2"]["points"] == 0 and "per call" in calls["test-accel_to_mps2"]["reason"]
+    assert calls["test-gyro_to_rads"]["status"] == "passed"
     assert "kernel died" in scores["crashing"]["reason"]
     deleting = {e["id"]: e for e in scores["deleting"]["exercises"]}
     assert deleting["test-accel_to_mps2"]["status"] == "passed"    # nbgrader put the deleted test cell back

@@ -222,8 +222,9 @@ def test_both_beat_gyro_integration_on_the_default_data(default_root):
         assert tilt["mahony"] < 0.5 * tilt["gyro"], (n, tilt)
 
 
-def test_the_defaults_reach_the_documented_tilt_error_on_the_course_data(course_root):
-    """The numbers in the module docstrings: mean over the six sets of the mean tilt error."""
+def test_the_course_gains_reach_the_documented_tilt_error_on_the_course_data(course_root):
+    """The numbers in the module docstrings: mean over the six sets of the mean tilt error, at the course rig's
+    gains (``COURSE_BETA``, ``COURSE_KP``, ``COURSE_KI``; the defaults are for a modern IMU)."""
     numbers = [d.number for d in data.find_datasets(course_root) if d.has_vicon]
     tilt = {"madgwick": [], "mahony": []}
     for n in numbers:
@@ -231,9 +232,9 @@ def test_the_defaults_reach_the_documented_tilt_error_on_the_course_data(course_
             warnings.simplefilter("ignore")
             prep = prepare(data.load_dataset(n, course_root))
         start = prep.truth[0]
-        tilt["madgwick"].append(metrics.tilt_error(madgwick(prep.t, prep.gyro, prep.accel, initial=start),
+        tilt["madgwick"].append(metrics.tilt_error(run_madgwick(prep.t, prep.gyro, prep.accel, initial=start),
                                                    prep.truth, prep.in_gap).mean())
-        tilt["mahony"].append(metrics.tilt_error(mahony(prep.t, prep.gyro, prep.accel, initial=start),
+        tilt["mahony"].append(metrics.tilt_error(run_mahony(prep.t, prep.gyro, prep.accel, initial=start),
                                                  prep.truth, prep.in_gap).mean())
     assert np.mean(tilt["madgwick"]) == pytest.approx(1.658, abs=0.005)
     assert np.mean(tilt["mahony"]) == pytest.approx(1.573, abs=0.005)

@@ -24,6 +24,7 @@ MIME = "application/x-alohamora+json"
 #: The largest text of one output kept in the graded notebook, and of all outputs together (characters).
 MAX_OUTPUT = 100_000
 MAX_NOTEBOOK = 20_000_000
+#: Seconds one call of a graded function may run (the grader's per-cell limit, set at start).
 CALL_TIMEOUT = 120
 
 # Defined in the kernel before the notebook runs: calls a function of the notebook's namespace on
@@ -105,12 +106,12 @@ def _call(client, request: dict) -> dict:
     code = f"__alohamora_call__({request['call']!r}, {request['args']!r})"
     start = time.monotonic()
     outputs = _run_in_kernel(client, code, CALL_TIMEOUT)
+    if time.monotonic() - start >= CALL_TIMEOUT - 1:  # stopped by the limit (its KeyboardInterrupt is no answer)
+        return {"error": ["TimeoutError", f"the function ran longer than {CALL_TIMEOUT} s (an endless loop?)"]}
     for out in outputs:
         reply = out.get("data", {}).get(MIME)
         if isinstance(reply, dict):
             return reply
-    if time.monotonic() - start >= CALL_TIMEOUT - 1:
-        return {"error": ["TimeoutError", f"the function ran longer than {CALL_TIMEOUT} s (an endless loop?)"]}
     errors = [o for o in outputs if o.get("output_type") == "error"]
     if errors:
         return {"error": [errors[-1].get("ename", "Error"), errors[-1].get("evalue", "")]}
@@ -122,7 +123,9 @@ def main(argv: list[str]) -> int:
     from nbclient import NotebookClient
     from nbclient.exceptions import DeadKernelError
 
+    global CALL_TIMEOUT
     workdir, cell_timeout = argv[0], int(argv[1])
+    CALL_TIMEOUT = cell_timeout
     channel = os.fdopen(os.dup(1), "w", buffering=1)
     requests = sys.stdin
     devnull = os.open(os.devnull, os.O_RDWR)
