@@ -39,3 +39,12 @@ def course_root():
             pytest.fail("ALOHAMORA_REQUIRE_COURSE_DATA is set but the course data was not found")
         pytest.skip("course data not found: set ALOHAMORA_DATA or put it in data/course/")
     return root
+
+
+@pytest.fixture(scope="module")
+def default_data_env():
+    """``$ALOHAMORA_DATA`` set to the generated default data for a module's tests (and the processes they start)."""
+    old = os.environ.get("ALOHAMORA_DATA")
+    os.environ["ALOHAMORA_DATA"] = str(DEFAULT_DATA)
+    yield DEFAULT_DATA
+    os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)

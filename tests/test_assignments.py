@@ -28,11 +28,8 @@ DEGREES_GYRO = ("def gyro_to_rads(vals, n_rest=200):\n    raw = vals[[4, 5, 3]].
 
 
 @pytest.fixture(scope="module", autouse=True)
-def default_data():
-    old = os.environ.get("ALOHAMORA_DATA")
-    os.environ["ALOHAMORA_DATA"] = str(DEFAULT_DATA)
-    yield
-    os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)
+def default_data(default_data_env):
+    return default_data_env
 
 
 @pytest.fixture(scope="module")

@@ -21,7 +21,7 @@ import pytest
 
 from alohamora_lib import assignments, checks
 from alohamora_lib.assignments import sandbox
-from paths import DEFAULT_DATA, REPO
+from paths import REPO
 
 pytest.importorskip("nbgrader", reason="nbgrader not installed: pip install -r requirements.txt")
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("grading-safety")]
@@ -126,11 +126,8 @@ STDERR = ("import sys\n"
 
 
 @pytest.fixture(scope="module", autouse=True)
-def default_data():
-    old = os.environ.get("ALOHAMORA_DATA")
-    os.environ["ALOHAMORA_DATA"] = str(DEFAULT_DATA)
-    yield
-    os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)
+def default_data(default_data_env):
+    return default_data_env
 
 
 @pytest.fixture(scope="module")
