@@ -1,4 +1,6 @@
-"""The benchmark scripts run (quickly, on the generated default data) and print their tables."""
+"""The benchmark scripts run (quickly, on the generated default data) and print their tables.
+
+Slow: each script is a process that estimates every set, 5-17 s apiece."""
 import subprocess
 import sys
 
@@ -7,6 +9,7 @@ import pytest
 from paths import DEFAULT_DATA, REPO
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script, args, expect", [
     ("accuracy.py", ["--sweep", "--repair", "--calibrate", "--peers"], "leave-one-set-out mean"),
     ("peers.py", ["--repair"], "ours complementary offline"),

@@ -120,6 +120,7 @@ def test_a_report_after_a_killed_one_takes_the_folder_over_and_removes_its_half_
     assert not [p for p in out.iterdir() if p.name.endswith(".part") or p.name == FolderLock.NAME]
 
 
+@pytest.mark.slow  # a whole set's animation, about 12 s
 def test_report_animation_is_an_mp4_and_its_progress_moves_per_frame(tmp_path, default_root, capsys):
     from alohamora_lib.report import make_report
 

@@ -1,5 +1,5 @@
 """The lessons: stored without outputs, navigation up to date, and every notebook run by nbval
-on the generated default data and on the course data (when it is found)."""
+on the course data (when it is found); on the default data each is a test of its own (conftest.py)."""
 import json
 import os
 import subprocess
@@ -45,17 +45,12 @@ def test_every_lesson_has_exercises_with_solutions():
             "### END SOLUTION"), path.name
 
 
-def data_roots():
-    course = course_data_root()
-    return [pytest.param(DEFAULT_DATA, id="default-data"),
-            pytest.param(course, id="course-data", marks=pytest.mark.skipif(
-                course is None and not os.environ.get("ALOHAMORA_REQUIRE_COURSE_DATA"),
-                reason="course data not found: set ALOHAMORA_DATA or put it in data/course/"))]
-
-
-@pytest.mark.parametrize("root", data_roots())
 @pytest.mark.slow
-def test_every_notebook_runs_under_nbval(root, tmp_path):
+@pytest.mark.skipif(course_data_root() is None and not os.environ.get("ALOHAMORA_REQUIRE_COURSE_DATA"),
+                    reason="course data not found: set ALOHAMORA_DATA or put it in data/course/")
+def test_every_notebook_runs_under_nbval_on_the_course_data(tmp_path):
+    """On the default data each notebook is a test of its own (conftest.py at the top); here the course data."""
+    root = course_data_root()
     assert root is not None, "ALOHAMORA_REQUIRE_COURSE_DATA is set but the course data was not found"
     env = dict(os.environ, ALOHAMORA_DATA=str(root), MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
