@@ -101,6 +101,11 @@ def ours_complementary(prep, start):
                          valid=prep.gyro_valid)
 
 
+def ours_complementary_defaults(prep, start):
+    """The library's defaults (tau 2 s, the gyro bias learned as it goes): what a user gets."""
+    return complementary(prep.t, prep.gyro, prep.accel, initial=start, valid=prep.gyro_valid)
+
+
 def ours_complementary_offline(prep, start):
     return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], bias=None, initial=start,
                          valid=prep.gyro_valid, offline=True)
@@ -191,6 +196,7 @@ def vqf_online(prep, start, tauAcc=3.0):
 #: name -> (package it needs or None for ours, function(prep, start) -> Rotation)
 METHODS = {
     "ours complementary": (None, ours_complementary),
+    "ours complementary defaults": (None, ours_complementary_defaults),
     "ours complementary offline": (None, ours_complementary_offline),
     "ours compl. rest bias": (None, ours_complementary_rest_bias),
     "ours madgwick": (None, ours_madgwick),

@@ -5,8 +5,11 @@
 The input is the **whole** IMU recording of the set (every sample, not only those inside
 the Vicon range: 5,645 samples for course set 1), converted to physical units with the
 library's own conversion; the start is the first accelerometer tilt. Each method is timed
-with ``time.perf_counter`` around one full call, after one warm-up call, and the median
-of ``--runs`` calls is printed with the time per sample. Missing peers print
+with ``time.process_time`` (this process's CPU time: other work on a shared machine
+disturbs it less than wall time) around one full call, after one warm-up call, and the
+median of ``--runs`` calls is printed with the time per sample, and the complementary filter's time
+as a fraction of imufusion's (x-io's compiled AHRS, its quaternion read at every sample),
+the median ratio of ``--runs`` back-to-back pairs. Missing peers print
 ``peer not installed: pip install NAME`` and are skipped (see ``benchmarks/peers.py``).
 """
 from __future__ import annotations
@@ -58,18 +61,26 @@ def main():
     print(f"set {number}: {n} samples, median of {args.runs} runs")
     width = max(map(len, methods)) + 2
     print(f"{'method':<{width}}{'ms':>8}{'us/sample':>11}")
+    medians = {}
     for name, fn in methods.items():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             fn(rec, start)  # warm-up (imports, caches)
-            times = []
-            for _ in range(args.runs):
-                t0 = time.perf_counter()
-                fn(rec, start)
-                times.append(time.perf_counter() - t0)
-        ms = 1e3 * float(np.median(times))
-        print(f"{name:<{width}}{ms:>8.1f}{1e3 * ms / n:>11.2f}")
+            medians[name] = 1e3 * float(np.median([cpu_seconds(fn, rec, start) for _ in range(args.runs)]))
+        print(f"{name:<{width}}{medians[name]:>8.1f}{1e3 * medians[name] / n:>11.2f}")
+    if "imufusion Ahrs" in methods:  # the peer to keep up with: a compiled filter, its attitude read at every step
+        peer = methods["imufusion Ahrs"]
+        for name in ("ours complementary", "ours complementary defaults"):
+            ours = methods[name]
+            ratios = [cpu_seconds(ours, rec, start) / cpu_seconds(peer, rec, start) for _ in range(args.runs)]
+            print(f"{name} / imufusion Ahrs: {np.median(ratios):.2f} (median of {args.runs} back-to-back pairs)")
 
+
+def cpu_seconds(fn, rec, start) -> float:
+    """CPU time of one call, s: less disturbed than wall time by other work on a shared machine."""
+    t0 = time.process_time()
+    fn(rec, start)
+    return time.process_time() - t0
 
 if __name__ == "__main__":
     main()

@@ -28,6 +28,7 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     assert Rotation.from_quat(result["vicon"][:1]).magnitude()[0] < np.pi
 
 
+@pytest.mark.slow  # a whole set animated, 6-16 s
 def test_report_writes_each_sets_animation(tmp_path, default_root):
     from PIL import Image
 
