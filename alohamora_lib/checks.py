@@ -34,8 +34,11 @@ HINTS = {
     "handout": "this looks like the handout's formula (raw + b) / s, about 100 000 g at rest: s is in g per count "
                "and b in g, so the conversion is a = 9.81 * (raw * s + b)",
     "in_g": "the result is in g, not m/s²: multiply raw * s + b by 9.81",
-    "degrees": "the numbers are 57.3 times too large: degrees where radians are expected (the library works in "
-               "rad and rad/s; drop the 180/pi or np.degrees)",
+    "degrees": "the numbers are 57.3 (180/pi) times too large: degrees where the library works in radians; "
+               "convert an input in degrees with np.pi / 180 (the gyro's 3300/1023 * 0.3 is in degrees per second), "
+               "and leave the result in radians (no np.degrees, no 180/pi)",
+    "radians_twice": "the numbers are 57.3 (180/pi) times too small: converted to radians twice, or divided by "
+                     "180/pi where pi/180 was meant: multiply by np.pi / 180 once",
     "gyro_rows": "the gyro rows are not reordered: vals stores [wz, wx, wy] in rows 3, 4, 5; take rows [4, 5, 3] "
                  "to get [wx, wy, wz]",
     "bias_motion": "the bias is not the mean of the first n_rest samples: it must be taken at rest, at the start "
@@ -54,6 +57,19 @@ HINTS = {
     "euler_lerp": "the interpolation takes the long way round ±180°: interpolate the rotation "
                   "R_i * exp(s * log(R_i^-1 R_(i+1))), not Euler angles or matrix entries",
     "not_normalised": "divide the accelerometer reading by its length: only its direction, a / |a|, is blended",
+    "by_g": "divide the accelerometer reading by its own length, np.linalg.norm(accel), not by g: under motion "
+            "|a| is not 9.81, and only the direction a / |a| is blended",
+    "normalised_h": "leave h_next as the blend gives it, do not divide it by its length: the exercise's formula is "
+                    "the plain blend (a little shorter than 1; the filter normalises only when it builds the attitude)",
+    "input_w_first": "q comes in scalar-last, [x, y, z, w], as scipy stores it: Rotation.from_quat(q) reads it as it "
+                     "is; do not reorder it",
+    "fixed_dt": "the steps are not all equally long: use each step's own dt = t[k] - t[k-1], not t[1] - t[0] or 0.01",
+    "one_late": "each attitude is one sample late: the result starts with start at t[0], and entry k is the attitude "
+                "after the step from t[k-1] to t[k]",
+    "atan2_order": "np.arctan2(y, x) takes the opposite side first: roll = np.arctan2(ay, az) and "
+                   "pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), not the other way round",
+    "pitch_sign": "pitch has the wrong sign: nose up (positive pitch about y) puts gravity along the body's -x, "
+                  "so pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), with the minus",
     "step_forward": "the gravity direction is turned the wrong way: h is a direction in the previous body frame, and "
                     "the body turned by step, so in the new frame it is step⁻¹ h: step.inv().apply(h)",
     "tau_dt": "tau and alpha are linked through the sample period: tau = alpha * dt / (1 - alpha), alpha = tau / (tau + dt)",
@@ -62,6 +78,11 @@ HINTS = {
 
 class CheckFailed(AssertionError):
     """A graded exercise gave a wrong answer; the message says which case, expected, got and a hint."""
+
+    def _render_traceback_(self) -> list[str]:
+        """What IPython and JupyterLab show: the message alone, not the checker's own frames."""
+        return [f"\x1b[0;31m{type(self).__name__}\x1b[0m: {line}" if k == 0 else line
+                for k, line in enumerate(str(self).splitlines())]
 
 
 class NotAttempted(CheckFailed):
@@ -74,9 +95,10 @@ def _show(x) -> str:
     arr = np.asarray(x)
     if arr.dtype == bool or arr.ndim == 0:
         return np.array2string(arr.ravel()[:12], separator=", ") if arr.ndim else str(arr)
-    text = np.array2string(arr[:3] if arr.ndim else arr, precision=4, suppress_small=True, separator=", ",
+    cut = arr.ndim > 1 and len(arr) > 3 or arr.ndim == 1 and len(arr) > 6  # rows of a table; a quaternion whole
+    text = np.array2string(arr[:3] if cut else arr, precision=4, suppress_small=True, separator=", ",
                            max_line_width=100).replace("\n", " ")
-    return f"{text}{' ...' if arr.ndim and len(arr) > 3 else ''} (shape {arr.shape})"
+    return f"{text}{' ...' if cut else ''} (shape {arr.shape})"
 
 
 def _unwrap(func):
@@ -133,13 +155,17 @@ def _compare(name, case, got, expected, mistakes=(), atol=1e-6, hint=None):
     else:
         shown_expected, shown_got = expected, got_arr
     for key, candidate in mistakes:
-        if candidate is not None and _close(got_arr, candidate, max(atol, 1e-3 * np.abs(candidate).max())):
+        if candidate is None or _close(candidate, expected, atol):  # on this case the mistake gives the right answer
+            continue
+        if _close(got_arr, candidate, max(atol, 1e-3 * np.abs(candidate).max())):
             _fail(name, case, shown_expected, shown_got, HINTS[key])
     finite = np.isfinite(got_arr) & (np.abs(expected) > 1e-3)
     if finite.any():
         ratio = got_arr[finite] / expected[finite]
         if np.allclose(ratio, 180 / np.pi, rtol=1e-3):
             _fail(name, case, shown_expected, shown_got, HINTS["degrees"])
+        if np.allclose(ratio, np.pi / 180, rtol=1e-3):
+            _fail(name, case, shown_expected, shown_got, HINTS["radians_twice"])
         factor = float(np.median(ratio))
         if np.allclose(ratio, factor, rtol=1e-3) and abs(factor - 1) > 1e-3:
             _fail(name, case, shown_expected, shown_got,
@@ -460,7 +486,9 @@ def check_slerp(slerp, thorough: bool = False) -> None:
 def _step_mistakes(q, w_prev, w, dt):
     R = Rotation.from_quat(q)
     mean = 0.5 * (np.asarray(w_prev) + np.asarray(w))
+    read_w_first = Rotation.from_quat(np.roll(q, -1)) * Rotation.from_rotvec(mean * dt)
     return [("left_right", (Rotation.from_rotvec(mean * dt) * R).as_quat()),
+            ("input_w_first", read_w_first.as_quat()), ("input_w_first", np.roll(read_w_first.as_quat(), 1)),
             ("trapezoid", (R * Rotation.from_rotvec(np.asarray(w) * dt)).as_quat()),
             ("trapezoid", (R * Rotation.from_rotvec(np.asarray(w_prev) * dt)).as_quat()),
             ("degrees", (R * Rotation.from_rotvec(np.radians(mean) * dt)).as_quat())]
@@ -524,14 +552,49 @@ def check_integrate(integrate, thorough: bool = False) -> None:
     for case, t, gyro, start in cases:
         got = _call(name, case, func, t.copy(), gyro.copy(), start)
         expected = integrate_gyro(t, gyro, initial=start)
-        mean = 0.5 * (gyro[1:] + gyro[:-1]) * np.diff(t)[:, None]
-        left = [start]
-        for inc in Rotation.from_rotvec(mean):
-            left.append(inc * left[-1])
-        _rotation_case(name, case, got, expected, [("left_right", Rotation.concatenate(left))],
-                       "start with [start]; for k = 1 .. N-1 append gyro_step(previous, gyro[k-1], gyro[k], "
-                       "t[k] - t[k-1]); return Rotation.from_quat(...) of the whole list", tol_deg=1e-5)
+        if isinstance(got, Rotation) and not got.single and abs(len(got) - len(t)) == 1:
+            _fail(name, case, f"{len(t)} rotations, one per sample", f"{len(got)} rotations",
+                  f"{HINTS['one_late']}: {len(t)} in all, one per sample of t")
+        try:
+            _rotation_case(name, case, got, expected, _integrate_mistakes(t, gyro, start),
+                           "start with [start]; for k = 1 .. N-1 append gyro_step(previous, gyro[k-1], gyro[k], "
+                           "t[k] - t[k-1]); return Rotation.from_quat(...) of the whole list", tol_deg=1e-5)
+        except CheckFailed as failed:
+            blame = _failing_helper(func, "gyro_step", check_gyro_step)
+            if blame is None:
+                raise
+            raise CheckFailed(f"{failed}\n  but first: {blame}") from None
     _passed(name, len(cases))
+
+
+def _integrate_mistakes(t, gyro, start):
+    """Usual wrong answers of ``integrate``: turns about the world's axes, one fixed dt, one sample late."""
+    steps = 0.5 * (gyro[1:] + gyro[:-1])
+    left, fixed = [start], [start]
+    for inc, inc_fixed in zip(Rotation.from_rotvec(steps * np.diff(t)[:, None]),
+                              Rotation.from_rotvec(steps * (t[1] - t[0]))):
+        left.append(inc * left[-1])
+        fixed.append(fixed[-1] * inc_fixed)
+    right = integrate_gyro(t, gyro, initial=start)
+    return [("left_right", Rotation.concatenate(left)), ("fixed_dt", Rotation.concatenate(fixed)),
+            ("one_late", Rotation.concatenate([start, right[:-1]]))]
+
+
+def _failing_helper(func, helper: str, check) -> str | None:
+    """If ``func`` calls the student's ``helper`` and that fails ``check``, say so (the mistake is there, not here)."""
+    try:
+        mine = inspect.getclosurevars(func).globals.get(helper)
+    except (TypeError, ValueError):  # not a plain Python function (a builtin, a proxy)
+        return None
+    if not callable(mine) or mine is REFERENCES.get(helper):
+        return None
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            check(mine)
+    except CheckFailed as failed:
+        first = str(failed).splitlines()[0]
+        return f"your {helper}, which this function calls, fails its own check ({first}): fix {helper} first"
+    return None
 
 
 # --- lesson 04 ----------------------------------------------------------------------------------------------
@@ -561,8 +624,13 @@ def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
             got_arr = got_arr.copy()
             wrap = np.abs(np.abs(got_arr[:, 0]) - np.pi) < 1e-9
             got_arr[wrap, 0] = expected[wrap, 0]
+        swapped = np.column_stack([np.arctan2(az, ay), np.arctan2(np.hypot(ay, az), -ax)])
+        sign = np.column_stack([expected[:, 0], -expected[:, 1]])
         _compare(name, case, got_arr, expected, [("atan", atan_roll), ("atan", atan_both),
-                                                 ("degrees", np.degrees(expected))], atol=1e-9,
+                                                 ("degrees", np.degrees(expected)), ("atan2_order", swapped),
+                                                 ("atan2_order", np.column_stack([swapped[:, 0], expected[:, 1]])),
+                                                 ("atan2_order", np.column_stack([expected[:, 0], swapped[:, 1]])),
+                                                 ("pitch_sign", sign)], atol=1e-9,
                  hint="roll = np.arctan2(ay, az), pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), in rad, "
                       "np.column_stack([roll, pitch])")
     _passed(name, len(cases))
@@ -614,7 +682,10 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         a_unit = accel / np.linalg.norm(accel)
         mistakes = [("alpha_swap", (1 - alpha) * step.inv().apply(h) + alpha * a_unit),
                     ("step_forward", alpha * step.apply(h) + (1 - alpha) * a_unit),
-                    ("not_normalised", alpha * step.inv().apply(h) + (1 - alpha) * accel)]
+                    ("not_normalised", alpha * step.inv().apply(h) + (1 - alpha) * accel),
+                    ("by_g", alpha * step.inv().apply(h) + (1 - alpha) * accel / G)]
+        right = reference_complementary_step(h, step, accel, alpha)
+        mistakes.append(("normalised_h", right / np.linalg.norm(right)))
         _compare(name, case, got, reference_complementary_step(h, step, accel, alpha), mistakes, atol=1e-9,
                  hint="h_next = alpha * step.inv().apply(h) + (1 - alpha) * accel / np.linalg.norm(accel)")
     for p in _prepared(thorough):

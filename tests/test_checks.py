@@ -74,7 +74,63 @@ MISTAKES = {
         (1 - al) * s.inv().apply(h) + al * a / np.linalg.norm(a)), "alpha_swap"),
     "filter step turning the wrong way": (checks.check_complementary_step, lambda h, s, a, al: (
         al * s.apply(h) + (1 - al) * a / np.linalg.norm(a)), "step_forward"),
+    "gyro without pi/180": (checks.check_gyro_to_rads, lambda v, n=200: np.degrees(K) * (
+        rows(v, [4, 5, 3]) - rows(v, [4, 5, 3])[:n].mean(axis=0)), "degrees"),
+    "gyro with pi/180 twice": (checks.check_gyro_to_rads, lambda v, n=200: np.radians(K) * (
+        rows(v, [4, 5, 3]) - rows(v, [4, 5, 3])[:n].mean(axis=0)), "radians_twice"),
+    "filter step divided by g": (checks.check_complementary_step, lambda h, s, a, al: (
+        al * s.inv().apply(h) + (1 - al) * a / 9.81), "by_g"),
+    "filter step normalised": (checks.check_complementary_step, lambda h, s, a, al: (
+        lambda r: r / np.linalg.norm(r))(checks.reference_complementary_step(h, s, a, al)), "normalised_h"),
+    "roll with atan2's arguments swapped": (checks.check_roll_pitch, lambda a: np.column_stack(
+        [np.arctan2(a[:, 2], a[:, 1]), checks.reference_roll_pitch(a)[:, 1]]), "atan2_order"),
+    "pitch with the wrong sign": (checks.check_roll_pitch, lambda a: checks.reference_roll_pitch(a) * [1, -1],
+                                  "pitch_sign"),
+    "gyro step reading q scalar first": (checks.check_gyro_step, lambda q, a, b, dt: (
+        Rotation.from_quat(np.roll(q, -1)) * Rotation.from_rotvec(0.5 * (a + b) * dt)).as_quat(), "input_w_first"),
+    "integrate with one fixed dt": (checks.check_integrate, lambda t, g, s: _integrate(t, g, s, fixed_dt=True),
+                                    "fixed_dt"),
+    "integrate one sample late": (checks.check_integrate, lambda t, g, s: _integrate(t, g, s, late=True), "one_late"),
+    "integrate with one rotation too many": (checks.check_integrate, lambda t, g, s: _integrate(t, g, s, extra=True),
+                                             "one_late"),
 }
+
+
+def _integrate(t, gyro, start, fixed_dt=False, late=False, extra=False):
+    out = [start.as_quat()] * (2 if late or extra else 1)
+    for k in range(1, len(t) - (1 if late else 0)):
+        dt = t[1] - t[0] if fixed_dt else t[k] - t[k - 1]
+        out.append(checks.reference_gyro_step(out[-1], gyro[k - 1], gyro[k], dt))
+    return Rotation.from_quat(out)
+
+
+def test_a_right_integrate_on_a_wrong_gyro_step_is_sent_to_fix_gyro_step_first():
+    code = """
+def gyro_step(q, w_prev, w, dt):  # the increment on the wrong side
+    return (Rotation.from_rotvec(0.5 * (w_prev + w) * dt) * Rotation.from_quat(q)).as_quat()
+
+def integrate(t, gyro, start):
+    out = [start.as_quat()]
+    for k in range(1, len(t)):
+        out.append(gyro_step(out[-1], gyro[k - 1], gyro[k], t[k] - t[k - 1]))
+    return Rotation.from_quat(out)
+"""
+    namespace = {"np": np, "Rotation": Rotation}
+    exec(compile(code, "lesson-03", "exec"), namespace)
+    with pytest.raises(CheckFailed) as err:
+        checks.check_integrate(namespace["integrate"])
+    assert "your gyro_step, which this function calls, fails its own check" in str(err.value)
+    assert "fix gyro_step first" in str(err.value)
+
+
+def test_a_failure_shows_the_whole_quaternion_and_only_its_message_in_a_notebook():
+    with pytest.raises(CheckFailed) as err:
+        checks.check_gyro_step(lambda q, a, b, dt: np.roll(checks.reference_gyro_step(q, a, b, dt), 1))
+    got = next(line for line in str(err.value).splitlines() if "got:" in line)
+    assert got.split("]")[0].count(",") == 3 and "..." not in got and "shape (4,)" in got, got
+    shown = err.value._render_traceback_()  # IPython shows these lines instead of a traceback
+    assert shown[0].endswith(str(err.value).splitlines()[0]) and "CheckFailed" in shown[0]
+    assert len(shown) == len(str(err.value).splitlines()) and not any("File" in line for line in shown)
 
 
 @pytest.mark.parametrize("func, says", [
