@@ -131,6 +131,27 @@ def test_the_release_is_stubbed_without_hidden_tests_or_outputs(course):
     assert "as a comment or a string" in readme and "replacing the `raise" in readme
 
 
+def test_every_link_between_the_lessons_opens_in_the_release(course):
+    """Each assignment is a folder of its own: a link to another lesson must lead there (and its anchor exist)."""
+    links = 0
+    for path in sorted((course / "release").glob("*/*.ipynb")):
+        nb = nbformat.read(path, as_version=4)
+        for cell in nb.cells:
+            if cell.cell_type != "markdown":
+                continue
+            for target, anchor in re.findall(r"\]\(([^)#:]+\.ipynb)(#[^)]*)?\)", cell.source):
+                links += 1
+                linked = (path.parent / target).resolve()
+                assert linked.is_file(), f"{path.name}: the link {target} opens nothing in the release"
+                if anchor:
+                    headings = [line.lstrip("#").strip().replace(" ", "-") for c in nbformat.read(linked, as_version=4).cells
+                                if c.cell_type == "markdown" for line in c.source.splitlines() if line.startswith("#")]
+                    assert anchor[1:] in headings, f"{path.name}: {target}{anchor}: no such heading"
+    assert links > 30
+    assert {p.name for p in (course / "release" / "lessons").glob("*.ipynb")} == {
+        f"{n}.ipynb" for n in assignments.course.UNGRADED}
+
+
 def test_a_rebuild_keeps_the_gradebook_and_the_instructors_config(regraded):
     from nbgrader.api import Gradebook
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .course import CELL_TIMEOUT, LESSONS, NOTEBOOK_TIMEOUT, build
+from .course import CELL_TIMEOUT, LESSONS, NOTEBOOK_TIMEOUT, NOTES, build
 from .grading import grade
 from .scores import table
 
@@ -13,7 +13,8 @@ def _build_cmd(args) -> None:
     messages = []
     release = build(args.out, cell_timeout=args.cell_timeout, messages=messages)
     print(f"wrote the course folder {args.out} and the student release {release} "
-          f"({len(LESSONS)} assignments: {', '.join(LESSONS)}; source/ and release/ of each rewritten from notebooks/)")
+          f"({len(LESSONS)} graded assignments: {', '.join(LESSONS)}; and '{NOTES}', the other notebooks, ungraded; "
+          "source/ and release/ of each rewritten from notebooks/)")
     for m in messages:
         print(m)
 

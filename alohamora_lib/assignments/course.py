@@ -31,6 +31,11 @@ CLASSROOM = _shipped("classroom", "classroom")
 #: The lessons with graded exercises; each becomes one nbgrader assignment of the same name.
 LESSONS = ("01-raw-to-physical", "02-aligning-vicon", "03-gyro-integration", "04-accelerometer-tilt",
            "05-complementary-filter")
+#: The other notebooks (start page, primer, results, beyond, own IMU, explorer): released together, ungraded,
+#: as the assignment :data:`NOTES`, so that every link between the lessons opens in the release too.
+UNGRADED = ("00-start-here", "00a-rotations-primer", "06-results-all-sets", "07-beyond", "08-your-own-imu",
+            "explorer-dashboard")
+NOTES = "lessons"
 MARKER = ".alohamora-assignments"
 #: Seconds a single cell may run before nbgrader stops it (a loop), and a whole notebook.
 CELL_TIMEOUT = 120
@@ -94,22 +99,40 @@ def _config(cell_timeout: int, text: str | None = None) -> str:
     return new if n else text.rstrip("\n") + f"\n{line}\n"
 
 
+def assignment_of(notebook: str) -> str:
+    """The assignment (folder of the course) a notebook of ``notebooks/`` is released in."""
+    return notebook if notebook in LESSONS else NOTES
+
+
+def course_links(text: str) -> str:
+    """Markdown links between the lessons, ``(NAME.ipynb#...)``, as they must read from a folder of the course:
+    ``(../ASSIGNMENT/NAME.ipynb#...)``, every assignment being a folder of its own."""
+    names = "|".join(re.escape(n) for n in (*LESSONS, *UNGRADED))
+    return re.sub(rf"\]\(({names})\.ipynb([#)])", lambda m: f"](../{assignment_of(m.group(1))}/{m.group(1)}.ipynb"
+                  f"{m.group(2)}", text)
+
+
 def make_course(course: Path, lessons=LESSONS, cell_timeout: int | None = CELL_TIMEOUT, source: Path | None = None,
-                config: bool = True) -> None:
+                config: bool = True, notes: bool = False) -> None:
     """Write an nbgrader course folder: ``nbgrader_config.py`` (if ``config``) and ``source/<lesson>/<lesson>.ipynb``
-    from the repository's notebooks or from the course folder ``source``."""
+    from the repository's notebooks or from the course folder ``source``; with ``notes``, the ungraded notebooks
+    as ``source/lessons/``. Links between the notebooks are rewritten to open from the course's folders."""
     import nbformat
 
     course.mkdir(parents=True, exist_ok=True)
     if config:
         (course / "nbgrader_config.py").write_text(_config(CELL_TIMEOUT if cell_timeout is None else cell_timeout))
-    for lesson in lessons:
-        nb = nbformat.read(source_notebook(lesson, source), as_version=4)
+    paths = [(lesson, source_notebook(lesson, source)) for lesson in lessons]
+    paths += [(NOTES, NOTEBOOKS / f"{name}.ipynb") for name in (UNGRADED if notes else ())]
+    for assignment, path in paths:
+        nb = nbformat.read(path, as_version=4)
         for cell in nb.cells:
             if cell.cell_type == "code":
                 cell.outputs, cell.execution_count = [], None
-        (course / "source" / lesson).mkdir(parents=True, exist_ok=True)
-        nbformat.write(nb, course / "source" / lesson / f"{lesson}.ipynb")
+            elif cell.cell_type == "markdown" and source is None:
+                cell.source = course_links(cell.source)
+        (course / "source" / assignment).mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, course / "source" / assignment / path.name)
 
 
 def _generate(course: Path) -> None:
@@ -152,16 +175,17 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
                                                           if cell_timeout is not None else ""))
     if (out / "gradebook.db").is_file():
         messages.append(f"kept {out / 'gradebook.db'} ({_students(out / 'gradebook.db')} students, their grades)")
-    for lesson in LESSONS:
+    for lesson in (*LESSONS, NOTES):
         for part in ("source", "release"):
             shutil.rmtree(out / part / lesson, ignore_errors=True)
     out.mkdir(parents=True, exist_ok=True)
     (out / MARKER).write_text("made by python -m alohamora_lib assignments build; safe to rebuild\n")
-    make_course(out, cell_timeout=cell_timeout, config=not config.is_file())
+    make_course(out, cell_timeout=cell_timeout, config=not config.is_file(), notes=True)
     _generate(out)
     readme = (CLASSROOM / "README-students.md").read_text()
     for lesson in LESSONS:
         _check_release(out / "release" / lesson / f"{lesson}.ipynb")
+    for lesson in (*LESSONS, NOTES):
         (out / "release" / lesson / "README.md").write_text(readme)
     (out / "release" / "README.md").write_text(readme)
     return out / "release"
