@@ -98,18 +98,37 @@ _ICONS = {"minus": "\u2212", "fast-backward": "|\u25c0", "step-backward": "\u25c
           "step-forward": "\u25b7", "fast-forward": "\u25b6|", "plus": "+"}
 
 
-def _offline_player(html: str) -> str:
+#: Lays the frame out again once it is in view: Chromium left the frame of a lazily rendered
+#: JupyterLab cell at 0×0 until its style changed.
+_RELAYOUT = """<script>(function () {
+  var img = document.getElementById("IMG_ID");
+  if (!img) return;
+  var kick = function () { img.style.display = "none"; void img.offsetWidth; img.style.display = ""; };
+  setTimeout(kick, 100);
+  if (window.IntersectionObserver) new IntersectionObserver(function (seen) {
+    if (seen.some(function (e) { return e.isIntersecting; })) kick(); }).observe(img.parentElement);
+})();</script>"""
+
+
+def _offline_player(html: str, size: tuple[int, int] | None = None) -> str:
     """matplotlib's ``to_jshtml`` player without its Font Awesome stylesheet, full width.
 
     The stylesheet is fetched from a CDN (it fails offline); its icons become plain Unicode
-    symbols. The frames are scaled to the width of the cell, the slider too.
+    symbols. The frames are scaled to the width of the cell, the slider too. The frame's
+    ``size`` (width, height) px is written on its ``<img>``: in a cell that JupyterLab renders
+    lazily (its default windowing, ``content-visibility: auto``) an image without it, whose
+    frames arrive by script, was laid out at 0×0 in Chromium and showed no picture.
     """
     html = re.sub(r'<link rel="stylesheet"\s+href="[^"]*font-awesome[^"]*">', "", html)
     html = re.sub(r'<i class="fa fa-([a-z -]+)"></i>', lambda m: _ICONS.get(m.group(1), m.group(1)), html)
     html = html.replace("width: 374px;", "width: 100%;")
+    if size is not None:
+        html = re.sub(r'<img id="(_anim_img\w+)">', rf'<img id="\1" width="{size[0]}" height="{size[1]}">', html)
     style = ("<style>.alohamora-anim .animation {display: block;} "
-             ".alohamora-anim .animation img {width: 100%; height: auto;}</style>")
-    return f'{style}<div class="alohamora-anim">{html}</div>'
+             ".alohamora-anim .animation img {display: block; width: 100%; height: auto;}</style>")
+    found = re.search(r'<img id="(_anim_img\w+)"', html)
+    kick = "" if found is None else _RELAYOUT.replace("IMG_ID", found.group(1))
+    return f'{style}<div class="alohamora-anim">{html}{kick}</div>'
 
 
 def inline(anim, max_mb: float = 8.0, min_width_px: int = 960):
@@ -128,10 +147,11 @@ def inline(anim, max_mb: float = 8.0, min_width_px: int = 960):
         fig.set_dpi(min_width_px / fig.get_figwidth())
     with plt.rc_context({"animation.embed_limit": max_mb}):
         html = anim.to_jshtml(default_mode="once")
+    size = (round(fig.get_figwidth() * fig.dpi), round(fig.get_figheight() * fig.dpi))
     plt.close(fig)
     if len(html) > max_mb * 1024 * 1024 * 0.98:
         raise ValueError(f"inline animation is over {max_mb} MB: use a shorter clip or export() it")
-    return HTML(_offline_player(html))
+    return HTML(_offline_player(html, size))
 
 
 def _write_frames(anim, writer, path: Path, progress) -> None:

@@ -82,8 +82,8 @@ class Lab:
         (settings / "apputils-extension" / "notification.jupyterlab-settings").write_text(
             json.dumps({"fetchNews": "false", "checkForUpdates": False}))
         (settings / "notebook-extension").mkdir(parents=True)  # render every cell, not only those in view
-        (settings / "notebook-extension" / "tracker.jupyterlab-settings").write_text(
-            json.dumps({"windowingMode": "none"}))
+        self._tracker = settings / "notebook-extension" / "tracker.jupyterlab-settings"
+        self._tracker.write_text(json.dumps({"windowingMode": "none"}))
         for attempt in range(3):  # a port found free can be taken by another process before the server binds it
             self._start_server(env, tmp)
             try:
@@ -137,6 +137,16 @@ class Lab:
         finally:
             self._stop_server()
             self._tmp.cleanup()
+
+    @contextlib.contextmanager
+    def default_windowing(self):
+        """Pages opened inside render lazily, as JupyterLab does by default (cells out of view are not laid out)."""
+        saved = self._tracker.read_text()
+        self._tracker.unlink()
+        try:
+            yield
+        finally:
+            self._tracker.write_text(saved)
 
     @contextlib.contextmanager
     def page(self, size=(1366, 768)):

@@ -71,15 +71,26 @@ def test_library_warning_recognises_only_the_warning_lines():
 
 @pytest.mark.parametrize("name", [n for n in LESSONS if not n.startswith("05-")])
 def test_the_lesson_runs_clean_in_jupyterlab(lab, artifacts, name):
-    with lab.page(LAPTOP) as page:
+    """Run All in JupyterLab as it is by default (cells out of view rendered lazily); every animation shows its frame."""
+    with lab.default_windowing(), lab.page(LAPTOP) as page:
         open_notebook(page, lab, name)
         state = run_all(page)
         page.screenshot(path=str(artifacts / f"lesson-{name.split('-')[0]}-end.png"))
         if page.locator(".jp-OutputArea-output img").count():
             scroll_to(page, ".jp-OutputArea-output img")
             page.screenshot(path=str(artifacts / f"lesson-{name.split('-')[0]}-first-figure.png"))
+        frames = []
+        for k in range(page.locator(".alohamora-anim img").count()):
+            scroll_to(page, ".alohamora-anim", k)
+            page.wait_for_timeout(300)
+            frames.append(page.evaluate("""k => { const i = document.querySelectorAll('.alohamora-anim img')[k];
+                const r = i.getBoundingClientRect(); return [i.naturalWidth, i.naturalHeight, r.width, r.height]; }""", k))
         lab.shutdown_kernels()
     assert not problems(state), "\n".join(problems(state))
+    for k, (nat_w, nat_h, w, h) in enumerate(frames):  # drawn at the cell's width, in the frame's own proportions
+        assert nat_w > 0 and w > 300 and abs(h / w - nat_h / nat_w) < 0.01, f"animation {k}: {frames[k]}"
+    if name.startswith(("03-", "06-")):
+        assert frames, "the lesson's animations are missing"
 
 
 def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(lab, artifacts):
