@@ -134,3 +134,16 @@ def test_no_euler_line_of_the_explorer_is_drawn_across_a_wrap(explorer):
             if i != "tilt":
                 assert not (np.abs(np.diff(line.get_ydata())) > 180).any(), (number, name, i)
     explorer.alpha_slider.value = COURSE_ALPHA
+
+
+def test_the_browser_gets_whole_frames_so_a_skipped_one_leaves_nothing_behind(explorer, monkeypatch):
+    """Under play frames come faster than a browser decodes them; a skipped difference frame left stale cursors."""
+    canvas, modes = explorer.fig.canvas, []
+    monkeypatch.setattr(canvas, "send_binary", lambda data: modes.append(canvas._current_image_mode))
+    explorer.play.value = 5              # a tick of play
+    explorer.alpha_slider.value = 0.99   # an alpha step
+    explorer.play.value = 8
+    explorer.set_select.value = 1        # a set change: a full draw
+    explorer.play.value = 3
+    assert len(modes) >= 4 and set(modes) == {"full"}, modes
+    explorer.alpha_slider.value = COURSE_ALPHA

@@ -306,12 +306,20 @@ class Explorer:
         self._draw_animated("alpha")
 
     def _redraw(self, fast=None):
-        """Full draw, or (``fast`` = ``"alpha"`` or ``"time"``) restore a background and redraw only what moves."""
+        """Full draw, or (``fast`` = ``"alpha"`` or ``"time"``) restore a background and redraw only what moves.
+
+        The browser gets the whole image every time, never a difference to the previous one: a
+        difference drawn over a frame the browser skipped (frames arriving faster than it
+        decodes them, as under play) left stale time cursors and box faces on its canvas, and a
+        set change drawn over them showed two sets at once.
+        """
         fig = self.fig
         if getattr(fig.canvas, "syncing_data_url", False):
             # an ipympl canvas whose browser view has not started yet (or never will, as under
             # nbval): drawing now would break its first image; the view asks for a draw itself
             return
+        if hasattr(fig.canvas, "_force_full"):  # matplotlib's web canvas (ipympl): send a full frame
+            fig.canvas._force_full = True
         if fast and self._background is not None and fig not in self._outputs:
             if fast == "time" and self._with_alpha is not None:
                 fig.canvas.restore_region(self._with_alpha)

@@ -135,3 +135,44 @@ def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(l
         assert box["y"] >= view["y"] - 1 and box["y"] + box["height"] <= view["y"] + view["height"] + 1, (part, box)
     assert "alpha = 0.960" in before_text and after_text != before_text and "alpha = 0.990" in after_text
     assert after_png != before_png
+
+
+KERNEL_JS = """async (code) => { const kernel = window.jupyterapp.shell.currentWidget.sessionContext.session.kernel;
+  await kernel.requestExecute({code}).done; }"""
+
+
+def test_play_pause_and_a_set_change_leave_the_browsers_canvas_equal_to_the_kernels(lab, artifacts):
+    """What the browser shows after ▶ play, pause and another set is what the kernel drew, pixel for pixel."""
+    import base64
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    with lab.page(LAPTOP) as page:
+        open_notebook(page, lab, "explorer-dashboard.ipynb")
+        assert not problems(run_all(page))
+        wait_for_explorer(page)
+        play = page.locator(f"{EXPLORER} .widget-toggle-button").first  # ▶ play, then ■ pause
+        play.click()
+        page.wait_for_timeout(4000)
+        play.click()
+        page.wait_for_function("b => b.innerText.includes('play')", arg=play.element_handle())
+        page.wait_for_timeout(1000)
+        choose = page.locator(f"{EXPLORER} select").first
+        choose.select_option(index=choose.evaluate("s => (s.selectedIndex + 1) % s.options.length"))  # another set
+        page.wait_for_function("() => document.body.innerText.includes('| Idle')")
+        page.wait_for_timeout(2500)
+        url = page.locator(CANVAS).first.evaluate("c => c.toDataURL()")
+        page.evaluate(KERNEL_JS, "from PIL import Image as _Image; import numpy as _np\n"
+                                 "_Image.fromarray(_np.asarray(explorer.fig.canvas.buffer_rgba())[..., :3])"
+                                 ".save('kernel-canvas.png')")
+        page.screenshot(path=str(artifacts / "explorer-after-play-pause-set.png"))
+        kernel = np.asarray(Image.open(lab.work / "kernel-canvas.png").convert("RGB"), dtype=int)
+        lab.shutdown_kernels()
+    browser = np.asarray(Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))).convert("RGB"), dtype=int)
+    assert browser.shape == kernel.shape, (browser.shape, kernel.shape)
+    differ = int((np.abs(browser - kernel).max(axis=2) > 40).sum())
+    print(f"explorer after play, pause and a set change: {differ} of {browser.size // 3}"
+          " pixels differ between the browser's canvas and the kernel's figure")
+    assert differ < 0.001 * kernel.shape[0] * kernel.shape[1], differ
