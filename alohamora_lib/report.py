@@ -12,7 +12,7 @@ from .align import MAX_GAP
 from .data import find_datasets, load_dataset, resolve_root
 from .errors import AlohamoraDataError
 from .files import claimed_folder, write_atomic, write_text
-from .estimators import COURSE_ALPHA, ESTIMATORS, METHODS
+from .estimators import COURSE_ALPHA, ESTIMATORS, METHODS, time_constant
 from .pipeline import euler_degrees, run_estimators, score
 from .preparation import prepare
 
@@ -105,7 +105,8 @@ def make_report(out, root=None, alpha: float = COURSE_ALPHA, force: bool = False
             estimates = run_estimators(prep, alpha=alpha)
             _euler_figure(out / f"set{info.number}-euler.png", info.number, prep, estimates, alpha)
             if animation:
-                animations.append(_animation(out / f"set{info.number}-rotplot.mp4", prep, estimates, progress))
+                animations.append(_animation(out / f"set{info.number}-rotplot.mp4", prep, estimates, progress,
+                                             f"complementary filter at alpha = {alpha:g} (tau = {time_constant(alpha):.2g} s)"))
             if prep.truth is not None:
                 why = _not_scored(prep)
                 if why:
@@ -137,11 +138,12 @@ def _euler_figure(path: Path, number: int, prep, estimates: dict, alpha: float) 
     plt.close(fig)
 
 
-def _animation(path: Path, prep, estimates: dict, progress: bool) -> tuple[str, float]:
-    """The set's rotplot animation (MP4, or GIF without ffmpeg), its frames capped; ``(file name, speed)``."""
+def _animation(path: Path, prep, estimates: dict, progress: bool, title: str) -> tuple[str, float]:
+    """The set's rotplot animation (MP4, or GIF without ffmpeg), 1280×720 px, its frames capped and
+    ``title`` (the filter's settings) on each; ``(file name, speed)``."""
     from tqdm.auto import tqdm
 
-    from .viz.animation import MAX_FRAMES, MAX_GIF_FRAMES, animate, export, ffmpeg_path, playback_speed
+    from .viz.animation import MAX_FRAMES, MAX_GIF_FRAMES, VIDEO_FRAME, animate, export, ffmpeg_path, playback_speed
     from .viz.plotting import LABELS
 
     shown = {LABELS[m]: estimates[m] for m in METHODS}
@@ -149,7 +151,8 @@ def _animation(path: Path, prep, estimates: dict, progress: bool) -> tuple[str, 
         shown["Vicon"] = prep.truth
     cap = MAX_FRAMES if ffmpeg_path() else MAX_GIF_FRAMES
     speed = playback_speed(float(prep.t[-1] - prep.t[0]), fps=10, speed=2, max_frames=cap)
-    anim = animate(prep.t, shown, fps=10, speed=speed)
+    anim = animate(prep.t, shown, fps=10, speed=speed, dpi=100, frame=VIDEO_FRAME,
+                   title=f"Set {prep.number}: {title}, {speed:g}× real time")
     frames = len(anim.frame_samples)
     with tqdm(total=frames, desc=f"{path.stem}", unit="frame", leave=False, disable=not progress) as bar, \
             warnings.catch_warnings():

@@ -59,3 +59,25 @@ def test_the_figure_title_sits_above_the_panel_titles_inside_the_figure(title):
     panels = [ax.title.get_window_extent(renderer) for ax in fig.axes]
     assert head.y0 > max(p.y1 for p in panels) and head.y1 <= fig.bbox.y1
     plt.close(fig)
+
+
+def test_an_exported_video_is_720p_labelled_and_its_letters_readable(tmp_path):
+    t = np.arange(0, 2, 0.01)
+    spin = Rotation.from_euler("z", 60 * t[:, None], degrees=True)
+    anim = animation.animate(t, {"gyro": spin, "accel": spin, "complementary": spin, "Vicon": spin}, fps=5,
+                             dpi=100, frame=animation.VIDEO_FRAME, title="Set 4: alpha = 0.96 (tau = 0.24 s)")
+    fig = anim._fig
+    fig.canvas.draw()
+    assert tuple(np.round(fig.get_size_inches() * fig.dpi)) == animation.VIDEO_FRAME == (1280, 720)
+    assert fig._suptitle.get_text() == "Set 4: alpha = 0.96 (tau = 0.24 s)"
+    names = {text.get_text() for ax in fig.axes for text in ax.texts}
+    assert {"gyro", "accel", "complementary", "Vicon"} <= names
+    smallest = min(text.get_fontsize() for ax in fig.axes for text in ax.texts)
+    assert smallest * fig.dpi / 72 >= 16, smallest  # px: every letter at least 16 px tall on the frame
+    path = animation.export(anim, tmp_path / "clip.mp4")
+    if path.suffix == ".gif":
+        assert Image.open(path).size == (1280, 720)
+    else:
+        import imageio_ffmpeg
+        reader = imageio_ffmpeg.read_frames(str(path))
+        assert next(reader)["size"] == (1280, 720)

@@ -51,8 +51,12 @@ def frame_indices(t: np.ndarray, fps: float = 10.0, speed: float = 1.0, start: f
     return np.unique(np.clip(np.searchsorted(t, times), 0, len(t) - 1))
 
 
+#: Size of an exported video frame, px (width, height): 720p, what a student hands in or a projector shows.
+VIDEO_FRAME = (1280, 720)
+
+
 def animate(t, rotations: dict, fps: float = 10.0, speed: float = 1.0, start=None, stop=None,
-            panel_size: float = 2.4, dpi: int = 72):
+            panel_size: float = 2.4, dpi: int = 72, title: str = "", frame: tuple[int, int] | None = None):
     """Animate one box per estimate, all at the same instant, with a clock.
 
     Parameters
@@ -66,6 +70,11 @@ def animate(t, rotations: dict, fps: float = 10.0, speed: float = 1.0, start=Non
         Seconds of data per second of animation (2 plays twice as fast as real time).
     start, stop : float, optional
         The clip, in the units of ``t``; the whole record by default.
+    title : str, optional
+        A line above the boxes (say the set and the filter's settings), on every frame.
+    frame : (width, height) px, optional
+        A frame of that size (e.g. :data:`VIDEO_FRAME`, for :func:`export`), the boxes in two
+        rows when there are four or more; by default ``panel_size`` inches a box, in one row.
 
     Returns
     -------
@@ -74,10 +83,16 @@ def animate(t, rotations: dict, fps: float = 10.0, speed: float = 1.0, start=Non
     """
     t = np.asarray(t, dtype=float)
     idx = frame_indices(t, fps, speed, start, stop)
+    first = {name: rot[int(idx[0])] for name, rot in rotations.items()}
     with plt.ioff():
-        fig, boxes = rotplot({name: rot[int(idx[0])] for name, rot in rotations.items()}, panel_size=panel_size)
-    fig.set_dpi(dpi)
-    clock = fig.text(0.01, 0.02, "", fontsize=10, family="monospace")
+        if frame is None:
+            fig, boxes = rotplot(first, panel_size=panel_size, title=title)
+            fig.set_dpi(dpi)
+        else:
+            fig = plt.figure(figsize=(frame[0] / dpi, frame[1] / dpi), dpi=dpi)
+            fig, boxes = rotplot(first, fig=fig, title=title, rows=2 if len(rotations) >= 4 else 1)
+            _legible(fig)
+    clock = fig.text(0.01, 0.02, "", fontsize=10 if frame is None else 14, family="monospace")
 
     def draw(k):
         i = int(idx[k])
@@ -89,6 +104,19 @@ def animate(t, rotations: dict, fps: float = 10.0, speed: float = 1.0, start=Non
     anim = mpl_animation.FuncAnimation(fig, draw, frames=len(idx), interval=1000 / fps, blit=False)
     anim.frame_samples = idx
     return anim
+
+
+def _legible(fig) -> None:
+    """Boxes and letters sized for a video frame: the boxes fill their panels, text a projector can show."""
+    for ax in fig.axes:
+        ax.set_box_aspect((1, 1, 1), zoom=1.45)
+        for text in ax.texts:  # the world's axis letters
+            text.set_fontsize(13)
+        # the panel's name under its box: above it, the world's z letter would run into it
+        ax.text2D(0.5, 0.03, ax.get_title(), transform=ax.transAxes, ha="center", va="bottom", fontsize=16)
+        ax.set_title("")
+    if fig._suptitle is not None:
+        fig._suptitle.set_fontsize(17)
 
 
 #: Font Awesome icons of matplotlib's HTML player, as plain symbols (no web font from a CDN):

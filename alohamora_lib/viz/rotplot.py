@@ -54,7 +54,7 @@ def update_box(faces: Poly3DCollection, rot: Rotation) -> None:
     faces.set_verts(box_faces(rot))
 
 
-def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6, title: str = ""):
+def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6, title: str = "", rows: int = 1):
     """Draw one box per attitude, side by side.
 
     Parameters
@@ -69,6 +69,8 @@ def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6, title: st
         Width and height of one panel, inches.
     title : str, optional
         The figure's title, in a band of its own above the panel titles.
+    rows : int
+        Rows of panels (filled left to right, top to bottom).
 
     Returns
     -------
@@ -80,17 +82,18 @@ def rotplot(rotations, titles=None, fig=None, panel_size: float = 2.6, title: st
     if not isinstance(rotations, dict):
         rotations = dict(zip(titles or [f"{i}" for i in range(len(rotations))], rotations))
     n = len(rotations)
+    cols = -(-n // rows)
     band = 0.4 * len(title.splitlines()) if title else 0.0  # inches for the figure's title
     if fig is None:
-        fig = plt.figure(figsize=(panel_size * n, panel_size + 0.3 + band))
+        fig = plt.figure(figsize=(panel_size * cols, (panel_size + 0.3) * rows + band))
     else:
         fig.clear()
     boxes = {}
     for i, (name, rot) in enumerate(rotations.items()):
-        ax = fig.add_subplot(1, n, i + 1, projection="3d")
+        ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
         boxes[name] = draw_box(ax, rot if rot.single else rot[0], name)
     height = fig.get_figheight()
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=1 - (0.28 + band) / height, wspace=0)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=1 - (0.28 + band) / height, wspace=0, hspace=0.12 * (rows > 1))
     if title:
         fig.suptitle(title, y=1 - 0.08 / height, va="top")
     return fig, boxes
