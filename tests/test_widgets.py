@@ -147,3 +147,11 @@ def test_the_browser_gets_whole_frames_so_a_skipped_one_leaves_nothing_behind(ex
     explorer.play.value = 3
     assert len(modes) >= 4 and set(modes) == {"full"}, modes
     explorer.alpha_slider.value = COURSE_ALPHA
+
+
+def test_at_alpha_near_1_the_error_dot_stays_on_its_panel(explorer):
+    explorer.alpha_slider.value = 0.999
+    (y,), top = explorer.curve_dot.get_ydata(), explorer.curve_ax.get_ylim()[1]
+    assert explorer.mean_tilt > top and y == top and explorer.curve_dot.get_marker() == "^"
+    explorer.alpha_slider.value = COURSE_ALPHA
+    assert explorer.curve_dot.get_marker() == "o" and explorer.curve_dot.get_ydata()[0] == explorer.mean_tilt

@@ -413,7 +413,9 @@ class Explorer:
         self.lines["complementary", "tilt"].set_data(prep.t, cache.tilt["complementary"])
         mean = {k: np.nanmean(v) for k, v in cache.tilt.items()}
         self.curve_marker.set_xdata([tau, tau])
-        self.curve_dot.set_data([tau], [mean["complementary"]])
+        top = self.curve_ax.get_ylim()[1]  # off the scale (alpha near 1): a triangle on the panel's top edge
+        self.curve_dot.set_data([tau], [min(mean["complementary"], top)])
+        self.curve_dot.set_marker("o" if mean["complementary"] <= top else "^")
         c = {k: to_hex(v) for k, v in COLORS.items()}
         gaps = prep.repairs["in_gap"]
         self.readout.value = (
