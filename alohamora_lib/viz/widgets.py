@@ -308,10 +308,12 @@ class Explorer:
     def _redraw(self, fast=None):
         """Full draw, or (``fast`` = ``"alpha"`` or ``"time"``) restore a background and redraw only what moves.
 
-        The browser gets the whole image every time, never a difference to the previous one: a
-        difference drawn over a frame the browser skipped (frames arriving faster than it
-        decodes them, as under play) left stale time cursors and box faces on its canvas, and a
-        set change drawn over them showed two sets at once.
+        The browser gets the whole image every time, never a difference to the previous one:
+        ipympl's page replaces an image that has not finished loading by the next one, so under
+        play (frames faster than the page decodes them) a difference was drawn over a frame it
+        never showed, leaving stale time cursors and box faces, and a set change drawn over them
+        showed two sets at once. A whole frame costs the kernel one PNG of the figure (about
+        twice a difference's encoding time).
         """
         fig = self.fig
         if getattr(fig.canvas, "syncing_data_url", False):
