@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from paths import DEFAULT_DATA, REPO, course_data_root
+from paths import REPO, course_data_root
 
 NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
 
