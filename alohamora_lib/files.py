@@ -1,4 +1,14 @@
-"""Writing output files safely: checked before computing, written beside then renamed, claimed once.
+"""Reading inputs and writing outputs safely: inputs checked before opening, outputs beside then renamed.
+
+* :func:`open_input` opens a file to read only if it is a regular file (never a named pipe, a
+  device or a link to one, which would hang or read without end) within a size limit a user
+  can raise (:func:`max_input_bytes`); :func:`read_input_text` decodes it (UTF-8, UTF-16 with
+  its BOM, else Windows-1252, said so; a binary file is refused);
+* :func:`open_zip` and :func:`read_member` read an archive with limits on each member's
+  uncompressed size and on its compression ratio, checked from the headers before inflating;
+  a corrupt archive is the library's error naming the file and the member;
+* :func:`check_output_place` refuses an output inside a data folder or onto an input
+  (resolved paths, links followed), whatever ``--force`` says;
 
 * :func:`check_output_file` and :func:`check_output_folder` say what is wrong with an output
   path before any work is done (a parent that is a file, a read-only folder, a folder where a
@@ -15,11 +25,221 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import re
+import stat
 import tempfile
 import warnings
+import zipfile
 from pathlib import Path
 
 from .errors import AlohamoraDataError
+
+
+# --- inputs -----------------------------------------------------------------------------------
+
+#: The environment variable that raises (or lowers) the largest input file read, in MB.
+MAX_INPUT_ENV = "ALOHAMORA_MAX_INPUT_MB"
+#: The largest input file read by default, bytes (a 10-million-row CSV is 1.3 GB).
+DEFAULT_MAX_INPUT = 4 * 2**30
+#: Most an archive member may inflate to, as a multiple of its compressed size (a zip bomb: 1000).
+MAX_RATIO = 200
+#: Members smaller than this (bytes) inflated are not held to :data:`MAX_RATIO`: they cannot blow up.
+RATIO_FREE = 2**20
+
+
+def max_input_bytes() -> int:
+    """The largest input read, bytes: ``$ALOHAMORA_MAX_INPUT_MB`` if set, else :data:`DEFAULT_MAX_INPUT`."""
+    text = os.environ.get(MAX_INPUT_ENV, "").strip()
+    try:
+        return int(float(text) * 2**20) if text else DEFAULT_MAX_INPUT
+    except ValueError:
+        raise AlohamoraDataError(f"${MAX_INPUT_ENV}={text!r}: must be a number of MB") from None
+
+
+def size_text(n: float) -> str:
+    """``1.3 GB``, ``640 kB``: a size in bytes in words."""
+    for unit, factor in (("GB", 2**30), ("MB", 2**20), ("kB", 2**10)):
+        if n >= factor:
+            return f"{n / factor:.3g} {unit}"
+    return f"{int(n)} bytes"
+
+
+_KINDS = ((stat.S_ISFIFO, "a named pipe (FIFO)"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a folder"))
+
+
+def _kind(mode: int) -> str:
+    return next((what for test, what in _KINDS if test(mode)), "not a regular file")
+
+
+def input_problem(path) -> str | None:
+    """Why ``path`` is not a regular file to read (a pipe, a device, a folder, a link to one, missing), or None."""
+    path = Path(path)
+    try:
+        mode = os.stat(path).st_mode
+    except OSError as exc:
+        if path.is_symlink():
+            if exc.errno == errno.ELOOP:
+                return "is a symbolic link that loops back on itself"
+            return f"is a broken symbolic link (to {os.readlink(path)}, which does not exist)"
+        return "does not exist" if exc.errno == errno.ENOENT else f"cannot be read ({exc.strerror or exc})"
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode) and not path.is_symlink():
+        return "is a folder, not a file"
+    link = f"is a symbolic link to {os.path.realpath(path)}, which is " if path.is_symlink() else "is "
+    return link + _kind(mode) + ", not a regular file"
+
+
+def open_input(path, what: str = "a file", limit: int | None = None):
+    """``path`` opened to read (binary), refused unless a regular file of at most ``limit`` bytes.
+
+    The file is opened without blocking and checked on its descriptor, so that a named pipe
+    swapped in after a check cannot hang the read. ``limit`` defaults to :func:`max_input_bytes`.
+    """
+    path = Path(path)
+    problem = input_problem(path)
+    if problem:
+        raise AlohamoraDataError(f"{path}: {problem}; expected {what}")
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    except OSError as exc:
+        raise AlohamoraDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode):
+        os.close(fd)
+        raise AlohamoraDataError(f"{path}: is {_kind(info.st_mode)}, not a regular file; expected {what}")
+    if hasattr(os, "set_blocking"):
+        os.set_blocking(fd, True)
+    limit = max_input_bytes() if limit is None else limit
+    if info.st_size > limit:
+        os.close(fd)
+        raise AlohamoraDataError(f"{path}: {size_text(info.st_size)}, over the {size_text(limit)} limit for "
+                                 f"{what}; raise it with ${MAX_INPUT_ENV} (MB) if the file is right")
+    return os.fdopen(fd, "rb")
+
+
+def read_input_bytes(path, what: str = "a file", limit: int | None = None) -> bytes:
+    """All bytes of ``path`` (checked by :func:`open_input`), never more than the limit."""
+    limit = max_input_bytes() if limit is None else limit
+    with open_input(path, what, limit) as fh:
+        raw = fh.read(limit + 1)
+    if len(raw) > limit:  # grew while read
+        raise AlohamoraDataError(f"{path}: over the {size_text(limit)} limit for {what}; raise it with "
+                                 f"${MAX_INPUT_ENV} (MB) if the file is right")
+    return raw
+
+
+def decode_text(raw: bytes, where: str, what: str = "a text file") -> tuple[str, str]:
+    """``(text, encoding)`` of ``raw``: UTF-8 (a BOM or not), UTF-16 with its BOM, else Windows-1252.
+
+    Bytes that are none of these (a NUL byte, control characters) are a binary file: refused.
+    """
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+        try:
+            return raw.decode("utf-16"), "UTF-16"
+        except UnicodeDecodeError:
+            raise AlohamoraDataError(f"{where}: starts like UTF-16 but is not; expected {what}") from None
+    head = raw[:65536]
+    controls = sum(b < 32 and b not in b"\t\n\r\x0c" for b in head)
+    if b"\x00" in head or controls > len(head) // 100 + 1:
+        raise AlohamoraDataError(f"{where}: a binary file, not text ({controls} control bytes in its first "
+                                 f"{len(head)}); expected {what}")
+    try:
+        return raw.decode("utf-8-sig"), "UTF-8"
+    except UnicodeDecodeError as exc:
+        first = exc.start
+    try:
+        return raw.decode("cp1252"), "Windows-1252"
+    except UnicodeDecodeError:
+        raise AlohamoraDataError(f"{where}: neither UTF-8 (byte {first}: {raw[first:first + 1]!r}) nor "
+                                 f"Windows-1252; save it as UTF-8 (expected {what})") from None
+
+
+def read_input_text(path, what: str = "a text file", limit: int | None = None) -> str:
+    """The text of ``path`` (:func:`open_input`, :func:`decode_text`); another encoding than UTF-8 is said."""
+    text, encoding = decode_text(read_input_bytes(path, what, limit), str(path), what)
+    if encoding not in ("UTF-8",):
+        warnings.warn(f"{path}: read as {encoding} (not UTF-8)", UserWarning, stacklevel=2)
+    return text
+
+
+@contextlib.contextmanager
+def open_zip(path, what: str = "a zip archive", limit: int | None = None):
+    """``path`` opened as a :class:`zipfile.ZipFile` (a context), every member checked from its header first:
+    at most ``limit`` bytes inflated (all members together), at most :data:`MAX_RATIO` times its compressed size."""
+    limit = max_input_bytes() if limit is None else limit
+    with open_input(path, what, limit) as fh:
+        try:
+            z = zipfile.ZipFile(fh)
+        except (zipfile.BadZipFile, OSError, ValueError, EOFError) as exc:
+            raise AlohamoraDataError(f"{path}: not a readable zip file ({exc}); expected {what}") from None
+        with z:
+            total = 0
+            for info in z.infolist():
+                total += info.file_size
+                if info.file_size > RATIO_FREE and info.file_size > MAX_RATIO * max(info.compress_size, 1):
+                    raise AlohamoraDataError(
+                        f"{path}: member {info.filename} would inflate {size_text(info.compress_size)} to "
+                        f"{size_text(info.file_size)} ({info.file_size / max(info.compress_size, 1):.0f} times, "
+                        f"more than the {MAX_RATIO} any recording needs): a zip bomb, not read")
+                if total > limit:
+                    raise AlohamoraDataError(f"{path}: its members inflate to over {size_text(limit)} (the limit "
+                                             f"for {what}); raise it with ${MAX_INPUT_ENV} (MB) if it is right")
+            yield z
+
+
+def read_member(z: zipfile.ZipFile, name: str, where) -> bytes:
+    """The inflated bytes of member ``name`` of an archive from :func:`open_zip`, never more than its
+    header announced; a corrupt member is the library's error naming ``where`` and the member."""
+    info = z.getinfo(name)
+    try:
+        with z.open(info) as fh:
+            raw = fh.read(info.file_size + 1)
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError, NotImplementedError, RuntimeError) as exc:
+        raise AlohamoraDataError(f"{where}: member {name} is corrupt ({type(exc).__name__}: {exc})") from None
+    except Exception as exc:  # zlib.error, lzma.LZMAError, bz2's OSError: the decompressors' own kinds
+        raise AlohamoraDataError(f"{where}: member {name} is corrupt ({type(exc).__name__}: {exc})") from None
+    if len(raw) > info.file_size:
+        raise AlohamoraDataError(f"{where}: member {name} holds more than its header's {info.file_size} bytes")
+    return raw
+
+
+# --- outputs ----------------------------------------------------------------------------------
+
+
+def _real(path) -> Path:
+    """``path`` absolute, with every symbolic link it passes through followed (as far as they exist)."""
+    return Path(os.path.realpath(os.path.abspath(path)))
+
+
+def _data_layout(folder: Path) -> bool:
+    return (folder / "Train" / "IMU").is_dir() or (folder / "Test" / "IMU").is_dir()
+
+
+def check_output_place(out, inputs=(), roots=(), regenerate: bool = False) -> None:
+    """Refuse an output ``out`` that is one of ``inputs`` or lies inside one of ``roots`` or inside any
+    folder in the course's data layout (``Train/IMU``, ``Test/IMU``), paths resolved with links followed.
+
+    Nothing is ever written into the user's data, and ``--force`` does not change that. With
+    ``regenerate`` (``synthesize``), ``out`` may be a data folder that ``synthesize`` made itself.
+    """
+    target = _real(out)
+    for item in inputs:
+        if item is not None and _real(item) == target:
+            raise AlohamoraDataError(f"{out}: is an input of this run ({item}); the output must go elsewhere "
+                                     "(--force never overwrites an input)")
+    named = [r for r in roots if r is not None]
+    for root in named:
+        real = _real(root)
+        if (target == real or real in target.parents) and not (regenerate and target == real):
+            raise AlohamoraDataError(f"{out}: inside the {'input' if root in inputs else 'data'} folder {real}; "
+                                     "write the output somewhere else")
+    for folder in [target, *target.parents]:
+        if folder.is_dir() and _data_layout(folder):
+            if regenerate and folder == target and (folder / ".alohamora-generated").is_file():
+                continue
+            raise AlohamoraDataError(f"{out}: inside the data folder {folder}; write the output somewhere else")
 
 
 def _nearest_existing(path: Path) -> Path:
@@ -73,7 +293,8 @@ def write_atomic(path: Path, write, exclusive: bool = False, binary: bool = True
     ``path`` meanwhile, nothing is overwritten and the library's error says so.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    remove_stale_parts(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f"{part_prefix(path)}", suffix=".part")
     try:
         with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})) as fh:
             write(fh)
@@ -97,6 +318,47 @@ def write_atomic(path: Path, write, exclusive: bool = False, binary: bool = True
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
     return path
+
+
+def part_prefix(path: Path) -> str:
+    """The start of the hidden name of ``path``'s file being written: ``.NAME.PID.`` (then any suffix)."""
+    return f".{Path(path).name}.{os.getpid()}."
+
+
+#: A file or folder being written: ``.NAME.PID.XXXX.part`` (:func:`write_atomic`), ``.STEM.PID.part.mp4``
+#: (an animation), ``.NAME.PID.part`` (a folder being filled); the process id says whose.
+_PART = re.compile(r"^\.(?P<name>.+?)\.(?P<pid>\d+)\.(?:[^.]*\.)?part(?:\.[A-Za-z0-9]+)?$")
+
+
+def _stale(entry: Path) -> bool:
+    """A half-written file whose writer is gone (a name without a process id counts as gone)."""
+    m = _PART.match(entry.name)
+    return bool(m) and not _alive(int(m.group("pid")))
+
+
+def remove_stale_parts(path: Path) -> None:
+    """Remove, loudly, the hidden half-written files of ``path`` (or of its stem, any suffix) left beside it
+    by a run that was killed; those of a run still alive are left alone."""
+    path = Path(path)
+    try:
+        entries = [e for e in path.parent.iterdir() if e.name.startswith((f".{path.name}.", f".{path.stem}."))]
+    except OSError:
+        return
+    stale = sorted(e for e in entries if _stale(e))
+    for entry in stale:
+        _remove(entry)
+    if stale:
+        warnings.warn(f"{path.parent}: removed {len(stale)} half-written file(s) left by a run that was killed: "
+                      + ", ".join(e.name for e in stale[:3]) + (", ..." if len(stale) > 3 else ""), stacklevel=3)
+
+
+def _remove(entry: Path) -> None:
+    import shutil
+    if entry.is_dir() and not entry.is_symlink():
+        shutil.rmtree(entry, ignore_errors=True)
+    else:
+        with contextlib.suppress(FileNotFoundError):
+            entry.unlink()
 
 
 def _umask() -> int:
@@ -202,13 +464,15 @@ def claimed_folder(out: Path, marker: str, command: str, force: bool = False):
 
 
 def _remove_leftovers(out: Path) -> None:
-    """Remove, loudly, the half-written files (``.NAME.XXXX.part``) that a killed run left in ``out``.
+    """Remove, loudly, the half-written files (``.NAME.PID.XXXX.part``, ``.NAME.PID.part.mp4``, any suffix)
+    and half-filled folders that a killed run left in ``out``.
 
     Called under the folder's lock: no other run is writing there, so every such file is a leftover.
     """
-    leftovers = sorted(p for p in out.rglob(".*.part") if p.is_file())
+    leftovers = sorted(p for p in out.rglob(".*part*") if _PART.match(p.name) or p.name.endswith(".part"))
+    leftovers = [p for p in leftovers if not any(q in leftovers for q in p.parents)]
     for path in leftovers:
-        path.unlink()
+        _remove(path)
     if leftovers:
         shown = ", ".join(str(p.relative_to(out)) for p in leftovers[:3]) + (", ..." if len(leftovers) > 3 else "")
         warnings.warn(f"{out}: removed {len(leftovers)} half-written file(s) left by a run that was killed: {shown}",

@@ -167,7 +167,7 @@ def check_truth_frame(source, t: np.ndarray, gyro: np.ndarray, truth: Rotation, 
 
 #: Smoothing window of :func:`gyro_gravity_factor`, s: longer than the accelerometer's noise, shorter than a tilt.
 GRAVITY_SMOOTHING = 0.1
-#: Least tilting (RMS of ``|u × ω|``, rad/s) and least correlation for a verdict of :func:`check_gyro_turns_gravity`.
+#: Least tilting (RMS of ``du/dt`` along ``u × ω``, rad/s) and least correlation for a verdict of :func:`check_gyro_turns_gravity`.
 MIN_TILTING, MIN_CORRELATION = 0.02, 0.5
 
 
@@ -178,7 +178,8 @@ def gyro_gravity_factor(t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> t
     (N, 3). Both are smoothed over
     :data:`GRAVITY_SMOOTHING`; the factor is the least-squares slope of ``du/dt`` on ``u × ω``
     (about 0.9-1 for a right gyro: linear acceleration and noise pull it a little below 1),
-    the correlation says how well the two agree, ``tilting`` is the RMS of ``|u × ω|``, rad/s.
+    the correlation says how well the two agree, ``tilting`` is the RMS of ``du/dt`` along ``u × ω``, rad/s (the tilting
+    the accelerometer sees, whatever the gyro's unit).
     """
     from scipy.ndimage import uniform_filter1d
 
@@ -190,8 +191,11 @@ def gyro_gravity_factor(t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> t
     energy = float(predicted @ predicted)
     if energy == 0.0 or not np.any(seen):
         return float("nan"), 0.0, 0.0
+    # how much the body tilts is what the accelerometer sees turn: a gyro read in too coarse a unit
+    # (rad/s labelled deg/s, 57 times too small) must not hide a tilting body
+    # (the part of it along the gyro's prediction: noise in the accelerometer projects little)
     return (float(predicted @ seen) / energy, float(np.corrcoef(predicted, seen)[0, 1]),
-            float(np.sqrt(energy / t.size)))
+            abs(float(predicted @ seen)) / np.sqrt(energy * t.size))
 
 
 def check_gyro_turns_gravity(source, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> None:

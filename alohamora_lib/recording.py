@@ -139,7 +139,8 @@ def _unit(kind: str, text: str | None, where: str) -> str | None:
 
 
 def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyro_unit: str | None = None,
-                   accel_unit: str | None = None, accel_sign: int | None = None) -> Prepared:
+                   accel_unit: str | None = None, accel_sign: int | None = None,
+                   experiment: str | None = None) -> Prepared:
     """Read a recording in our CSV, NPZ, or a phyphox or Sensor Logger export (see the module's docstring).
 
     Parameters
@@ -151,7 +152,11 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
         ``"rad/s"|"deg/s"``, ``"m/s2"|"g"``. Where the header states one too, they must agree.
     accel_sign : {1, -1}, optional
         -1 for a file whose accelerometer reads -g along up at rest (CoreMotion's raw sign);
-        default 1, except for a Sensor Logger export from iOS, where it must be stated.
+        default 1, except for a Sensor Logger export from iOS, where it must be stated. A recording
+        whose accelerometer reads -g on z at rest (CoreMotion's sign, or a device face down) is
+        refused unless it is stated: it is never flipped, nor used as it is, silently.
+    experiment : str, optional
+        A phone app's archive holding several experiments (one folder each): the folder to read.
 
     Returns
     -------
@@ -169,7 +174,7 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     units = {k: _unit(k, v, f"{path}: argument {k}_unit") for k, v in units.items()}
     repairs: dict = {}
     if path.is_dir() or path.suffix.lower() == ".zip":
-        t, gyro, accel, truth = _read_phone(path, units, repairs, accel_sign)
+        t, gyro, accel, truth = _read_phone(path, units, repairs, accel_sign, experiment)
     elif path.suffix.lower() == ".npz":
         t, gyro, accel, truth = _read_npz(path, units, repairs)
     elif path.suffix.lower() in (".csv", ".txt", ".tsv"):
@@ -177,6 +182,9 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     else:
         raise AlohamoraDataError(f"{path}: unknown recording format {path.suffix!r}; expected .csv, .npz, "
                                  "or a phyphox export (a folder or .zip holding Accelerometer.csv and Gyroscope.csv)")
+    _check_ranges(path, gyro, accel)
+    if accel_sign is None:
+        _check_accel_sign(path, t, accel)
     accel = accel * (accel_sign or 1)
     _check_plausible(path, t, gyro, accel)
     jumps = np.diff(t) > MAX_IMU_STEP
@@ -187,6 +195,39 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     index = repairs.pop("_index")
     return Prepared(None, t - t[0], t, gyro, accel, truth, np.zeros(t.size, bool), index, repairs=repairs,
                     source=str(path))
+
+
+#: Readings beyond these are no sensor's (rad/s, m/s²): 140 times the widest MEMS gyro's range
+#: (deg/s read as rad/s stays under 4000), 1000 g; refused with the sample where they occur.
+MAX_SENSOR_RATE, MAX_SENSOR_ACCEL = 1e4, 1e4
+#: The start over which the accelerometer's sign at rest is checked, s.
+REST_START = 1.0
+
+
+def _check_ranges(path: Path, gyro: np.ndarray, accel: np.ndarray) -> None:
+    """Refuse readings far beyond any sensor's range (a 1e300 spike), naming the first sample."""
+    for kind, values, limit, unit in (("gyro", gyro, MAX_SENSOR_RATE, "rad/s"), ("accel", accel, MAX_SENSOR_ACCEL,
+                                                                               "m/s^2")):
+        beyond = np.abs(values).max(axis=1) > limit
+        if beyond.any():
+            i = int(np.argmax(beyond))
+            raise AlohamoraDataError(
+                f"{path}: the {kind} reads {np.abs(values[i]).max():.3g} {unit} at sample {i} ({beyond.sum()} "
+                f"sample(s) beyond {limit:g} {unit}), far past any sensor's range: a corrupt value; drop or fix "
+                "those rows before loading")
+
+
+def _check_accel_sign(path: Path, t: np.ndarray, accel: np.ndarray) -> None:
+    """Refuse an accelerometer that reads -g on z at rest unless its sign is stated (``accel_sign``)."""
+    first = accel[t - t[0] <= REST_START]
+    mean = first.mean(axis=0)
+    g = float(np.linalg.norm(mean))
+    if 0.5 * GRAVITY <= g <= 2 * GRAVITY and mean[2] < -0.8 * g:
+        raise AlohamoraDataError(
+            f"{path}: accelerometer-sign check: over the first {first.shape[0]} samples ({REST_START:g} s) it reads "
+            f"{mean[2]:.2f} m/s^2 on z, expected +g along up at rest: its sign is CoreMotion's (iOS; pass "
+            "accel_sign=-1 to flip it), or the device lay face down at the start (pass accel_sign=1 to use it "
+            "as it is)")
 
 
 def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> None:
@@ -242,44 +283,94 @@ def _role(name: str) -> tuple[str, int] | None:
     return None
 
 
-def _read_table(text: str, where: str) -> tuple[list[str], np.ndarray]:
-    """Header cells and an ``(N, C)`` float array of a delimited text; errors name the row and column."""
-    lines = [ln for ln in text.splitlines()]
-    start = 0
-    while start < len(lines) and (not lines[start].strip() or lines[start].lstrip().startswith("#")):
+#: The longest header line read, characters: a longer one is not a header.
+MAX_HEADER = 2**20
+
+
+def _read_table(stream, where: str) -> tuple[list[str], np.ndarray]:
+    """Header cells and an ``(N, C)`` float array of a delimited text (a text stream, or a str); errors name
+    the line and the column.
+
+    The body is parsed by numpy's C reader in one pass (memory: the array, about the size of the
+    numbers); only a table it refuses is read again, row by row, to say where and what is wrong.
+    """
+    if isinstance(stream, str):
+        stream = io.StringIO(stream)
+    start, header = 0, ""
+    while True:
+        header = stream.readline(MAX_HEADER)
+        if not header:
+            raise AlohamoraDataError(f"{where}: empty: expected a header line naming the columns, then one row per "
+                                     "sample")
+        if len(header) >= MAX_HEADER and not header.endswith("\n"):
+            raise AlohamoraDataError(f"{where}: line {start + 1} is over {MAX_HEADER} characters long: not a header "
+                                     "naming the columns")
         start += 1
-    if start == len(lines):
-        raise AlohamoraDataError(f"{where}: empty: expected a header line naming the columns, then one row per sample")
-    header = lines[start]
+        if header.strip() and not header.lstrip().startswith("#"):
+            break
     delimiter = max((";", "\t", ","), key=header.count)
     if header.count(delimiter) == 0:
-        raise AlohamoraDataError(f"{where}: the first line {header[:60]!r} is not a header of several columns "
+        raise AlohamoraDataError(f"{where}: the first line {header.strip()[:60]!r} is not a header of several columns "
                                  "(comma, semicolon or tab separated)")
-    rows = list(csv.reader(lines[start:], delimiter=delimiter))
-    names = [c.strip() for c in rows[0]]
-    body = [r for r in rows[1:] if any(cell.strip() for cell in r)]
-    if not body:
+    names = [c.strip() for c in next(csv.reader([header], delimiter=delimiter))]
+    body_at = stream.tell() if stream.seekable() else None
+    data = None
+    if body_at is not None:
+        data = _fast_body(stream, delimiter, len(names))
+        if data is None:
+            stream.seek(body_at)
+    if data is None:
+        data = _exact_body(stream, delimiter, names, where, start)
+    if not data.size:
         raise AlohamoraDataError(f"{where}: a header but no samples")
-    for i, row in enumerate(body):
-        if len(row) != len(names):
-            raise AlohamoraDataError(f"{where}: line {start + 2 + i} has {len(row)} values, the header {len(names)}")
-    if delimiter == ";":  # phyphox's "Semicolon, decimal comma"
-        body = [[cell.replace(",", ".") for cell in row] for row in body]
+    return names, data
+
+
+def _decimal_comma(cell: str) -> float:
+    return float(cell.replace(",", "."))
+
+
+def _fast_body(stream, delimiter: str, columns: int) -> np.ndarray | None:
+    """The body by ``np.loadtxt`` (C, one pass), or None where it refuses the table (then read exactly)."""
     try:
-        data = np.array(body, dtype=float)
-    except ValueError:  # find the first cell that is not a number, to say where
-        for i, row in enumerate(body):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "input contained no data": said as ours
+            data = np.loadtxt(stream, delimiter=delimiter, ndmin=2, comments=None, quotechar='"', dtype=float,
+                              converters=_decimal_comma if delimiter == ";" else None)
+    except (ValueError, TypeError, OverflowError, MemoryError):
+        return None
+    if data.size and data.shape[1] != columns:
+        return None
+    return data.reshape(-1, columns) if not data.size else data
+
+
+def _exact_body(stream, delimiter: str, names: list[str], where: str, start: int) -> np.ndarray:
+    """The body row by row (rows of empty cells skipped), stopping at the first row that is not numbers."""
+    from array import array
+
+    values = array("d")
+    reader = csv.reader(stream, delimiter=delimiter)
+    line = start
+    try:
+        for row in reader:
+            line = start + reader.line_num
+            if not any(cell.strip() for cell in row):
+                continue
+            if len(row) != len(names):
+                raise AlohamoraDataError(f"{where}: line {line} has {len(row)} values, the header {len(names)}")
             for j, cell in enumerate(row):
                 try:
-                    float(cell)
+                    values.append(float(cell.replace(",", ".") if delimiter == ";" else cell))
                 except ValueError:
                     why = (": an empty cell; a sensor logged at another rate leaves gaps: save each sensor in its "
                            "own CSV (Gyroscope.csv and Accelerometer.csv in one folder, read on their own clocks)"
                            if not cell.strip() else "")
-                    raise AlohamoraDataError(f"{where}: line {start + 2 + i}, column {names[j]!r}: {cell!r} is not "
+                    shown = cell if len(cell) <= 40 else cell[:40] + f"... ({len(cell)} characters)"
+                    raise AlohamoraDataError(f"{where}: line {line}, column {names[j]!r}: {shown!r} is not "
                                              f"a number{why}") from None
-        raise
-    return names, data
+    except csv.Error as exc:
+        raise AlohamoraDataError(f"{where}: line {start + reader.line_num}: not a table of numbers ({exc})") from None
+    return np.frombuffer(values, dtype=float).reshape(-1, len(names)).copy()
 
 
 def _columns(names: list[str], data: np.ndarray, where: str, units: dict, need=("time", "gyro", "accel")) -> dict:
@@ -396,16 +487,32 @@ def _truth(where: str, quats: np.ndarray | None) -> Rotation | None:
 
 
 def _read_csv_file(path: Path, units: dict, repairs: dict):
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise AlohamoraDataError(f"{path}: not a text file (not UTF-8)") from None
+    from .files import decode_text, open_input
+
     if path.name.lower() in (n.lower() for n in _PHONE_FILES):
         raise AlohamoraDataError(f"{path}: one sensor's file of a phone app's export; load the export's folder "
                                  f"({path.parent}) or its .zip, which holds the gyro and the accelerometer")
-    names, data = _read_table(text, str(path))
+    with open_input(path, "a recording (a CSV text file)") as fh:
+        head = fh.read(65536)
+        _, encoding = decode_text(_whole_characters(head), str(path), "a recording (a CSV text file)")
+        fh.seek(0)
+        with io.TextIOWrapper(fh, encoding={"UTF-8": "utf-8-sig", "UTF-16": "utf-16"}.get(encoding, "cp1252"),
+                              errors="strict", newline="") as text:
+            try:
+                names, data = _read_table(text, str(path))
+            except UnicodeDecodeError as exc:
+                raise AlohamoraDataError(f"{path}: not {encoding} text after its first 64 kB ({exc.reason}); "
+                                         "save it as UTF-8") from None
     cols = _columns(names, data, str(path), units)
     return _assemble(str(path), cols, repairs)
+
+
+def _whole_characters(head: bytes) -> bytes:
+    """``head`` without a UTF-8 character cut at its end (the first bytes of a file, to tell its encoding)."""
+    for cut in range(min(3, len(head)), 0, -1):
+        if head[-cut] >= 0xC0:  # the lead byte of a character its end may have cut
+            return head[:-cut]
+    return head
 
 
 def _assemble(where: str, cols: dict, repairs: dict):
@@ -419,12 +526,64 @@ def _assemble(where: str, cols: dict, repairs: dict):
     return t, gyro, accel, _truth(where, quats)
 
 
-def _read_npz(path: Path, units: dict, repairs: dict):
+def read_npz(path: Path, what: str = "an NPZ recording (np.savez)") -> dict[str, np.ndarray]:
+    """Every array of an ``.npz`` file, each member checked before it is inflated: its header's shape and
+    type must fit the member's size (no absurd shape, no pickled object); a corrupt file or member is the
+    library's error naming both."""
+    from .files import input_problem, open_input, open_zip
+
+    problem = input_problem(path)
+    if problem:
+        raise AlohamoraDataError(f"{path}: {problem}; expected {what}")
+    with open_input(path, what) as fh:
+        magic = fh.read(6)
+    if magic == b"\x93NUMPY":
+        raise AlohamoraDataError(f"{path}: a single .npy array (np.save), not an .npz archive of named arrays; "
+                                 "save the recording with np.savez(path, t=..., gyro=..., accel=...)")
+    if not magic.startswith(b"PK"):
+        raise AlohamoraDataError(f"{path}: not a readable .npz file (it does not start like a zip archive); expected "
+                                 f"{what}")
+    arrays = {}
+    with open_zip(path, what) as z:
+        for info in z.infolist():
+            if info.is_dir():
+                continue
+            key = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+            arrays[key] = _npz_member(z, info, path)
+    return arrays
+
+
+def _npz_member(z, info, path: Path) -> np.ndarray:
+    """One member of an ``.npz``: its ``.npy`` header checked against the member's size, then the array."""
+    from numpy.lib import format as npy
+
+    where = f"{path}: member {info.filename}"
     try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise AlohamoraDataError(f"{path}: not a readable .npz file ({exc})") from None
+        with z.open(info) as fh:
+            version = npy.read_magic(fh)
+            header = npy.read_array_header_1_0 if version == (1, 0) else npy.read_array_header_2_0
+            shape, fortran, dtype = header(fh, max_header_size=10000)
+            if dtype.hasobject:
+                raise AlohamoraDataError(f"{where}: holds Python objects (a pickle), not an array of numbers; "
+                                         "not read")
+            need = int(np.prod(shape, dtype=object)) * dtype.itemsize
+            if need > info.file_size:
+                raise AlohamoraDataError(f"{where}: its header announces shape {shape} of {dtype} "
+                                         f"({need:.3g} bytes), the member holds {info.file_size}: corrupt")
+            count = int(np.prod(shape, dtype=object))
+            raw = fh.read(need)
+            if len(raw) != need:
+                raise AlohamoraDataError(f"{where}: truncated ({len(raw)} of {need} bytes)")
+            a = np.frombuffer(raw, dtype=dtype, count=count)
+            return a.reshape(shape[::-1]).T if fortran else a.reshape(shape)
+    except AlohamoraDataError:
+        raise
+    except Exception as exc:  # zlib.error, a bad magic or header, a CRC mismatch: all corrupt
+        raise AlohamoraDataError(f"{where}: not a readable array ({type(exc).__name__}: {exc})") from None
+
+
+def _read_npz(path: Path, units: dict, repairs: dict):
+    arrays = read_npz(path)
     missing = [k for k in ("t", "gyro", "accel") if k not in arrays]
     if missing:
         raise AlohamoraDataError(f"{path}: lacks {missing}; an NPZ recording holds t (N,), gyro (N, 3), accel (N, 3) "
@@ -462,33 +621,63 @@ def _read_npz(path: Path, units: dict, repairs: dict):
 _PHONE_FILES = ("Accelerometer.csv", "Gyroscope.csv", "TotalAcceleration.csv", "Gravity.csv")
 
 
-def _phone_texts(path: Path) -> dict[str, tuple[str, str]]:
-    """``{name: (where, text)}`` of the sensor files in a phone app's folder or zip (names case-insensitive)."""
+def _phone_texts(path: Path, experiment: str | None = None) -> dict[str, tuple[str, str]]:
+    """``{name: (where, text)}`` of the sensor files in a phone app's folder or zip (names case-insensitive).
+
+    An archive holding the files of more than one experiment (in separate folders) is refused unless
+    ``experiment`` names the folder to read.
+    """
+    from .files import input_problem, open_zip, read_input_text, read_member, decode_text
+
     texts = {}
+    what = "a phone app's sensor file (CSV)"
     if path.is_dir():
-        present = {p.name.lower(): p for p in path.iterdir() if p.is_file()}
+        present = {p.name.lower(): p for p in _listed(path)}
         for name in _PHONE_FILES:
             p = present.get(name.lower())
             if p is not None:
-                texts[name] = (str(p), p.read_text(encoding="utf-8-sig", errors="replace"))
+                problem = input_problem(p)
+                if problem:
+                    raise AlohamoraDataError(f"{p}: {problem}; expected {what}")
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # the encoding: numbers and a header, any is fine
+                    texts[name] = (str(p), read_input_text(p, what))
         held = sorted(present)
     else:
-        try:
-            with zipfile.ZipFile(path) as z:
-                members = {Path(m).name.lower(): m for m in z.namelist() if not m.endswith("/")}
-                for name in _PHONE_FILES:
-                    m = members.get(name.lower())
-                    if m is not None:
-                        texts[name] = (f"{path}:{m}", z.read(m).decode("utf-8-sig", errors="replace"))
-                held = sorted(members)
-        except zipfile.BadZipFile:
-            raise AlohamoraDataError(f"{path}: not a readable zip file") from None
+        with open_zip(path, "a phone app's export (a zip archive)") as z:
+            files = [m for m in z.namelist() if not m.endswith("/") and not Path(m).name.startswith(".")
+                     and "__MACOSX" not in Path(m).parts]
+            folders = sorted({str(Path(m).parent) for m in files if Path(m).name.lower() == "gyroscope.csv"})
+            if experiment is not None:
+                if experiment.strip("/") not in folders:
+                    raise AlohamoraDataError(f"{path}: no experiment {experiment!r} in it; it holds "
+                                             f"{[f for f in folders]}")
+                folders = [experiment.strip("/")]
+            elif len(folders) > 1:
+                raise AlohamoraDataError(
+                    f"{path}: holds {len(folders)} experiments ({', '.join(f + '/' for f in folders[:6])}); choose "
+                    f"one: pass experiment={folders[0]!r}, or unzip the archive and load one experiment's folder")
+            inside = folders[0] if folders else None
+            members = {Path(m).name.lower(): m for m in files if inside is None or str(Path(m).parent) == inside}
+            for name in _PHONE_FILES:
+                m = members.get(name.lower())
+                if m is not None:
+                    where = f"{path}:{m}"
+                    texts[name] = (where, decode_text(read_member(z, m, path), where, what)[0])
+            held = sorted(members)
     if "Gyroscope.csv" not in texts or not {"Accelerometer.csv", "TotalAcceleration.csv"} & set(texts):
         missing = [n for n in ("Accelerometer.csv", "Gyroscope.csv") if n not in texts]
         raise AlohamoraDataError(f"{path}: no {' or '.join(missing)} in it (it holds {held[:8] or 'nothing'}); "
                                  "a phyphox export of a simple experiment with the Accelerometer and Gyroscope "
                                  "sensors holds both")
     return texts
+
+
+def _listed(folder: Path) -> list[Path]:
+    try:
+        return sorted(folder.iterdir())
+    except OSError as exc:
+        raise AlohamoraDataError(f"{folder}: cannot list the folder ({exc.strerror or exc})") from None
 
 
 def _sensor(where: str, text: str, kind: str, units: dict, repairs: dict, sensor_logger: bool):
@@ -516,9 +705,9 @@ def _sensor(where: str, text: str, kind: str, units: dict, repairs: dict, sensor
     return t, values, index
 
 
-def _read_phone(path: Path, units: dict, repairs: dict, accel_sign: int | None):
+def _read_phone(path: Path, units: dict, repairs: dict, accel_sign: int | None, experiment: str | None = None):
     """phyphox's or Sensor Logger's export: two clocks, the accelerometer interpolated onto the gyro's."""
-    texts = _phone_texts(path)
+    texts = _phone_texts(path, experiment)
     sensor_logger = "seconds_elapsed" in texts["Gyroscope.csv"][1].splitlines()[0].lower()
     tg, gyro, gyro_index = _sensor(*texts["Gyroscope.csv"], "gyro", units, repairs, sensor_logger)
     if not sensor_logger:

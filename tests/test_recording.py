@@ -145,8 +145,10 @@ def test_accel_sign_for_a_coremotion_style_file(tmp_path, session):
     np.savetxt(path, table, delimiter=",", fmt="%.12g", comments="",
                header="t[s],gyro_x[rad/s],gyro_y[rad/s],gyro_z[rad/s],accel_x[g],accel_y[g],accel_z[g]")
     same(load_recording(path, accel_sign=-1), session, truth=False)
-    flipped = load_recording(path)  # the wrong sign: tilt upside down
-    assert np.allclose(flipped.accel, -session["accel"], rtol=1e-8)
+    with pytest.raises(AlohamoraDataError, match="accelerometer-sign check.*pass accel_sign=-1 to flip it"):
+        load_recording(path)  # -g at rest: never used, nor flipped, silently
+    as_is = load_recording(path, accel_sign=1)  # stated: used as it is (tilt upside down)
+    assert np.allclose(as_is.accel, -session["accel"], rtol=1e-8)
 
 
 def test_repeated_timestamps_are_dropped_and_counted(tmp_path, session):
