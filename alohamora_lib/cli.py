@@ -21,16 +21,19 @@ BIAS_WORDS = {"learn": "learnt while running (in motion and at rest)", "rest": "
 
 def _estimate(args) -> None:
     from .data import load_dataset
-    from .files import check_output_file, write_atomic
+    from .data import resolve_root
+    from .files import check_output_file, check_output_place, write_atomic
     from .pipeline import filter_settings, run_estimators
     from .preparation import prepare
 
     out = Path(args.out)
     check_output_file(out, args.force, ".npz")
     if args.recording is not None:
+        recording = Path(args.recording).expanduser()
+        check_output_place(out, inputs=[recording], roots=[recording] if recording.is_dir() else [])
         prep, alpha, truth_key = _recording(args), args.alpha, "truth"
     else:
-        outside_data(out, args.data)
+        check_output_place(out, roots=[resolve_root(args.data, report=False).path])
         prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
         alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else COURSE_ALPHA)
         truth_key = "vicon"
@@ -58,27 +61,16 @@ def _recording(args):
         raise AlohamoraDataError(f"{args.recording}: --repair and --data are for the course sets (--set), "
                                  "not for --recording")
     return load_recording(args.recording, time_unit=args.time_unit, gyro_unit=args.gyro_unit,
-                          accel_unit=args.accel_unit, accel_sign=args.accel_sign)
-
-
-def outside_data(out: Path, data) -> None:
-    """Refuse an output path inside the data folder: nothing is ever written into the user's data."""
-    from .data import DEFAULT_ROOT, resolve_root
-
-    from .data import _resolved
-
-    root = _resolved(resolve_root(data, report=False).path)
-    target = _resolved(out)
-    if root != DEFAULT_ROOT.resolve() and (target == root or root in target.parents):
-        raise AlohamoraDataError(f"{out}: inside the data folder {root}; write the output somewhere else")
+                          accel_unit=args.accel_unit, accel_sign=args.accel_sign, experiment=args.experiment)
 
 
 def _report(args) -> None:
-    from .files import check_output_folder
+    from .data import resolve_root
+    from .files import check_output_folder, check_output_place
     from .report import make_report
 
     check_output_folder(Path(args.out))
-    outside_data(Path(args.out), args.data)
+    check_output_place(Path(args.out), roots=[resolve_root(args.data, report=False).path])
 
     results = make_report(args.out, args.data, args.alpha, force=args.force, animation=not args.no_animation,
                           numbers=args.sets, progress=sys.stderr.isatty())  # no bars in a log file
@@ -86,8 +78,10 @@ def _report(args) -> None:
 
 
 def _synthesize(args) -> None:
+    from .files import check_output_place
     from .synthetic import write_default_data
 
+    check_output_place(Path(args.out), regenerate=True)
     written = write_default_data(args.out, seed=args.seed, force=args.force)
     say(f"wrote {len(written)} files to {args.out}")
 
@@ -136,7 +130,10 @@ def build_parser() -> argparse.ArgumentParser:
     est.add_argument("--out", required=True,
                      help="output .npz: t and one (M, 4) [x y z w] array per estimator[, vicon or truth]")
     est.add_argument("--accel-sign", type=int, choices=[1, -1], default=None,
-                     help="--recording: -1 for an accelerometer that reads -1 g on z face up (iOS CoreMotion)")
+                     help="--recording: -1 for an accelerometer that reads -1 g on z face up (iOS CoreMotion), "
+                          "1 to use one that reads -g on z at the start as it is (a device face down)")
+    est.add_argument("--experiment", metavar="FOLDER", default=None,
+                     help="--recording: the experiment's folder inside an archive that holds several")
     weight = est.add_mutually_exclusive_group()
     weight.add_argument("--alpha", type=_alpha, default=None,
                         help=f"gyro weight at 100 Hz (default {COURSE_ALPHA}; {REPAIRED_ALPHA} with --repair)")
@@ -173,7 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 #: The library's keyword arguments that its messages name, as this command line's flags.
 _FLAGS = {"time_unit=": "--time-unit ", "gyro_unit=": "--gyro-unit ", "accel_unit=": "--accel-unit ",
-          "accel_sign=": "--accel-sign "}
+          "accel_sign=": "--accel-sign ", "experiment=": "--experiment "}
 
 
 def _as_flags(text: str) -> str:

@@ -234,13 +234,9 @@ def _link_problem(path: Path) -> str | None:
 
 def _file_problem(path: Path) -> str | None:
     """Why ``path`` is not a readable regular file, or None."""
-    if path.is_file():
-        return None
-    if _link_problem(path):
-        return _link_problem(path)
-    if path.is_dir():
-        return "is a folder, not a file"
-    return "does not exist" if not path.exists() else "is not a regular file"
+    from .files import input_problem
+
+    return input_problem(path)
 
 
 def _layout_problem(path: Path) -> str | None:
@@ -369,11 +365,10 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
         raise AlohamoraDataError(f"{path}: file not found; its folder holds {siblings or 'nothing'}")
     if problem:
         raise AlohamoraDataError(f"{path}: {problem}; expected a MATLAB file")
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(128)
-    except OSError as exc:
-        raise AlohamoraDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+    from .files import open_input
+
+    with open_input(path, "a MATLAB file") as fh:
+        head = fh.read(128)
     if not head:
         raise AlohamoraDataError(f"{path}: the file is empty (0 bytes); copy it again from the course data")
     if head.startswith(b"\x89HDF") or b"MATLAB 7.3" in head:
@@ -386,14 +381,14 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
             f"{path}: a text file (it starts with {first!r}), not a MATLAB .mat file; save the arrays "
             "with MATLAB's save or scipy.io.savemat")
     try:
-        content = scipy.io.loadmat(path)
+        content = scipy.io.loadmat(path, variable_names=list(keys))  # only these: not a large extra variable
     except PermissionError as exc:
         raise AlohamoraDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
     except Exception as exc:  # scipy raises many kinds for broken files
         raise AlohamoraDataError(f"{path}: not a readable MATLAB v5 file ({type(exc).__name__}: {exc})") from None
     missing = [k for k in keys if k not in content]
     if missing:
-        have = sorted(k for k in content if not k.startswith("__"))
+        have = sorted(name for name, _, _ in _variables(path))
         raise AlohamoraDataError(f"{path}: missing key(s) {missing}; the file holds {have}")
     out = {}
     for k in keys:
@@ -402,6 +397,14 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
             raise AlohamoraDataError(f"{path}: '{k}' must be real numbers, got dtype {arr.dtype}")
         out[k] = arr
     return out
+
+
+def _variables(path: Path) -> list:
+    """``scipy.io.whosmat``: the variables' names, shapes and classes, without reading their values."""
+    try:
+        return scipy.io.whosmat(path)
+    except Exception:  # the file already read once: what it holds is only for the message
+        return []
 
 
 #: A step between IMU timestamps longer than this (s) is reported as a jump.

@@ -296,10 +296,14 @@ def write_atomic(path: Path, write, exclusive: bool = False, binary: bool = True
     remove_stale_parts(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f"{part_prefix(path)}", suffix=".part")
     try:
-        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})) as fh:
-            write(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
+        try:
+            with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})) as fh:
+                write(fh)
+                fh.flush()
+                os.fsync(fh.fileno())
+        except OSError as exc:  # a full disk, a quota: nothing half-written is left (the finally below)
+            raise AlohamoraDataError(f"{path}: cannot write it ({exc.strerror or exc}); nothing half-written was "
+                                     "left") from None
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; the output gets the usual mode
         if exclusive:
             try:
@@ -407,8 +411,13 @@ class FolderLock:
                 with contextlib.suppress(FileNotFoundError):
                     os.unlink(self.path)  # left behind by a run that was killed
                 continue
-            with os.fdopen(fd, "w") as fh:
-                fh.write(str(os.getpid()))
+            try:
+                with os.fdopen(fd, "w") as fh:
+                    fh.write(str(os.getpid()))
+            except OSError as exc:  # a full disk: no lock left behind that would hold the folder
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(self.path)
+                raise AlohamoraDataError(f"{self.path.parent}: cannot write there ({exc.strerror or exc})") from None
             return self
         raise AlohamoraDataError(f"{self.path}: cannot take the folder's lock; remove the file if no run is active")
 

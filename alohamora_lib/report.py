@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import json
+import logging
+import subprocess
 import warnings
 from pathlib import Path
 
@@ -154,5 +156,26 @@ def _animation(path: Path, prep, estimates: dict, progress: bool) -> tuple[str, 
     with tqdm(total=frames, desc=f"{path.stem}", unit="frame", leave=False, disable=not progress) as bar, \
             warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # "no ffmpeg: GIF instead" is said once by make_report
-        written = export(anim, path, progress=lambda i, n: bar.update(1))
+        log = logging.getLogger("matplotlib.animation")
+        level = log.level
+        log.setLevel(logging.ERROR)  # ffmpeg's own lines on failure: said below in one
+        try:
+            written = export(anim, path, progress=lambda i, n: bar.update(1))
+        except (OSError, subprocess.SubprocessError) as exc:  # ffmpeg stopped: a full disk, mostly
+            raise AlohamoraDataError(f"{path}: the animation could not be written ({_why(exc)}); nothing "
+                                     "half-written was left; --no-animation skips the animations") from None
+        finally:
+            log.setLevel(level)
     return written.name, round(speed, 2)
+
+
+def _why(exc: Exception) -> str:
+    """What stopped the animation writer, in a few words (ffmpeg's last line names a full disk)."""
+    if isinstance(exc, OSError):
+        return exc.strerror or str(exc)
+    said = [line.strip() for line in (getattr(exc, "stderr", "") or "").splitlines() if line.strip()]
+    full = next((line for line in said if "No space left" in line), None)
+    if full:
+        return "ffmpeg: no space left on the device"
+    code = getattr(exc, "returncode", None)
+    return f"ffmpeg stopped with exit code {code}" + (f": {said[-1][:120]}" if said else "")

@@ -18,6 +18,7 @@ Everything is drawn from ``numpy.random.default_rng(seed + number)``: determinis
 from __future__ import annotations
 
 import os
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -187,12 +188,31 @@ def write_default_data(out: str | os.PathLike, seed: int = DEFAULT_SEED, force: 
 
     Refuses to write into an existing non-empty folder it did not create, unless ``force``.
     """
-    with claimed_folder(Path(out), MARKER, "synthesize", force) as root:
-        params = root / "IMUParams.mat"
-        _savemat(params, {"IMUParams": IMU_PARAMS})
-        written = [params]
-        for number, train in DEFAULT_SETS:
-            written += write_session(simulate(number, train=train, seed=seed), root)
+    out = Path(out)
+    made = not out.exists()
+    try:
+        with claimed_folder(out, MARKER, "synthesize", force) as root:
+            staging = root / f".synthesize.{os.getpid()}.part"  # filled first, moved into place once complete
+            try:
+                staging.mkdir()
+                _savemat(staging / "IMUParams.mat", {"IMUParams": IMU_PARAMS})
+                staged = [staging / "IMUParams.mat"]
+                for number, train in DEFAULT_SETS:
+                    staged += write_session(simulate(number, train=train, seed=seed), staging)
+                written = []
+                for path in staged:
+                    target = root / path.relative_to(staging)
+                    target.parent.mkdir(parents=True, exist_ok=True)
+                    os.replace(path, target)
+                    written.append(target)
+            except AlohamoraDataError as exc:  # named as the file it was to become
+                raise AlohamoraDataError(str(exc).replace(f"{staging}{os.sep}", f"{root}{os.sep}")) from None
+            finally:
+                shutil.rmtree(staging, ignore_errors=True)
+    except BaseException:
+        if made:  # a folder this run made and could not fill: not left half made
+            shutil.rmtree(out, ignore_errors=True)
+        raise
     return written
 
 
