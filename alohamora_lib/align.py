@@ -8,7 +8,7 @@ timestamp*:
 2. keep only the IMU samples inside the Vicon time range (no extrapolation);
 3. SLERP between the two Vicon frames around each IMU timestamp;
 4. mark the IMU samples that fall inside a Vicon gap longer than
-   :data:`MAX_GAP` — interpolating across a gap invents motion, so metrics
+   :data:`MAX_GAP` (or :data:`GAP_STEPS` of a slower Vicon's own step) — interpolating across a gap invents motion, so metrics
    leave those samples out.
 
 :func:`alohamora_lib.preparation.prepare` runs these steps on a course set.
@@ -84,8 +84,20 @@ def slerp_vicon(vicon: Rotation, vicon_ts: np.ndarray, t: np.ndarray) -> Rotatio
     return Slerp(vicon_ts, vicon)(t)
 
 
+#: A step between Vicon frames longer than this many of its median steps is a gap, whatever its rate.
+GAP_STEPS = 2.5
+
+
+def gap_limit(vicon_ts: np.ndarray, max_gap: float = MAX_GAP) -> float:
+    """The longest step between Vicon frames that is not a gap, s: ``max_gap``, or :data:`GAP_STEPS` of
+    the Vicon's own median step where it runs slower (a 10 Hz Vicon's every step is not a gap)."""
+    steps = np.diff(vicon_ts)
+    steps = steps[steps > 0]
+    return max(max_gap, GAP_STEPS * float(np.median(steps))) if steps.size else max_gap
+
+
 def gap_mask(vicon_ts: np.ndarray, t: np.ndarray, max_gap: float = MAX_GAP) -> np.ndarray:
-    """``(N,)`` bool: True where ``t`` falls between two Vicon frames more than ``max_gap`` s apart."""
+    """``(N,)`` bool: True where ``t`` falls between two Vicon frames further apart than :func:`gap_limit`."""
     right = np.clip(np.searchsorted(vicon_ts, t, side="right"), 1, vicon_ts.size - 1)
     span = vicon_ts[right] - vicon_ts[right - 1]
-    return span > max_gap
+    return span > gap_limit(vicon_ts, max_gap)

@@ -5,6 +5,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import metrics
+from .errors import AlohamoraDataError
 from .data import Prepared
 from .estimators import (COURSE_TAU, DEFAULT_BIAS, DEFAULT_GATE, DEFAULT_TAU, ESTIMATORS, METHODS, estimator,
                          tilt_from_gravity, time_constant)
@@ -78,8 +79,12 @@ def filter_settings(prep: Prepared, *, tau: float | None = None, alpha: float | 
 
 def score(prep: Prepared, estimates: dict[str, Rotation]) -> dict[str, dict[str, float]]:
     """:func:`metrics.summarize` of each estimate against the truth, leaving out Vicon gaps."""
+    where = prep.source or (f"set {prep.number}" if prep.number is not None else "this recording")
     if prep.truth is None:
-        raise ValueError(f"{prep.source or 'this recording'} has no ground truth: nothing to score against")
+        raise AlohamoraDataError(f"{where}: has no ground truth: nothing to score against")
+    if prep.in_gap.all():
+        raise AlohamoraDataError(f"{where}: all {len(prep)} samples fall inside gaps of the truth (frames further "
+                                 "apart than the gap limit): nothing to score them against")
     return {name: metrics.summarize(est, prep.truth, prep.in_gap) for name, est in estimates.items()}
 
 

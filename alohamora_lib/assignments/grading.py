@@ -137,11 +137,17 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
 
     from ..data import resolve_root
 
+    from ..files import check_output_place
+
     require_nbgrader()
     target = Path(target)
+    inputs = [target, hand_grades]
+    roots = [resolve_root(report=False).path, target if target.is_dir() else None]
     if feedback is not None:
+        check_output_place(Path(feedback), inputs=inputs, roots=roots)
         check_out_folder(Path(feedback))
     if json_out is not None:
+        check_output_place(Path(json_out), inputs=inputs, roots=roots)
         read_scores(Path(json_out))  # refuse a foreign file before grading, not after
     if course is not None:
         course = Path(course)

@@ -6,6 +6,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from ..errors import AlohamoraDataError
+from ..files import write_text
 from .course import LESSONS, graded_cells
 from .submissions import lesson_in_name, student_id
 
@@ -78,15 +79,18 @@ def read_hand_grades(path, cells: dict | None = None) -> dict:
     """Hand grades from a CSV with columns ``student,lesson,grade_id,points`` (``comment`` optional):
     ``{(student, lesson, grade_id): (points, comment)}``. An empty ``points`` is skipped (not graded yet)."""
     import csv
+    import io
+
+    from ..files import read_input_text
 
     path = Path(path)
     cells = cells if cells is not None else {lesson: graded_cells(lesson) for lesson in LESSONS}
+    text = read_input_text(path, "a CSV of hand grades (student,lesson,grade_id,points)", limit=64 * 2**20)
     try:
-        with path.open(newline="", encoding="utf-8-sig") as f:
-            rows = list(csv.DictReader(f))
-            header = rows[0].keys() if rows else []
-    except OSError as exc:
-        raise AlohamoraDataError(f"{path}: cannot read the hand grades ({exc.strerror or exc})") from None
+        rows = list(csv.DictReader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise AlohamoraDataError(f"{path}: not a CSV of hand grades ({exc})") from None
+    header = rows[0].keys() if rows else []
     if rows and not set(HAND_GRADE_COLUMNS) <= set(header):
         raise AlohamoraDataError(f"{path}: the hand grades need the columns {','.join(HAND_GRADE_COLUMNS)}")
     grades = {}
@@ -105,17 +109,19 @@ def read_hand_grades(path, cells: dict | None = None) -> dict:
             raise AlohamoraDataError(f"{path}, line {line}: points {row['points']!r} is not a number") from None
         if not 0 <= points <= manual[gid]:
             raise AlohamoraDataError(f"{path}, line {line}: {points:g} points for {gid} is outside 0-{manual[gid]:g}")
-        grades[(student_id(row["student"].strip()), lesson, gid)] = (points, (row.get("comment") or "").strip())
+        grades[(student_id((row["student"] or "").strip()), lesson, gid)] = (points, (row.get("comment") or "").strip())
     return grades
 
 
 def read_scores(path: Path) -> list[dict]:
     """An existing scores file written by ``grade --json`` (a list of results), or [] if there is none."""
-    if not path.exists():
+    from ..files import read_input_text
+
+    if not path.exists() and not path.is_symlink():
         return []
     try:
-        old = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
+        old = json.loads(read_input_text(path, "a scores file of 'assignments grade' (JSON)"))
+    except ValueError as exc:
         raise AlohamoraDataError(f"{path}: exists and is not a scores file of 'assignments grade' ({exc}); "
                                  "choose another --json") from None
     if not (isinstance(old, list) and all(isinstance(r, dict) and {"student", "lesson", "file", "exercises"} <= set(r)
@@ -138,7 +144,7 @@ def write_scores(path, results: list[Result]) -> str:
     merged = [fresh.pop(_key(r), r) for r in old]
     replaced = len(new) - len(fresh)
     merged += list(fresh.values())
-    path.write_text(json.dumps(merged, indent=2) + "\n")
+    write_text(path, json.dumps(merged, indent=2) + "\n")  # complete or not there: never half a grades file
     if not old:
         return f"wrote {path} ({len(merged)} results)"
     return (f"merged into {path}: {replaced} replaced, {len(fresh)} added, {len(old) - replaced} kept "

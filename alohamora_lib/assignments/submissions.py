@@ -16,9 +16,9 @@ def lesson_in_name(stem: str) -> str | None:
 def split_name(stem: str) -> tuple[str, str] | None:
     """``(student, lesson)`` of an LMS file name, else None: ``<student>_<lesson>`` or ``<student>-<lesson>``,
     also with the numeric ids Canvas puts after the name (``lee_48213_991234_<lesson>``) and its ``-1`` after
-    a resubmitted file's name."""
+    a resubmitted file's name, and a copy's ``-Copy1`` (JupyterLab) or `` (1)`` (a browser's second download)."""
     for lesson in LESSONS:
-        m = re.fullmatch(rf"(.+?)(?:[_-]\d+)*[_-]{re.escape(lesson)}(?:-\d+)?", stem)
+        m = re.fullmatch(rf"(.+?)(?:[_-]\d+)*[_-]{re.escape(lesson)}(?:-\d+)?(?:-Copy\d+| ?\(\d+\))?", stem)
         if m:
             return student_id(m.group(1)), lesson
     return None
@@ -60,12 +60,23 @@ def find_submissions(target: Path) -> list[tuple[str, Path]]:
     return pairs
 
 
+#: The largest notebook read, bytes (a lesson's with its figures is a few MB).
+MAX_NOTEBOOK = 200 * 2**20
+
+
 def read_submission(path: Path):
     """The notebook, or the reason it cannot be graded (one line)."""
     import nbformat
 
+    from ..files import input_problem, read_input_bytes
+
+    problem = input_problem(path)
+    if problem:
+        return None, f"{problem}: skipped, not graded"
     try:
-        nb = nbformat.read(path, as_version=4)
+        nb = nbformat.reads(read_input_bytes(path, "a notebook (.ipynb)", MAX_NOTEBOOK).decode("utf-8"), as_version=4)
+    except AlohamoraDataError as exc:
+        return None, str(exc).removeprefix(f"{path}: ")
     except Exception as exc:  # not JSON, not a notebook, unreadable: all one answer
         return None, f"not a readable notebook ({type(exc).__name__}: {str(exc).splitlines()[0][:120]})"
     try:
