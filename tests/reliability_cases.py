@@ -819,3 +819,442 @@ def _(tmp):
         return (tmp / "report" / "errors.md").read_text().split("Not scored:")[1].strip()
     return action
 
+
+
+# -- recordings: archives and compression ---------------------------------------------------------
+def phone_recording(tmp, name="phone.zip", **changes):
+    """A short phyphox export (a zip) of a tumbling GOOD_IMU, 20 s at 100 Hz."""
+    from alohamora_lib.recording import write_recording
+    from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+    rec = simulate_imu(100, 20, seed=4, sensor=GOOD_IMU)
+    arrays = {"t": rec.t, "gyro": rec.gyro, "accel": rec.accel, **changes}
+    return write_recording(arrays, tmp / name)
+
+
+def npz_arrays(tmp):
+    path = phone_recording(tmp, "rec.npz")
+    with np.load(path) as z:
+        return path, {k: z[k] for k in z.files}
+
+
+def zip_with(path, members: dict, compression=None):
+    import zipfile
+    with zipfile.ZipFile(path, "w", compression=compression or zipfile.ZIP_DEFLATED) as z:
+        for name, raw in members.items():
+            z.writestr(name, raw)
+    return path
+
+
+@case("archives", "phyphox zip whose Gyroscope.csv inflates 64 kB to 64 MB (a zip bomb)", "error")
+def _(tmp):
+    import zipfile
+    path = tmp / "bomb.zip"
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=9) as z:
+        with z.open("Gyroscope.csv", "w", force_zip64=True) as fh:
+            block = b"0" * 2**20
+            for _ in range(64):
+                fh.write(block)
+        z.writestr("Accelerometer.csv", "t,ax,ay,az\n")
+    return lambda: __import__("alohamora_lib.recording").recording.load_recording(path)
+
+
+@case("archives", "npz whose member inflates 64 kB to 64 MB (a zip bomb)", "error")
+def _(tmp):
+    import zipfile
+    path = tmp / "bomb.npz"
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=9) as z:
+        with z.open("gyro.npy", "w", force_zip64=True) as fh:
+            np.lib.format.write_array_header_1_0(fh, {"descr": "<f8", "fortran_order": False, "shape": (2**23,)})
+            block = bytes(2**20)
+            for _ in range(64):
+                fh.write(block)
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(path)
+
+
+@case("archives", "npz with a corrupt deflate stream", "error")
+def _(tmp):
+    path, arrays = npz_arrays(tmp)
+    np.savez_compressed(path, **arrays)
+    raw = bytearray(path.read_bytes())
+    raw[len(raw) // 3: len(raw) // 3 + 8] = b"\xff" * 8
+    path.write_bytes(bytes(raw))
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(path)
+
+
+@case("archives", "an .npy file named .npz", "error")
+def _(tmp):
+    with open(tmp / "rec.npz", "wb") as fh:
+        np.save(fh, np.zeros((100, 3)))
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(tmp / "rec.npz")
+
+
+@case("archives", "npz member that is not an array (a pickled object)", "error")
+def _(tmp):
+    path, arrays = npz_arrays(tmp)
+    np.savez(path, **{**arrays, "gyro": np.array([{"x": 1}], dtype=object)})
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(path)
+
+
+@case("archives", "npz member whose header announces shape (10**12, 3)", "error")
+def _(tmp):
+    path, arrays = npz_arrays(tmp)
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": (10**12, 3)})
+    members = {f"{k}.npy": _npy(v) for k, v in arrays.items() if k != "gyro"}
+    zip_with(path, {**members, "gyro.npy": header.getvalue() + bytes(64)})
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(path)
+
+
+def _npy(a) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, a)
+    return buf.getvalue()
+
+
+@case("archives", "phyphox zip holding two experiments", "error")
+def _(tmp):
+    import zipfile
+    one = phone_recording(tmp)
+    with zipfile.ZipFile(one) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    two = zip_with(tmp / "two.zip", {f"{e}/{n}": raw for e in ("walk", "table") for n, raw in members.items()})
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(two)
+
+
+@case("archives", "phyphox zip holding two experiments, one chosen (experiment='walk')", "ok")
+def _(tmp):
+    import zipfile
+    one = phone_recording(tmp)
+    with zipfile.ZipFile(one) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    two = zip_with(tmp / "two.zip", {f"{e}/{n}": raw for e in ("walk", "table") for n, raw in members.items()})
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(two, experiment="walk")
+
+
+# -- files that are not files ----------------------------------------------------------------------
+@case("not files", "a named pipe given as a recording", "error")
+def _(tmp):
+    import os
+    os.mkfifo(tmp / "rec.csv")
+    return lambda: cli("estimate", "--recording", tmp / "rec.csv", "--out", tmp / "x.npz")
+
+
+@case("not files", "a symbolic link to /dev/zero given as a recording", "error")
+def _(tmp):
+    (tmp / "rec.npz").symlink_to("/dev/zero")
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(tmp / "rec.npz")
+
+
+@case("not files", "a named pipe as a phyphox export's Gyroscope.csv", "error")
+def _(tmp):
+    import os
+    folder = phone_recording(tmp, "export")
+    (folder / "Gyroscope.csv").unlink()
+    os.mkfifo(folder / "Gyroscope.csv")
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(folder)
+
+
+@case("not files", "a named pipe as a course IMU file", "error")
+def _(tmp):
+    import os
+    root = copy_default(tmp)
+    (root / IMU3).unlink()
+    os.mkfifo(root / IMU3)
+    return lambda: data.load_dataset(3, root)
+
+
+@case("not files", "a recording over the size limit ($ALOHAMORA_MAX_INPUT_MB=0.01)", "error")
+def _(tmp):
+    import os
+    path = phone_recording(tmp, "rec.csv")
+
+    def action():
+        os.environ["ALOHAMORA_MAX_INPUT_MB"] = "0.01"
+        try:
+            from alohamora_lib.recording import load_recording
+            return load_recording(path)
+        finally:
+            del os.environ["ALOHAMORA_MAX_INPUT_MB"]
+    return action
+
+
+# -- values that no sensor gives ------------------------------------------------------------------
+@case("values", "a gyro spike of 1e300 rad/s", "error")
+def _(tmp):
+    from alohamora_lib.recording import load_recording
+    from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+    rec = simulate_imu(100, 20, seed=4, sensor=GOOD_IMU)
+    gyro = rec.gyro.copy()
+    gyro[700, 1] = 1e300
+    path = phone_recording(tmp, "rec.csv", gyro=gyro)
+    return lambda: load_recording(path)
+
+
+@case("values", "a CSV field of 20 MB", "error")
+def _(tmp):
+    from alohamora_lib.recording import load_recording
+    path = phone_recording(tmp, "rec.csv")
+    lines = path.read_text().splitlines()
+    lines[50] = lines[50].rsplit(",", 1)[0] + "," + "7" * 10 + "x" * (20 * 2**20)
+    path.write_text("\n".join(lines) + "\n")
+    return lambda: load_recording(path)
+
+
+@case("values", "an NPZ whose stored accel_unit ('g') its values contradict (m/s^2)", "error")
+def _(tmp):
+    path, arrays = npz_arrays(tmp)
+    np.savez(path, **{**arrays, "accel_unit": np.array("g")})
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(path)
+
+
+@case("values", "a gentle gyro in rad/s labelled deg/s", "error")
+def _(tmp):
+    from scipy.spatial.transform import Rotation
+
+    from alohamora_lib.recording import load_recording, write_recording
+    t = np.arange(0, 30, 0.01)
+    roll = 0.3 * np.sin(0.5 * t)  # rocking gently: 0.15 rad/s, read as deg/s 0.0026 rad/s
+    gyro = np.column_stack([0.15 * np.cos(0.5 * t), 0 * t, 0 * t])
+    accel = Rotation.from_euler("x", roll[:, None]).inv().apply([0.0, 0.0, 9.81])
+    path = write_recording({"t": t, "gyro": gyro, "accel": accel}, tmp / "rec.csv")
+    path.write_text(path.read_text().replace("[rad/s]", "[deg/s]"))  # the label wrong, the values rad/s
+    return lambda: load_recording(path)
+
+
+@case("values", "an accelerometer reading -g on z at rest (sign flipped)", "error")
+def _(tmp):
+    from alohamora_lib.recording import load_recording
+    from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+    rec = simulate_imu(100, 20, seed=4, sensor=GOOD_IMU)
+    path = phone_recording(tmp, "rec.npz", accel=-rec.accel)
+    return lambda: load_recording(path)
+
+
+@case("values", "the same, flipped when asked (accel_sign=-1)", "ok")
+def _(tmp):
+    from alohamora_lib.recording import load_recording
+    from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+    rec = simulate_imu(100, 20, seed=4, sensor=GOOD_IMU)
+    path = phone_recording(tmp, "rec.npz", accel=-rec.accel)
+    return lambda: load_recording(path, accel_sign=-1)
+
+
+@case("values", "a .mat with a 72 MB extra variable: only 'vals' and 'ts' are read", "ok")
+def _(tmp):
+    root = copy_default(tmp)
+    content = load_mat(root / IMU3)
+    content["extra"] = np.zeros((3000, 3000))  # 72 MB uncompressed, little on disk
+    scipy.io.savemat(root / IMU3, content, do_compression=True)
+
+    def action():
+        import tracemalloc
+        tracemalloc.start()
+        try:
+            ds = data.load_dataset(3, root)
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        return f"{ds.vals.shape[1]} samples; peak memory under 20 MB: {peak < 20 * 2**20}"
+    return action
+
+
+# -- outputs: never into the data, never onto an input, nothing half-written -------------------------
+@case("outputs", "estimate --recording rec.npz --out rec.npz --force", "error")
+def _(tmp):
+    path = phone_recording(tmp, "rec.npz")
+    return lambda: cli("estimate", "--recording", path, "--out", path, "--force")
+
+
+@case("outputs", "estimate --out a link to its own recording, --force", "error")
+def _(tmp):
+    path = phone_recording(tmp, "rec.npz")
+    (tmp / "out.npz").symlink_to(path)
+    return lambda: cli("estimate", "--recording", path, "--out", tmp / "out.npz", "--force")
+
+
+@case("outputs", "estimate --out inside the phyphox export it reads", "error")
+def _(tmp):
+    folder = phone_recording(tmp, "export")
+    return lambda: cli("estimate", "--recording", folder, "--out", folder / "est.npz")
+
+
+@case("outputs", "synthesize --out inside the data folder, --force", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / ".alohamora-generated").unlink()  # the user's own data, not generated
+    return lambda: cli("synthesize", "--out", root / "Train" / "new", "--force")
+
+
+@case("outputs", "synthesize --out onto the data folder itself, --force", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    (root / ".alohamora-generated").unlink()
+    return lambda: cli("synthesize", "--out", root, "--force")
+
+
+@case("outputs", "assignments grade --json inside the data folder", "error")
+def _(tmp):
+    from alohamora_lib.assignments import grade
+    root = copy_default(tmp)
+    (tmp / "subs").mkdir()
+    (tmp / "subs" / "alice_01-raw-to-physical.ipynb").write_text("{}")
+    import os
+
+    def action():
+        old = os.environ.get(data.ENV_VAR)
+        os.environ[data.ENV_VAR] = str(root)
+        try:
+            return grade(tmp / "subs", json_out=root / "scores.json")
+        finally:
+            os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
+    return action
+
+
+@case("outputs", "estimate onto a full disk (ENOSPC while writing)", "error")
+def _(tmp):
+    import errno
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    def action():
+        saved = np.savez
+        np.savez = full
+        try:
+            result = cli("estimate", "--data", DEFAULT_DATA, "--set", 3, "--out", tmp / "x.npz")
+        finally:
+            np.savez = saved
+        left = sorted(p.name for p in tmp.iterdir())
+        return result[:2] + (result[2].strip() + f" [files left: {left}]",)
+    return action
+
+
+@case("outputs", "synthesize onto a full disk (ENOSPC at the third file)", "error")
+def _(tmp):
+    import errno
+
+    from alohamora_lib import synthetic
+
+    def action():
+        saved, calls = scipy.io.savemat, []
+
+        def full(*args, **kwargs):
+            calls.append(1)
+            if len(calls) >= 3:
+                raise OSError(errno.ENOSPC, "No space left on device")
+            return saved(*args, **kwargs)
+        synthetic.scipy.io.savemat = full
+        try:
+            result = cli("synthesize", "--out", tmp / "made")
+        finally:
+            synthetic.scipy.io.savemat = saved
+        return result[:2] + (result[2].strip() + f" [folder left: {(tmp / 'made').exists()}]",)
+    return action
+
+
+@case("outputs", "estimate after a killed estimate left its hidden .part file", "ok")
+def _(tmp):
+    (tmp / ".x.npz.999999999.k3j2.part").write_bytes(b"half")  # process 999999999 is gone
+    (tmp / ".x.999999999.part.mp4").write_bytes(b"half")
+
+    def action():
+        result = cli("estimate", "--data", DEFAULT_DATA, "--set", 3, "--out", tmp / "x.npz")
+        assert result[1] == 0, result
+        return f"files: {sorted(p.name for p in tmp.iterdir())}"
+    return action
+
+
+# -- grades: one result per student and lesson, none dropped ------------------------------------------
+def broken_notebooks(folder: Path, names):
+    folder.mkdir(exist_ok=True)
+    for name in names:
+        (folder / name).write_text('{"cells": [')
+    return folder
+
+
+@case("grades", "two submissions of one student (a -Copy1): one graded, the other named", "ok")
+def _(tmp):
+    import json
+    import os
+
+    from alohamora_lib.assignments import grade
+    subs = broken_notebooks(tmp / "subs", ["alice_01-raw-to-physical.ipynb", "alice_01-raw-to-physical-Copy1.ipynb"])
+    os.utime(subs / "alice_01-raw-to-physical-Copy1.ipynb", (2e9, 2e9))  # the copy is the later one
+
+    def action():
+        grade(subs, json_out=tmp / "s.json")
+        scores = json.loads((tmp / "s.json").read_text())
+        return f"{len(scores)} result: {Path(scores[0]['file']).name}; " + scores[0]["notes"][0].replace(str(tmp), "")
+    return action
+
+
+@case("grades", "a folder of 2,000 submissions", "ok")
+def _(tmp):
+    import json
+
+    from alohamora_lib.assignments import grade
+    subs = broken_notebooks(tmp / "subs", [f"s{i:04d}_01-raw-to-physical.ipynb" for i in range(2000)])
+
+    def action():
+        grade(subs, json_out=tmp / "s.json")
+        return f"{len(json.loads((tmp / 's.json').read_text()))} results in the JSON"
+    return action
+
+
+@case("grades", "a submission that is a named pipe", "ok")
+def _(tmp):
+    import os
+
+    from alohamora_lib.assignments import grade
+    (tmp / "subs").mkdir()
+    os.mkfifo(tmp / "subs" / "bob_01-raw-to-physical.ipynb")
+    return lambda: grade(tmp / "subs")[0].reason
+
+
+@case("grades", "hand grades in Windows-1252", "ok")
+def _(tmp):
+    from alohamora_lib.assignments import read_hand_grades
+    (tmp / "h.csv").write_bytes("student,lesson,grade_id,points,comment\nalice,01,answer-01-1,2,très bien\n"
+                                .encode("cp1252"))
+
+    def action():
+        with warnings.catch_warnings(record=True) as said:
+            warnings.simplefilter("always")
+            grades = read_hand_grades(tmp / "h.csv")
+        return f"{grades}; warning: {said[0].message}"
+    return action
+
+
+@case("grades", "a binary file named .csv as hand grades", "error")
+def _(tmp):
+    from alohamora_lib.assignments import read_hand_grades
+    (tmp / "h.csv").write_bytes(np.random.default_rng(1).bytes(5000))
+    return lambda: read_hand_grades(tmp / "h.csv")
+
+
+# -- scoring --------------------------------------------------------------------------------------------
+@case("scoring", "scoring a set whose Vicon runs at 10 Hz (slower than the 0.05 s gap limit)", "ok")
+def _(tmp):
+    from alohamora_lib.pipeline import run_estimators, score
+    root = copy_default(tmp)
+    vic = load_mat(root / VICON1)
+    rots, ts = vic["rots"][:, :, ::10], vic["ts"][:, ::10]
+    finite = np.all(np.isfinite(rots), axis=(0, 1))  # the default data's NaN frames: not what this case is about
+    rewrite(root / VICON1, rots=rots[:, :, finite], ts=ts[:, finite])
+
+    def action():
+        prep = prepare(data.load_dataset(1, root))
+        errors = score(prep, run_estimators(prep))
+        return f"scored {len(prep) - int(prep.in_gap.sum())} of {len(prep)} samples; complementary tilt " \
+               f"{errors['complementary']['tilt_mean']:.1f} deg"
+    return action

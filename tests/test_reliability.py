@@ -31,7 +31,12 @@ def render(rows):
              "(one `AlohamoraDataError`, exit code 2 on the command line), **repaired** (done, with a",
              "`DataRepairWarning` that counts the repair), **fallback** (the default data, with a warning),",
              "**ok** (a valid result). No case crashes or corrupts silently. The permission cases run the",
-             "command line as the user `nobody` when the tests run as root, whom permissions do not bind.", ""]
+             "command line as the user `nobody` when the tests run as root, whom permissions do not bind.", "",
+             "Every input is checked before it is opened (a regular file, not a pipe, a device or a link to one) and",
+             "read within a limit (`$ALOHAMORA_MAX_INPUT_MB`, default 4096); archives are inflated within limits on",
+             "each member's size and compression ratio, checked from their headers. No output is ever written into",
+             "a data folder or onto an input, whatever `--force` says. Each family has a fuzz test in",
+             "`tests/test_fuzz.py`.", ""]
     group = None
     for case, outcome in rows:
         if case.group != group:
