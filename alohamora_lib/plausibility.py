@@ -171,6 +171,10 @@ GRAVITY_SMOOTHING = 0.1
 MIN_TILTING, MIN_CORRELATION = 0.02, 0.5
 
 
+#: Samples per piece in :func:`gyro_gravity_factor`: a long recording is summed piece by piece (memory).
+CHUNK = 1_000_000
+
+
 def gyro_gravity_factor(t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> tuple[float, float, float]:
     """How fast gravity turns in the body frame as a multiple of what the gyro says: ``(factor, correlation, tilting)``.
 
@@ -179,23 +183,37 @@ def gyro_gravity_factor(t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> t
     :data:`GRAVITY_SMOOTHING`; the factor is the least-squares slope of ``du/dt`` on ``u × ω``
     (about 0.9-1 for a right gyro: linear acceleration and noise pull it a little below 1),
     the correlation says how well the two agree, ``tilting`` is the RMS of ``du/dt`` along ``u × ω``, rad/s (the tilting
-    the accelerometer sees, whatever the gyro's unit).
+    the accelerometer sees, whatever the gyro's unit). A long recording is summed in pieces of
+    :data:`CHUNK` samples (each padded by the smoothing window, so the sums are the same).
     """
     from scipy.ndimage import uniform_filter1d
 
+    n = t.size
     width = max(1, int(round(GRAVITY_SMOOTHING / float(np.median(np.diff(t))))))
-    norm = np.linalg.norm(accel, axis=1, keepdims=True)
-    up = uniform_filter1d(accel / np.where(norm > 0, norm, 1.0), width, axis=0, mode="nearest")
-    rate = uniform_filter1d(gyro - np.median(gyro, axis=0), width, axis=0, mode="nearest")  # a bias turns nothing
-    predicted, seen = np.cross(up, rate).ravel(), np.gradient(up, t, axis=0).ravel()
-    energy = float(predicted @ predicted)
-    if energy == 0.0 or not np.any(seen):
+    bias = np.median(gyro[:: max(1, n // CHUNK)], axis=0)  # a bias turns nothing
+    pp = ps = ss = p_sum = s_sum = 0.0
+    for lo in range(0, n, CHUNK):
+        hi = min(n, lo + CHUNK)
+        a, b = max(0, lo - width - 1), min(n, hi + width + 1)
+        acc = accel[a:b]
+        norm = np.linalg.norm(acc, axis=1, keepdims=True)
+        up = uniform_filter1d(acc / np.where(norm > 0, norm, 1.0), width, axis=0, mode="nearest")
+        rate = uniform_filter1d(gyro[a:b] - bias, width, axis=0, mode="nearest")
+        if a == 0 and b == n:
+            predicted, seen = np.cross(up, rate).ravel(), np.gradient(up, t, axis=0).ravel()
+        else:
+            predicted = np.cross(up, rate)[lo - a:hi - a].ravel()
+            seen = np.gradient(up, t[a:b], axis=0)[lo - a:hi - a].ravel()
+        pp, ps, ss = pp + float(predicted @ predicted), ps + float(predicted @ seen), ss + float(seen @ seen)
+        p_sum, s_sum = p_sum + float(predicted.sum()), s_sum + float(seen.sum())
+    if pp == 0.0 or ss == 0.0:
         return float("nan"), 0.0, 0.0
-    # how much the body tilts is what the accelerometer sees turn: a gyro read in too coarse a unit
-    # (rad/s labelled deg/s, 57 times too small) must not hide a tilting body
-    # (the part of it along the gyro's prediction: noise in the accelerometer projects little)
-    return (float(predicted @ seen) / energy, float(np.corrcoef(predicted, seen)[0, 1]),
-            abs(float(predicted @ seen)) / np.sqrt(energy * t.size))
+    m = 3 * n
+    spread = (m * pp - p_sum ** 2) * (m * ss - s_sum ** 2)
+    correlation = (m * ps - p_sum * s_sum) / np.sqrt(spread) if spread > 0 else 0.0
+    # how much the body tilts is what the accelerometer sees turn (the part of it along the gyro's
+    # prediction: noise projects little): a gyro read in too coarse a unit must not hide a tilting body
+    return ps / pp, float(correlation), abs(ps) / np.sqrt(pp * n)
 
 
 def check_gyro_turns_gravity(source, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> None:

@@ -185,7 +185,7 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     _check_ranges(path, gyro, accel)
     if accel_sign is None:
         _check_accel_sign(path, t, accel)
-    accel = accel * (accel_sign or 1)
+    accel = -accel if accel_sign == -1 else accel
     _check_plausible(path, t, gyro, accel)
     jumps = np.diff(t) > MAX_IMU_STEP
     repairs["time_jumps"] = int(jumps.sum())
@@ -208,6 +208,8 @@ def _check_ranges(path: Path, gyro: np.ndarray, accel: np.ndarray) -> None:
     """Refuse readings far beyond any sensor's range (a 1e300 spike), naming the first sample."""
     for kind, values, limit, unit in (("gyro", gyro, MAX_SENSOR_RATE, "rad/s"), ("accel", accel, MAX_SENSOR_ACCEL,
                                                                                "m/s^2")):
+        if max(values.max(), -values.min()) <= limit:
+            continue
         beyond = np.abs(values).max(axis=1) > limit
         if beyond.any():
             i = int(np.argmax(beyond))
@@ -238,12 +240,12 @@ def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndar
         hint = "a finer unit (ms, µs) read as a coarser one?" if step > hi else "a coarser unit read as a finer one?"
         raise AlohamoraDataError(f"{path}: the median time step is {step:.3g} s ({1 / step:.3g} Hz), outside "
                                  f"{lo:g}-{hi:g} s: is the time unit right ({hint})? {_how('time')}")
-    peak = float(np.abs(gyro).max())
+    peak = float(max(gyro.max(), -gyro.min()))
     if peak > IMPLAUSIBLE_RATE:  # possible (a 4000 deg/s gyro), so a warning, as in the estimators
         warnings.warn(f"{path}: the gyro reaches {peak:.1f} rad/s ({np.degrees(peak):.0f} deg/s), beyond what "
                       "MEMS gyros report: are these deg/s read as rad/s? " + _how("gyro"), ImplausibleDataWarning,
                       stacklevel=3)
-    g = float(np.median(np.linalg.norm(accel, axis=1)))
+    g = float(np.median(np.sqrt(np.einsum("ij,ij->i", accel, accel))))  # no (N, 3) temporary: long recordings
     if not 0.5 * GRAVITY <= g <= 2.0 * GRAVITY:
         if g < 0.2:
             hint = "near 0: acceleration without gravity (a 'linear acceleration' sensor) cannot give tilt"
@@ -432,7 +434,7 @@ def _expected(kind: str) -> str:
 
 def _time_seconds(where: str, values: np.ndarray, unit: str) -> np.ndarray:
     """Seconds, checked: finite, never backwards; repeated timestamps are marked for dropping."""
-    t = values * TIME_UNITS[unit]
+    t = _scaled(values, TIME_UNITS[unit])
     bad = ~np.isfinite(t)
     if bad.any():
         raise AlohamoraDataError(f"{where}: time holds {bad.sum()} NaN/Inf value(s), first at sample {np.argmax(bad)}")
@@ -442,6 +444,11 @@ def _time_seconds(where: str, values: np.ndarray, unit: str) -> np.ndarray:
         raise AlohamoraDataError(f"{where}: time runs backwards at {back.size} step(s), first from sample {i} to "
                                  f"{i + 1} ({t[i]:.6g} -> {t[i + 1]:.6g} s); the samples' order cannot be trusted")
     return t
+
+
+def _scaled(values: np.ndarray, factor: float) -> np.ndarray:
+    """``values * factor``, without a copy where the factor is 1 (a long recording's arrays are large)."""
+    return values if factor == 1.0 else values * factor
 
 
 def _finite(where: str, kind: str, values: np.ndarray) -> np.ndarray:
@@ -458,6 +465,8 @@ def _drop_repeated(where: str, t: np.ndarray, arrays: list, repairs: dict, key: 
     keep = np.r_[True, np.diff(t) > 0]
     dropped = int((~keep).sum())
     repairs[key] = repairs.get(key, 0) + dropped
+    if not dropped and keep.size >= 2:
+        return t, arrays, np.arange(t.size)  # nothing to drop: no copies
     if dropped:
         if keep.sum() < 2 or dropped > 0.5 * keep.size:
             raise AlohamoraDataError(f"{where}: {dropped} of {keep.size} samples repeat a timestamp: "
@@ -504,6 +513,7 @@ def _read_csv_file(path: Path, units: dict, repairs: dict):
                 raise AlohamoraDataError(f"{path}: not {encoding} text after its first 64 kB ({exc.reason}); "
                                          "save it as UTF-8") from None
     cols = _columns(names, data, str(path), units)
+    del data  # the columns are copies: the whole table goes before the arrays are checked
     return _assemble(str(path), cols, repairs)
 
 
@@ -518,8 +528,8 @@ def _whole_characters(head: bytes) -> bytes:
 def _assemble(where: str, cols: dict, repairs: dict):
     """Checked ``t, gyro, accel, truth`` from one table's columns (one clock)."""
     t = _time_seconds(where, *cols["time"])
-    gyro = _finite(where, "gyro", cols["gyro"][0]) * GYRO_UNITS[cols["gyro"][1]]
-    accel = _finite(where, "accel", cols["accel"][0]) * ACCEL_UNITS[cols["accel"][1]]
+    gyro = _scaled(_finite(where, "gyro", cols["gyro"][0]), GYRO_UNITS[cols["gyro"][1]])
+    accel = _scaled(_finite(where, "accel", cols["accel"][0]), ACCEL_UNITS[cols["accel"][1]])
     quats = cols["truth"][0] if "truth" in cols else None
     t, (gyro, accel, quats), index = _drop_repeated(where, t, [gyro, accel, quats], repairs, "repeated")
     repairs["_index"] = index
@@ -700,7 +710,7 @@ def _sensor(where: str, text: str, kind: str, units: dict, repairs: dict, sensor
         cols = _columns(names, data, where, units, need=("time", kind))
         t = _time_seconds(where, *cols["time"])
         values, unit = cols[kind]
-    values = _finite(where, kind, values) * (GYRO_UNITS if kind == "gyro" else ACCEL_UNITS)[unit]
+    values = _scaled(_finite(where, kind, values), (GYRO_UNITS if kind == "gyro" else ACCEL_UNITS)[unit])
     t, (values,), index = _drop_repeated(where, t, [values], repairs, f"{kind}_repeated")
     return t, values, index
 

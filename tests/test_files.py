@@ -3,6 +3,8 @@ import os
 import subprocess
 import sys
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -147,3 +149,97 @@ def test_an_atomic_write_gets_the_mode_of_an_ordinary_one(tmp_path):
     (tmp_path / "plain").write_text("x")
     write_atomic(tmp_path / "atomic", lambda fh: fh.write(b"x"))
     assert os.stat(tmp_path / "atomic").st_mode == os.stat(tmp_path / "plain").st_mode
+
+
+# -- inputs: regular files only, within limits; archives checked from their headers --------------------------
+def test_input_problem_names_what_a_path_is(tmp_path):
+    from alohamora_lib.files import input_problem
+    (tmp_path / "f").write_text("x")
+    os.mkfifo(tmp_path / "pipe")
+    (tmp_path / "zero").symlink_to("/dev/zero")
+    (tmp_path / "to-pipe").symlink_to(tmp_path / "pipe")
+    (tmp_path / "gone").symlink_to(tmp_path / "nothing")
+    assert input_problem(tmp_path / "f") is None
+    assert input_problem(tmp_path / "pipe") == "is a named pipe (FIFO), not a regular file"
+    assert input_problem(tmp_path / "zero").endswith("/dev/zero, which is a character device, not a regular file")
+    assert "which is a named pipe (FIFO)" in input_problem(tmp_path / "to-pipe")
+    assert input_problem(tmp_path / "gone").startswith("is a broken symbolic link")
+    assert input_problem(tmp_path) == "is a folder, not a file"
+    assert input_problem(tmp_path / "nope") == "does not exist"
+
+
+def test_a_zip_member_over_the_ratio_is_refused_before_it_is_inflated(tmp_path, monkeypatch):
+    import zipfile
+
+    from alohamora_lib import files
+    with zipfile.ZipFile(tmp_path / "b.zip", "w", compression=zipfile.ZIP_DEFLATED) as z:
+        z.writestr("a.csv", b"0" * (4 * 2**20))
+    inflated = []
+    monkeypatch.setattr(zipfile.ZipFile, "open", lambda *a, **k: inflated.append(a) or 1 / 0)
+    with pytest.raises(AlohamoraDataError, match=r"b.zip: member a.csv would inflate .* a zip bomb, not read"):
+        with files.open_zip(tmp_path / "b.zip"):
+            pass
+    assert not inflated
+
+
+def test_the_input_limit_is_the_users_to_raise(tmp_path, monkeypatch):
+    from alohamora_lib.files import read_input_bytes
+    (tmp_path / "f").write_bytes(bytes(3 * 2**20))
+    monkeypatch.setenv("ALOHAMORA_MAX_INPUT_MB", "2")
+    with pytest.raises(AlohamoraDataError, match=r"f: 3 MB, over the 2 MB limit .* raise it with \$ALOHAMORA_MAX_INPUT_MB"):
+        read_input_bytes(tmp_path / "f")
+    monkeypatch.setenv("ALOHAMORA_MAX_INPUT_MB", "4")
+    assert len(read_input_bytes(tmp_path / "f")) == 3 * 2**20
+
+
+# -- outputs: never into the data, never onto an input; leftovers of killed runs ---------------------------
+def test_an_output_reached_through_a_linked_folder_is_still_inside_the_data(tmp_path):
+    from alohamora_lib.files import check_output_place
+    (tmp_path / "data" / "Train" / "IMU").mkdir(parents=True)
+    (tmp_path / "elsewhere").symlink_to(tmp_path / "data" / "Train")
+    with pytest.raises(AlohamoraDataError, match="inside the data folder"):
+        check_output_place(tmp_path / "elsewhere" / "x.npz")
+    check_output_place(tmp_path / "x.npz")  # beside the data: fine
+
+
+def test_only_the_leftovers_of_a_dead_run_are_removed(tmp_path):
+    dead = tmp_path / ".x.npz.999999999.ab12.part"
+    alive = tmp_path / f".x.npz.{os.getpid()}.cd34.part"
+    movie = tmp_path / ".x.999999999.part.mp4"
+    for p in (dead, alive, movie):
+        p.write_bytes(b"half")
+    with pytest.warns(UserWarning, match="removed 2 half-written file"):
+        write_atomic(tmp_path / "x.npz", lambda fh: fh.write(b"done"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([alive.name, "x.npz"])
+
+
+def test_a_full_disk_while_writing_is_one_line_and_leaves_nothing(tmp_path):
+    import errno
+
+    def full(fh):
+        fh.write(b"half")
+        raise OSError(errno.ENOSPC, "No space left on device")
+    with pytest.raises(AlohamoraDataError, match=r"x.npz: cannot write it \(No space left on device\); nothing"):
+        write_atomic(tmp_path / "x.npz", full)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.filterwarnings("ignore:Animation was deleted")
+def test_an_animation_stopped_by_a_full_disk_is_one_line_and_leaves_no_part(tmp_path, default_root, monkeypatch,
+                                                                            capsys):
+    import subprocess as sp
+
+    from alohamora_lib.viz import animation
+
+    def full(anim, path, progress=None):
+        part = Path(path).with_name(f".{Path(path).stem}.{os.getpid()}.part.mp4")
+        part.write_bytes(b"half")
+        part.unlink()  # export() removes its part file whatever happens
+        raise sp.CalledProcessError(1, ["ffmpeg"], "", "Error closing file: No space left on device\n")
+    monkeypatch.setattr(animation, "export", full)
+    code = main(["report", "--data", str(default_root), "--out", str(tmp_path / "r"), "--sets", "3"])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].endswith("set3-rotplot.mp4: the animation could not be written (ffmpeg: no space left on the "
+                            "device); nothing half-written was left; --no-animation skips the animations"), err
+    assert not [p for p in (tmp_path / "r").iterdir() if ".part" in p.name]

@@ -141,3 +141,17 @@ def test_every_course_set_turns_gravity_as_its_gyro_says(course_root):
         prep, _, _ = prepare_quietly(course_root, number, repair=None)
         factor, correlation, _ = plausibility.gyro_gravity_factor(prep.t, prep.gyro, prep.accel)
         assert 0.8 < factor < 1.1 and correlation > 0.7, (number, factor, correlation)
+
+
+def test_a_long_recording_is_summed_in_pieces_with_the_same_result(phone, monkeypatch):
+    """gyro_gravity_factor in pieces of CHUNK samples (memory on long recordings) gives what one piece gives."""
+    whole = plausibility.gyro_gravity_factor(phone.t, phone.gyro, phone.accel)
+    monkeypatch.setattr(plausibility, "CHUNK", 777)
+    pieces = plausibility.gyro_gravity_factor(phone.t, phone.gyro, phone.accel)
+    assert np.allclose(pieces, whole, rtol=1e-4), (pieces, whole)  # the bias then from every k-th sample
+
+
+def test_a_gyro_labelled_in_too_coarse_a_unit_does_not_hide_the_tilting(phone):
+    """rad/s labelled deg/s makes the gyro 57 times too small: the tilting is what the accelerometer sees."""
+    factor, _, tilting = plausibility.gyro_gravity_factor(phone.t, phone.gyro * np.pi / 180, phone.accel)
+    assert 0.5 * 180 / np.pi < factor < 2 * 180 / np.pi and tilting > plausibility.MIN_TILTING
