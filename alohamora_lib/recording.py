@@ -67,7 +67,19 @@ This library wants +g along the body's up at rest (Android's convention, phyphox
 course rig's). An app that writes CoreMotion's raw ``CMAccelerometerData`` (iOS, in g, -1 on
 z at rest) needs ``accel_sign=-1`` and ``accel_unit="g"``. The sign cannot be found from the
 data: the gravity direction in the body frame obeys the same equation whichever its sign.
-With the wrong sign every estimate of tilt is upside down (errors near 180°).
+With the wrong sign every estimate of tilt is upside down (errors near 180°). So a recording
+whose accelerometer reads -g on z over its first second (CoreMotion's sign, or a device lying
+face down) is refused unless ``accel_sign`` is stated: -1 flips it, 1 uses it as it is.
+
+Reading safely
+--------------
+Every file is checked before it is opened (a regular file, not a pipe or a device) and read
+within :func:`alohamora_lib.files.max_input_bytes`; a zip or an NPZ is inflated within the
+limits of :func:`alohamora_lib.files.open_zip`, each NPZ member's header checked against its
+size first. A zip holding several experiments (one folder each) is read only once one is
+chosen (``experiment``). Readings beyond :data:`MAX_SENSOR_RATE` or :data:`MAX_SENSOR_ACCEL`
+are refused with their sample. A CSV's body is parsed by numpy's C reader in one pass (a
+10-million-row file in under a minute, in about its own size of memory).
 """
 from __future__ import annotations
 
