@@ -15,7 +15,6 @@ generated default data in ``data/``. The choice is reported in one line.
 """
 from __future__ import annotations
 
-import errno
 import functools
 import os
 import re
@@ -30,6 +29,7 @@ from scipy.spatial.transform import Rotation
 
 from . import plausibility
 from .errors import AlohamoraDataError, DataRepairWarning, DataRootWarning, printable
+from .files import input_problem, link_problem as _link_problem, open_input
 
 ENV_VAR = "ALOHAMORA_DATA"
 
@@ -220,22 +220,8 @@ def _listing(folder: Path, limit: int = 8) -> list[str]:
         raise AlohamoraDataError(f"{folder}: cannot list the folder ({exc.strerror or exc})") from None
 
 
-def _link_problem(path: Path) -> str | None:
-    """What is wrong with ``path`` as a symbolic link (a loop, a broken link), or None."""
-    if not path.is_symlink() or path.exists():
-        return None
-    try:
-        os.stat(path)
-    except OSError as exc:
-        if exc.errno == errno.ELOOP:
-            return "is a symbolic link that loops back on itself"
-    return f"is a broken symbolic link (to {os.readlink(path)}, which does not exist)"
-
-
 def _file_problem(path: Path) -> str | None:
     """Why ``path`` is not a readable regular file, or None."""
-    from .files import input_problem
-
     return input_problem(path)
 
 
@@ -365,8 +351,6 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
         raise AlohamoraDataError(f"{path}: file not found; its folder holds {siblings or 'nothing'}")
     if problem:
         raise AlohamoraDataError(f"{path}: {problem}; expected a MATLAB file")
-    from .files import open_input
-
     with open_input(path, "a MATLAB file") as fh:
         head = fh.read(128)
     if not head:

@@ -72,17 +72,26 @@ def _kind(mode: int) -> str:
     return next((what for test, what in _KINDS if test(mode)), "not a regular file")
 
 
+def link_problem(path: Path) -> str | None:
+    """What is wrong with ``path`` as a symbolic link (a loop, a broken link), or None."""
+    if not path.is_symlink() or path.exists():
+        return None
+    try:
+        os.stat(path)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "is a symbolic link that loops back on itself"
+    return f"is a broken symbolic link (to {os.readlink(path)}, which does not exist)"
+
+
 def input_problem(path) -> str | None:
     """Why ``path`` is not a regular file to read (a pipe, a device, a folder, a link to one, missing), or None."""
     path = Path(path)
     try:
         mode = os.stat(path).st_mode
     except OSError as exc:
-        if path.is_symlink():
-            if exc.errno == errno.ELOOP:
-                return "is a symbolic link that loops back on itself"
-            return f"is a broken symbolic link (to {os.readlink(path)}, which does not exist)"
-        return "does not exist" if exc.errno == errno.ENOENT else f"cannot be read ({exc.strerror or exc})"
+        return link_problem(path) or ("does not exist" if exc.errno == errno.ENOENT
+                                      else f"cannot be read ({exc.strerror or exc})")
     if stat.S_ISREG(mode):
         return None
     if stat.S_ISDIR(mode) and not path.is_symlink():
@@ -252,11 +261,9 @@ def _nearest_existing(path: Path) -> Path:
 
 def _check_parent(out: Path, holder: Path) -> None:
     """``holder``, the folder that will hold ``out``, must be (or become) a writable folder."""
-    from .data import _link_problem
-
     existing = _nearest_existing(holder)
-    if _link_problem(existing):
-        raise AlohamoraDataError(f"{out}: cannot write there: {existing} {_link_problem(existing)}")
+    if link_problem(existing):
+        raise AlohamoraDataError(f"{out}: cannot write there: {existing} {link_problem(existing)}")
     if not existing.is_dir():
         raise AlohamoraDataError(f"{out}: cannot write there: {existing} is a file, not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):
