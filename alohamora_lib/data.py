@@ -364,6 +364,7 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
         raise AlohamoraDataError(
             f"{path}: a text file (it starts with {first!r}), not a MATLAB .mat file; save the arrays "
             "with MATLAB's save or scipy.io.savemat")
+    _check_inflated(path, keys)
     try:
         content = scipy.io.loadmat(path, variable_names=list(keys))  # only these: not a large extra variable
     except PermissionError as exc:
@@ -381,6 +382,20 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
             raise AlohamoraDataError(f"{path}: '{k}' must be real numbers, got dtype {arr.dtype}")
         out[k] = arr
     return out
+
+
+def _check_inflated(path: Path, keys) -> None:
+    """Refuse, from the file's headers, variables that would inflate far beyond the file (a compressed bomb)."""
+    from .files import MAX_RATIO, RATIO_FREE, max_input_bytes, size_text
+
+    sizes = {name: int(np.prod(shape, dtype=object)) * 8 for name, shape, _ in _variables(path) if name in keys}
+    announced = sum(sizes.values())
+    size = max(path.stat().st_size, 1)
+    if announced > max_input_bytes() or (announced > RATIO_FREE and announced > MAX_RATIO * size):
+        raise AlohamoraDataError(
+            f"{path}: {', '.join(repr(k) for k in sizes)} would inflate to {size_text(announced)} from a file of "
+            f"{size_text(size)} ({announced / size:.0f} times, more than the {MAX_RATIO} any recording needs, or "
+            "over the input limit): not read")
 
 
 def _variables(path: Path) -> list:

@@ -1068,6 +1068,29 @@ def _(tmp):
     return action
 
 
+@case("values", "a compressed .mat of 64 kB whose 'vals' inflates to 64 MB", "error")
+def _(tmp):
+    root = copy_default(tmp)
+    import zlib
+    # a MATLAB v5 file by hand: one miCOMPRESSED element holding 'vals' (6 x 1,398,101 zeros)
+    n = 2**23 // 6
+    name = b"vals\0\0\0\0"
+    body = (np.array([6, 8], "<u4").tobytes() + np.array([6, 0], "<u4").tobytes()   # array flags: double
+            + np.array([5, 8], "<u4").tobytes() + np.array([6, n], "<i4").tobytes()  # dimensions
+            + np.array([1, 4], "<u4").tobytes() + name                               # name, miINT8
+            + np.array([9, 8 * 6 * n], "<u4").tobytes())                             # miDOUBLE data
+    element = np.array([14, len(body) + 8 * 6 * n], "<u4").tobytes() + body
+    packer = zlib.compressobj(9)
+    packed = packer.compress(element)
+    zeros = bytes(2**20)
+    for _ in range(8 * 6 * n // len(zeros)):
+        packed += packer.compress(zeros)
+    packed += packer.compress(bytes(8 * 6 * n % len(zeros))) + packer.flush()
+    header = b"MATLAB 5.0 MAT-file, made by hand".ljust(116, b" ") + bytes(8) + b"\x00\x01IM"
+    (root / IMU3).write_bytes(header + np.array([15, len(packed)], "<u4").tobytes() + packed)
+    return lambda: data.load_dataset(3, root)
+
+
 # -- outputs: never into the data, never onto an input, nothing half-written -------------------------
 @case("outputs", "estimate --recording rec.npz --out rec.npz --force", "error")
 def _(tmp):
