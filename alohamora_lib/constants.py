@@ -13,6 +13,9 @@ COURSE_DT = 1.0 / COURSE_RATE
 ACCEL_NEAR_ZERO = 1e-9
 #: Body rates beyond this (rad/s, ~2300 deg/s) are past what MEMS gyros report: probably deg/s.
 IMPLAUSIBLE_RATE = 40.0
+#: Readings beyond these are no sensor's and are refused (rad/s, m/s²): 140 times the widest MEMS
+#: gyro's range (deg/s read as rad/s stays under 4000), and 1000 g.
+MAX_SENSOR_RATE, MAX_SENSOR_ACCEL = 1e4, 1e4
 
 # -- plausibility (see :mod:`alohamora_lib.plausibility`): what no working rig produces ----------
 #: At rest the accelerometer reads gravity: its mean magnitude over the rest period must lie

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .errors import AlohamoraDataError
 from .rotations import euler_zyx, up_in_body
 
 
@@ -74,10 +75,10 @@ def euler_rmse(est: Rotation, truth: Rotation, exclude=None) -> dict[str, float]
 def summarize(est: Rotation, truth: Rotation, exclude=None) -> dict[str, float]:
     """All errors of one estimate in degrees: mean/max tilt, mean rotation, RMS heading, Euler RMSE.
 
-    Raises ValueError when ``exclude`` leaves no sample to score.
+    Raises :class:`AlohamoraDataError` (a ValueError) when ``exclude`` leaves no sample to score.
     """
     if not _keep(len(est), exclude).any():
-        raise ValueError(f"nothing to score: all {len(est)} samples are excluded (inside Vicon gaps)")
+        raise AlohamoraDataError(f"nothing to score: all {len(est)} samples are excluded")
     tilt = tilt_error(est, truth, exclude)
     rot = rotation_error(est, truth, exclude)
     head = heading_error(est, truth, exclude)

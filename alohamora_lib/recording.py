@@ -77,8 +77,8 @@ Every file is checked before it is opened (a regular file, not a pipe or a devic
 within :func:`alohamora_lib.files.max_input_bytes`; a zip or an NPZ is inflated within the
 limits of :func:`alohamora_lib.files.open_zip`, each NPZ member's header checked against its
 size first. A zip holding several experiments (one folder each) is read only once one is
-chosen (``experiment``). Readings beyond :data:`MAX_SENSOR_RATE` or :data:`MAX_SENSOR_ACCEL`
-are refused with their sample. A CSV's body is parsed by numpy's C reader in one pass (a
+chosen (``experiment``). Readings beyond ``constants.MAX_SENSOR_RATE`` or
+``MAX_SENSOR_ACCEL`` are refused with their sample. A CSV's body is parsed by numpy's C reader in one pass (a
 10-million-row file in under a minute, in about its own size of memory).
 """
 from __future__ import annotations
@@ -94,7 +94,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .constants import GRAVITY, IMPLAUSIBLE_RATE, SAMPLE_PERIOD_RANGE
+from .constants import GRAVITY, IMPLAUSIBLE_RATE, MAX_SENSOR_ACCEL, MAX_SENSOR_RATE, SAMPLE_PERIOD_RANGE
 from . import plausibility
 from .data import MAX_IMU_STEP, Prepared
 from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
@@ -209,26 +209,19 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
                     source=str(path))
 
 
-#: Readings beyond these are no sensor's (rad/s, m/s²): 140 times the widest MEMS gyro's range
-#: (deg/s read as rad/s stays under 4000), 1000 g; refused with the sample where they occur.
-MAX_SENSOR_RATE, MAX_SENSOR_ACCEL = 1e4, 1e4
 #: The start over which the accelerometer's sign at rest is checked, s.
 REST_START = 1.0
 
 
 def _check_ranges(path: Path, gyro: np.ndarray, accel: np.ndarray) -> None:
     """Refuse readings far beyond any sensor's range (a 1e300 spike), naming the first sample."""
-    for kind, values, limit, unit in (("gyro", gyro, MAX_SENSOR_RATE, "rad/s"), ("accel", accel, MAX_SENSOR_ACCEL,
-                                                                               "m/s^2")):
-        if max(values.max(), -values.min()) <= limit:
-            continue
-        beyond = np.abs(values).max(axis=1) > limit
-        if beyond.any():
-            i = int(np.argmax(beyond))
-            raise AlohamoraDataError(
-                f"{path}: the {kind} reads {np.abs(values[i]).max():.3g} {unit} at sample {i} ({beyond.sum()} "
-                f"sample(s) beyond {limit:g} {unit}), far past any sensor's range: a corrupt value; drop or fix "
-                "those rows before loading")
+    from .estimators.common import check_vectors
+
+    try:
+        check_vectors("gyro", gyro, len(gyro), MAX_SENSOR_RATE, "rad/s")
+        check_vectors("accel", accel, len(accel), MAX_SENSOR_ACCEL, "m/s^2")
+    except AlohamoraDataError as exc:
+        raise AlohamoraDataError(f"{path}: the {exc}; drop or fix those rows before loading") from None
 
 
 def _check_accel_sign(path: Path, t: np.ndarray, accel: np.ndarray) -> None:

@@ -115,11 +115,13 @@ def test_a_report_after_a_killed_one_takes_the_folder_over_and_removes_its_half_
     old = os.path.getmtime(out / FolderLock.NAME) - 60
     os.utime(out / FolderLock.NAME, (old, old))
     (out / ".set1-euler.png.k3j2.part").write_bytes(b"\x89PNG half")  # and its half-written figure
+    (out / ".set1-rotplot.4242.part.mp4").write_bytes(b"half a movie")  # and its animation's, another suffix
     proc = subprocess.run([sys.executable, "-m", "alohamora_lib", "report", "--data", str(default_root), "--out",
                            str(out), "--no-animation"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    assert "removed 1 half-written file(s) left by a run that was killed: .set1-euler.png.k3j2.part" in proc.stderr
-    assert not [p for p in out.iterdir() if p.name.endswith(".part") or p.name == FolderLock.NAME]
+    assert ("removed 2 half-written file(s) left by a run that was killed: .set1-euler.png.k3j2.part, "
+            ".set1-rotplot.4242.part.mp4") in proc.stderr
+    assert not [p for p in out.iterdir() if ".part" in p.name or p.name == FolderLock.NAME]
 
 
 def test_report_animation_is_an_mp4_and_its_progress_moves_per_frame(tmp_path, default_root, capsys):

@@ -422,7 +422,10 @@ def test_no_output_ever_lands_on_an_input_or_in_a_data_folder(tmp_path, recordin
     import hashlib
     import tempfile
 
+    from hypothesis import assume
+
     from alohamora_lib.cli import main
+    assume(command == "estimate" or "data folder" in relation)  # a recording is an input of estimate's only
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         root = tmp / "course"

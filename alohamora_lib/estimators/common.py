@@ -9,7 +9,8 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..constants import ACCEL_NEAR_ZERO, GRAVITY, IMPLAUSIBLE_RATE, SAMPLE_PERIOD_RANGE
+from ..constants import (ACCEL_NEAR_ZERO, GRAVITY, IMPLAUSIBLE_RATE, MAX_SENSOR_ACCEL, MAX_SENSOR_RATE,
+                         SAMPLE_PERIOD_RANGE)
 from ..errors import AlohamoraDataError, ImplausibleDataWarning
 from ..rotations import from_euler_zyx, rotvec_to_quat
 
@@ -33,8 +34,8 @@ def check_time(t) -> np.ndarray:
     return t
 
 
-def check_vectors(name: str, a, n: int) -> np.ndarray:
-    """``(n, 3)`` finite float array, or an :class:`AlohamoraDataError` naming ``name``."""
+def check_vectors(name: str, a, n: int, limit: float | None = None, unit: str = "") -> np.ndarray:
+    """``(n, 3)`` finite float array (within ``±limit``), or an :class:`AlohamoraDataError` naming ``name``."""
     try:
         a = np.asarray(a, dtype=float)
     except (TypeError, ValueError):
@@ -43,6 +44,11 @@ def check_vectors(name: str, a, n: int) -> np.ndarray:
         raise AlohamoraDataError(f"{name} must have shape ({n}, 3) to match t, got {a.shape}")
     if not np.all(np.isfinite(a)):
         raise AlohamoraDataError(f"{name} holds {np.sum(~np.isfinite(a))} NaN/Inf values")
+    if limit is not None and a.size and max(a.max(), -a.min()) > limit:
+        beyond = np.abs(a).max(axis=1) > limit
+        i = int(np.argmax(beyond))
+        raise AlohamoraDataError(f"{name} reads {np.abs(a[i]).max():.3g} {unit} at sample {i} ({int(beyond.sum())} "
+                                 f"sample(s) beyond {limit:g} {unit}), far past any sensor's range: a corrupt value")
     return a
 
 
@@ -56,7 +62,7 @@ def check_inputs(t, gyro, accel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     t = check_time(t)
     gyro = check_gyro(gyro, t.size)
-    accel = check_vectors("accel", accel, t.size)
+    accel = check_vectors("accel", accel, t.size, MAX_SENSOR_ACCEL, "m/s²")
     length = float(np.median(np.linalg.norm(accel, axis=1)))  # check_time refused an empty t
     if 0.5 < length < 2.0:
         warnings.warn(f"accel's median length is {length:.3g}: is it in g? The estimators take m/s² (multiply by "
@@ -67,7 +73,7 @@ def check_inputs(t, gyro, accel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def check_gyro(gyro, n: int) -> np.ndarray:
     """``(n, 3)`` rad/s; warns (does not refuse) beyond :data:`~alohamora_lib.constants.IMPLAUSIBLE_RATE`."""
-    gyro = check_vectors("gyro", gyro, n)
+    gyro = check_vectors("gyro", gyro, n, MAX_SENSOR_RATE, "rad/s")
     peak = float(np.abs(gyro).max()) if gyro.size else 0.0
     if peak > IMPLAUSIBLE_RATE:
         warnings.warn(f"gyro reaches {peak:.1f} rad/s ({np.degrees(peak):.0f} deg/s), beyond what MEMS gyros "
