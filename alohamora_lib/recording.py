@@ -647,6 +647,7 @@ def _phone_texts(path: Path, experiment: str | None = None) -> dict[str, tuple[s
     texts = {}
     what = "a phone app's sensor file (CSV)"
     if path.is_dir():
+        path = _experiment_folder(path, experiment)
         present = {p.name.lower(): p for p in _listed(path)}
         for name in _PHONE_FILES:
             p = present.get(name.lower())
@@ -663,16 +664,7 @@ def _phone_texts(path: Path, experiment: str | None = None) -> dict[str, tuple[s
             files = [m for m in z.namelist() if not m.endswith("/") and not Path(m).name.startswith(".")
                      and "__MACOSX" not in Path(m).parts]
             folders = sorted({str(Path(m).parent) for m in files if Path(m).name.lower() == "gyroscope.csv"})
-            if experiment is not None:
-                if experiment.strip("/") not in folders:
-                    raise AlohamoraDataError(f"{path}: no experiment {experiment!r} in it; it holds "
-                                             f"{[f for f in folders]}")
-                folders = [experiment.strip("/")]
-            elif len(folders) > 1:
-                raise AlohamoraDataError(
-                    f"{path}: holds {len(folders)} experiments ({', '.join(f + '/' for f in folders[:6])}); choose "
-                    f"one: pass experiment={folders[0]!r}, or unzip the archive and load one experiment's folder")
-            inside = folders[0] if folders else None
+            inside = _one_experiment(path, folders, experiment)
             members = {Path(m).name.lower(): m for m in files if inside is None or str(Path(m).parent) == inside}
             for name in _PHONE_FILES:
                 m = members.get(name.lower())
@@ -686,6 +678,29 @@ def _phone_texts(path: Path, experiment: str | None = None) -> dict[str, tuple[s
                                  "a phyphox export of a simple experiment with the Accelerometer and Gyroscope "
                                  "sensors holds both")
     return texts
+
+
+def _one_experiment(path: Path, folders: list[str], experiment: str | None) -> str | None:
+    """The folder (inside ``path``) of the experiment to read, of ``folders`` that hold a Gyroscope.csv."""
+    if experiment is not None:
+        if experiment.strip("/") not in folders:
+            raise AlohamoraDataError(f"{path}: no experiment {experiment!r} in it; it holds {folders}")
+        return experiment.strip("/")
+    if len(folders) > 1:
+        raise AlohamoraDataError(
+            f"{path}: holds {len(folders)} experiments ({', '.join(f + '/' for f in folders[:6])}); choose "
+            f"one: pass experiment={folders[0]!r}, or load one experiment's folder")
+    return folders[0] if folders else None
+
+
+def _experiment_folder(path: Path, experiment: str | None) -> Path:
+    """``path``, or the one of its subfolders that holds an experiment (``experiment`` chooses among several)."""
+    if experiment is None and any(p.name.lower() == "gyroscope.csv" for p in _listed(path)):
+        return path
+    folders = sorted(p.name for p in _listed(path) if p.is_dir() and not p.name.startswith(".")
+                     and any(q.name.lower() == "gyroscope.csv" for q in _listed(p)))
+    inside = _one_experiment(path, folders, experiment)
+    return path / inside if inside else path
 
 
 def _listed(folder: Path) -> list[Path]:

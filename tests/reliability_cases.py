@@ -828,6 +828,7 @@ def phone_recording(tmp, name="phone.zip", **changes):
     from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
     rec = simulate_imu(100, 20, seed=4, sensor=GOOD_IMU)
     arrays = {"t": rec.t, "gyro": rec.gyro, "accel": rec.accel, **changes}
+    tmp.mkdir(parents=True, exist_ok=True)
     return write_recording(arrays, tmp / name)
 
 
@@ -936,6 +937,14 @@ def _(tmp):
     two = zip_with(tmp / "two.zip", {f"{e}/{n}": raw for e in ("walk", "table") for n, raw in members.items()})
     from alohamora_lib.recording import load_recording
     return lambda: load_recording(two, experiment="walk")
+
+
+@case("archives", "a folder holding two phyphox experiments", "error")
+def _(tmp):
+    phone_recording(tmp / "exports", "walk")
+    phone_recording(tmp / "exports", "table")
+    from alohamora_lib.recording import load_recording
+    return lambda: load_recording(tmp / "exports")
 
 
 # -- files that are not files ----------------------------------------------------------------------

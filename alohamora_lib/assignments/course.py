@@ -140,8 +140,11 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
     ``release/`` of the lessons and keeps ``gradebook.db`` and ``nbgrader_config.py`` (``cell_timeout``, s,
     when given, updates only its ``c.Execute.timeout`` line); what was kept is appended to ``messages``.
     """
+    from ..files import check_output_place
+
     require_nbgrader()
     out = Path(out)
+    check_output_place(out)  # never inside a data folder
     check_out_folder(out)
     messages = [] if messages is None else messages
     config = out / "nbgrader_config.py"

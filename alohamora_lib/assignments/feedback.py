@@ -46,6 +46,8 @@ def feedback_notebook(r: Result, graded_nb):
 def write_feedback(results, out: Path) -> None:
     from nbconvert import HTMLExporter
 
+    from ..files import write_text
+
     exporter = HTMLExporter(template_name="lab")
     out.mkdir(parents=True, exist_ok=True)
     (out / MARKER).write_text("made by python -m alohamora_lib assignments grade --feedback\n")
@@ -58,7 +60,5 @@ def write_feedback(results, out: Path) -> None:
         body, _ = exporter.from_notebook_node(feedback_notebook(r, nbformat.reads(graded_nb, as_version=4)))
         dest = out / r.student / f"{r.lesson}.html"
         dest.parent.mkdir(parents=True, exist_ok=True)
-        part = dest.with_name(f".{dest.name}.part")
-        part.write_text(body, encoding="utf-8")
-        part.replace(dest)
+        write_text(dest, body)  # complete or not there (a full disk: one line, no half page)
         r.feedback = str(dest)
