@@ -327,6 +327,20 @@ def run(*args, cwd):
     return subprocess.run([sys.executable, "-m", "alohamora_lib", *args], capture_output=True, text=True, cwd=cwd)
 
 
+def test_cli_estimate_one_experiment_of_an_archive_holding_two(tmp_path, session):
+    import zipfile
+    one = write_recording(session, tmp_path / "one.zip")
+    with zipfile.ZipFile(one) as z, zipfile.ZipFile(tmp_path / "two.zip", "w") as two:
+        for name in z.namelist():
+            for experiment in ("walk", "table"):
+                two.writestr(f"{experiment}/{name}", z.read(name))
+    proc = run("estimate", "--recording", "two.zip", "--out", "est.npz", cwd=tmp_path)
+    assert proc.returncode == 2 and "holds 2 experiments (table/, walk/)" in proc.stderr
+    assert "pass --experiment 'table'" in proc.stderr  # the command line's flag, not the keyword
+    proc = run("estimate", "--recording", "two.zip", "--experiment", "walk", "--out", "est.npz", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+
+
 def test_cli_estimate_recording_end_to_end(tmp_path, session):
     bare = tmp_path / "rec.csv"
     table = np.column_stack([session["t"] * 1e3, np.degrees(session["gyro"]), session["accel"],
