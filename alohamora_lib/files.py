@@ -9,13 +9,14 @@
   a corrupt archive is the library's error naming the file and the member;
 * :func:`check_output_place` refuses an output inside a data folder or onto an input
   (resolved paths, links followed), whatever ``--force`` says;
-
 * :func:`check_output_file` and :func:`check_output_folder` say what is wrong with an output
   path before any work is done (a parent that is a file, a read-only folder, a folder where a
   file is asked for);
 * :func:`write_atomic` writes into a temporary file beside the target and renames it into
-  place, so that a run killed mid-write leaves no truncated file; with ``exclusive`` it claims
-  the final name with a hard link, which fails if another run created it meanwhile;
+  place, so that a run killed mid-write (or a full disk) leaves no truncated file, and removes
+  the hidden half-written files a killed run left beside it (:func:`remove_stale_parts`); with
+  ``exclusive`` it claims the final name with a hard link, which fails if another run created
+  it meanwhile;
 * :class:`FolderLock` keeps two runs from writing into one folder at once;
 * :func:`claimed_folder` makes (or reuses) a command's output folder under that lock, refusing
   a non-empty folder the command did not make.
@@ -205,9 +206,7 @@ def read_member(z: zipfile.ZipFile, name: str, where) -> bytes:
     try:
         with z.open(info) as fh:
             raw = fh.read(info.file_size + 1)
-    except (zipfile.BadZipFile, OSError, EOFError, ValueError, NotImplementedError, RuntimeError) as exc:
-        raise AlohamoraDataError(f"{where}: member {name} is corrupt ({type(exc).__name__}: {exc})") from None
-    except Exception as exc:  # zlib.error, lzma.LZMAError, bz2's OSError: the decompressors' own kinds
+    except Exception as exc:  # BadZipFile (a CRC), zlib.error, EOFError, NotImplementedError (a method): all corrupt
         raise AlohamoraDataError(f"{where}: member {name} is corrupt ({type(exc).__name__}: {exc})") from None
     if len(raw) > info.file_size:
         raise AlohamoraDataError(f"{where}: member {name} holds more than its header's {info.file_size} bytes")

@@ -642,7 +642,7 @@ def _phone_texts(path: Path, experiment: str | None = None) -> dict[str, tuple[s
     An archive holding the files of more than one experiment (in separate folders) is refused unless
     ``experiment`` names the folder to read.
     """
-    from .files import input_problem, open_zip, read_input_text, read_member, decode_text
+    from .files import decode_text, input_problem, open_zip, read_input_text, read_member
 
     texts = {}
     what = "a phone app's sensor file (CSV)"
