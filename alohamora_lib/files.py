@@ -340,10 +340,22 @@ def part_prefix(path: Path) -> str:
 _PART = re.compile(r"^\.(?P<name>.+?)\.(?P<pid>\d+)\.(?:[^.]*\.)?part(?:\.[A-Za-z0-9]+)?$")
 
 
+#: A half-written file named before the process id was in the name (``.NAME.XXXXXXXX.part``), and the age
+#: (s) past which it is taken for a leftover: no write of one file takes an hour.
+_OLD_PART, OLD_PART_AGE = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.part$"), 3600.0
+
+
 def _stale(entry: Path) -> bool:
-    """A half-written file whose writer is gone (a name without a process id counts as gone)."""
+    """A half-written file whose writer is gone (or, named without a process id, over an hour old)."""
+    import time
+
     m = _PART.match(entry.name)
-    return bool(m) and not _alive(int(m.group("pid")))
+    if m:
+        return not _alive(int(m.group("pid")))
+    try:
+        return bool(_OLD_PART.match(entry.name)) and time.time() - entry.lstat().st_mtime > OLD_PART_AGE
+    except OSError:
+        return False
 
 
 def remove_stale_parts(path: Path) -> None:

@@ -208,9 +208,11 @@ def test_only_the_leftovers_of_a_dead_run_are_removed(tmp_path):
     dead = tmp_path / ".x.npz.999999999.ab12.part"
     alive = tmp_path / f".x.npz.{os.getpid()}.cd34.part"
     movie = tmp_path / ".x.999999999.part.mp4"
-    for p in (dead, alive, movie):
+    old = tmp_path / ".x.npz.k3j2ab9q.part"  # named before the process id was in the name: gone after an hour
+    for p in (dead, alive, movie, old):
         p.write_bytes(b"half")
-    with pytest.warns(UserWarning, match="removed 2 half-written file"):
+    os.utime(old, (1e9, 1e9))
+    with pytest.warns(UserWarning, match="removed 3 half-written file"):
         write_atomic(tmp_path / "x.npz", lambda fh: fh.write(b"done"))
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([alive.name, "x.npz"])
 
