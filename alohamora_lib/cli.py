@@ -20,8 +20,7 @@ BIAS_WORDS = {"learn": "learnt while running (in motion and at rest)", "rest": "
 
 
 def _estimate(args) -> None:
-    from .data import load_dataset
-    from .data import resolve_root
+    from .data import load_dataset, resolve_root
     from .files import check_output_file, check_output_place, write_atomic
     from .pipeline import filter_settings, run_estimators
     from .preparation import prepare

@@ -16,6 +16,7 @@ from hypothesis.extra.numpy import arrays
 from alohamora_lib import data, estimators as filters, prepare
 from alohamora_lib.errors import AlohamoraDataError
 
+from limits import within
 from paths import DEFAULT_DATA
 
 settings.register_profile("ci", max_examples=25, deadline=None,
@@ -227,23 +228,8 @@ def test_rescaled_or_shifted_clocks_are_refused_or_sound(root, log_scale, shift)
 # -- the third round: recordings, archives, outputs and grading inputs --------------------------
 import contextlib  # noqa: E402
 import functools  # noqa: E402
-import signal  # noqa: E402
 import zipfile  # noqa: E402
 from pathlib import Path  # noqa: E402
-
-
-@contextlib.contextmanager
-def within(seconds: float):
-    """Fail the example that runs longer than ``seconds`` (a hang or a blow-up), instead of waiting on it."""
-    def stop(*_):
-        raise TimeoutError(f"ran over {seconds} s")
-    old = signal.signal(signal.SIGALRM, stop)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
 
 
 def load_or_our_error(path, **kwargs):

@@ -327,18 +327,20 @@ def run(*args, cwd):
     return subprocess.run([sys.executable, "-m", "alohamora_lib", *args], capture_output=True, text=True, cwd=cwd)
 
 
-def test_cli_estimate_one_experiment_of_an_archive_holding_two(tmp_path, session):
+def test_cli_estimate_one_experiment_of_an_archive_holding_two(tmp_path, session, capsys):
     import zipfile
     one = write_recording(session, tmp_path / "one.zip")
     with zipfile.ZipFile(one) as z, zipfile.ZipFile(tmp_path / "two.zip", "w") as two:
         for name in z.namelist():
             for experiment in ("walk", "table"):
                 two.writestr(f"{experiment}/{name}", z.read(name))
-    proc = run("estimate", "--recording", "two.zip", "--out", "est.npz", cwd=tmp_path)
-    assert proc.returncode == 2 and "holds 2 experiments (table/, walk/)" in proc.stderr
-    assert "pass --experiment 'table'" in proc.stderr  # the command line's flag, not the keyword
-    proc = run("estimate", "--recording", "two.zip", "--experiment", "walk", "--out", "est.npz", cwd=tmp_path)
-    assert proc.returncode == 0, proc.stderr
+    from alohamora_lib.cli import main
+    args = ["estimate", "--recording", str(tmp_path / "two.zip"), "--out", str(tmp_path / "est.npz")]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "holds 2 experiments (table/, walk/)" in err and "pass --experiment 'table'" in err  # the flag's name
+    assert main([*args, "--experiment", "walk"]) == 0, capsys.readouterr().err
+    assert (tmp_path / "est.npz").is_file()
 
 
 def test_cli_estimate_recording_end_to_end(tmp_path, session):

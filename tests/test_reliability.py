@@ -6,14 +6,19 @@ import tempfile
 
 import pytest
 
+from limits import within
 from paths import REPO
 from reliability_cases import CASES, observe
+
+#: The longest any case may run, s: each input is under 1 MB but a few, and none may hang.
+CASE_LIMIT = 60
 
 TABLE = REPO / "docs" / "reliability.md"
 
 
 def outcome_of(case, tmp_path):
-    return observe(case.run(tmp_path))
+    with within(CASE_LIMIT):
+        return observe(case.run(tmp_path))
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c.name)
@@ -35,8 +40,9 @@ def render(rows):
              "Every input is checked before it is opened (a regular file, not a pipe, a device or a link to one) and",
              "read within a limit (`$ALOHAMORA_MAX_INPUT_MB`, default 4096); archives are inflated within limits on",
              "each member's size and compression ratio, checked from their headers. No output is ever written into",
-             "a data folder or onto an input, whatever `--force` says. Each family has a fuzz test in",
-             "`tests/test_fuzz.py`.", ""]
+             "a data folder or onto an input, whatever `--force` says. Each case must end within "
+             f"{CASE_LIMIT} s, and each",
+             "family has a fuzz test in `tests/test_fuzz.py` whose examples are bounded in time too.", ""]
     group = None
     for case, outcome in rows:
         if case.group != group:

@@ -136,7 +136,6 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     import nbformat
 
     from ..data import resolve_root
-
     from ..files import check_output_place
 
     require_nbgrader()

@@ -1,0 +1,17 @@
+"""A time bound for one test step: a hang or a blow-up fails the test instead of stalling the suite."""
+import contextlib
+import signal
+
+
+@contextlib.contextmanager
+def within(seconds: float):
+    """Raise ``TimeoutError`` in the block once it has run ``seconds`` (SIGALRM: the main thread only)."""
+    def stop(*_):
+        raise TimeoutError(f"ran over {seconds} s")
+    old = signal.signal(signal.SIGALRM, stop)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
