@@ -140,27 +140,39 @@ def read_input_bytes(path, what: str = "a file", limit: int | None = None) -> by
     return raw
 
 
-def decode_text(raw: bytes, where: str, what: str = "a text file") -> tuple[str, str]:
-    """``(text, encoding)`` of ``raw``: UTF-8 (a BOM or not), UTF-16 with its BOM, else Windows-1252.
+def decode_text(raw: bytes, where: str, what: str = "a text file", partial: bool = False) -> tuple[str, str]:
+    """``(text, encoding)`` of ``raw``: UTF-8 (a BOM or not), UTF-16 (a BOM or not), else Windows-1252.
 
     Bytes that are none of these (a NUL byte, control characters) are a binary file: refused.
+    With ``partial``, ``raw`` is the start of a file: a character cut at its end is no error.
     """
+    import codecs
+
+    def decode(codec: str) -> str:
+        return codecs.getincrementaldecoder(codec)().decode(raw, final=not partial)
+
     if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
         try:
-            return raw.decode("utf-16"), "UTF-16"
+            return decode("utf-16"), "UTF-16"
         except UnicodeDecodeError:
             raise AlohamoraDataError(f"{where}: starts like UTF-16 but is not; expected {what}") from None
     head = raw[:65536]
+    for order, zeros in (("le", head[1::2]), ("be", head[0::2])):  # UTF-16 without its BOM: every other byte 0
+        if len(head) >= 4 and zeros.count(0) > 0.9 * len(zeros):
+            try:
+                return decode(f"utf-16-{order}"), f"UTF-16-{order.upper()}"
+            except UnicodeDecodeError:
+                break
     controls = sum(b < 32 and b not in b"\t\n\r\x0c" for b in head)
     if b"\x00" in head or controls > len(head) // 100 + 1:
         raise AlohamoraDataError(f"{where}: a binary file, not text ({controls} control bytes in its first "
                                  f"{len(head)}); expected {what}")
     try:
-        return raw.decode("utf-8-sig"), "UTF-8"
+        return decode("utf-8-sig"), "UTF-8"
     except UnicodeDecodeError as exc:
         first = exc.start
     try:
-        return raw.decode("cp1252"), "Windows-1252"
+        return decode("cp1252"), "Windows-1252"
     except UnicodeDecodeError:
         raise AlohamoraDataError(f"{where}: neither UTF-8 (byte {first}: {raw[first:first + 1]!r}) nor "
                                  f"Windows-1252; save it as UTF-8 (expected {what})") from None

@@ -508,10 +508,10 @@ def _read_csv_file(path: Path, units: dict, repairs: dict):
                                  f"({path.parent}) or its .zip, which holds the gyro and the accelerometer")
     with open_input(path, "a recording (a CSV text file)") as fh:
         head = fh.read(65536)
-        _, encoding = decode_text(_whole_characters(head), str(path), "a recording (a CSV text file)")
+        _, encoding = decode_text(head, str(path), "a recording (a CSV text file)", partial=True)
         fh.seek(0)
-        with io.TextIOWrapper(fh, encoding={"UTF-8": "utf-8-sig", "UTF-16": "utf-16"}.get(encoding, "cp1252"),
-                              errors="strict", newline="") as text:
+        with io.TextIOWrapper(fh, encoding="utf-8-sig" if encoding == "UTF-8" else encoding, errors="strict",
+                              newline="") as text:
             try:
                 names, data = _read_table(text, str(path))
             except UnicodeDecodeError as exc:
@@ -520,14 +520,6 @@ def _read_csv_file(path: Path, units: dict, repairs: dict):
     cols = _columns(names, data, str(path), units)
     del data  # the columns are copies: the whole table goes before the arrays are checked
     return _assemble(str(path), cols, repairs)
-
-
-def _whole_characters(head: bytes) -> bytes:
-    """``head`` without a UTF-8 character cut at its end (the first bytes of a file, to tell its encoding)."""
-    for cut in range(min(3, len(head)), 0, -1):
-        if head[-cut] >= 0xC0:  # the lead byte of a character its end may have cut
-            return head[:-cut]
-    return head
 
 
 def _assemble(where: str, cols: dict, repairs: dict):

@@ -429,3 +429,11 @@ def test_a_folder_of_one_csv_per_sensor_is_read_on_two_clocks(tmp_path):
         prep = load_recording(tmp_path)
     assert prep.repairs["accel_samples"] == ta.size and len(prep) == t.size - 2
     assert np.allclose(prep.accel, [0, 0, GRAVITY]) and np.allclose(prep.gyro[:, 2], 0.1)
+
+
+@pytest.mark.parametrize("encoding", ["utf-8", "utf-8-sig", "utf-16", "utf-16-le", "utf-16-be", "cp1252"])
+def test_a_csv_in_any_common_encoding_is_read(tmp_path, session, encoding):
+    """UTF-8, UTF-16 with or without its BOM, Windows-1252 (Excel's CSV): read; the encoding told from the start."""
+    text = "# recorded at the café, 21 °C\n" + write_recording(session, tmp_path / "r.csv").read_text()
+    (tmp_path / "e.csv").write_bytes(text.encode(encoding))
+    same(load_recording(tmp_path / "e.csv"), session)
