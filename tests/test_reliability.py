@@ -72,3 +72,53 @@ def test_the_reliability_table_is_generated_and_current(tmp_path):
         TABLE.write_text(text)
     assert TABLE.is_file() and TABLE.read_text() == text, \
         "docs/reliability.md is out of date: ALOHAMORA_WRITE_RELIABILITY=1 python -m pytest tests/test_reliability.py"
+
+
+#: Hostile inputs under 1 MB, by case name: the file each case makes and the command that reads it.
+SMALL_AND_HOSTILE = {
+    "phyphox zip whose Gyroscope.csv inflates 64 kB to 64 MB (a zip bomb)": ("bomb.zip", "--recording"),
+    "npz whose member inflates 64 kB to 64 MB (a zip bomb)": ("bomb.npz", "--recording"),
+    "npz member whose header announces shape (10**12, 3)": ("rec.npz", "--recording"),
+    "npz with a corrupt deflate stream": ("rec.npz", "--recording"),
+    "a compressed .mat of 64 kB whose 'vals' inflates to 64 MB": ("course", "--data"),
+}
+
+
+#: Reads each command line given as JSON in argv[1] in this one process and prints the exit codes.
+_READ_ALL = """
+import contextlib, io, json, sys
+from alohamora_lib.cli import main
+codes = []
+for args in json.loads(sys.argv[1]):
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        codes.append([main(args), err.getvalue()])
+print(json.dumps(codes))
+"""
+
+
+def test_small_hostile_inputs_stay_under_2_gb_and_30_s(tmp_path):
+    """The target: no run over 30 s or 2 GB on any input under 1 MB; every one read by the command line in one
+    fresh process whose address space is limited to 2 GB."""
+    import json
+    import resource
+    import subprocess
+    import sys
+
+    def two_gb():
+        resource.setrlimit(resource.RLIMIT_AS, (2 * 2**30, 2 * 2**30))
+
+    commands = []
+    for i, (name, (made, flag)) in enumerate(SMALL_AND_HOSTILE.items()):
+        folder = tmp_path / f"c{i}"
+        folder.mkdir()
+        next(c for c in CASES if c.name == name).run(folder)
+        target = folder / made
+        assert target.is_dir() or target.stat().st_size < 2**20, name
+        commands.append(["estimate", flag, str(target), *(["--set", "3"] if flag == "--data" else []),
+                         "--out", str(folder / "out.npz")])
+    proc = subprocess.run([sys.executable, "-c", _READ_ALL, json.dumps(commands)], capture_output=True, text=True,
+                          timeout=30, preexec_fn=two_gb, env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    for name, (code, err) in zip(SMALL_AND_HOSTILE, json.loads(proc.stdout.strip().splitlines()[-1])):
+        assert code == 2 and err.startswith("error: ") and err.count("\n") == 1, (name, err)
