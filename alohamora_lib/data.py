@@ -15,7 +15,6 @@ generated default data in ``data/``. The choice is reported in one line.
 """
 from __future__ import annotations
 
-import errno
 import functools
 import os
 import re
@@ -30,6 +29,7 @@ from scipy.spatial.transform import Rotation
 
 from . import plausibility
 from .errors import AlohamoraDataError, DataRepairWarning, DataRootWarning, printable
+from .files import input_problem, link_problem as _link_problem, open_input
 
 ENV_VAR = "ALOHAMORA_DATA"
 
@@ -220,27 +220,9 @@ def _listing(folder: Path, limit: int = 8) -> list[str]:
         raise AlohamoraDataError(f"{folder}: cannot list the folder ({exc.strerror or exc})") from None
 
 
-def _link_problem(path: Path) -> str | None:
-    """What is wrong with ``path`` as a symbolic link (a loop, a broken link), or None."""
-    if not path.is_symlink() or path.exists():
-        return None
-    try:
-        os.stat(path)
-    except OSError as exc:
-        if exc.errno == errno.ELOOP:
-            return "is a symbolic link that loops back on itself"
-    return f"is a broken symbolic link (to {os.readlink(path)}, which does not exist)"
-
-
 def _file_problem(path: Path) -> str | None:
     """Why ``path`` is not a readable regular file, or None."""
-    if path.is_file():
-        return None
-    if _link_problem(path):
-        return _link_problem(path)
-    if path.is_dir():
-        return "is a folder, not a file"
-    return "does not exist" if not path.exists() else "is not a regular file"
+    return input_problem(path)
 
 
 def _layout_problem(path: Path) -> str | None:
@@ -369,11 +351,8 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
         raise AlohamoraDataError(f"{path}: file not found; its folder holds {siblings or 'nothing'}")
     if problem:
         raise AlohamoraDataError(f"{path}: {problem}; expected a MATLAB file")
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(128)
-    except OSError as exc:
-        raise AlohamoraDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+    with open_input(path, "a MATLAB file") as fh:
+        head = fh.read(128)
     if not head:
         raise AlohamoraDataError(f"{path}: the file is empty (0 bytes); copy it again from the course data")
     if head.startswith(b"\x89HDF") or b"MATLAB 7.3" in head:
@@ -385,15 +364,16 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
         raise AlohamoraDataError(
             f"{path}: a text file (it starts with {first!r}), not a MATLAB .mat file; save the arrays "
             "with MATLAB's save or scipy.io.savemat")
+    _check_inflated(path, keys)
     try:
-        content = scipy.io.loadmat(path)
+        content = scipy.io.loadmat(path, variable_names=list(keys))  # only these: not a large extra variable
     except PermissionError as exc:
         raise AlohamoraDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
     except Exception as exc:  # scipy raises many kinds for broken files
         raise AlohamoraDataError(f"{path}: not a readable MATLAB v5 file ({type(exc).__name__}: {exc})") from None
     missing = [k for k in keys if k not in content]
     if missing:
-        have = sorted(k for k in content if not k.startswith("__"))
+        have = sorted(name for name, _, _ in _variables(path))
         raise AlohamoraDataError(f"{path}: missing key(s) {missing}; the file holds {have}")
     out = {}
     for k in keys:
@@ -402,6 +382,28 @@ def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
             raise AlohamoraDataError(f"{path}: '{k}' must be real numbers, got dtype {arr.dtype}")
         out[k] = arr
     return out
+
+
+def _check_inflated(path: Path, keys) -> None:
+    """Refuse, from the file's headers, variables that would inflate far beyond the file (a compressed bomb)."""
+    from .files import MAX_RATIO, RATIO_FREE, max_input_bytes, size_text
+
+    sizes = {name: int(np.prod(shape, dtype=object)) * 8 for name, shape, _ in _variables(path) if name in keys}
+    announced = sum(sizes.values())
+    size = max(path.stat().st_size, 1)
+    if announced > max_input_bytes() or (announced > RATIO_FREE and announced > MAX_RATIO * size):
+        raise AlohamoraDataError(
+            f"{path}: {', '.join(repr(k) for k in sizes)} would inflate to {size_text(announced)} from a file of "
+            f"{size_text(size)} ({announced / size:.0f} times, more than the {MAX_RATIO} any recording needs, or "
+            "over the input limit): not read")
+
+
+def _variables(path: Path) -> list:
+    """``scipy.io.whosmat``: the variables' names, shapes and classes, without reading their values."""
+    try:
+        return scipy.io.whosmat(path)
+    except Exception:  # the file already read once: what it holds is only for the message
+        return []
 
 
 #: A step between IMU timestamps longer than this (s) is reported as a jump.

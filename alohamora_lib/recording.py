@@ -67,7 +67,19 @@ This library wants +g along the body's up at rest (Android's convention, phyphox
 course rig's). An app that writes CoreMotion's raw ``CMAccelerometerData`` (iOS, in g, -1 on
 z at rest) needs ``accel_sign=-1`` and ``accel_unit="g"``. The sign cannot be found from the
 data: the gravity direction in the body frame obeys the same equation whichever its sign.
-With the wrong sign every estimate of tilt is upside down (errors near 180°).
+With the wrong sign every estimate of tilt is upside down (errors near 180°). So a recording
+whose accelerometer reads -g on z over its first second (CoreMotion's sign, or a device lying
+face down) is refused unless ``accel_sign`` is stated: -1 flips it, 1 uses it as it is.
+
+Reading safely
+--------------
+Every file is checked before it is opened (a regular file, not a pipe or a device) and read
+within :func:`alohamora_lib.files.max_input_bytes`; a zip or an NPZ is inflated within the
+limits of :func:`alohamora_lib.files.open_zip`, each NPZ member's header checked against its
+size first. A zip holding several experiments (one folder each) is read only once one is
+chosen (``experiment``). Readings beyond ``constants.MAX_SENSOR_RATE`` or
+``MAX_SENSOR_ACCEL`` are refused with their sample. A CSV's body is parsed by numpy's C reader in one pass (a
+10-million-row file in under a minute, in about its own size of memory).
 """
 from __future__ import annotations
 
@@ -82,7 +94,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .constants import GRAVITY, IMPLAUSIBLE_RATE, SAMPLE_PERIOD_RANGE
+from .constants import GRAVITY, IMPLAUSIBLE_RATE, MAX_SENSOR_ACCEL, MAX_SENSOR_RATE, SAMPLE_PERIOD_RANGE
 from . import plausibility
 from .data import MAX_IMU_STEP, Prepared
 from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
@@ -139,7 +151,8 @@ def _unit(kind: str, text: str | None, where: str) -> str | None:
 
 
 def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyro_unit: str | None = None,
-                   accel_unit: str | None = None, accel_sign: int | None = None) -> Prepared:
+                   accel_unit: str | None = None, accel_sign: int | None = None,
+                   experiment: str | None = None) -> Prepared:
     """Read a recording in our CSV, NPZ, or a phyphox or Sensor Logger export (see the module's docstring).
 
     Parameters
@@ -151,7 +164,11 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
         ``"rad/s"|"deg/s"``, ``"m/s2"|"g"``. Where the header states one too, they must agree.
     accel_sign : {1, -1}, optional
         -1 for a file whose accelerometer reads -g along up at rest (CoreMotion's raw sign);
-        default 1, except for a Sensor Logger export from iOS, where it must be stated.
+        default 1, except for a Sensor Logger export from iOS, where it must be stated. A recording
+        whose accelerometer reads -g on z at rest (CoreMotion's sign, or a device face down) is
+        refused unless it is stated: it is never flipped, nor used as it is, silently.
+    experiment : str, optional
+        A phone app's archive holding several experiments (one folder each): the folder to read.
 
     Returns
     -------
@@ -169,7 +186,7 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     units = {k: _unit(k, v, f"{path}: argument {k}_unit") for k, v in units.items()}
     repairs: dict = {}
     if path.is_dir() or path.suffix.lower() == ".zip":
-        t, gyro, accel, truth = _read_phone(path, units, repairs, accel_sign)
+        t, gyro, accel, truth = _read_phone(path, units, repairs, accel_sign, experiment)
     elif path.suffix.lower() == ".npz":
         t, gyro, accel, truth = _read_npz(path, units, repairs)
     elif path.suffix.lower() in (".csv", ".txt", ".tsv"):
@@ -177,7 +194,10 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     else:
         raise AlohamoraDataError(f"{path}: unknown recording format {path.suffix!r}; expected .csv, .npz, "
                                  "or a phyphox export (a folder or .zip holding Accelerometer.csv and Gyroscope.csv)")
-    accel = accel * (accel_sign or 1)
+    _check_ranges(path, gyro, accel)
+    if accel_sign is None:
+        _check_accel_sign(path, t, accel)
+    accel = -accel if accel_sign == -1 else accel
     _check_plausible(path, t, gyro, accel)
     jumps = np.diff(t) > MAX_IMU_STEP
     repairs["time_jumps"] = int(jumps.sum())
@@ -189,6 +209,34 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
                     source=str(path))
 
 
+#: The start over which the accelerometer's sign at rest is checked, s.
+REST_START = 1.0
+
+
+def _check_ranges(path: Path, gyro: np.ndarray, accel: np.ndarray) -> None:
+    """Refuse readings far beyond any sensor's range (a 1e300 spike), naming the first sample."""
+    from .estimators.common import check_vectors
+
+    try:
+        check_vectors("gyro", gyro, len(gyro), MAX_SENSOR_RATE, "rad/s")
+        check_vectors("accel", accel, len(accel), MAX_SENSOR_ACCEL, "m/s^2")
+    except AlohamoraDataError as exc:
+        raise AlohamoraDataError(f"{path}: the {exc}; drop or fix those rows before loading") from None
+
+
+def _check_accel_sign(path: Path, t: np.ndarray, accel: np.ndarray) -> None:
+    """Refuse an accelerometer that reads -g on z at rest unless its sign is stated (``accel_sign``)."""
+    first = accel[t - t[0] <= REST_START]
+    mean = first.mean(axis=0)
+    g = float(np.linalg.norm(mean))
+    if 0.5 * GRAVITY <= g <= 2 * GRAVITY and mean[2] < -0.8 * g:
+        raise AlohamoraDataError(
+            f"{path}: accelerometer-sign check: over the first {first.shape[0]} samples ({REST_START:g} s) it reads "
+            f"{mean[2]:.2f} m/s^2 on z, expected +g along up at rest: its sign is CoreMotion's (iOS; pass "
+            "accel_sign=-1 to flip it), or the device lay face down at the start (pass accel_sign=1 to use it "
+            "as it is)")
+
+
 def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> None:
     """Refuse what the stated units cannot mean: a sample rate, gyro rates or a gravity off by a unit factor."""
     step = float(np.median(np.diff(t)))
@@ -197,12 +245,12 @@ def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndar
         hint = "a finer unit (ms, µs) read as a coarser one?" if step > hi else "a coarser unit read as a finer one?"
         raise AlohamoraDataError(f"{path}: the median time step is {step:.3g} s ({1 / step:.3g} Hz), outside "
                                  f"{lo:g}-{hi:g} s: is the time unit right ({hint})? {_how('time')}")
-    peak = float(np.abs(gyro).max())
+    peak = float(max(gyro.max(), -gyro.min()))
     if peak > IMPLAUSIBLE_RATE:  # possible (a 4000 deg/s gyro), so a warning, as in the estimators
         warnings.warn(f"{path}: the gyro reaches {peak:.1f} rad/s ({np.degrees(peak):.0f} deg/s), beyond what "
                       "MEMS gyros report: are these deg/s read as rad/s? " + _how("gyro"), ImplausibleDataWarning,
                       stacklevel=3)
-    g = float(np.median(np.linalg.norm(accel, axis=1)))
+    g = float(np.median(np.sqrt(np.einsum("ij,ij->i", accel, accel))))  # no (N, 3) temporary: long recordings
     if not 0.5 * GRAVITY <= g <= 2.0 * GRAVITY:
         if g < 0.2:
             hint = "near 0: acceleration without gravity (a 'linear acceleration' sensor) cannot give tilt"
@@ -242,44 +290,94 @@ def _role(name: str) -> tuple[str, int] | None:
     return None
 
 
-def _read_table(text: str, where: str) -> tuple[list[str], np.ndarray]:
-    """Header cells and an ``(N, C)`` float array of a delimited text; errors name the row and column."""
-    lines = [ln for ln in text.splitlines()]
-    start = 0
-    while start < len(lines) and (not lines[start].strip() or lines[start].lstrip().startswith("#")):
+#: The longest header line read, characters: a longer one is not a header.
+MAX_HEADER = 2**20
+
+
+def _read_table(stream, where: str) -> tuple[list[str], np.ndarray]:
+    """Header cells and an ``(N, C)`` float array of a delimited text (a text stream, or a str); errors name
+    the line and the column.
+
+    The body is parsed by numpy's C reader in one pass (memory: the array, about the size of the
+    numbers); only a table it refuses is read again, row by row, to say where and what is wrong.
+    """
+    if isinstance(stream, str):
+        stream = io.StringIO(stream)
+    start, header = 0, ""
+    while True:
+        header = stream.readline(MAX_HEADER)
+        if not header:
+            raise AlohamoraDataError(f"{where}: empty: expected a header line naming the columns, then one row per "
+                                     "sample")
+        if len(header) >= MAX_HEADER and not header.endswith("\n"):
+            raise AlohamoraDataError(f"{where}: line {start + 1} is over {MAX_HEADER} characters long: not a header "
+                                     "naming the columns")
         start += 1
-    if start == len(lines):
-        raise AlohamoraDataError(f"{where}: empty: expected a header line naming the columns, then one row per sample")
-    header = lines[start]
+        if header.strip() and not header.lstrip().startswith("#"):
+            break
     delimiter = max((";", "\t", ","), key=header.count)
     if header.count(delimiter) == 0:
-        raise AlohamoraDataError(f"{where}: the first line {header[:60]!r} is not a header of several columns "
+        raise AlohamoraDataError(f"{where}: the first line {header.strip()[:60]!r} is not a header of several columns "
                                  "(comma, semicolon or tab separated)")
-    rows = list(csv.reader(lines[start:], delimiter=delimiter))
-    names = [c.strip() for c in rows[0]]
-    body = [r for r in rows[1:] if any(cell.strip() for cell in r)]
-    if not body:
+    names = [c.strip() for c in next(csv.reader([header], delimiter=delimiter))]
+    body_at = stream.tell() if stream.seekable() else None
+    data = None
+    if body_at is not None:
+        data = _fast_body(stream, delimiter, len(names))
+        if data is None:
+            stream.seek(body_at)
+    if data is None:
+        data = _exact_body(stream, delimiter, names, where, start)
+    if not data.size:
         raise AlohamoraDataError(f"{where}: a header but no samples")
-    for i, row in enumerate(body):
-        if len(row) != len(names):
-            raise AlohamoraDataError(f"{where}: line {start + 2 + i} has {len(row)} values, the header {len(names)}")
-    if delimiter == ";":  # phyphox's "Semicolon, decimal comma"
-        body = [[cell.replace(",", ".") for cell in row] for row in body]
+    return names, data
+
+
+def _decimal_comma(cell: str) -> float:
+    return float(cell.replace(",", "."))
+
+
+def _fast_body(stream, delimiter: str, columns: int) -> np.ndarray | None:
+    """The body by ``np.loadtxt`` (C, one pass), or None where it refuses the table (then read exactly)."""
     try:
-        data = np.array(body, dtype=float)
-    except ValueError:  # find the first cell that is not a number, to say where
-        for i, row in enumerate(body):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "input contained no data": said as ours
+            data = np.loadtxt(stream, delimiter=delimiter, ndmin=2, comments=None, quotechar='"', dtype=float,
+                              converters=_decimal_comma if delimiter == ";" else None)
+    except (ValueError, TypeError, OverflowError, MemoryError):
+        return None
+    if data.size and data.shape[1] != columns:
+        return None
+    return data.reshape(-1, columns) if not data.size else data
+
+
+def _exact_body(stream, delimiter: str, names: list[str], where: str, start: int) -> np.ndarray:
+    """The body row by row (rows of empty cells skipped), stopping at the first row that is not numbers."""
+    from array import array
+
+    values = array("d")
+    reader = csv.reader(stream, delimiter=delimiter)
+    line = start
+    try:
+        for row in reader:
+            line = start + reader.line_num
+            if not any(cell.strip() for cell in row):
+                continue
+            if len(row) != len(names):
+                raise AlohamoraDataError(f"{where}: line {line} has {len(row)} values, the header {len(names)}")
             for j, cell in enumerate(row):
                 try:
-                    float(cell)
+                    values.append(float(cell.replace(",", ".") if delimiter == ";" else cell))
                 except ValueError:
                     why = (": an empty cell; a sensor logged at another rate leaves gaps: save each sensor in its "
                            "own CSV (Gyroscope.csv and Accelerometer.csv in one folder, read on their own clocks)"
                            if not cell.strip() else "")
-                    raise AlohamoraDataError(f"{where}: line {start + 2 + i}, column {names[j]!r}: {cell!r} is not "
+                    shown = cell if len(cell) <= 40 else cell[:40] + f"... ({len(cell)} characters)"
+                    raise AlohamoraDataError(f"{where}: line {line}, column {names[j]!r}: {shown!r} is not "
                                              f"a number{why}") from None
-        raise
-    return names, data
+    except csv.Error as exc:
+        raise AlohamoraDataError(f"{where}: line {start + reader.line_num}: not a table of numbers ({exc})") from None
+    return np.frombuffer(values, dtype=float).reshape(-1, len(names)).copy()
 
 
 def _columns(names: list[str], data: np.ndarray, where: str, units: dict, need=("time", "gyro", "accel")) -> dict:
@@ -341,7 +439,7 @@ def _expected(kind: str) -> str:
 
 def _time_seconds(where: str, values: np.ndarray, unit: str) -> np.ndarray:
     """Seconds, checked: finite, never backwards; repeated timestamps are marked for dropping."""
-    t = values * TIME_UNITS[unit]
+    t = _scaled(values, TIME_UNITS[unit])
     bad = ~np.isfinite(t)
     if bad.any():
         raise AlohamoraDataError(f"{where}: time holds {bad.sum()} NaN/Inf value(s), first at sample {np.argmax(bad)}")
@@ -351,6 +449,11 @@ def _time_seconds(where: str, values: np.ndarray, unit: str) -> np.ndarray:
         raise AlohamoraDataError(f"{where}: time runs backwards at {back.size} step(s), first from sample {i} to "
                                  f"{i + 1} ({t[i]:.6g} -> {t[i + 1]:.6g} s); the samples' order cannot be trusted")
     return t
+
+
+def _scaled(values: np.ndarray, factor: float) -> np.ndarray:
+    """``values * factor``, without a copy where the factor is 1 (a long recording's arrays are large)."""
+    return values if factor == 1.0 else values * factor
 
 
 def _finite(where: str, kind: str, values: np.ndarray) -> np.ndarray:
@@ -367,6 +470,8 @@ def _drop_repeated(where: str, t: np.ndarray, arrays: list, repairs: dict, key: 
     keep = np.r_[True, np.diff(t) > 0]
     dropped = int((~keep).sum())
     repairs[key] = repairs.get(key, 0) + dropped
+    if not dropped and keep.size >= 2:
+        return t, arrays, np.arange(t.size)  # nothing to drop: no copies
     if dropped:
         if keep.sum() < 2 or dropped > 0.5 * keep.size:
             raise AlohamoraDataError(f"{where}: {dropped} of {keep.size} samples repeat a timestamp: "
@@ -396,35 +501,96 @@ def _truth(where: str, quats: np.ndarray | None) -> Rotation | None:
 
 
 def _read_csv_file(path: Path, units: dict, repairs: dict):
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise AlohamoraDataError(f"{path}: not a text file (not UTF-8)") from None
+    from .files import decode_text, open_input
+
     if path.name.lower() in (n.lower() for n in _PHONE_FILES):
         raise AlohamoraDataError(f"{path}: one sensor's file of a phone app's export; load the export's folder "
                                  f"({path.parent}) or its .zip, which holds the gyro and the accelerometer")
-    names, data = _read_table(text, str(path))
+    with open_input(path, "a recording (a CSV text file)") as fh:
+        head = fh.read(65536)
+        _, encoding = decode_text(head, str(path), "a recording (a CSV text file)", partial=True)
+        fh.seek(0)
+        with io.TextIOWrapper(fh, encoding="utf-8-sig" if encoding == "UTF-8" else encoding, errors="strict",
+                              newline="") as text:
+            try:
+                names, data = _read_table(text, str(path))
+            except UnicodeDecodeError as exc:
+                raise AlohamoraDataError(f"{path}: not {encoding} text after its first 64 kB ({exc.reason}); "
+                                         "save it as UTF-8") from None
     cols = _columns(names, data, str(path), units)
+    del data  # the columns are copies: the whole table goes before the arrays are checked
     return _assemble(str(path), cols, repairs)
 
 
 def _assemble(where: str, cols: dict, repairs: dict):
     """Checked ``t, gyro, accel, truth`` from one table's columns (one clock)."""
     t = _time_seconds(where, *cols["time"])
-    gyro = _finite(where, "gyro", cols["gyro"][0]) * GYRO_UNITS[cols["gyro"][1]]
-    accel = _finite(where, "accel", cols["accel"][0]) * ACCEL_UNITS[cols["accel"][1]]
+    gyro = _scaled(_finite(where, "gyro", cols["gyro"][0]), GYRO_UNITS[cols["gyro"][1]])
+    accel = _scaled(_finite(where, "accel", cols["accel"][0]), ACCEL_UNITS[cols["accel"][1]])
     quats = cols["truth"][0] if "truth" in cols else None
     t, (gyro, accel, quats), index = _drop_repeated(where, t, [gyro, accel, quats], repairs, "repeated")
     repairs["_index"] = index
     return t, gyro, accel, _truth(where, quats)
 
 
-def _read_npz(path: Path, units: dict, repairs: dict):
+def read_npz(path: Path, what: str = "an NPZ recording (np.savez)") -> dict[str, np.ndarray]:
+    """Every array of an ``.npz`` file, each member checked before it is inflated: its header's shape and
+    type must fit the member's size (no absurd shape, no pickled object); a corrupt file or member is the
+    library's error naming both."""
+    from .files import input_problem, open_input, open_zip
+
+    problem = input_problem(path)
+    if problem:
+        raise AlohamoraDataError(f"{path}: {problem}; expected {what}")
+    with open_input(path, what) as fh:
+        magic = fh.read(6)
+    if magic == b"\x93NUMPY":
+        raise AlohamoraDataError(f"{path}: a single .npy array (np.save), not an .npz archive of named arrays; "
+                                 "save the recording with np.savez(path, t=..., gyro=..., accel=...)")
+    if not magic.startswith(b"PK"):
+        raise AlohamoraDataError(f"{path}: not a readable .npz file (it does not start like a zip archive); expected "
+                                 f"{what}")
+    arrays = {}
+    with open_zip(path, what) as z:
+        for info in z.infolist():
+            if info.is_dir():
+                continue
+            key = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+            arrays[key] = _npz_member(z, info, path)
+    return arrays
+
+
+def _npz_member(z, info, path: Path) -> np.ndarray:
+    """One member of an ``.npz``: its ``.npy`` header checked against the member's size, then the array."""
+    from numpy.lib import format as npy
+
+    where = f"{path}: member {info.filename}"
     try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:
-        raise AlohamoraDataError(f"{path}: not a readable .npz file ({exc})") from None
+        with z.open(info) as fh:
+            version = npy.read_magic(fh)
+            header = npy.read_array_header_1_0 if version == (1, 0) else npy.read_array_header_2_0
+            shape, fortran, dtype = header(fh, max_header_size=10000)
+            if dtype.hasobject:
+                raise AlohamoraDataError(f"{where}: holds Python objects (a pickle), not an array of numbers; "
+                                         "not read")
+            need = int(np.prod(shape, dtype=object)) * dtype.itemsize
+            if need > info.file_size:
+                raise AlohamoraDataError(f"{where}: its header announces shape {shape} of {dtype} "
+                                         f"({need:.3g} bytes), the member holds {info.file_size}: corrupt")
+            count = int(np.prod(shape, dtype=object))
+            raw = fh.read(need)
+            if len(raw) != need:
+                raise AlohamoraDataError(f"{where}: truncated ({len(raw)} of {need} bytes)")
+            a = np.frombuffer(raw, dtype=dtype, count=count)
+            return a.reshape(shape[::-1]).T if fortran else a.reshape(shape)
+    except AlohamoraDataError:
+        raise
+    except Exception as exc:  # zlib.error, a bad magic or header, a CRC mismatch: all corrupt
+        raise AlohamoraDataError(f"{where}: not a readable array ({type(exc).__name__}: {exc})") from None
+
+
+def _read_npz(path: Path, units: dict, repairs: dict):
+    arrays = read_npz(path)
     missing = [k for k in ("t", "gyro", "accel") if k not in arrays]
     if missing:
         raise AlohamoraDataError(f"{path}: lacks {missing}; an NPZ recording holds t (N,), gyro (N, 3), accel (N, 3) "
@@ -462,33 +628,78 @@ def _read_npz(path: Path, units: dict, repairs: dict):
 _PHONE_FILES = ("Accelerometer.csv", "Gyroscope.csv", "TotalAcceleration.csv", "Gravity.csv")
 
 
-def _phone_texts(path: Path) -> dict[str, tuple[str, str]]:
-    """``{name: (where, text)}`` of the sensor files in a phone app's folder or zip (names case-insensitive)."""
+def _phone_texts(path: Path, experiment: str | None = None) -> dict[str, tuple[str, str]]:
+    """``{name: (where, text)}`` of the sensor files in a phone app's folder or zip (names case-insensitive).
+
+    An archive holding the files of more than one experiment (in separate folders) is refused unless
+    ``experiment`` names the folder to read.
+    """
+    from .files import decode_text, input_problem, open_zip, read_input_text, read_member
+
     texts = {}
+    what = "a phone app's sensor file (CSV)"
     if path.is_dir():
-        present = {p.name.lower(): p for p in path.iterdir() if p.is_file()}
+        path = _experiment_folder(path, experiment)
+        present = {p.name.lower(): p for p in _listed(path)}
         for name in _PHONE_FILES:
             p = present.get(name.lower())
             if p is not None:
-                texts[name] = (str(p), p.read_text(encoding="utf-8-sig", errors="replace"))
+                problem = input_problem(p)
+                if problem:
+                    raise AlohamoraDataError(f"{p}: {problem}; expected {what}")
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # the encoding: numbers and a header, any is fine
+                    texts[name] = (str(p), read_input_text(p, what))
         held = sorted(present)
     else:
-        try:
-            with zipfile.ZipFile(path) as z:
-                members = {Path(m).name.lower(): m for m in z.namelist() if not m.endswith("/")}
-                for name in _PHONE_FILES:
-                    m = members.get(name.lower())
-                    if m is not None:
-                        texts[name] = (f"{path}:{m}", z.read(m).decode("utf-8-sig", errors="replace"))
-                held = sorted(members)
-        except zipfile.BadZipFile:
-            raise AlohamoraDataError(f"{path}: not a readable zip file") from None
+        with open_zip(path, "a phone app's export (a zip archive)") as z:
+            files = [m for m in z.namelist() if not m.endswith("/") and not Path(m).name.startswith(".")
+                     and "__MACOSX" not in Path(m).parts]
+            folders = sorted({str(Path(m).parent) for m in files if Path(m).name.lower() == "gyroscope.csv"})
+            inside = _one_experiment(path, folders, experiment)
+            members = {Path(m).name.lower(): m for m in files if inside is None or str(Path(m).parent) == inside}
+            for name in _PHONE_FILES:
+                m = members.get(name.lower())
+                if m is not None:
+                    where = f"{path}:{m}"
+                    texts[name] = (where, decode_text(read_member(z, m, path), where, what)[0])
+            held = sorted(members)
     if "Gyroscope.csv" not in texts or not {"Accelerometer.csv", "TotalAcceleration.csv"} & set(texts):
         missing = [n for n in ("Accelerometer.csv", "Gyroscope.csv") if n not in texts]
         raise AlohamoraDataError(f"{path}: no {' or '.join(missing)} in it (it holds {held[:8] or 'nothing'}); "
                                  "a phyphox export of a simple experiment with the Accelerometer and Gyroscope "
                                  "sensors holds both")
     return texts
+
+
+def _one_experiment(path: Path, folders: list[str], experiment: str | None) -> str | None:
+    """The folder (inside ``path``) of the experiment to read, of ``folders`` that hold a Gyroscope.csv."""
+    if experiment is not None:
+        if experiment.strip("/") not in folders:
+            raise AlohamoraDataError(f"{path}: no experiment {experiment!r} in it; it holds {folders}")
+        return experiment.strip("/")
+    if len(folders) > 1:
+        raise AlohamoraDataError(
+            f"{path}: holds {len(folders)} experiments ({', '.join(f + '/' for f in folders[:6])}); choose "
+            f"one: pass experiment={folders[0]!r}, or load one experiment's folder")
+    return folders[0] if folders else None
+
+
+def _experiment_folder(path: Path, experiment: str | None) -> Path:
+    """``path``, or the one of its subfolders that holds an experiment (``experiment`` chooses among several)."""
+    if experiment is None and any(p.name.lower() == "gyroscope.csv" for p in _listed(path)):
+        return path
+    folders = sorted(p.name for p in _listed(path) if p.is_dir() and not p.name.startswith(".")
+                     and any(q.name.lower() == "gyroscope.csv" for q in _listed(p)))
+    inside = _one_experiment(path, folders, experiment)
+    return path / inside if inside else path
+
+
+def _listed(folder: Path) -> list[Path]:
+    try:
+        return sorted(folder.iterdir())
+    except OSError as exc:
+        raise AlohamoraDataError(f"{folder}: cannot list the folder ({exc.strerror or exc})") from None
 
 
 def _sensor(where: str, text: str, kind: str, units: dict, repairs: dict, sensor_logger: bool):
@@ -511,14 +722,14 @@ def _sensor(where: str, text: str, kind: str, units: dict, repairs: dict, sensor
         cols = _columns(names, data, where, units, need=("time", kind))
         t = _time_seconds(where, *cols["time"])
         values, unit = cols[kind]
-    values = _finite(where, kind, values) * (GYRO_UNITS if kind == "gyro" else ACCEL_UNITS)[unit]
+    values = _scaled(_finite(where, kind, values), (GYRO_UNITS if kind == "gyro" else ACCEL_UNITS)[unit])
     t, (values,), index = _drop_repeated(where, t, [values], repairs, f"{kind}_repeated")
     return t, values, index
 
 
-def _read_phone(path: Path, units: dict, repairs: dict, accel_sign: int | None):
+def _read_phone(path: Path, units: dict, repairs: dict, accel_sign: int | None, experiment: str | None = None):
     """phyphox's or Sensor Logger's export: two clocks, the accelerometer interpolated onto the gyro's."""
-    texts = _phone_texts(path)
+    texts = _phone_texts(path, experiment)
     sensor_logger = "seconds_elapsed" in texts["Gyroscope.csv"][1].splitlines()[0].lower()
     tg, gyro, gyro_index = _sensor(*texts["Gyroscope.csv"], "gyro", units, repairs, sensor_logger)
     if not sensor_logger:

@@ -145,8 +145,10 @@ def test_accel_sign_for_a_coremotion_style_file(tmp_path, session):
     np.savetxt(path, table, delimiter=",", fmt="%.12g", comments="",
                header="t[s],gyro_x[rad/s],gyro_y[rad/s],gyro_z[rad/s],accel_x[g],accel_y[g],accel_z[g]")
     same(load_recording(path, accel_sign=-1), session, truth=False)
-    flipped = load_recording(path)  # the wrong sign: tilt upside down
-    assert np.allclose(flipped.accel, -session["accel"], rtol=1e-8)
+    with pytest.raises(AlohamoraDataError, match="accelerometer-sign check.*pass accel_sign=-1 to flip it"):
+        load_recording(path)  # -g at rest: never used, nor flipped, silently
+    as_is = load_recording(path, accel_sign=1)  # stated: used as it is (tilt upside down)
+    assert np.allclose(as_is.accel, -session["accel"], rtol=1e-8)
 
 
 def test_repeated_timestamps_are_dropped_and_counted(tmp_path, session):
@@ -325,6 +327,22 @@ def run(*args, cwd):
     return subprocess.run([sys.executable, "-m", "alohamora_lib", *args], capture_output=True, text=True, cwd=cwd)
 
 
+def test_cli_estimate_one_experiment_of_an_archive_holding_two(tmp_path, session, capsys):
+    import zipfile
+    one = write_recording(session, tmp_path / "one.zip")
+    with zipfile.ZipFile(one) as z, zipfile.ZipFile(tmp_path / "two.zip", "w") as two:
+        for name in z.namelist():
+            for experiment in ("walk", "table"):
+                two.writestr(f"{experiment}/{name}", z.read(name))
+    from alohamora_lib.cli import main
+    args = ["estimate", "--recording", str(tmp_path / "two.zip"), "--out", str(tmp_path / "est.npz")]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "holds 2 experiments (table/, walk/)" in err and "pass --experiment 'table'" in err  # the flag's name
+    assert main([*args, "--experiment", "walk"]) == 0, capsys.readouterr().err
+    assert (tmp_path / "est.npz").is_file()
+
+
 def test_cli_estimate_recording_end_to_end(tmp_path, session):
     bare = tmp_path / "rec.csv"
     table = np.column_stack([session["t"] * 1e3, np.degrees(session["gyro"]), session["accel"],
@@ -411,3 +429,11 @@ def test_a_folder_of_one_csv_per_sensor_is_read_on_two_clocks(tmp_path):
         prep = load_recording(tmp_path)
     assert prep.repairs["accel_samples"] == ta.size and len(prep) == t.size - 2
     assert np.allclose(prep.accel, [0, 0, GRAVITY]) and np.allclose(prep.gyro[:, 2], 0.1)
+
+
+@pytest.mark.parametrize("encoding", ["utf-8", "utf-8-sig", "utf-16", "utf-16-le", "utf-16-be", "cp1252"])
+def test_a_csv_in_any_common_encoding_is_read(tmp_path, session, encoding):
+    """UTF-8, UTF-16 with or without its BOM, Windows-1252 (Excel's CSV): read; the encoding told from the start."""
+    text = "# recorded at the café, 21 °C\n" + write_recording(session, tmp_path / "r.csv").read_text()
+    (tmp_path / "e.csv").write_bytes(text.encode(encoding))
+    same(load_recording(tmp_path / "e.csv"), session)
