@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import copy
 import html
+import shutil
 from pathlib import Path
 
 from .course import MARKER
@@ -43,7 +44,25 @@ def feedback_notebook(r: Result, graded_nb):
     return nb
 
 
+#: What nbgrader's ``collect`` puts beside a submission and ``release_feedback`` needs beside its feedback.
+EXCHANGE_FILES = ("timestamp.txt", "submission_secret.txt")
+
+
+def feedback_path(r: Result, out: Path) -> Path:
+    """Where a result's feedback page goes: ``out/<student>/<lesson>.html``, or for a notebook that nbgrader
+    collected (``submitted/<student>/<assignment>/<notebook>.ipynb`` beside its ``timestamp.txt``) nbgrader's
+    own layout, ``out/<student>/<assignment>/<notebook>.html``, which ``nbgrader release_feedback`` releases."""
+    file = Path(r.file)
+    return out / r.student / file.parent.name / f"{file.stem}.html" if _collected(r) else \
+        out / r.student / f"{r.lesson}.html"
+
+
+def _collected(r: Result) -> bool:
+    return (Path(r.file).parent / "timestamp.txt").is_file()
+
+
 def write_feedback(results, out: Path) -> None:
+    """Write each graded result's feedback page (:func:`feedback_path`); nbgrader's files beside it where it has them."""
     from nbconvert import HTMLExporter
 
     exporter = HTMLExporter(template_name="lab")
@@ -56,8 +75,11 @@ def write_feedback(results, out: Path) -> None:
         import nbformat
 
         body, _ = exporter.from_notebook_node(feedback_notebook(r, nbformat.reads(graded_nb, as_version=4)))
-        dest = out / r.student / f"{r.lesson}.html"
+        dest = feedback_path(r, out)
         dest.parent.mkdir(parents=True, exist_ok=True)
+        for name in EXCHANGE_FILES if _collected(r) else ():
+            if (Path(r.file).parent / name).is_file():
+                shutil.copyfile(Path(r.file).parent / name, dest.parent / name)
         part = dest.with_name(f".{dest.name}.part")
         part.write_text(body, encoding="utf-8")
         part.replace(dest)
