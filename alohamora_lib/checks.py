@@ -99,6 +99,22 @@ def _call(name: str, case: str, func, *args):
         raise CheckFailed(f"{name}: case '{case}' raised {type(exc).__name__}: {exc}") from None
 
 
+def _iterate(name: str, case: str, func, first, steps) -> list:
+    """A filter's loop: ``first = func(first, *args)`` for each ``args`` of ``steps``; each output as a float array.
+
+    A grader's stand-in for a student's function (its ``iterate``) runs the whole loop in one call.
+    """
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
+    loop = getattr(func, "iterate", None)
+    if loop is not None:
+        return [np.asarray(h, dtype=float) for h in _call(name, case, loop, first, steps)]
+    outputs = []
+    for args in steps:
+        first = np.asarray(_call(name, case, func, first, *args), dtype=float)
+        outputs.append(first)
+    return outputs
+
+
 def _fail(name: str, case: str, expected, got, hint: str | None):
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     lines = [f"{name}: case '{case}' failed.", f"  expected: {_show(expected)}", f"  got:      {_show(got)}"]
@@ -622,12 +638,10 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         t, gyro, accel = p.t[:n], p.gyro[:n], p.accel[:n]
         case = f"set {p.number}, first {n} samples, the filter's gravity direction against the library's"
         gyro_only = integrate_gyro(t, gyro, initial=p.truth[0])
+        turns = gyro_only[:-1].inv() * gyro_only[1:]
+        steps = [(turns[k - 1], accel[k], alpha_for(COURSE_TAU, t[k] - t[k - 1])) for k in range(1, n)]
         h = up_in_body(p.truth[0])[0]
-        ups = [h]
-        for k in range(1, n):
-            alpha = alpha_for(COURSE_TAU, t[k] - t[k - 1])  # the library's weight of this step
-            h = np.asarray(_call(name, case, func, h, gyro_only[k - 1].inv() * gyro_only[k], accel[k], alpha), float)
-            ups.append(h / np.linalg.norm(h))
+        ups = [h] + [x / np.linalg.norm(x) for x in _iterate(name, case, func, h, steps)]
         expected = up_in_body(complementary(t, gyro, accel, tau=COURSE_TAU, bias=None, gate=None,
                                                    initial=p.truth[0]))
         _compare(name, case, np.array(ups), expected, atol=1e-6,

@@ -155,3 +155,33 @@ def test_importing_the_library_does_not_import_nbgrader():
     code = "import sys, alohamora_lib, alohamora_lib.cli, alohamora_lib.checks; print('nbgrader' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_a_filter_loop_reaches_the_grader_as_one_call_per_set_with_the_same_verdicts():
+    """The grader's stand-in for a student's step (a proxy with ``iterate``) gets each set's whole loop in one call,
+    not one call per sample (each call crosses into the sandbox): the same passes and the same failures."""
+    calls = {"step": 0, "loop": 0}
+
+    def stand_in(step):
+        def call(h, turn, accel, alpha):
+            calls["step"] += 1
+            return step(h, turn, accel, alpha)
+
+        def iterate(first, steps):
+            calls["loop"] += 1
+            out = []
+            for args in steps:
+                first = np.asarray(step(first, *args), dtype=float)
+                out.append(first)
+            return out
+        call.iterate = iterate
+        return call
+
+    checks.check_complementary_step(stand_in(REFERENCES["complementary_step"]))
+    sets = calls["loop"]
+    assert sets >= 1 and calls["step"] == 5, calls  # the five one-step cases; every loop in one call
+    def renormalising(h, s, a, al):  # right for the unit h of the one-step cases, not for the loop's h
+        return REFERENCES["complementary_step"](h / np.linalg.norm(h), s, a, al)
+    for func in (renormalising, stand_in(renormalising)):
+        with pytest.raises(CheckFailed, match="carry h from step to step unchanged"):
+            checks.check_complementary_step(func)

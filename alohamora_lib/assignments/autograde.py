@@ -216,8 +216,10 @@ def _student_exception(kind: str, message: str) -> Exception:
 
 
 def _proxy(session: _Session, name: str, library: list, call_timeout: float):
-    def call(*args, **kwargs):
-        session.send({"call": name, "args": wire.encode((list(args), kwargs))})
+    """The student's function ``name`` as the tests see it: each call runs in the sandbox; ``call.iterate(first,
+    steps)`` runs a filter's loop there in one call (``first = f(first, *args)`` for each of ``steps``)."""
+    def call(*args, _iterate=False, **kwargs):
+        session.send({"call": name, "args": wire.encode((list(args), kwargs)), "iterate": _iterate})
         reply = session.receive(timeout=call_timeout + 30)
         library.extend(n for n in reply.get("library", []) if isinstance(n, str) and n not in library)
         if "error" in reply:
@@ -228,6 +230,7 @@ def _proxy(session: _Session, name: str, library: list, call_timeout: float):
         except wire.WireError as exc:
             raise StudentError(f"it returned {exc}") from None
     call.__name__ = call.__qualname__ = name
+    call.iterate = lambda first, steps: call(first, list(steps), _iterate=True)
     return call
 
 

@@ -9,7 +9,9 @@ notebook does can reach the grader's process, files or verdicts.
 
 Protocol, one JSON object a line (grader → worker on stdin, worker → grader on its stdout):
 ``{"ready"}``; per test cell ``{"test": grade_id}``, then any number of ``{"call": name,
-"args": wire}`` → ``{"ok": wire, "library": [...]}`` or ``{"error": [type, message]}``, ended by
+"args": wire}`` → ``{"ok": wire, "library": [...]}`` or ``{"error": [type, message]}`` (with
+``"iterate": true`` the args are ``(first, steps)`` and the function runs a filter's whole loop,
+``first = f(first, *args)`` for each of ``steps``, its outputs coming back as one list), ended by
 ``{"continue": true}``; at the end ``{"done": notebook}``; ``{"died": cell}`` if the kernel died.
 """
 from __future__ import annotations
@@ -30,8 +32,9 @@ CALL_TIMEOUT = 120
 # Defined in the kernel before the notebook runs: calls a function of the notebook's namespace on
 # wire-encoded arguments, notes which library functions it called directly, displays the result.
 KERNEL_SETUP = r'''
-def __alohamora_call__(name, payload):
+def __alohamora_call__(name, payload, iterate=False):
     import sys as _sys, os as _os
+    import numpy as _np
     from IPython.display import display as _display
     import alohamora_lib as _lib
     from alohamora_lib.assignments import wire as _wire
@@ -50,7 +53,13 @@ def __alohamora_call__(name, payload):
         func = globals()[name]
         _sys.setprofile(profile)
         try:
-            value = func(*args, **kwargs)
+            if iterate:  # a filter's loop in one call: each output fed back as the first argument
+                value, (carry, steps) = [], args
+                for step in steps:
+                    carry = _np.asarray(func(carry, *step), dtype=float)
+                    value.append(carry)
+            else:
+                value = func(*args, **kwargs)
         finally:
             _sys.setprofile(None)
         reply = {"ok": _wire.encode(value), "library": sorted(called)}
@@ -103,7 +112,7 @@ def _run_in_kernel(client, code: str, timeout: float):
 
 
 def _call(client, request: dict) -> dict:
-    code = f"__alohamora_call__({request['call']!r}, {request['args']!r})"
+    code = f"__alohamora_call__({request['call']!r}, {request['args']!r}, {bool(request.get('iterate'))!r})"
     start = time.monotonic()
     outputs = _run_in_kernel(client, code, CALL_TIMEOUT)
     if time.monotonic() - start >= CALL_TIMEOUT - 1:  # stopped by the limit (its KeyboardInterrupt is no answer)
