@@ -2,6 +2,7 @@
 mistaken submissions, feedback with hints, the release under nbval, nbgrader validate on the sources,
 broken submissions that get a score and a reason, a rebuild that keeps the gradebook and the config,
 grading against an edited course folder, hand grades and merged scores. Runs on the default data."""
+import dataclasses
 import html
 import json
 import os
@@ -9,6 +10,7 @@ import re
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import nbformat
 import pytest
@@ -233,6 +235,36 @@ def test_hand_grades_from_a_csv_and_the_feedback_says_what_is_pending(graded):
     assert "why 200 is safe missing" in page
     assert "hand grades for teahcer 01-raw-to-physical match no submission graded here (a typo" in \
         (out / "messages.txt").read_text()
+
+
+def test_new_hand_grades_run_no_notebook_again(graded, tmp_path, monkeypatch):
+    """Grading again into the same scores file with a new CSV reuses the kept result: no sandbox starts, and the
+    hand grades, the totals and the feedback page are the new ones."""
+    results, out = graded
+    first = results[("teacher", "01-raw-to-physical")]
+    assert assignments.grading.cache.clean(dataclasses.asdict(first))  # a run that ended cleanly is kept
+    subs = tmp_path / "moved"  # the same file, elsewhere: the text counts, not where it is
+    (subs / "teacher").mkdir(parents=True)
+    shutil.copy(first.file, subs / "teacher")
+    shutil.copy(out / "scores.json", tmp_path / "scores.json")
+    shutil.copytree(out / "scores.json.graded", tmp_path / "scores.json.graded")
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("a notebook was run again")
+    monkeypatch.setattr(assignments.grading.autograde, "run", no_run)
+    (tmp_path / "hand.csv").write_text("student,lesson,grade_id,points,comment\n"
+                                       "teacher,01,answer-01-1,2,now complete\nteacher,01,answer-01-2,0.5,\n")
+    again = assignments.grade(subs, json_out=tmp_path / "scores.json", feedback=tmp_path / "feedback",
+                              hand_grades=tmp_path / "hand.csv", jobs=1)
+    assert f"{len(again)} of {len(again)} notebooks were not run again" in "\n".join(again.messages)
+    r = next(r for r in again if (r.student, r.lesson) == ("teacher", "01-raw-to-physical"))
+    assert r.file == str(subs / "teacher" / "01-raw-to-physical.ipynb")
+    assert (r.manual_points, r.manual_pending, r.auto_points) == (2.5, 2, first.auto_points)
+    assert [e.status for e in r.exercises if not e.manual] == [e.status for e in first.exercises if not e.manual]
+    page = html.unescape(re.sub(r"<[^>]+>", "", (tmp_path / "feedback" / "teacher" / "01-raw-to-physical.html").read_text()))
+    assert "now complete" in page and "Score: 0.5 / 2.0" in page
+    saved = {(s["student"], s["lesson"]): s for s in json.loads((tmp_path / "scores.json").read_text())}
+    assert saved[("teacher", "01-raw-to-physical")]["manual_points"] == 2.5
 
 
 def test_bad_hand_grades_and_a_foreign_scores_file_are_refused_in_one_line(tmp_path):

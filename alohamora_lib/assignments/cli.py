@@ -26,7 +26,8 @@ def _grade_cmd(args) -> None:
         print(f"grading against the course folder {args.course} (its source/)")
     results = grade(args.submission, json_out=args.json, feedback=args.feedback, cell_timeout=args.cell_timeout,
                     notebook_timeout=args.timeout, course=args.course, hand_grades=args.hand_grades,
-                    jobs=args.jobs, memory=int(args.memory_limit * 2**30) if args.memory_limit else 0)
+                    jobs=args.jobs, memory=int(args.memory_limit * 2**30) if args.memory_limit else 0,
+                    rerun=args.rerun)
     print(table(results))
     for m in results.messages:
         print(m)
@@ -54,6 +55,8 @@ def register(subparsers) -> None:
     g.add_argument("--course", help="grade against this course folder's source/ (made by build, maybe edited) "
                                     "instead of the repository's notebooks/")
     g.add_argument("--hand-grades", help="CSV of hand grades: student,lesson,grade_id,points (see INSTRUCTOR.md)")
+    g.add_argument("--rerun", action="store_true",
+                   help="run every notebook again, even those graded into --json before and unchanged since")
     g.add_argument("--cell-timeout", type=int, default=CELL_TIMEOUT, help=f"s per cell (default {CELL_TIMEOUT})")
     g.add_argument("--timeout", type=int, default=NOTEBOOK_TIMEOUT,
                    help=f"s per notebook, all its cells and tests (default {NOTEBOOK_TIMEOUT})")

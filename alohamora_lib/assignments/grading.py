@@ -19,7 +19,7 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from ..errors import AlohamoraDataError
-from . import autograde, sandbox
+from . import autograde, cache, sandbox
 from .course import CELL_TIMEOUT, LESSONS, NOTEBOOK_TIMEOUT, check_out_folder, graded_cells, require_nbgrader, source_notebook
 from .feedback import write_feedback
 from .scores import Exercise, Graded, Result, read_hand_grades, read_scores, write_scores
@@ -27,6 +27,8 @@ from .submissions import choose, find_submissions, lesson_of, library_call, read
 
 #: Bytes of memory (address space) the sandboxed notebook and its kernel may use.
 MEMORY_LIMIT = 8 * 2**30
+MISSING_ANSWER = "the answer cell is missing (deleted?)"
+
 def _points(cells) -> dict:
     return {c["id"]: c["points"] for c in cells}
 
@@ -36,17 +38,15 @@ def _solutions(source_nb) -> dict:
             if c.metadata.get("nbgrader", {}).get("solution") and not c.metadata["nbgrader"].get("grade")}
 
 
-def _exercises(result: Result, cells, run: autograde.Graded, submitted_nb, source_nb, hand: dict,
+def _exercises(result: Result, cells, run: autograde.Graded, submitted_nb, source_nb,
                missing: list) -> None:  # noqa: C901  (one rule per outcome, in order)
-    """Fill ``result``'s exercises from the outcomes, the answers and the hand grades."""
+    """Fill ``result``'s exercises from the outcomes and the answers (the hand grades come after: :func:`_hand`)."""
     answers = {c.metadata.get("nbgrader", {}).get("grade_id"): c.source for c in submitted_nb.cells}
     published = _solutions(source_nb)
     for e, c in zip(result.exercises, cells):
         if e.manual:
             if e.id in missing:
-                e.status, e.reason, e.points = "not attempted", "the answer cell is missing (deleted?)", 0.0
-            elif (result.student, result.lesson, e.id) in hand:
-                (e.points, e.reason), e.status = hand[(result.student, result.lesson, e.id)], "graded by hand"
+                e.status, e.reason, e.points = "not attempted", MISSING_ANSWER, 0.0
             elif autograde.is_stub(answers.get(e.id, "")):
                 e.status, e.reason, e.points = "not attempted", "the answer cell is unchanged", 0.0
             else:
@@ -107,10 +107,9 @@ def _grade_job(job: dict) -> tuple[dict, str]:
         if gid and gid in run.outcomes:
             o = run.outcomes[gid]
             cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text=o.printed or f"{o.status}\n")]
-    hand = {tuple(k.split("\t")): tuple(v) for k, v in job["hand"].items()}
     result.reason = run.reason
     result.notes += run.notes
-    _exercises(result, cells, run, submitted, source_nb, hand, missing)
+    _exercises(result, cells, run, submitted, source_nb, missing)
     explained = {x for e in result.exercises if e.status == "failed" for x in (e.id, e.id.replace("test-", "ex-", 1))}
     for number, cell in enumerate(graded_nb.cells, start=1):
         gid = cell.metadata.get("nbgrader", {}).get("grade_id")
@@ -122,16 +121,26 @@ def _grade_job(job: dict) -> tuple[dict, str]:
     return asdict(result), nbformat.writes(graded_nb)
 
 
+def _hand(r: Result, hand: dict) -> None:
+    """Put the hand grades ``{(student, lesson, grade_id): (points, comment)}`` into a graded result (a deleted
+    answer cell stays 0), and its totals."""
+    for e in r.exercises:
+        if e.manual and e.reason != MISSING_ANSWER and (r.student, r.lesson, e.id) in hand:
+            (e.points, e.reason), e.status = hand[(r.student, r.lesson, e.id)], "graded by hand"
+    r.totals()
+
+
 def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT,
           notebook_timeout: int = NOTEBOOK_TIMEOUT, course=None, hand_grades=None, jobs: int | None = None,
-          memory: int | None = None) -> Graded:
+          memory: int | None = None, rerun: bool = False) -> Graded:
     """Autograde one submitted notebook or a folder of them; returns one :class:`Result` per (student, lesson).
 
     ``feedback``: a folder for the HTML feedback, ``<student>/<lesson>.html``. ``course``: an instructor's
     course folder whose ``source/`` (points, tests) is graded against, instead of the repository's
     ``notebooks/``. ``hand_grades``: a CSV of hand grades (:func:`read_hand_grades`). ``json_out``: merged
-    into a scores file it wrote before. ``jobs``: notebooks graded at once (default: the machine's cores).
-    Time limits in s, ``memory`` in bytes per notebook (default :data:`MEMORY_LIMIT`; 0: none).
+    into a scores file it wrote before; a notebook graded into it before and unchanged since is not run again
+    (:mod:`.cache`; ``rerun``: run every notebook). ``jobs``: notebooks graded at once (default: the machine's
+    cores). Time limits in s, ``memory`` in bytes per notebook (default :data:`MEMORY_LIMIT`; 0: none).
     """
     import nbformat
 
@@ -164,18 +173,20 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
         lesson = lesson_of(nb, path, cells)
         groups.setdefault((student, lesson if nb is not None or lesson else str(path)), []).append((path, nb, problem))
     tmp = Path(tempfile.mkdtemp(prefix="alohamora-grade-"))
-    hide = [tmp, target if target.is_dir() else target.parent, course, feedback, json_out, hand_grades, Path.cwd()]
-    queued, pending = [], []
+    kept = cache.folder(json_out) if json_out is not None else None
+    if kept is not None:  # made before any notebook runs, so that every sandbox has it hidden
+        kept.mkdir(parents=True, exist_ok=True)
+    hide = [tmp, target if target.is_dir() else target.parent, course, feedback, json_out, kept, hand_grades,
+            Path.cwd()]
+    queued, pending, also = [], [], {}
     try:
         for (student, _), found in groups.items():
             pick, rule = choose([(p, nb) for p, nb, _ in found])
             path, nb, problem = found[pick]
             lesson = lesson_of(nb, path, cells)
             result = Result(student=student, lesson=lesson, file=str(path), data=str(data))
-            for k, (other, _, _) in enumerate(found):
-                if k != pick:
-                    result.notes.append(f"also submitted, not graded: {other} (one submission per student and lesson "
-                                        f"is graded: {rule})")
+            also[id(result)] = [f"also submitted, not graded: {other} (one submission per student and lesson is "
+                                f"graded: {rule})" for k, (other, _, _) in enumerate(found) if k != pick]
             if nb is not None and lesson is None:
                 problem = "not one of the graded lessons (no graded cells of lessons 01-05, no lesson file name)"
             if lesson is not None:
@@ -184,6 +195,7 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
                 result.exercises = [Exercise(c["id"], c["points"], manual=c["manual"]) for c in cells[lesson]]
             results.append(result)
             if problem:
+                result.notes = also[id(result)]
                 result.reason = problem
                 for e in result.exercises:
                     e.status, e.reason, e.points = "failed", problem, 0.0
@@ -194,16 +206,19 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
                            "workdir": str(tmp / f"{len(queued):05d}"), "cell_timeout": int(cell_timeout),
                            "notebook_timeout": float(notebook_timeout),
                            "memory": MEMORY_LIMIT if memory is None else memory or None,
-                           "data": str(data.path), "hide": [str(h) for h in hide if h is not None],
-                           "hand": {"\t".join(k): list(v) for k, v in hand.items() if k[:2] == (student, lesson)}})
+                           "data": str(data.path), "hide": [str(h) for h in hide if h is not None]})
             pending.append(result)
-        done = _run_jobs(queued, jobs)
+        done = _run_kept(queued, jobs, kept, not rerun, results.messages)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     for r, (fields, graded_nb) in zip(pending, done):
+        notes, file = also[id(r)], r.file
         r.__dict__.update(Result(**{k: v for k, v in fields.items() if k != "exercises"}).__dict__)
+        r.file = file  # a kept result was maybe graded from another folder
         r.exercises = [Exercise(**e) for e in fields["exercises"]]
+        r.notes = notes + r.notes
         r.graded_notebook = graded_nb
+        _hand(r, hand)
     if feedback is not None:
         write_feedback(results, Path(feedback))
     graded = {(r.student, r.lesson) for r in results}
@@ -215,6 +230,22 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     if json_out is not None:
         results.messages.append(write_scores(json_out, results))
     return results
+
+
+def _run_kept(queued: list[dict], jobs: int | None, kept: Path | None, reuse: bool, messages: list) -> list:
+    """Each job's ``(result fields, graded notebook)``: kept in ``kept`` from an earlier run of the same job (if
+    ``reuse``), or run and kept there when it ended cleanly. ``kept`` None: run them all, keep nothing."""
+    keys = [cache.fingerprint(job) for job in queued] if kept is not None else [None] * len(queued)
+    done = [cache.load(kept, key) if key and reuse else None for key in keys]
+    todo = [k for k, d in enumerate(done) if d is None]
+    for k, outcome in zip(todo, _run_jobs([queued[k] for k in todo], jobs)):
+        done[k] = outcome
+        if kept is not None:
+            cache.store(kept, keys[k], *outcome)
+    if kept is not None and len(todo) < len(queued):
+        messages.append(f"{len(queued) - len(todo)} of {len(queued)} notebooks were not run again: graded before "
+                        f"and unchanged since (kept in {kept}; --rerun runs them)")
+    return done
 
 
 def _run_jobs(queued: list[dict], jobs: int | None) -> list:
