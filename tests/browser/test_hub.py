@@ -83,7 +83,7 @@ class Hub:
     """``jupyterhub -f classroom/hub/jupyterhub_config.py`` over a temporary root, and one Chromium."""
 
     def __init__(self, data: Path):
-        self.data = data
+        self.data, self.timings = data, []
 
     def __enter__(self) -> "Hub":
         from playwright.sync_api import sync_playwright
@@ -144,7 +144,10 @@ class Hub:
         """An instructor's command in ``cwd``, with the environment the hub gives a server; its output."""
         env = dict(self.env, HOME=str(self.home("instructor")), JUPYTER_CONFIG_PATH=str(CONFIG.parent),
                    ALOHAMORA_EXCHANGE=str(self.root / "exchange"), ALOHAMORA_STUDENT="")
+        start = time.monotonic()
         proc = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
+        self.timings.append((" ".join(Path(c).name if c == sys.executable else c for c in cmd[:4]),
+                             time.monotonic() - start))
         out = proc.stdout + proc.stderr
         assert proc.returncode == 0, f"{' '.join(cmd)} failed:\n{out[-3000:]}"
         return out
@@ -285,7 +288,8 @@ def test_a_week_of_lesson_05_on_a_real_hub(artifacts):
             pages[user] = open_feedback(page)
             page.screenshot(path=str(artifacts / f"hub-{user}-feedback.png"))
     print(f"hub: up to the submissions {submitted - started:.0f} s, collect + grade + release feedback "
-          f"{grading - submitted:.0f} s, in all {time.monotonic() - started:.0f} s (data: {data.name})")
+          f"{grading - submitted:.0f} s, in all {time.monotonic() - started:.0f} s (data: {data.name}); the commands: "
+          + ", ".join(f"{what} {s:.0f} s" for what, s in hub.timings))
 
     assert set(scores) == {"alice", "bob"}, (collected, graded)
     assert scores["alice"]["auto_points"] == scores["alice"]["auto_max"] == 5, graded
