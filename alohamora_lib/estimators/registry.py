@@ -1,4 +1,4 @@
-"""The one list of estimators: name -> function, label and colour, in the order they are taught.
+"""The one list of estimators: name -> function, label and style, in the order they are taught.
 
 The command line, ``report``, the pipeline, the benchmarks and the figures all follow it:
 add an estimator here and it appears everywhere.
@@ -30,6 +30,8 @@ class Estimator:
     name: str
     label: str
     color: str
+    linestyle: object
+    marker: str
     run: Callable[..., Rotation] = field(repr=False)
     time_constant: bool = False
     realtime: bool = True
@@ -37,18 +39,20 @@ class Estimator:
 
 
 ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
-    Estimator("gyro", "gyro integration", "tab:blue", integrate_gyro),
-    Estimator("accel", "accelerometer tilt", "tab:orange", accel_tilt),
-    Estimator("complementary", "complementary filter", "tab:green", complementary, time_constant=True,
+    Estimator("gyro", "gyro integration", "#0044d1", "--", "s", integrate_gyro),
+    Estimator("accel", "accelerometer tilt", "#ad9300", ":", "^", accel_tilt),
+    Estimator("complementary", "complementary filter", "#00864f", "-", "o", complementary, time_constant=True,
               course={"bias": None}),
-    Estimator("madgwick", "Madgwick filter", "tab:brown", madgwick, course={"beta": COURSE_BETA}),
-    Estimator("mahony", "Mahony filter", "tab:cyan", mahony, course={"kp": COURSE_KP, "ki": COURSE_KI}),
-    Estimator("complementary_offline", "complementary, offline (zero-phase)", "tab:olive",
+    Estimator("madgwick", "Madgwick filter", "#ca5cb0", "-.", "D", madgwick, course={"beta": COURSE_BETA}),
+    Estimator("mahony", "Mahony filter", "#4893fb", (0, (5, 1, 1, 1, 1, 1)), "v", mahony,
+              course={"kp": COURSE_KP, "ki": COURSE_KI}),
+    Estimator("complementary_offline", "complementary, offline (zero-phase)", "#b24700", (0, (1, 1)), "P",
               partial(complementary, offline=True), time_constant=True, realtime=False,
               course={"bias": None}),
-    Estimator("complementary_euler", "complementary (Euler form)", "tab:purple", complementary_euler,
+    Estimator("complementary_euler", "complementary (Euler form)", "#7b3478", (0, (6, 2)), "X", complementary_euler,
               time_constant=True),
-    Estimator("gyro_euler", "naive Euler-rate integration", "tab:red", integrate_gyro_euler),
+    Estimator("gyro_euler", "naive Euler-rate integration", "#82958e", (0, (3, 1, 1, 1)), "*",
+              integrate_gyro_euler),
 )}
 
 #: The three methods of the assignment, in the order they are taught.

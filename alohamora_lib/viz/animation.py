@@ -11,6 +11,7 @@ import os
 import re
 import shutil
 import warnings
+from html import escape
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -70,7 +71,8 @@ def animate(t, rotations: dict, fps: float = 10.0, speed: float = 1.0, start=Non
     Returns
     -------
     FuncAnimation
-        With ``anim.frame_samples`` (the sample index of each frame).
+        With ``anim.frame_samples`` (the sample index of each frame) and ``anim.description``
+        (a paragraph saying what moves, for readers who cannot see it; :func:`inline` shows it).
     """
     t = np.asarray(t, dtype=float)
     idx = frame_indices(t, fps, speed, start, stop)
@@ -88,7 +90,21 @@ def animate(t, rotations: dict, fps: float = 10.0, speed: float = 1.0, start=Non
 
     anim = mpl_animation.FuncAnimation(fig, draw, frames=len(idx), interval=1000 / fps, blit=False)
     anim.frame_samples = idx
+    anim.description = describe(rotations, float(t[idx[0]]), float(t[idx[-1]]), speed, fps)
+    anim.alt = f"One frame: the boxes of {', '.join(rotations)} at one instant (the animation is described above)"
     return anim
+
+
+def describe(rotations: dict, start: float, stop: float, speed: float, fps: float) -> str:
+    """One paragraph on what an :func:`animate` clip shows: which boxes, which span, how fast."""
+    names = list(rotations)
+    which = ", ".join(names[:-1]) + f" and {names[-1]}" if len(names) > 1 else names[0]
+    pace = "real time" if speed == 1 else f"{speed:g} times real time"
+    return (f"Animation, {len(names)} panel{'s' if len(names) > 1 else ''} side by side: the rig as a box (red face "
+            f"the nose, blue the top) at the attitude of {which}, all at the same instant, from t = {start:.1f} s "
+            f"to {stop:.1f} s at {pace} ({fps:g} frames a second; the clock is at the bottom left). Where the "
+            "estimates are right the boxes turn together; where one goes wrong its box leans or turns away "
+            "from the others. The buttons below pause, step frame by frame and play it again.")
 
 
 #: Font Awesome icons of matplotlib's HTML player, as plain symbols (no web font from a CDN):
@@ -98,28 +114,35 @@ _ICONS = {"minus": "\u2212", "fast-backward": "|\u25c0", "step-backward": "\u25c
           "step-forward": "\u25b7", "fast-forward": "\u25b6|", "plus": "+"}
 
 
-def _offline_player(html: str) -> str:
-    """matplotlib's ``to_jshtml`` player without its Font Awesome stylesheet, full width.
+def _offline_player(html: str, description: str = "", alt: str = "a frame of the animation described above") -> str:
+    """matplotlib's ``to_jshtml`` player without its Font Awesome stylesheet, full width, described.
 
     The stylesheet is fetched from a CDN (it fails offline); its icons become plain Unicode
-    symbols. The frames are scaled to the width of the cell, the slider too.
+    symbols (each button keeps its accessible name, e.g. "Pause"). The frames are scaled to
+    the width of the cell, the slider too; the frame gets a text alternative, the slider a
+    name, and ``description`` is shown above the player.
     """
     html = re.sub(r'<link rel="stylesheet"\s+href="[^"]*font-awesome[^"]*">', "", html)
+    html = re.sub(r'<img id="(_anim_img\w+)">', lambda m: f'<img id="{m.group(1)}" alt="{escape(alt, quote=True)}">',
+                  html)
+    html = html.replace('class="anim-slider"', 'class="anim-slider" aria-label="frame"')
     html = re.sub(r'<i class="fa fa-([a-z -]+)"></i>', lambda m: _ICONS.get(m.group(1), m.group(1)), html)
     html = html.replace("width: 374px;", "width: 100%;")
     style = ("<style>.alohamora-anim .animation {display: block;} "
              ".alohamora-anim .animation img {width: 100%; height: auto;}</style>")
-    return f'{style}<div class="alohamora-anim">{html}</div>'
+    text = f'<p class="alohamora-anim-description">{escape(description)}</p>' if description else ""
+    return f'{style}<div class="alohamora-anim">{text}{html}</div>'
 
 
-def inline(anim, max_mb: float = 8.0, min_width_px: int = 960):
+def inline(anim, max_mb: float = 8.0, min_width_px: int = 960, description: str | None = None):
     """The animation as an HTML player for a notebook, refusing clips that would be cut short.
 
     The frames are rendered at least ``min_width_px`` pixels wide (the figure's dpi is raised
     if needed) and shown at the cell's width; the player's buttons are plain symbols, so
     nothing is fetched from the internet. ``to_jshtml`` silently drops frames beyond
     ``animation.embed_limit``; this raises instead, so keep inline clips short (a few
-    seconds, small panels).
+    seconds, small panels). ``description`` (default: the one :func:`animate` wrote) is
+    shown above the player, for readers who cannot see the motion.
     """
     from IPython.display import HTML
 
@@ -131,7 +154,8 @@ def inline(anim, max_mb: float = 8.0, min_width_px: int = 960):
     plt.close(fig)
     if len(html) > max_mb * 1024 * 1024 * 0.98:
         raise ValueError(f"inline animation is over {max_mb} MB: use a shorter clip or export() it")
-    return HTML(_offline_player(html))
+    alt = getattr(anim, "alt", "a frame of the animation described above")
+    return HTML(_offline_player(html, description or getattr(anim, "description", ""), alt))
 
 
 def _write_frames(anim, writer, path: Path, progress) -> None:

@@ -20,3 +20,42 @@ def setup() -> None:
     if on_colab():
         from google.colab import output
         output.enable_custom_widget_manager()
+
+
+def figure_html(fig, alt: str) -> str:
+    """The figure as an HTML ``<img>`` with ``alt`` as its text alternative (PNG inline, base64).
+
+    Rendered as the inline backend does (the figure's dpi, the bounding box tight) and shown
+    at most as wide as the page.
+    """
+    import base64
+    import html
+    import io
+
+    if not alt or not str(alt).strip():
+        raise ValueError("a figure needs a text alternative: say in a sentence what it shows")
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", bbox_inches="tight")
+    data = base64.b64encode(buf.getvalue()).decode("ascii")
+    return (f'<img alt="{html.escape(" ".join(str(alt).split()), quote=True)}" '
+            f'src="data:image/png;base64,{data}" style="max-width: 100%; height: auto;">')
+
+
+def show_figure(fig=None, alt: str | None = None) -> None:
+    """Show a figure in the notebook as an image with a text alternative, then close it.
+
+    ``alt`` says what the figure shows (a sentence, not its file name); without it, the one
+    a library figure function left on it (:func:`alohamora_lib.viz.plotting.alt_text`).
+    JupyterLab, nbconvert, Voilà and the static site show the HTML, alt and all; closing
+    the figure stops the inline backend from showing it a second time. ``fig`` defaults to
+    the current figure.
+    """
+    import matplotlib.pyplot as plt
+    from IPython.display import display
+
+    from .plotting import alt_text
+
+    fig = plt.gcf() if fig is None else fig
+    alt = alt or alt_text(fig)
+    display({"text/html": figure_html(fig, alt), "text/plain": f"<Figure: {alt}>"}, raw=True)
+    plt.close(fig)

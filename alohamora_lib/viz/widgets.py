@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import ipywidgets as w
 import matplotlib.pyplot as plt
-from matplotlib.colors import to_hex
 import numpy as np
 from mpl_toolkits.mplot3d.art3d import Line3DCollection
 from scipy.spatial.transform import Rotation
@@ -36,7 +35,7 @@ from ..errors import DataRepairWarning
 from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
-from .plotting import ANGLES, COLORS, LABELS, break_at_wraps
+from .plotting import ANGLES, COLORS, LABELS, break_at_wraps, style
 from .rotplot import HALF_SIZE, _CORNERS, draw_box, update_box
 
 #: The course's sample period (s), at which the handout's alpha is meant.
@@ -194,8 +193,7 @@ class Explorer:
         self.lines = {}
         for i, (ax, angle) in enumerate(zip(self.axes, ANGLES)):
             for name in PANELS:
-                self.lines[name, i] = ax.plot([], [], color=COLORS[name], label=LABELS[name],
-                                              lw=1.8 if name == "vicon" else 0.9,
+                self.lines[name, i] = ax.plot([], [], **style(name), lw=1.8 if name == "vicon" else 0.9,
                                               alpha=0.55 if name == "vicon" else 0.9)[0]
             ax.set_ylabel(f"{angle} (°)", fontsize=small, labelpad=1)
             ax.tick_params(labelsize=small, labelbottom=False, pad=1)
@@ -203,8 +201,7 @@ class Explorer:
         self.default_line, = tilt_ax.plot([], [], color="0.35", lw=0.9, ls=(0, (2, 1.5)),
                                           label=f"complementary at alpha = {COURSE_ALPHA}")
         for name in ESTIMATES:
-            self.lines[name, "tilt"] = tilt_ax.plot([], [], color=COLORS[name],
-                                                    lw=1.3 if name == "complementary" else 0.7,
+            self.lines[name, "tilt"] = tilt_ax.plot([], [], **style(name), lw=1.3 if name == "complementary" else 0.7,
                                                     alpha=1.0 if name == "complementary" else 0.55)[0]
         tilt_ax.set_ylabel("tilt error (°)", fontsize=small, labelpad=1)
         tilt_ax.set_xlabel("time (s)", fontsize=small, labelpad=1)
@@ -235,8 +232,7 @@ class Explorer:
         for ax, name in zip(box_axes, PANELS):
             title = "Vicon (truth)" if name == "vicon" else LABELS[name]
             self.boxes[name] = draw_box(ax, Rotation.identity(), "")
-            ax.text2D(0.5, 0.97, title, transform=ax.transAxes, ha="center", va="top", fontsize=8.5,
-                      color=COLORS[name])
+            ax.text2D(0.5, 0.97, title, transform=ax.transAxes, ha="center", va="top", fontsize=8.5, color="0.1")
             ax.set(xlim=(-0.85, 0.85), ylim=(-0.85, 0.85), zlim=(-0.85, 0.85))
             if name != "vicon":
                 self.ghosts[name] = Line3DCollection(_ghost_segments(Rotation.identity()), colors="k",
@@ -406,14 +402,13 @@ class Explorer:
         mean = {k: np.nanmean(v) for k, v in cache.tilt.items()}
         self.curve_marker.set_xdata([tau, tau])
         self.curve_dot.set_data([tau], [mean["complementary"]])
-        c = {k: to_hex(v) for k, v in COLORS.items()}
         gaps = prep.repairs["in_gap"]
+        # plain text in the page's own colour (a screen reader reads it; no colour carries meaning)
         self.readout.value = (
-            f"<span style='font-size:12px; white-space:nowrap'><b>alpha = {alpha:.3f}</b>, tau = {tau:.3g} s"
-            f" &nbsp;·&nbsp; mean tilt error: <b style='color:{c['complementary']}'>complementary "
-            f"{mean['complementary']:.2f}°</b> ({np.nanmean(cache.default_tilt):.2f}° at {COURSE_ALPHA}), "
-            f"<span style='color:{c['gyro']}'>gyro {mean['gyro']:.1f}°</span>, "
-            f"<span style='color:{c['accel']}'>accel {mean['accel']:.2f}°</span>"
+            f"<span role='status' aria-live='polite' style='font-size:12px; white-space:nowrap'>"
+            f"<b>alpha = {alpha:.3f}</b>, tau = {tau:.3g} s &nbsp;·&nbsp; mean tilt error: "
+            f"<b>complementary {mean['complementary']:.2f}°</b> ({np.nanmean(cache.default_tilt):.2f}° at "
+            f"{COURSE_ALPHA}), gyro {mean['gyro']:.1f}°, accel {mean['accel']:.2f}°"
             + (f" &nbsp;·&nbsp; {gaps} samples in Vicon gaps unscored" if gaps else "") + "</span>")
         self.mean_tilt = mean["complementary"]
         self.set_time(self.time_slider.value, redraw=False)
