@@ -1,4 +1,4 @@
-"""Command line: ``python -m alohamora_lib {estimate,report,synthesize}``."""
+"""Command line: ``python -m alohamora_lib {estimate,report,site,synthesize,assignments}``."""
 from __future__ import annotations
 
 import argparse
@@ -85,6 +85,16 @@ def _report(args) -> None:
     say(f"wrote {args.out}: {len(results)} scored set(s); see errors.md")
 
 
+def _site(args) -> None:
+    from .files import check_output_folder
+    from .site import build_site
+
+    check_output_folder(Path(args.out))
+    outside_data(Path(args.out), args.data)
+    out = build_site(args.out, args.data, jobs=args.jobs)
+    say(f"wrote {out}: the lessons as a static site; open {out / 'index.html'} or publish the folder")
+
+
 def _synthesize(args) -> None:
     from .synthetic import write_default_data
 
@@ -159,6 +169,12 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--sets", type=int, nargs="+", metavar="N", help="only these sets (default: all found)")
     rep.add_argument("--no-animation", action="store_true", help="skip the rotplot animations (the slow part)")
     rep.set_defaults(run=_report)
+
+    site = sub.add_parser("site", help="the lessons, executed, as a static HTML site (no server, no network)")
+    site.add_argument("--out", required=True, help="output folder (new, or made by an earlier 'site')")
+    site.add_argument("--data", help="data folder the lessons run on (default: the generated default data)")
+    site.add_argument("--jobs", type=int, default=1, help="lessons run at a time (default 1)")
+    site.set_defaults(run=_site)
 
     syn = sub.add_parser("synthesize", help="regenerate the default data in the course's file format")
     syn.add_argument("--out", required=True, help="output folder (the repository's default data: data/)")

@@ -22,11 +22,11 @@ def setup() -> None:
         output.enable_custom_widget_manager()
 
 
-def figure_html(fig, alt: str) -> str:
+def figure_html(fig, alt: str, tight: bool = True) -> str:
     """The figure as an HTML ``<img>`` with ``alt`` as its text alternative (PNG inline, base64).
 
-    Rendered as the inline backend does (the figure's dpi, the bounding box tight) and shown
-    at most as wide as the page.
+    Rendered as the inline backend does (the figure's dpi, the bounding box ``tight``) and
+    shown at most as wide as the page.
     """
     import base64
     import html
@@ -35,7 +35,7 @@ def figure_html(fig, alt: str) -> str:
     if not alt or not str(alt).strip():
         raise ValueError("a figure needs a text alternative: say in a sentence what it shows")
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", bbox_inches="tight")
+    fig.savefig(buf, format="png", bbox_inches="tight" if tight else None)
     data = base64.b64encode(buf.getvalue()).decode("ascii")
     return (f'<img alt="{html.escape(" ".join(str(alt).split()), quote=True)}" '
             f'src="data:image/png;base64,{data}" style="max-width: 100%; height: auto;">')

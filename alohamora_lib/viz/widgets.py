@@ -35,6 +35,7 @@ from ..errors import DataRepairWarning
 from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
+from . import a11y
 from .plotting import ANGLES, COLORS, LABELS, break_at_wraps, style
 from .rotplot import HALF_SIZE, _CORNERS, draw_box, update_box
 
@@ -90,6 +91,15 @@ def _load(number, root) -> _SetCache:
     wraps = int((np.abs(np.diff(vicon[:, [0, 2]], axis=0)) > 180).sum())
     return _SetCache(prep, est, euler, tilt, tilt["complementary"].copy(), curve,
                      float(np.max(np.abs(vicon[:, 1]))), wraps)
+
+
+class _ExplorerBox(w.VBox):
+    """The explorer's box; where widgets cannot be shown (a static page), its readout and figure."""
+
+    def _repr_mimebundle_(self, **kwargs):
+        bundle = super()._repr_mimebundle_(**kwargs)
+        bundle["text/html"] = self.explorer.static_html()
+        return bundle
 
 
 def opening_set(sets: dict) -> int:
@@ -172,12 +182,35 @@ class Explorer:
                                                         "■ pause" if change["new"] else "▶ play"), names="value")
         self.show_set(first)
         controls = w.VBox([w.HBox([self.set_select, self.alpha_slider, self.tau_slider]),
-                           w.HBox([self.play_button, self.time_slider, self.play]), self.readout],
+                           w.HBox([self.play_button, self.time_slider, self.play]), self.readout, *a11y.helpers()],
                           layout=w.Layout(margin="0 0 2px 0"))
         # An ipympl canvas draws when the browser shows it (a draw before that breaks its first
         # image); any other canvas shows a static image, drawn now.
-        self.widget = w.VBox([controls, self._view(self.fig)])
+        self.widget = _ExplorerBox([controls, self._view(self.fig)])
+        self.widget.explorer = self
         self.widget.add_class("alohamora-explorer")  # a handle for pages and tests
+
+    # -- static view ------------------------------------------------------------------------
+    @property
+    def alt(self) -> str:
+        """The figure's text alternative at the current set, alpha and time."""
+        return (f"The complementary-filter explorer on set {self.set_select.value} at alpha {self.alpha:.3f} "
+                f"(tau {self.tau:.3g} s): left, roll, pitch and yaw of gyro integration, accelerometer tilt, "
+                "the complementary filter and Vicon against time, and each estimate's tilt error; right, the "
+                "mean tilt error against alpha for every set, and the rig as four boxes (gyro, accelerometer, "
+                f"complementary, Vicon) at t = {self.time_slider.value:.2f} s.")
+
+    def static_html(self) -> str:
+        """The explorer without a kernel: its readout and its figure as an image with :attr:`alt`."""
+        from .notebook import figure_html
+
+        kept = self._background, self._with_alpha
+        try:  # a draw for the image: the blitting backgrounds of the live canvas stay as they were
+            image = figure_html(self.fig, self.alt, tight=False)
+        finally:
+            self._background, self._with_alpha = kept
+        return (f'<div class="alohamora-explorer-static"><p>{self.readout.value}</p>{image}'
+                "<p>Open the notebook in JupyterLab to move alpha and time.</p></div>")
 
     # -- figure ----------------------------------------------------------------------------
     def _build_figure(self):

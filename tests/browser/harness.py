@@ -155,6 +155,18 @@ class Lab:
                 f"{self.base}/api/kernels/{kernel['id']}?token={TOKEN}", method="DELETE"), timeout=10)
 
 
+@contextlib.contextmanager
+def browser():
+    """Headless Chromium alone (for static pages: the site, a feedback page); yields the browser."""
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
 def _wait_for_port(port: int, proc: subprocess.Popen, seconds: float = 90) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
