@@ -83,3 +83,10 @@ def test_the_explorer_without_a_kernel_shows_its_numbers_and_its_figure_with_an_
     assert specific(img["alt"]) and f"set {explorer.set_select.value}" in img["alt"]
     assert re.search(r"alpha = 0\.960.*complementary \d+\.\d\d°", page)
     plt.close("all")
+
+
+def test_every_exception_of_the_browser_audit_is_listed_with_its_reason_in_the_doc():
+    from audit import EXCEPTIONS
+
+    doc = (REPO / "docs" / "accessibility.md").read_text()
+    assert EXCEPTIONS and all(f"**{name}**" in doc for name in EXCEPTIONS), [n for n in EXCEPTIONS if n not in doc]

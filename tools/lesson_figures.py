@@ -2,13 +2,18 @@
 
     python tools/lesson_figures.py --data PATH/TO/course-data
 
-Each lesson tags exactly one code cell ``readme-figure``; its first PNG output becomes
-``docs/img/lesson-NN.png`` (downscaled to 900 px wide). Then run ``python tools/nav.py``.
+Each lesson tags exactly one code cell ``readme-figure``; its first figure becomes
+``docs/img/lesson-NN.png`` (downscaled to 900 px wide) and its text alternative goes into
+``docs/img/lesson-figures.json``, which the README's lesson list uses as the image's alt. Then
+run ``python tools/nav.py``.
 """
 import argparse
 import base64
+import html
 import io
+import json
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -20,7 +25,13 @@ REPO = Path(__file__).resolve().parent.parent
 WIDTH = 900
 
 
-def figure_of(path: Path, data: str) -> bytes:
+#: A figure shown by ``show_figure``: ``<img alt="..." src="data:image/png;base64,...">``.
+IMG = re.compile(r'<img alt="([^"]*)" src="data:image/png;base64,([^"]+)"')
+ALTS = REPO / "docs" / "img" / "lesson-figures.json"
+
+
+def figure_of(path: Path, data: str) -> tuple[bytes, str]:
+    """The PNG and the text alternative of the lesson's ``readme-figure``, the lesson run on ``data``."""
     nb = nbformat.read(path, as_version=4)
     os.environ["ALOHAMORA_DATA"] = data
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
@@ -28,9 +39,10 @@ def figure_of(path: Path, data: str) -> bytes:
     if len(tagged) != 1:
         raise SystemExit(f"{path.name}: needs exactly one cell tagged readme-figure, found {len(tagged)}")
     for out in tagged[0].get("outputs", []):
-        if "image/png" in out.get("data", {}):
-            return base64.b64decode(out["data"]["image/png"])
-    raise SystemExit(f"{path.name}: its readme-figure cell shows no image")
+        found = IMG.search(out.get("data", {}).get("text/html", ""))
+        if found:
+            return base64.b64decode(found.group(2)), html.unescape(found.group(1))
+    raise SystemExit(f"{path.name}: its readme-figure cell shows no figure through show_figure")
 
 
 def main() -> int:
@@ -39,13 +51,16 @@ def main() -> int:
     parser.add_argument("lessons", nargs="*", help="only these notebooks (default: all)")
     args = parser.parse_args()
     paths = [Path(p).resolve() for p in args.lessons] or sorted((REPO / "notebooks").glob("[0-9][0-9]*-*.ipynb"))
+    alts = json.loads(ALTS.read_text()) if ALTS.is_file() else {}
     for path in paths:
-        image = Image.open(io.BytesIO(figure_of(path, str(Path(args.data).resolve()))))
+        png, alts[path.name.split("-")[0]] = figure_of(path, str(Path(args.data).resolve()))
+        image = Image.open(io.BytesIO(png))
         if image.width > WIDTH:
             image = image.resize((WIDTH, round(image.height * WIDTH / image.width)), Image.LANCZOS)
         out = REPO / "docs" / "img" / f"lesson-{path.name.split('-')[0]}.png"
         image.convert("RGB").save(out, optimize=True)
         print(f"{out.relative_to(REPO)}: {image.width}x{image.height}, {out.stat().st_size / 1e3:.0f} kB")
+    ALTS.write_text(json.dumps(dict(sorted(alts.items())), indent=1, ensure_ascii=False) + "\n")
     return 0
 
 

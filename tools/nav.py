@@ -11,6 +11,7 @@ is generated from each lesson's first ``# `` heading and ``docs/img/lesson-NN.pn
 from __future__ import annotations
 
 import argparse
+import html
 import json
 import re
 import sys
@@ -75,14 +76,21 @@ def render_nav(paths: list[Path]) -> dict[Path, str]:
     return out
 
 
+def figure_alts() -> dict:
+    """Each lesson figure's text alternative, as ``tools/lesson_figures.py`` last wrote them."""
+    path = REPO / "docs" / "img" / "lesson-figures.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
 def render_readme(paths: list[Path]) -> str:
     rows = ["| lesson | what it teaches | |", "|---|---|---|"]
     for path in paths:
         nb = json.loads(path.read_text())
         number = NAME.match(path.name).group(1)
         img = REPO / "docs" / "img" / f"lesson-{number}.png"
-        fig = f'<img src="docs/img/{img.name}" width="260">' if img.is_file() else ""
         rest = heading(nb).partition(":")[2].strip() or heading(nb)
+        alt = html.escape(figure_alts().get(number) or f"A figure of lesson {number}: {rest}", quote=True)
+        fig = f'<img src="docs/img/{img.name}" alt="{alt}" width="260">' if img.is_file() else ""
         rows.append(f"| [{short_title(path)}](notebooks/{path.name}) | {rest} | {fig} |")
     text = README.read_text()
     pattern = re.compile(r"(<!-- lessons:start -->\n).*?(<!-- lessons:end -->)", re.S)

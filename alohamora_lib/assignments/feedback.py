@@ -43,6 +43,17 @@ def feedback_notebook(r: Result, graded_nb):
     return nb
 
 
+def accessible_css() -> str:
+    """CSS the feedback page adds to nbconvert's: code in a high-contrast style (accessible-pygments),
+    prompts dark enough to read, links underlined (WCAG 2.1 AA: contrast 4.5:1, links not by colour alone)."""
+    from pygments.formatters import HtmlFormatter
+
+    code = HtmlFormatter(style="a11y-high-contrast-light").get_style_defs(".highlight")
+    return ("<style>\n" + code + "\n.jp-InputPrompt, .jp-OutputPrompt { color: #595959 !important; opacity: 1 !important; }"
+            "\n.jp-RenderedHTMLCommon a:link, .jp-RenderedHTMLCommon a:visited, a[href] "
+            "{ text-decoration: underline !important; }\n</style>\n")
+
+
 def write_feedback(results, out: Path) -> None:
     from nbconvert import HTMLExporter
 
@@ -56,6 +67,7 @@ def write_feedback(results, out: Path) -> None:
         import nbformat
 
         body, _ = exporter.from_notebook_node(feedback_notebook(r, nbformat.reads(graded_nb, as_version=4)))
+        body = body.replace("</head>", accessible_css() + "</head>", 1)
         dest = out / r.student / f"{r.lesson}.html"
         dest.parent.mkdir(parents=True, exist_ok=True)
         part = dest.with_name(f".{dest.name}.part")

@@ -27,8 +27,19 @@ SCRIPT = r"""
     const value = readout ? (readout.textContent || readout.value || '').trim() : '';
     if (name && handle.getAttribute('aria-label') !== name.trim()) handle.setAttribute('aria-label', name.trim());
     if (value && handle.getAttribute('aria-valuetext') !== value) handle.setAttribute('aria-valuetext', value);
+    if (readout && name && !readout.getAttribute('aria-label')) {  // an editable readout: type a value
+      readout.setAttribute('role', 'textbox');
+      readout.setAttribute('aria-label', name.trim() + ', type a value');
+    }
   }
-  function all() { document.querySelectorAll('.widget-slider .noUi-handle').forEach(label); }
+  const FIGURE = 'The explorer\'s figure: roll, pitch and yaw against Vicon, each estimate\'s tilt error, the mean ' +
+                 'tilt error against alpha and the rig as four boxes; its numbers are in the readout above.';
+  function all() {
+    document.querySelectorAll('.widget-slider .noUi-handle').forEach(label);
+    document.querySelectorAll('.alohamora-explorer .jupyter-matplotlib-canvas-div').forEach(function (div) {
+      if (!div.getAttribute('aria-label')) { div.setAttribute('role', 'img'); div.setAttribute('aria-label', FIGURE); }
+    });
+  }
   if (!window.__alohamoraA11y) {
     window.__alohamoraA11y = new MutationObserver(all);
     window.__alohamoraA11y.observe(document.body, {subtree: true, childList: true, characterData: true,

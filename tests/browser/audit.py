@@ -1,15 +1,22 @@
 """axe-core in the browser (axe-playwright-python bundles it): the WCAG 2.1 A and AA rules on a page.
 
 ``audit(page, include, exclude)`` runs axe on the parts of the page the project renders and
-returns the violations; :data:`EXCEPTIONS` are the few it leaves out, each with its reason,
-and every one is listed in docs/accessibility.md (a test checks).
+returns the violations; :data:`EXCEPTIONS` are what the audit leaves out, each with its
+reason, and every one is listed in docs/accessibility.md (tests/test_accessibility.py checks).
 """
 from __future__ import annotations
 
 TAGS = ["wcag2a", "wcag2aa", "wcag21a", "wcag21aa"]
 
-#: What the audit leaves out, as ``{where: {CSS selector: reason}}``; docs/accessibility.md lists each.
-EXCEPTIONS: dict[str, dict[str, str]] = {}
+#: What the audit leaves out, ``{name: reason}``; docs/accessibility.md lists each name with its reason.
+EXCEPTIONS: dict[str, str] = {
+    "JupyterLab's own interface": "in JupyterLab only the notebook's outputs are audited (the figures, the toy "
+                                  "slider, the explorer): the menus, toolbars and editor are JupyterLab's, not ours",
+    "code highlighting contrast": "on the site's lesson pages the color-contrast rule skips the code blocks "
+                                  "(.highlight) except on the first lesson: they all use the theme's one "
+                                  "high-contrast style, and its thousands of spans a page make that rule take "
+                                  "half a minute a page",
+}
 
 
 def audit(page, include=None, exclude=(), rules_off=(), rules_only=()) -> list[dict]:

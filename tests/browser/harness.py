@@ -313,3 +313,32 @@ def explorer_latency(page, steps: int = 10) -> list[float]:
     handle = slider_handle(page, "alpha")
     keys = ["ArrowRight", "ArrowLeft"] * (steps // 2) + ["ArrowRight"] * (steps % 2)
     return [press_and_time(page, handle, key) for key in keys]
+
+
+FOCUSED_JS = """() => {
+  const e = document.activeElement;
+  const box = e.closest('.widget-slider, .widget-dropdown, .widget-toggle-button, .jupyter-widgets');
+  const label = box && box.querySelector('.widget-label');
+  const style = getComputedStyle(e);
+  return {tag: e.tagName.toLowerCase(), role: e.getAttribute('role'), explorer: !!e.closest('.alohamora-explorer'),
+          name: (e.getAttribute('aria-label') || (e.tagName === 'BUTTON' ? e.textContent : '') ||
+                 (label ? label.textContent : '')).trim(),
+          value: e.getAttribute('aria-valuetext') || e.value || '',
+          outline: style.outlineStyle, outlineWidth: parseFloat(style.outlineWidth)};
+}"""
+
+
+def focused(page) -> dict:
+    """The focused element: tag, role, accessible name, value text, whether inside the explorer, its outline."""
+    return page.evaluate(FOCUSED_JS)
+
+
+def tab_through(page, first: str, presses: int) -> list[dict]:
+    """Focus ``first`` (a selector), then press Tab ``presses`` times: :func:`focused` at each stop."""
+    page.locator(first).first.focus()
+    stops = [focused(page)]
+    for _ in range(presses):
+        page.keyboard.press("Tab")
+        page.wait_for_timeout(100)
+        stops.append(focused(page))
+    return stops

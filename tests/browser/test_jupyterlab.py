@@ -10,8 +10,9 @@ import statistics
 
 import pytest
 
-from harness import (CANVAS, EXPLORER, Lab, explorer_latency, move_alpha, open_notebook, readout, run_all, scroll_to,
-                     slider, slider_handle, wait_for_explorer)
+from audit import audit, report
+from harness import (CANVAS, EXPLORER, Lab, explorer_latency, focused, move_alpha, open_notebook, readout, run_all,
+                     scroll_to, slider, slider_handle, tab_through, wait_for_explorer)
 from paths import DEFAULT_DATA, REPO
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("jupyterlab")]  # one server for the module
@@ -113,7 +114,11 @@ def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(l
         move_alpha(page, "ArrowRight", 4)
         after_text, after_png = readout(page), page.locator(CANVAS).first.evaluate("c => c.toDataURL()")
         page.screenshot(path=str(artifacts / "explorer-1366x768-after.png"))
+        violations = audit(page, include=[".jp-Notebook .jp-OutputArea-output"])  # the lesson's outputs, not Lab
+        tour = keyboard_tour(page)
         lab.shutdown_kernels()
+    print(report("lesson 05 in JupyterLab, its outputs and the explorer", violations))
+    assert not violations
     (artifacts / "explorer-latency.json").write_text(json.dumps(
         {"what": "ms from an arrow key on the alpha slider to the canvas drawing the new image, JupyterLab, "
                  "Chromium, default data", "ms": ms, "median": statistics.median(ms)}, indent=1))
@@ -124,3 +129,58 @@ def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(l
         assert box["y"] >= view["y"] - 1 and box["y"] + box["height"] <= view["y"] + view["height"] + 1, (part, box)
     assert "alpha = 0.960" in before_text and after_text != before_text and "alpha = 0.990" in after_text
     assert after_png != before_png
+    check_keyboard_tour(tour)
+
+
+#: The explorer's controls in Tab order, by accessible name (each slider's readout, a text box, follows it).
+CONTROLS = ["data", "alpha (gyro weight)", "tau", "▶ play", "time (s)"]
+
+
+def keyboard_tour(page) -> dict:
+    """The explorer from the keyboard alone: Tab through it, alpha by arrow keys, play and pause by
+    Space, another data set by Space, ArrowUp, Enter; what was focused and what changed."""
+    first = f"{EXPLORER} select"
+    stops = tab_through(page, first, 8)
+    tour = {"stops": stops}
+    page.locator(first).first.focus()
+    for _ in range(CONTROLS.index("alpha (gyro weight)")):
+        page.keyboard.press("Tab")
+    before = readout(page)
+    tour["alpha_focus"] = focused(page)["name"]
+    page.keyboard.press("ArrowLeft")
+    page.wait_for_function("t => ![...document.querySelectorAll('.alohamora-explorer .widget-html-content')]"
+                           ".some(e => e.innerText === t)", arg=before, timeout=30_000)
+    tour["alpha"] = (before, readout(page))
+    for _ in range(3):  # alpha's readout, tau, tau's readout: then the play button
+        page.keyboard.press("Tab")
+    tour["play_focus"] = focused(page)["name"]
+    page.keyboard.press("Space")
+    page.wait_for_timeout(1200)
+    playing = focused(page)["name"]
+    page.keyboard.press("Space")
+    page.wait_for_timeout(300)
+    tour["play"] = (playing, focused(page)["name"])
+    before = readout(page)
+    page.locator(first).first.focus()
+    page.keyboard.press("Space")  # opens the list; the arrow picks, Enter chooses
+    page.wait_for_timeout(300)
+    page.keyboard.press("ArrowUp" if page.locator(first).first.evaluate("s => s.selectedIndex") > 0 else "ArrowDown")
+    page.keyboard.press("Enter")
+    page.wait_for_function("t => ![...document.querySelectorAll('.alohamora-explorer .widget-html-content')]"
+                           ".some(e => e.innerText === t)", arg=before, timeout=30_000)
+    tour["set"] = (before, readout(page))
+    return tour
+
+
+def check_keyboard_tour(tour: dict) -> None:
+    names = [s["name"] for s in tour["stops"]]
+    print("explorer, Tab order:", " → ".join(f"{s['name'][:30]} ({s['role'] or s['tag']})" for s in tour["stops"]))
+    assert [n for n in names if n in CONTROLS] == CONTROLS, names  # every control reached, in order
+    for stop in tour["stops"]:
+        assert stop["explorer"] and stop["name"], stop  # inside the explorer, each with an accessible name
+        assert stop["outline"] not in ("none", "") and stop["outlineWidth"] >= 2, stop  # a visible focus
+    sliders = [s for s in tour["stops"] if s["role"] == "slider"]
+    assert [s["value"] for s in sliders][:2] == ["0.990", "0.99 s"], sliders  # values, not slider indices
+    assert tour["alpha_focus"] == "alpha (gyro weight)" and "alpha = 0.985" in tour["alpha"][1], tour["alpha"]
+    assert tour["play_focus"] == "▶ play" and tour["play"] == ("■ pause", "▶ play"), tour["play"]
+    assert tour["set"][0] != tour["set"][1], tour["set"]

@@ -13,7 +13,7 @@ from audit import audit, report
 from harness import browser
 from paths import DEFAULT_DATA
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("site")]  # one build for the module
 #: Code highlighting: the theme's one high-contrast style, the same CSS on every page; its colour
 #: contrast is audited in full on the first lesson and left out of the contrast rule elsewhere
 #: (thousands of code spans per page make that rule take half a minute a page). docs/accessibility.md.

@@ -2,6 +2,7 @@
 explorer alone, and its alpha slider redraws the figure and the readout."""
 import pytest
 
+from audit import audit, report
 from harness import CANVAS, EXPLORER, Lab, move_alpha, readout, slider, wait_for_explorer
 from paths import DEFAULT_DATA
 
@@ -27,6 +28,7 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
         assert box["width"] > 800 and box["x"] + box["width"] <= PROJECTOR[0], box
         assert box["y"] + box["height"] <= PROJECTOR[1], box
         page.screenshot(path=str(artifacts / "voila-1280x720-before.png"))
+        violations = audit(page)  # the whole page: Voilà renders only the dashboard's outputs
         before_text, before_png = readout(page), figure.evaluate("c => c.toDataURL()")
         move_alpha(page, "ArrowLeft", 3)
         after_text, after_png = readout(page), figure.evaluate("c => c.toDataURL()")
@@ -43,6 +45,8 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
         page.wait_for_timeout(1000)
         still = float(clock.inner_text())
         playing_png = figure.evaluate("c => c.toDataURL()")
+    print(report("the explorer dashboard under Voilà", violations))
+    assert not violations
     assert "alpha = 0.960" in before_text and "alpha = 0.930" in after_text
     assert after_png != before_png
     assert paused > 0.5 and still == paused, (paused, still)
