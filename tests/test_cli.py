@@ -100,3 +100,22 @@ def test_usage_errors_are_one_line(capsys):
         main(["estimate", "--out", "x.npz"])
     err = capsys.readouterr().err
     assert code.value.code == 2 and len(err.strip().splitlines()) == 1 and "--help" in err
+
+
+def test_site_refuses_a_folder_it_did_not_make_before_running_any_lesson(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    proc = run("site", "--out", str(tmp_path))
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "not made by 'site'" in proc.stderr and (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_site_sources_hide_the_setup_cells_and_list_every_lesson(tmp_path):
+    from alohamora_lib.site import CONF, _source, lessons
+
+    _source(tmp_path, "the generated default data")
+    index = (tmp_path / "index.md").read_text()
+    assert all(p.stem in index for p in lessons()) and "the generated default data" in index
+    first = json.loads((tmp_path / lessons()[0].name).read_text())
+    setup = [c for c in first["cells"] if "setup" in c["metadata"].get("tags", [])]
+    assert setup and all("remove-cell" in c["metadata"]["tags"] for c in setup)
+    assert "http" not in CONF and 'nb_execution_mode = "force"' in CONF

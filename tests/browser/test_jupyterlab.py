@@ -151,8 +151,10 @@ def keyboard_tour(page) -> dict:
     page.wait_for_function("t => ![...document.querySelectorAll('.alohamora-explorer .widget-html-content')]"
                            ".some(e => e.innerText === t)", arg=before, timeout=30_000)
     tour["alpha"] = (before, readout(page))
-    for _ in range(3):  # alpha's readout, tau, tau's readout: then the play button
+    for _ in range(6):  # on with Tab (alpha's readout, tau, tau's readout) to the play button
         page.keyboard.press("Tab")
+        if focused(page)["tag"] == "button":
+            break
     tour["play_focus"] = focused(page)["name"]
     page.keyboard.press("Space")
     page.wait_for_timeout(1200)
