@@ -49,7 +49,8 @@ def accessible_css() -> str:
     from pygments.formatters import HtmlFormatter
 
     code = HtmlFormatter(style="a11y-high-contrast-light").get_style_defs(".highlight")
-    return ("<style>\n" + code + "\n.jp-InputPrompt, .jp-OutputPrompt { color: #595959 !important; opacity: 1 !important; }"
+    return ("<style>\n" + code
+            + "\n.jp-InputPrompt, .jp-OutputPrompt { color: #595959 !important; opacity: 1 !important; }"
             "\n.jp-RenderedHTMLCommon a:link, .jp-RenderedHTMLCommon a:visited, a[href] "
             "{ text-decoration: underline !important; }\n</style>\n")
 

@@ -21,8 +21,8 @@ MARKERS = {"vicon": "", **{name: e.marker for name, e in ESTIMATORS.items()}}
 #: One label per method.
 LABELS = {"vicon": "Vicon (truth)", **{name: e.label for name, e in ESTIMATORS.items()}}
 ANGLES = ("roll", "pitch", "yaw")
-#: Markers along a long line: about one every tenth of the axes' diagonal.
-MARK_EVERY = 0.1
+#: Markers along a long line: about one every 0.15 of the axes' diagonal.
+MARK_EVERY = 0.15
 #: Data sets: a colour-vision-friendly sequence (matplotlib's cividis, not the estimators'
 #: colours) and a marker and a line style each.
 SET_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "h", "<")

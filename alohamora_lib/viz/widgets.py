@@ -209,7 +209,8 @@ class Explorer:
             image = figure_html(self.fig, self.alt, tight=False)
         finally:
             self._background, self._with_alpha = kept
-        return (f'<div class="alohamora-explorer-static"><p>{self.readout.value}</p>{image}'
+        readout = self.readout.value.replace("white-space:nowrap", "white-space:normal")  # the page's width
+        return (f'<div class="alohamora-explorer-static"><p>{readout}</p>{image}'
                 "<p>Open the notebook in JupyterLab to move alpha and time.</p></div>")
 
     # -- figure ----------------------------------------------------------------------------
@@ -234,7 +235,8 @@ class Explorer:
         self.default_line, = tilt_ax.plot([], [], color="0.35", lw=0.9, ls=(0, (2, 1.5)),
                                           label=f"complementary at alpha = {COURSE_ALPHA}")
         for name in ESTIMATES:
-            self.lines[name, "tilt"] = tilt_ax.plot([], [], **style(name), lw=1.3 if name == "complementary" else 0.7,
+            self.lines[name, "tilt"] = tilt_ax.plot([], [], **style(name, markers=False),  # noisy: line styles only
+                                                    lw=1.3 if name == "complementary" else 0.7,
                                                     alpha=1.0 if name == "complementary" else 0.55)[0]
         tilt_ax.set_ylabel("tilt error (°)", fontsize=small, labelpad=1)
         tilt_ax.set_xlabel("time (s)", fontsize=small, labelpad=1)
