@@ -84,6 +84,12 @@ def test_method_lines_and_data_set_lines_stand_out_from_the_white_background():
     assert not {s["color"] for s in sets} & {c.lower() for c in COLORS.values()}
 
 
+def test_the_letters_of_the_rigs_world_axes_read_as_text():
+    from alohamora_lib.viz.rotplot import AXIS_COLORS
+
+    assert all(contrast(c) >= 4.5 for c in AXIS_COLORS), [round(contrast(c), 2) for c in AXIS_COLORS]
+
+
 def test_contrast_ratio_matches_wcag_examples():
     assert contrast("black") == pytest.approx(21.0) and contrast("white") == pytest.approx(1.0)
     assert contrast("#767676") == pytest.approx(4.54, abs=0.01)  # the lightest grey passing AA on white

@@ -24,6 +24,8 @@ _FACES = {  # name: (corner indices in order around the face, colour)
     "-z": ([0, 4, 6, 2], "#aec7e8"),
 }
 FACE_COLORS = [c for _, c in _FACES.values()]
+#: The world's x, y, z axes and their letters: the faces' hues, dark enough for text on white (>= 4.5:1).
+AXIS_COLORS = ("#b22222", "#1e7b1e", "#1f5fa0")
 
 
 def box_faces(rot: Rotation) -> np.ndarray:
@@ -36,7 +38,7 @@ def draw_box(ax, rot: Rotation, title: str = "") -> Poly3DCollection:
     """Draw the box for ``rot`` on a 3-D axes (world axes for reference); returns the faces' artist."""
     faces = Poly3DCollection(box_faces(rot), facecolors=FACE_COLORS, edgecolors="k", linewidths=0.6)
     ax.add_collection3d(faces)
-    for axis, color, name in zip(np.eye(3), ("#d62728", "#2ca02c", "#1f77b4"), "xyz"):
+    for axis, color, name in zip(np.eye(3), AXIS_COLORS, "xyz"):
         ax.plot(*np.stack([np.zeros(3), 1.35 * axis]).T, color=color, lw=1.1, alpha=0.8)
         ax.text(*(1.5 * axis), name, color=color, fontsize=8, ha="center", va="center")  # the world's axes
     lim = 1.1
