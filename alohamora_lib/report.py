@@ -74,9 +74,22 @@ def markdown_table(results: dict, alpha: float, not_scored: dict | None = None, 
     return "\n".join(lines) + "\n"
 
 
+def figures_page(figures) -> str:
+    """``figures.md``: every figure of the report with its text alternative, every animation with its description.
+
+    ``figures`` ``[(file name, text)]``: an image (``.png``) is shown with the text as its alt; an
+    animation (``.mp4``, ``.gif``) is linked, its description beside it.
+    """
+    lines = ["# Figures", ""]
+    for name, text in figures:
+        lines += [f"![{text}]({name})" if name.endswith(".png") else f"[{name}]({name}): {text}", ""]
+    return "\n".join(lines)
+
+
 def make_report(out, root=None, alpha: float = COURSE_ALPHA, force: bool = False, progress: bool = True,
                 animation: bool = True, numbers=None) -> dict:
-    """Write ``setN-euler.png`` for every set and ``errors.md`` / ``errors.json`` for the training sets.
+    """Write ``setN-euler.png`` for every set, ``errors.md`` / ``errors.json`` for the training sets and
+    ``figures.md`` (each figure with its text alternative).
 
     With ``animation``, also ``setN-rotplot.mp4`` (``.gif`` without ffmpeg): the four-panel
     rotplot animation of the whole set at twice real time, faster where a long recording
@@ -98,14 +111,16 @@ def make_report(out, root=None, alpha: float = COURSE_ALPHA, force: bool = False
         if unknown:
             raise AlohamoraDataError(f"no set(s) {unknown} in {base}; available sets: {[d.number for d in infos]}")
         infos = [d for d in infos if d.number in numbers]
-    results, not_scored, animations = {}, {}, []
+    results, not_scored, animations, figures = {}, {}, [], []
     with claimed_folder(out, MARKER, "report", force):
         for info in tqdm(infos, desc="sets", unit="set", disable=not progress):
             prep = prepare(load_dataset(info.number, base))
             estimates = run_estimators(prep, alpha=alpha)
-            _euler_figure(out / f"set{info.number}-euler.png", info.number, prep, estimates, alpha)
+            figures.append(_euler_figure(out / f"set{info.number}-euler.png", info.number, prep, estimates, alpha))
             if animation:
-                animations.append(_animation(out / f"set{info.number}-rotplot.mp4", prep, estimates, progress))
+                *shown, description = _animation(out / f"set{info.number}-rotplot.mp4", prep, estimates, progress)
+                animations.append(tuple(shown))
+                figures.append((shown[0], description))
             if prep.truth is not None:
                 why = _not_scored(prep)
                 if why:
@@ -117,16 +132,18 @@ def make_report(out, root=None, alpha: float = COURSE_ALPHA, force: bool = False
                    "not_scored": {str(n): why for n, why in not_scored.items()}}
         write_text(out / "errors.json", json.dumps(summary, indent=2))
         write_text(out / "errors.md", markdown_table(results, alpha, not_scored, animations))
+        write_text(out / "figures.md", figures_page(figures))
     if animations and animations[0][0].endswith(".gif"):
         print("animations written as GIF: no ffmpeg found (pip install imageio-ffmpeg, or install ffmpeg, for MP4)")
     return results
 
 
-def _euler_figure(path: Path, number: int, prep, estimates: dict, alpha: float) -> None:
-    """``setN-euler.png``: roll, pitch and yaw of every method (and Vicon), written atomically."""
+def _euler_figure(path: Path, number: int, prep, estimates: dict, alpha: float) -> tuple[str, str]:
+    """``setN-euler.png``: roll, pitch and yaw of every method (and Vicon), written atomically;
+    ``(file name, text alternative)``."""
     import matplotlib.pyplot as plt
 
-    from .viz.plotting import plot_euler
+    from .viz.plotting import alt_text, plot_euler
 
     step = max(1, len(prep) // MAX_PLOTTED)  # a 90-dpi figure shows no more; memory stays flat in the length
     series = {"vicon": euler_degrees(prep.truth[::step])} if prep.truth is not None else {}
@@ -135,10 +152,12 @@ def _euler_figure(path: Path, number: int, prep, estimates: dict, alpha: float) 
     fig = plot_euler(prep.t[::step], series, title=f"Set {number} ({kind}), alpha = {alpha:g}")
     write_atomic(path, lambda fh: fig.savefig(fh, format="png", dpi=90))
     plt.close(fig)
+    return path.name, alt_text(fig)
 
 
-def _animation(path: Path, prep, estimates: dict, progress: bool) -> tuple[str, float]:
-    """The set's rotplot animation (MP4, or GIF without ffmpeg), its frames capped; ``(file name, speed)``."""
+def _animation(path: Path, prep, estimates: dict, progress: bool) -> tuple[str, float, str]:
+    """The set's rotplot animation (MP4, or GIF without ffmpeg), its frames capped; ``(file name, speed,
+    description of the motion)``."""
     from tqdm.auto import tqdm
 
     from .viz.animation import MAX_FRAMES, MAX_GIF_FRAMES, animate, export, ffmpeg_path, playback_speed
@@ -155,4 +174,4 @@ def _animation(path: Path, prep, estimates: dict, progress: bool) -> tuple[str, 
             warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # "no ffmpeg: GIF instead" is said once by make_report
         written = export(anim, path, progress=lambda i, n: bar.update(1))
-    return written.name, round(speed, 2)
+    return written.name, round(speed, 2), anim.description

@@ -90,3 +90,12 @@ def test_every_exception_of_the_browser_audit_is_listed_with_its_reason_in_the_d
 
     doc = (REPO / "docs" / "accessibility.md").read_text()
     assert EXCEPTIONS and all(f"**{name}**" in doc for name in EXCEPTIONS), [n for n in EXCEPTIONS if n not in doc]
+
+
+def test_the_report_writes_each_figure_with_its_text_alternative(tmp_path, default_root):
+    from alohamora_lib.report import make_report
+
+    make_report(tmp_path, default_root, progress=False, animation=False, numbers=[1])
+    page = (tmp_path / "figures.md").read_text()
+    (alt,) = re.findall(r"!\[([^\]]+)\]\(set1-euler\.png\)", page)
+    assert alt.startswith("Set 1 (training set") and "Vicon (truth)" in alt and specific(alt)
