@@ -16,6 +16,11 @@ over every estimate's box.
 
 Moving alpha recomputes the filter from the cached gyro integration (a few ms); what
 alpha and time move is drawn over a cached background (blitting), never a full redraw.
+
+Every control works from the keyboard (Tab, the arrow keys, Space, Enter), with a name and
+a focus ring (:mod:`.a11y`); the readout is plain text a screen reader reads. Where widgets
+cannot run (a static page), the explorer shows its readout and its figure with a text
+alternative (:meth:`Explorer.static_html`).
 """
 from __future__ import annotations
 
