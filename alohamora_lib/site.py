@@ -2,8 +2,8 @@
 
     python -m alohamora_lib site --out DIR [--data ROOT] [--jobs N]
 
-Each lesson runs once, on the data folder given (the default data unless told), and its
-outputs become the page: every figure an ``<img>`` with its text alternative, the explorer
+Each lesson runs once (myst-nb's execution), on the data folder given (the default data
+unless told), and its outputs become the page: every figure an ``<img>`` with its text alternative, the explorer
 its static figure and readout (widgets need a kernel); the executed notebooks are published
 in ``notebooks/`` beside the pages. Nothing is fetched from the network,
 at build time or when a page is read: MathJax and the theme's assets are copied into the
@@ -36,7 +36,9 @@ html_show_sourcelink = False
 html_last_updated_fmt = None
 language = "en"
 exclude_patterns = ["_build", "**.ipynb_checkpoints"]
-# every lesson run once, on the data the command was given; a lesson that fails stops the build
+# every lesson run once, on the data the command was given; a lesson that fails stops the build. Measured
+# (benchmarks/site.py, default data, 2 cores): 76 s wall with -j 1, 72 s with -j 2; running the lessons
+# with nbclient, two processes at a time, before the build took 64 s but hung under pytest: not used
 nb_execution_mode = "force"
 nb_execution_timeout = 900
 nb_execution_raise_on_error = True
