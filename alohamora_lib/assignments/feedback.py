@@ -61,6 +61,18 @@ def _collected(r: Result) -> bool:
     return (Path(r.file).parent / "timestamp.txt").is_file()
 
 
+def accessible_css() -> str:
+    """CSS the feedback page adds to nbconvert's: code in a high-contrast style (accessible-pygments),
+    prompts dark enough to read, links underlined (WCAG 2.1 AA: contrast 4.5:1, links not by colour alone)."""
+    from pygments.formatters import HtmlFormatter
+
+    code = HtmlFormatter(style="a11y-high-contrast-light").get_style_defs(".highlight")
+    return ("<style>\n" + code
+            + "\n.jp-InputPrompt, .jp-OutputPrompt { color: #595959 !important; opacity: 1 !important; }"
+            "\n.jp-RenderedHTMLCommon a:link, .jp-RenderedHTMLCommon a:visited, a[href] "
+            "{ text-decoration: underline !important; }\n</style>\n")
+
+
 def write_feedback(results, out: Path) -> None:
     """Write each graded result's feedback page (:func:`feedback_path`); nbgrader's files beside it where it has them."""
     from nbconvert import HTMLExporter
@@ -77,6 +89,7 @@ def write_feedback(results, out: Path) -> None:
         import nbformat
 
         body, _ = exporter.from_notebook_node(feedback_notebook(r, nbformat.reads(graded_nb, as_version=4)))
+        body = body.replace("</head>", accessible_css() + "</head>", 1)
         dest = feedback_path(r, out)
         dest.parent.mkdir(parents=True, exist_ok=True)
         for name in EXCHANGE_FILES if _collected(r) else ():

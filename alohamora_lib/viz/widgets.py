@@ -16,6 +16,11 @@ over every estimate's box.
 
 Moving alpha recomputes the filter from the cached gyro integration (a few ms); what
 alpha and time move is drawn over a cached background (blitting), never a full redraw.
+
+Every control works from the keyboard (Tab, the arrow keys, Space, Enter), with a name and
+a focus ring (:mod:`.a11y`); the readout is plain text a screen reader reads. Where widgets
+cannot run (a static page), the explorer shows its readout and its figure with a text
+alternative (:meth:`Explorer.static_html`).
 """
 from __future__ import annotations
 
@@ -24,7 +29,6 @@ from dataclasses import dataclass
 
 import ipywidgets as w
 import matplotlib.pyplot as plt
-from matplotlib.colors import to_hex
 import numpy as np
 from mpl_toolkits.mplot3d.art3d import Line3DCollection
 from scipy.spatial.transform import Rotation
@@ -36,7 +40,8 @@ from ..errors import DataRepairWarning
 from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
-from .plotting import ANGLES, COLORS, LABELS, break_at_wraps
+from . import a11y
+from .plotting import ANGLES, COLORS, LABELS, break_at_wraps, style
 from .rotplot import HALF_SIZE, _CORNERS, draw_box, update_box
 
 #: The course's sample period (s), at which the handout's alpha is meant.
@@ -91,6 +96,15 @@ def _load(number, root) -> _SetCache:
     wraps = int((np.abs(np.diff(vicon[:, [0, 2]], axis=0)) > 180).sum())
     return _SetCache(prep, est, euler, tilt, tilt["complementary"].copy(), curve,
                      float(np.max(np.abs(vicon[:, 1]))), wraps)
+
+
+class _ExplorerBox(w.VBox):
+    """The explorer's box; where widgets cannot be shown (a static page), its readout and figure."""
+
+    def _repr_mimebundle_(self, **kwargs):
+        bundle = super()._repr_mimebundle_(**kwargs)
+        bundle["text/html"] = self.explorer.static_html()
+        return bundle
 
 
 def opening_set(sets: dict) -> int:
@@ -173,12 +187,36 @@ class Explorer:
                                                         "■ pause" if change["new"] else "▶ play"), names="value")
         self.show_set(first)
         controls = w.VBox([w.HBox([self.set_select, self.alpha_slider, self.tau_slider]),
-                           w.HBox([self.play_button, self.time_slider, self.play]), self.readout],
+                           w.HBox([self.play_button, self.time_slider, self.play]), self.readout, *a11y.helpers()],
                           layout=w.Layout(margin="0 0 2px 0"))
         # An ipympl canvas draws when the browser shows it (a draw before that breaks its first
         # image); any other canvas shows a static image, drawn now.
-        self.widget = w.VBox([controls, self._view(self.fig)])
+        self.widget = _ExplorerBox([controls, self._view(self.fig)])
+        self.widget.explorer = self
         self.widget.add_class("alohamora-explorer")  # a handle for pages and tests
+
+    # -- static view ------------------------------------------------------------------------
+    @property
+    def alt(self) -> str:
+        """The figure's text alternative at the current set, alpha and time."""
+        return (f"The complementary-filter explorer on set {self.set_select.value} at alpha {self.alpha:.3f} "
+                f"(tau {self.tau:.3g} s): left, roll, pitch and yaw of gyro integration, accelerometer tilt, "
+                "the complementary filter and Vicon against time, and each estimate's tilt error; right, the "
+                "mean tilt error against alpha for every set, and the rig as four boxes (gyro, accelerometer, "
+                f"complementary, Vicon) at t = {self.time_slider.value:.2f} s.")
+
+    def static_html(self) -> str:
+        """The explorer without a kernel: its readout and its figure as an image with :attr:`alt`."""
+        from .notebook import figure_html
+
+        kept = self._background, self._with_alpha
+        try:  # a draw for the image: the blitting backgrounds of the live canvas stay as they were
+            image = figure_html(self.fig, self.alt, tight=False)
+        finally:
+            self._background, self._with_alpha = kept
+        readout = self.readout.value.replace("white-space:nowrap", "white-space:normal")  # the page's width
+        return (f'<div class="alohamora-explorer-static"><p>{readout}</p>{image}'
+                "<p>Open the notebook in JupyterLab to move alpha and time.</p></div>")
 
     # -- figure ----------------------------------------------------------------------------
     def _build_figure(self):
@@ -194,8 +232,7 @@ class Explorer:
         self.lines = {}
         for i, (ax, angle) in enumerate(zip(self.axes, ANGLES)):
             for name in PANELS:
-                self.lines[name, i] = ax.plot([], [], color=COLORS[name], label=LABELS[name],
-                                              lw=1.8 if name == "vicon" else 0.9,
+                self.lines[name, i] = ax.plot([], [], **style(name), lw=1.8 if name == "vicon" else 0.9,
                                               alpha=0.55 if name == "vicon" else 0.9)[0]
             ax.set_ylabel(f"{angle} (°)", fontsize=small, labelpad=1)
             ax.tick_params(labelsize=small, labelbottom=False, pad=1)
@@ -203,7 +240,7 @@ class Explorer:
         self.default_line, = tilt_ax.plot([], [], color="0.35", lw=0.9, ls=(0, (2, 1.5)),
                                           label=f"complementary at alpha = {COURSE_ALPHA}")
         for name in ESTIMATES:
-            self.lines[name, "tilt"] = tilt_ax.plot([], [], color=COLORS[name],
+            self.lines[name, "tilt"] = tilt_ax.plot([], [], **style(name, markers=False),  # noisy: line styles only
                                                     lw=1.3 if name == "complementary" else 0.7,
                                                     alpha=1.0 if name == "complementary" else 0.55)[0]
         tilt_ax.set_ylabel("tilt error (°)", fontsize=small, labelpad=1)
@@ -235,8 +272,7 @@ class Explorer:
         for ax, name in zip(box_axes, PANELS):
             title = "Vicon (truth)" if name == "vicon" else LABELS[name]
             self.boxes[name] = draw_box(ax, Rotation.identity(), "")
-            ax.text2D(0.5, 0.97, title, transform=ax.transAxes, ha="center", va="top", fontsize=8.5,
-                      color=COLORS[name])
+            ax.text2D(0.5, 0.97, title, transform=ax.transAxes, ha="center", va="top", fontsize=8.5, color="0.1")
             ax.set(xlim=(-0.85, 0.85), ylim=(-0.85, 0.85), zlim=(-0.85, 0.85))
             if name != "vicon":
                 self.ghosts[name] = Line3DCollection(_ghost_segments(Rotation.identity()), colors="k",
@@ -418,14 +454,13 @@ class Explorer:
         top = self.curve_ax.get_ylim()[1]  # off the scale (alpha near 1): a triangle on the panel's top edge
         self.curve_dot.set_data([tau], [min(mean["complementary"], top)])
         self.curve_dot.set_marker("o" if mean["complementary"] <= top else "^")
-        c = {k: to_hex(v) for k, v in COLORS.items()}
         gaps = prep.repairs["in_gap"]
+        # plain text in the page's own colour (a screen reader reads it; no colour carries meaning)
         self.readout.value = (
-            f"<span style='font-size:12px; white-space:nowrap'><b>alpha = {alpha:.3f}</b>, tau = {tau:.3g} s"
-            f" &nbsp;·&nbsp; mean tilt error: <b style='color:{c['complementary']}'>complementary "
-            f"{mean['complementary']:.2f}°</b> ({np.nanmean(cache.default_tilt):.2f}° at {COURSE_ALPHA}), "
-            f"<span style='color:{c['gyro']}'>gyro {mean['gyro']:.1f}°</span>, "
-            f"<span style='color:{c['accel']}'>accel {mean['accel']:.2f}°</span>"
+            f"<span role='status' aria-live='polite' style='font-size:12px; white-space:nowrap'>"
+            f"<b>alpha = {alpha:.3f}</b>, tau = {tau:.3g} s &nbsp;·&nbsp; mean tilt error: "
+            f"<b>complementary {mean['complementary']:.2f}°</b> ({np.nanmean(cache.default_tilt):.2f}° at "
+            f"{COURSE_ALPHA}), gyro {mean['gyro']:.1f}°, accel {mean['accel']:.2f}°"
             + (f" &nbsp;·&nbsp; {gaps} samples in Vicon gaps unscored" if gaps else "") + "</span>")
         self.mean_tilt = mean["complementary"]
         self.set_time(self.time_slider.value, redraw=False)

@@ -165,6 +165,18 @@ class Lab:
                 f"{self.base}/api/kernels/{kernel['id']}?token={TOKEN}", method="DELETE"), timeout=10)
 
 
+@contextlib.contextmanager
+def browser():
+    """Headless Chromium alone (for static pages: the site, a feedback page); yields the browser."""
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()
+
+
 def _wait_for_port(port: int, proc: subprocess.Popen, seconds: float = 90) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
@@ -311,3 +323,32 @@ def explorer_latency(page, steps: int = 10) -> list[float]:
     handle = slider_handle(page, "alpha")
     keys = ["ArrowRight", "ArrowLeft"] * (steps // 2) + ["ArrowRight"] * (steps % 2)
     return [press_and_time(page, handle, key) for key in keys]
+
+
+FOCUSED_JS = """() => {
+  const e = document.activeElement;
+  const box = e.closest('.widget-slider, .widget-dropdown, .widget-toggle-button, .jupyter-widgets');
+  const label = box && box.querySelector('.widget-label');
+  const style = getComputedStyle(e);
+  return {tag: e.tagName.toLowerCase(), role: e.getAttribute('role'), explorer: !!e.closest('.alohamora-explorer'),
+          name: (e.getAttribute('aria-label') || (e.tagName === 'BUTTON' ? e.textContent : '') ||
+                 (label ? label.textContent : '')).trim(),
+          value: e.getAttribute('aria-valuetext') || e.value || '',
+          outline: style.outlineStyle, outlineWidth: parseFloat(style.outlineWidth)};
+}"""
+
+
+def focused(page) -> dict:
+    """The focused element: tag, role, accessible name, value text, whether inside the explorer, its outline."""
+    return page.evaluate(FOCUSED_JS)
+
+
+def tab_through(page, first: str, presses: int) -> list[dict]:
+    """Focus ``first`` (a selector), then press Tab ``presses`` times: :func:`focused` at each stop."""
+    page.locator(first).first.focus()
+    stops = [focused(page)]
+    for _ in range(presses):
+        page.keyboard.press("Tab")
+        page.wait_for_timeout(100)
+        stops.append(focused(page))
+    return stops
