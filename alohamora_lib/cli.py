@@ -77,11 +77,12 @@ def _report(args) -> None:
 
 
 def _site(args) -> None:
-    from .files import check_output_folder
+    from .data import resolve_root
+    from .files import check_output_folder, check_output_place
     from .site import build_site
 
     check_output_folder(Path(args.out))
-    outside_data(Path(args.out), args.data)
+    check_output_place(Path(args.out), roots=[resolve_root(args.data, report=False).path])
     out = build_site(args.out, args.data, jobs=args.jobs)
     say(f"wrote {out}: the lessons as a static site; open {out / 'index.html'} or publish the folder")
 
