@@ -601,8 +601,7 @@ def _read_npz(path: Path, units: dict, repairs: dict):
         a = arrays.get(key)
         if a is not None and (a.dtype.kind not in "fiu" or a.shape != shape):
             raise AlohamoraDataError(f"{path}: {key!r} must be numbers of shape {shape}, got {a.dtype} {a.shape}")
-    for kind, key, shape in (("time", "t", (n,)), ("gyro", "gyro", (n, 3)), ("accel", "accel", (n, 3)),
-                             ("truth", "truth", (n, 4))):
+    for kind, key in (("time", "t"), ("gyro", "gyro"), ("accel", "accel"), ("truth", "truth")):
         if key not in arrays:
             continue
         a = arrays[key]

@@ -28,6 +28,7 @@ from scipy.spatial.transform import Rotation
 
 from .constants import ADC_FULL_SCALE, COURSE_DT, GRAVITY
 from .convert import GYRO_RAD_PER_COUNT
+from .data import Prepared
 from .errors import AlohamoraDataError
 from .files import claimed_folder, write_atomic
 from .repair import GYRO_SCALE
@@ -247,7 +248,7 @@ def _flip_angle(t, centres, widths):
 def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEFAULT_SEED, sensor: dict | None = None,
                  gyro_range: float = np.radians(2000.0), accel_range: float = 16 * GRAVITY, flips: int = 3,
                  bursts: int = 8, burst_peak: float = 10 * GRAVITY, shake: float = 0.15 * GRAVITY,
-                 jitter: float = 0.01, pauses: int = 0, pause: float = 4.0, stops: bool = False) -> "Prepared":
+                 jitter: float = 0.01, pauses: int = 0, pause: float = 4.0, stops: bool = False) -> Prepared:
     """A recording of any MEMS IMU at any rate: the same motion for the same ``seed``, whatever ``rate``.
 
     The motion: a rest of 3 s, then tumbling (roll ±40°, pitch ±30°, yaw ±120°, 0.1-1.5 Hz),
@@ -270,7 +271,6 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
         ``t`` (N,) s, ``gyro`` (N, 3) rad/s, ``accel`` (N, 3) m/s², ``truth`` the true
         attitude; ``number`` None, ``source`` naming the simulation.
     """
-    from .data import Prepared  # noqa: PLC0415  (data -> synthetic would be a cycle for the writer)
 
     if not (np.isfinite(rate) and rate > 0 and duration > 0):
         raise AlohamoraDataError(f"rate (Hz) and duration (s) must be positive, got {rate}, {duration}")

@@ -101,7 +101,7 @@ def main():
             methods = peers.available()
             print(f"\nPeers beside ours, {'repaired' if repaired else 'raw'} inputs")
             peers.print_tables(sets, peers.run_all(sets, methods))
-            for name, (held, chosen, key) in peers.tune(sets, methods).items():
+            for name, (held, _chosen, key) in peers.tune(sets, methods).items():
                 print(f"  {name} tuned leave-one-set-out ({key}): held-out mean tilt {np.mean(held):.2f} deg")
 
 

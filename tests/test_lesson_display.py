@@ -19,8 +19,8 @@ def test_show_warnings_prints_one_line_per_warning_with_its_count(capsys):
     with show_warnings(DataRepairWarning) as caught:
         for _ in range(2):
             warnings.warn("/some/folder/Train/Vicon/viconRot6.mat: dropped 129 of 3210\nVicon frames",
-                          DataRepairWarning)
-        warnings.warn("set 2: 5 glitches", DataRepairWarning)
+                          DataRepairWarning, stacklevel=1)
+        warnings.warn("set 2: 5 glitches", DataRepairWarning, stacklevel=1)
     out = capsys.readouterr()
     assert out.out.splitlines() == ["warning: viconRot6.mat: dropped 129 of 3210 Vicon frames (2 times)",
                                     "warning: set 2: 5 glitches"]
@@ -31,7 +31,7 @@ def test_show_warnings_lets_other_categories_through():
     with warnings.catch_warnings(record=True) as outer:
         warnings.simplefilter("always")
         with show_warnings(DataRepairWarning):
-            warnings.warn("not a repair", UserWarning)
+            warnings.warn("not a repair", UserWarning, stacklevel=1)
     assert [str(w.message) for w in outer] == ["not a repair"]
 
 

@@ -84,3 +84,22 @@ def test_importing_the_library_and_estimating_needs_no_display_packages():
 def test_every_estimator_has_a_colour_and_a_label_and_the_colours_differ():
     assert set(ESTIMATORS) <= set(COLORS) and set(ESTIMATORS) <= set(LABELS)
     assert len(set(COLORS.values())) == len(COLORS)
+
+
+def test_ruff_finds_nothing():
+    """The linter's rules (pyproject.toml, [tool.ruff]) over the library, the tests, the benchmarks and the tools."""
+    proc = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", "."], cwd=PACKAGE.parent,
+                          capture_output=True,
+                          text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-1000:]
+
+
+def test_no_module_imports_another_ones_private_names():
+    """What one module uses of another is public (no leading underscore); aliases of public names are fine."""
+    private = []
+    for path in PACKAGE.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("alohamora_lib")):
+                private += [f"{path.relative_to(PACKAGE)}: {alias.name}" for alias in node.names
+                            if alias.name.startswith("_") and not alias.name.startswith("__")]
+    assert not private, private

@@ -13,8 +13,9 @@ from scipy.spatial.transform import Rotation
 
 #: Half-lengths of the box along body x, y, z.
 HALF_SIZE = np.array([1.0, 0.55, 0.2])
-#: Faces as corner indices into the 8 corners (sign patterns), with their colours.
-_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+#: The box's 8 corners as sign patterns (multiply by :data:`HALF_SIZE`).
+CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+#: Faces as corner indices into :data:`CORNERS`, with their colours.
 _FACES = {  # name: (corner indices in order around the face, colour)
     "+x (nose)": ([4, 5, 7, 6], "#d62728"),
     "-x": ([0, 2, 3, 1], "#f4b6b6"),
@@ -30,7 +31,7 @@ AXIS_COLORS = ("#b22222", "#1e7b1e", "#1f5fa0")
 
 def box_faces(rot: Rotation) -> np.ndarray:
     """``(6, 4, 3)`` world coordinates of the box's faces for one body-to-world attitude."""
-    corners = rot.apply(_CORNERS * HALF_SIZE)
+    corners = rot.apply(CORNERS * HALF_SIZE)
     return np.stack([corners[idx] for idx, _ in _FACES.values()])
 
 

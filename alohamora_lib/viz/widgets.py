@@ -42,7 +42,7 @@ from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
 from . import a11y
 from .plotting import ANGLES, COLORS, LABELS, break_at_wraps, style
-from .rotplot import HALF_SIZE, _CORNERS, draw_box, update_box
+from .rotplot import HALF_SIZE, CORNERS, draw_box, update_box
 
 #: The course's sample period (s), at which the handout's alpha is meant.
 DT = COURSE_DT
@@ -58,7 +58,7 @@ PLAY_INTERVAL = 100
 PANELS = ("gyro", "accel", "complementary", "vicon")
 ESTIMATES = ("gyro", "accel", "complementary")
 #: The 12 edges of the box as pairs of corner indices (corners differ in one sign).
-_EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(_CORNERS[i] != _CORNERS[j]) == 1]
+_EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(CORNERS[i] != CORNERS[j]) == 1]
 
 assert COURSE_ALPHA in ALPHA_GRID
 
@@ -117,7 +117,7 @@ def opening_set(sets: dict) -> int:
 
 def _ghost_segments(rot: Rotation) -> np.ndarray:
     """``(12, 2, 3)`` world coordinates of the box's edges at attitude ``rot``."""
-    corners = rot.apply(_CORNERS * HALF_SIZE)
+    corners = rot.apply(CORNERS * HALF_SIZE)
     return corners[np.array(_EDGES)]
 
 

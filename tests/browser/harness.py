@@ -66,7 +66,7 @@ class Lab:
         self.extra_env, self.voila = dict(env or {}), voila
         self.pages = 0
 
-    def __enter__(self) -> "Lab":
+    def __enter__(self) -> Lab:
         from playwright.sync_api import sync_playwright
         self._tmp = tempfile.TemporaryDirectory(prefix="alohamora-browser-")
         tmp = Path(self._tmp.name)

@@ -85,7 +85,7 @@ class Hub:
     def __init__(self, data: Path):
         self.data, self.timings = data, []
 
-    def __enter__(self) -> "Hub":
+    def __enter__(self) -> Hub:
         from playwright.sync_api import sync_playwright
 
         self._tmp = tempfile.TemporaryDirectory(prefix="alohamora-hub-")
