@@ -1,6 +1,6 @@
 """The rig drawn as a box with coloured faces, for any attitude (our take on the course's ``rotplot``).
 
-The box is long along body x (the "nose", red face), medium along y (green faces) and
+The box is long along body x (the "nose", red face), medium along y (green left side) and
 flat along z (blue top). It is drawn in world coordinates, z up, so a level rig at yaw 0
 shows its red nose pointing along world x.
 """
@@ -15,14 +15,16 @@ from scipy.spatial.transform import Rotation
 HALF_SIZE = np.array([1.0, 0.55, 0.2])
 #: The box's 8 corners as sign patterns (multiply by :data:`HALF_SIZE`).
 CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
-#: Faces as corner indices into :data:`CORNERS`, with their colours.
+#: Faces as corner indices into :data:`CORNERS`, with their colours: the nose (+x) red, the left side (+y)
+#: green, the top (+z) blue; the opposite sides grey, so that a box showing its underside never looks
+#: like one the right way up.
 _FACES = {  # name: (corner indices in order around the face, colour)
     "+x (nose)": ([4, 5, 7, 6], "#d62728"),
-    "-x": ([0, 2, 3, 1], "#f4b6b6"),
+    "-x": ([0, 2, 3, 1], "#d9d9d9"),
     "+y": ([2, 6, 7, 3], "#2ca02c"),
-    "-y": ([0, 1, 5, 4], "#b7e3b7"),
+    "-y": ([0, 1, 5, 4], "#cccccc"),
     "+z (top)": ([1, 3, 7, 5], "#1f77b4"),
-    "-z": ([0, 4, 6, 2], "#aec7e8"),
+    "-z": ([0, 4, 6, 2], "#bfbfbf"),
 }
 FACE_COLORS = [c for _, c in _FACES.values()]
 #: The world's x, y, z axes and their letters: the faces' hues, dark enough for text on white (>= 4.5:1).

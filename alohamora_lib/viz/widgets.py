@@ -272,7 +272,9 @@ class Explorer:
         for ax, name in zip(box_axes, PANELS):
             title = "Vicon (truth)" if name == "vicon" else LABELS[name]
             self.boxes[name] = draw_box(ax, Rotation.identity(), "")
-            ax.text2D(0.5, 0.97, title, transform=ax.transAxes, ha="center", va="top", fontsize=8.5, color="0.1")
+            # on a white ground, drawn last: the world's z axis runs up behind the title
+            ax.text2D(0.5, 0.97, title, transform=ax.transAxes, ha="center", va="top", fontsize=8.5, color="0.1",
+                      bbox={"facecolor": "white", "edgecolor": "none", "pad": 1.5}, zorder=20)
             ax.set(xlim=(-0.85, 0.85), ylim=(-0.85, 0.85), zlim=(-0.85, 0.85))
             if name != "vicon":
                 self.ghosts[name] = Line3DCollection(_ghost_segments(Rotation.identity()), colors="k",
