@@ -106,7 +106,7 @@ def plot_tilt_error(t, errors: dict, title: str = "", ax=None):
     ax.set_xlabel("time (s)")
     ax.set_ylabel("tilt error (deg)")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize=8)  # beside, never over data
     if title:
         ax.set_title(title)
     means = "; ".join(f"{LABELS.get(n, n)} {np.nanmean(e):.2f}°" for n, e in errors.items())
