@@ -45,11 +45,20 @@ def test_every_lesson_has_exercises_with_solutions():
             "### END SOLUTION"), path.name
 
 
+def _browser_runs_the_lessons() -> bool:
+    from harness import missing
+
+    return missing() is None or bool(os.environ.get("ALOHAMORA_REQUIRE_BROWSER"))
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(course_data_root() is None and not os.environ.get("ALOHAMORA_REQUIRE_COURSE_DATA"),
                     reason="course data not found: set ALOHAMORA_DATA or put it in data/course/")
+@pytest.mark.skipif(_browser_runs_the_lessons(), reason="each lesson runs once on the course data: in JupyterLab, "
+                    "in the browser tests (tests/browser/test_jupyterlab.py)")
 def test_every_notebook_runs_under_nbval_on_the_course_data(tmp_path):
-    """On the default data each notebook is a test of its own (conftest.py at the top); here the course data."""
+    """On the default data each notebook is a test of its own (conftest.py at the top); here the course data,
+    where no browser runs them (with Chromium, tests/browser/test_jupyterlab.py runs every lesson on it)."""
     root = course_data_root()
     assert root is not None, "ALOHAMORA_REQUIRE_COURSE_DATA is set but the course data was not found"
     env = dict(os.environ, ALOHAMORA_DATA=str(root), MPLBACKEND="Agg")

@@ -13,7 +13,7 @@ import pytest
 from audit import audit, report
 from harness import (CANVAS, EXPLORER, Lab, explorer_latency, focused, move_alpha, open_notebook, readout, run_all,
                      scroll_to, slider, slider_handle, tab_through, wait_for_explorer)
-from paths import DEFAULT_DATA, REPO
+from paths import DEFAULT_DATA, REPO, course_data_root
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("jupyterlab")]  # one server for the module
 
@@ -26,7 +26,9 @@ WARNING = re.compile(r"\bDataRepairWarning: |\bUserWarning: no ffmpeg found: wri
 
 @pytest.fixture(scope="module")
 def lab():
-    with Lab(env={"ALOHAMORA_DATA": str(DEFAULT_DATA)}) as server:
+    # the course data where it is found (each lesson runs once on it, here rather than under nbval as well;
+    # tests/test_notebooks.py), else the default data (which nbval runs in the quick tier anyway)
+    with Lab(env={"ALOHAMORA_DATA": str(course_data_root() or DEFAULT_DATA)}) as server:
         yield server
 
 
