@@ -917,24 +917,24 @@ def _npy(a) -> bytes:
     return buf.getvalue()
 
 
+def two_experiments(tmp):
+    """A phyphox zip holding the same export twice, as experiments 'walk' and 'table'."""
+    import zipfile
+    with zipfile.ZipFile(phone_recording(tmp)) as z:
+        members = {n: z.read(n) for n in z.namelist()}
+    return zip_with(tmp / "two.zip", {f"{e}/{n}": raw for e in ("walk", "table") for n, raw in members.items()})
+
+
 @case("archives", "phyphox zip holding two experiments", "error")
 def _(tmp):
-    import zipfile
-    one = phone_recording(tmp)
-    with zipfile.ZipFile(one) as z:
-        members = {n: z.read(n) for n in z.namelist()}
-    two = zip_with(tmp / "two.zip", {f"{e}/{n}": raw for e in ("walk", "table") for n, raw in members.items()})
+    two = two_experiments(tmp)
     from alohamora_lib.recording import load_recording
     return lambda: load_recording(two)
 
 
 @case("archives", "phyphox zip holding two experiments, one chosen (experiment='walk')", "ok")
 def _(tmp):
-    import zipfile
-    one = phone_recording(tmp)
-    with zipfile.ZipFile(one) as z:
-        members = {n: z.read(n) for n in z.namelist()}
-    two = zip_with(tmp / "two.zip", {f"{e}/{n}": raw for e in ("walk", "table") for n, raw in members.items()})
+    two = two_experiments(tmp)
     from alohamora_lib.recording import load_recording
     return lambda: load_recording(two, experiment="walk")
 
