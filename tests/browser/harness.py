@@ -25,6 +25,16 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-
 TOKEN = "alohamora-test"
 
 
+def stop(proc: subprocess.Popen, grace: float) -> None:
+    """End a server: ask it to stop, and kill it if it is still there after ``grace`` s."""
+    proc.terminate()
+    try:
+        proc.wait(grace)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait(5)
+
+
 def missing() -> str | None:
     """Why the browser tests cannot run here, or None."""
     try:
@@ -122,12 +132,7 @@ class Lab:
         self.server = subprocess.Popen(cmd, env=env, cwd=self.work, stdout=self.log, stderr=subprocess.STDOUT)
 
     def _stop_server(self):
-        self.server.terminate()
-        try:
-            self.server.wait(15)
-        except subprocess.TimeoutExpired:
-            self.server.kill()
-            self.server.wait(5)
+        stop(self.server, grace=15)
         self.log.close()
 
     def __exit__(self, *exc):

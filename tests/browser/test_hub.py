@@ -38,7 +38,7 @@ from pathlib import Path
 
 import pytest
 
-from harness import CHROMIUM, FLAGS, free_port
+from harness import CHROMIUM, FLAGS, free_port, stop
 from paths import DEFAULT_DATA, REPO, course_data_root
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("hub")]
@@ -167,12 +167,7 @@ class Hub:
         return page
 
     def _stop(self) -> None:
-        self.proc.terminate()  # the hub stops the users' servers and its proxy on its way out
-        try:
-            self.proc.wait(30)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait(5)
+        stop(self.proc, grace=30)  # the hub stops the users' servers and its proxy on its way out
         self.log.close()
 
     def __exit__(self, *exc):
