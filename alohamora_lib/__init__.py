@@ -9,7 +9,7 @@ imported where it is drawn.
 """
 from . import metrics
 from .constants import COURSE_RATE, GRAVITY
-from .data import Dataset, Prepared, find_datasets, load_dataset, resolve_root
+from .data import Dataset, find_datasets, load_dataset, resolve_root
 from .diagnostics import dropout_mask, gyro_dropouts, vicon_body_rate
 from .errors import AlohamoraDataError, DataRepairWarning
 from .estimators import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, COURSE_TAU, DEFAULT_BETA, DEFAULT_BIAS, DEFAULT_GATE, DEFAULT_KI, DEFAULT_KP,
@@ -19,6 +19,7 @@ from .estimators import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, COURSE
                          mahony, online_gyro_bias, rest_mask, tilt_from_gravity, time_constant)
 from .pipeline import euler_degrees, initial_attitude, run_estimators, score
 from .preparation import prepare
+from .prepared import Prepared
 from .recording import load_recording, write_recording
 from .repair import REPAIRED_ALPHA, REPAIRED_TAU
 from .rotations import align_vectors_minimal, euler_zyx, from_euler_zyx, up_in_body

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .convert import GYRO_ROWS
-from .data import Prepared
+from .prepared import Prepared
 from .rotations import body_rates
 
 #: Raw count at which the ArduIMU's three gyro channels freeze during a dropout.

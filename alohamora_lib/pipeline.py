@@ -6,7 +6,7 @@ from scipy.spatial.transform import Rotation
 
 from . import metrics
 from .errors import AlohamoraDataError
-from .data import Prepared
+from .prepared import Prepared
 from .estimators import (COURSE_TAU, DEFAULT_BIAS, DEFAULT_GATE, DEFAULT_TAU, ESTIMATORS, METHODS, estimator,
                          tilt_from_gravity, time_constant)
 from .rotations import euler_zyx

@@ -1,4 +1,4 @@
-"""From a raw course set to a :class:`~alohamora_lib.data.Prepared` one, in named steps.
+"""From a raw course set to a :class:`~alohamora_lib.prepared.Prepared` one, in named steps.
 
 :func:`prepare` reads as the sequence it runs: convert the counts, find the data's
 faults, repair what was asked, align the truth onto the IMU clock.
@@ -13,7 +13,8 @@ from . import plausibility
 from .align import clean_vicon, gap_mask, overlap_mask, slerp_vicon
 from .constants import ADC_FULL_SCALE
 from .convert import DEFAULT_BIAS_SAMPLES, accel_to_mps2, gyro_to_rads
-from .data import Dataset, Prepared
+from .data import Dataset
+from .prepared import Prepared
 from .diagnostics import Dropout, gyro_dropouts
 from .errors import AlohamoraDataError, DataRepairWarning
 from .repair import GYRO_SCALE, MAX_OFFSET, OFFSET_STEP, rate_magnitude_lag, repairs_asked, vicon_glitches
@@ -133,13 +134,14 @@ def prepare(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES, repair=N
         repairs["gyro_dropout"] = int(faulty.sum())
     source = str(dataset.paths.get("imu", ""))
     if not dataset.has_vicon:
-        return Prepared(dataset.number, ts - ts[0], ts, gyro, accel, None, np.zeros(ts.size, bool),
-                        np.arange(ts.size), repairs, valid, source=source)
+        return Prepared(number=dataset.number, t=ts - ts[0], timestamps=ts, gyro=gyro, accel=accel,
+                        repairs=repairs, gyro_valid=valid, source=source)
     keep, truth, in_gap, offset = align_truth(dataset, gyro, faulty, asked, repairs)
     tk = ts[keep]
     if "glitches" in asked:
         in_gap = in_gap | mark_glitches(str(dataset.paths.get("vicon", "Vicon")), gyro[keep], truth, tk,
                                         valid[keep], in_gap, repairs)
     repairs["in_gap"] = int(in_gap.sum())
-    return Prepared(dataset.number, tk - tk[0], tk, gyro[keep], accel[keep], truth, in_gap,
-                    np.flatnonzero(keep), repairs, valid[keep], offset, source=source)
+    return Prepared(number=dataset.number, t=tk - tk[0], timestamps=tk, gyro=gyro[keep], accel=accel[keep],
+                    truth=truth, in_gap=in_gap, imu_index=np.flatnonzero(keep), repairs=repairs,
+                    gyro_valid=valid[keep], clock_offset=offset, source=source)

@@ -1,6 +1,6 @@
 """Any recording, not only the course's: our CSV, NPZ, and a phone's phyphox or Sensor Logger export.
 
-:func:`load_recording` returns a :class:`~alohamora_lib.data.Prepared` in the library's
+:func:`load_recording` returns a :class:`~alohamora_lib.prepared.Prepared` in the library's
 units (s, rad/s, m/s²; the accelerometer reads +g along the body's up at rest), ready for
 every estimator. :func:`write_recording` writes the same three formats, for tests, the
 lessons and a student's own conversions.
@@ -915,6 +915,5 @@ def resample(prep: Prepared, rate: float) -> Prepared:
     gyro = np.column_stack([np.interp(t, prep.t, prep.gyro[:, k]) for k in range(3)])
     accel = np.column_stack([np.interp(t, prep.t, prep.accel[:, k]) for k in range(3)])
     truth = Slerp(prep.t, prep.truth)(t) if prep.truth is not None else None
-    n = t.size
-    return Prepared(None, t, t + (prep.timestamps[0] - prep.t[0]), gyro, accel, truth, np.zeros(n, bool),
-                    np.arange(n), repairs=dict(prep.repairs), source=f"{prep.source} resampled to {rate:g} Hz")
+    return Prepared(number=None, t=t, timestamps=t + (prep.timestamps[0] - prep.t[0]), gyro=gyro, accel=accel,
+                    truth=truth, repairs=dict(prep.repairs), source=f"{prep.source} resampled to {rate:g} Hz")

@@ -28,7 +28,7 @@ from scipy.spatial.transform import Rotation
 
 from .constants import ADC_FULL_SCALE, COURSE_DT, GRAVITY
 from .convert import GYRO_RAD_PER_COUNT
-from .data import Prepared
+from .prepared import Prepared
 from .errors import AlohamoraDataError
 from .files import claimed_folder, write_atomic
 from .repair import GYRO_SCALE
@@ -329,5 +329,5 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     accel = truth.inv().apply(lin + [0.0, 0.0, GRAVITY])
     accel += noise.normal(0, sensor["accel_noise"] * np.sqrt(rate), accel.shape)
     accel = np.clip(accel, -accel_range, accel_range)
-    return Prepared(None, t, t, gyro, accel, truth, np.zeros(n, bool), np.arange(n),
+    return Prepared(number=None, t=t, timestamps=t, gyro=gyro, accel=accel, truth=truth,
                     source=f"simulated IMU, {rate:g} Hz, seed {seed}")

@@ -12,7 +12,7 @@ and ``vqf`` (VQF, offline and online). A scratch environment for them::
 
     python3 -m venv /tmp/peervenv && /tmp/peervenv/bin/pip install ahrs imufusion vqf -e .
 
-Every method gets the same :class:`~alohamora_lib.data.Prepared` arrays (gyro in rad/s
+Every method gets the same :class:`~alohamora_lib.prepared.Prepared` arrays (gyro in rad/s
 and accelerometer in m/s², body frame, accelerometer pointing **up** at rest), the same
 start (Vicon's first attitude) where the peer accepts one, and one parameter set for all
 sets: the peers' own defaults. Outputs are converted to our convention (body-to-world

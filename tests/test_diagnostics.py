@@ -5,15 +5,15 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from alohamora_lib import data, diagnostics, prepare, synthetic
-from alohamora_lib.data import Prepared
+from alohamora_lib.prepared import Prepared
 
 
 def test_vicon_body_rate_recovers_a_constant_rate():
     t = np.arange(0, 2, 0.01)
     w = np.array([0.3, -0.5, 1.2])
     truth = Rotation.from_euler("x", 20, degrees=True) * Rotation.from_rotvec(np.outer(t, w))
-    prep = Prepared(1, t, t + 100, np.zeros((t.size, 3)), np.zeros((t.size, 3)), truth,
-                    np.zeros(t.size, bool), np.arange(t.size))
+    prep = Prepared(number=1, t=t, timestamps=t + 100, gyro=np.zeros((t.size, 3)), accel=np.zeros((t.size, 3)),
+                    truth=truth)
     assert np.allclose(diagnostics.vicon_body_rate(prep), w)
 
 

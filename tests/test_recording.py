@@ -283,8 +283,8 @@ def test_phyphox_zip_with_a_folder_inside(tmp_path, session):
 
 
 def test_resample_keeps_the_motion(session):
-    prep = Prepared(None, session["t"] - session["t"][0], session["t"], session["gyro"], session["accel"],
-                    session["truth"], np.zeros(600, bool), np.arange(600))
+    prep = Prepared(number=None, t=session["t"] - session["t"][0], timestamps=session["t"], gyro=session["gyro"],
+                    accel=session["accel"], truth=session["truth"])
     slow = resample(prep, 50.0)
     assert np.allclose(np.diff(slow.t), 0.02) and slow.timestamps[0] == session["t"][0]
     assert np.allclose(slow.gyro, np.column_stack([np.interp(slow.t, prep.t, prep.gyro[:, k]) for k in range(3)]))

@@ -35,7 +35,8 @@ from scipy.spatial.transform import Rotation
 
 from .. import metrics
 from ..constants import COURSE_DT
-from ..data import Prepared, find_datasets, load_dataset
+from ..data import find_datasets, load_dataset
+from ..prepared import Prepared
 from ..errors import DataRepairWarning
 from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
