@@ -17,7 +17,23 @@ IMPLAUSIBLE_RATE = 40.0
 #: gyro's range (deg/s read as rad/s stays under 4000), and 1000 g.
 MAX_SENSOR_RATE, MAX_SENSOR_ACCEL = 1e4, 1e4
 
-# -- plausibility (see :mod:`alohamora_lib.plausibility`): what no working rig produces ----------
+# -- input limits (checked by :mod:`alohamora_lib.validate`, nowhere else) ------------------------
+#: A recording's median accelerometer magnitude, as a multiple of :data:`GRAVITY`, lies in this band;
+#: outside it the stated unit is wrong (a recording is refused, an estimator's input warns of g).
+GRAVITY_BAND = (0.5, 2.0)
+#: At rest the accelerometer's mean direction within this cosine of an axis's minus side reads -g there.
+MINUS_G_COSINE = 0.8
+#: The start over which the accelerometer's sign at rest is checked, s.
+REST_START = 1.0
+#: A step between IMU timestamps longer than this (s) is reported as a jump.
+MAX_IMU_STEP = 0.1
+#: A repair may drop at most this fraction of a file's samples (and must leave two); more is refused.
+MAX_DROPPED_FRACTION = 0.5
+#: Repeated timestamps on more than this fraction of the samples: the clock is coarser than the sampling.
+COARSE_CLOCK_FRACTION = 0.05
+#: Estimators' time with at least this many samples is a recording: a median step past
+#: ``SAMPLE_PERIOD_RANGE`` warns of ms or µs.
+MIN_RECORDING_SAMPLES = 10
 #: At rest the accelerometer reads gravity: its mean magnitude over the rest period must lie
 #: within this fraction of :data:`GRAVITY` (the course sets read 0.986-1.0 g; the default data 1.0 g).
 REST_GRAVITY_TOLERANCE = 0.25

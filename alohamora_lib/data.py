@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import scipy.io
 
-from . import plausibility
-from .errors import AlohamoraDataError, DataRepairWarning, DataRootWarning, printable
+from . import validate
+from .errors import AlohamoraDataError, DataRootWarning, printable
 from .files import input_problem, link_problem as _link_problem, open_input
 
 ENV_VAR = "ALOHAMORA_DATA"
@@ -350,38 +350,6 @@ def _variables(path: Path) -> list:
         return []
 
 
-#: A step between IMU timestamps longer than this (s) is reported as a jump.
-MAX_IMU_STEP = 0.1
-
-
-def _timestamps(path: Path, ts: np.ndarray, n: int) -> np.ndarray:
-    """``ts`` as ``(n,)`` seconds, refusing NaN/Inf, a wrong length and time that runs backwards."""
-    ts = np.asarray(ts, dtype=float).ravel()
-    if ts.size != n:
-        raise AlohamoraDataError(f"{path}: 'ts' has {ts.size} timestamps for {n} samples; they must match")
-    if n < 2:
-        raise AlohamoraDataError(f"{path}: needs at least 2 samples, has {n}")
-    if not np.all(np.isfinite(ts)):
-        raise AlohamoraDataError(f"{path}: 'ts' holds {np.sum(~np.isfinite(ts))} NaN/Inf timestamps")
-    back = np.flatnonzero(np.diff(ts) < 0)
-    if back.size:
-        raise AlohamoraDataError(
-            f"{path}: time runs backwards at {back.size} step(s), first from sample {back[0]} to {back[0] + 1} "
-            f"({ts[back[0]]:.3f} -> {ts[back[0] + 1]:.3f} s); the samples' order cannot be trusted")
-    return ts
-
-
-def _keep_samples(path: Path, what: str, keep: np.ndarray, repairs: dict, key: str, why: str) -> np.ndarray:
-    """Record and announce the samples a repair drops; refuse when almost nothing would be left."""
-    dropped = int(np.sum(~keep))
-    if dropped:
-        if keep.sum() < 2 or dropped > 0.5 * keep.size:
-            raise AlohamoraDataError(f"{path}: {dropped} of {keep.size} {what} are {why}: too many to repair")
-        warnings.warn(f"{path}: dropped {dropped} of {keep.size} {what} ({why})", DataRepairWarning, stacklevel=3)
-    repairs[key] = repairs.get(key, 0) + dropped
-    return keep
-
-
 @_os_errors_as_ours
 def load_params(root: str | os.PathLike | None = None) -> np.ndarray:
     """``IMUParams`` of a root, ``(2, 3)``: accelerometer scale row and bias row."""
@@ -419,8 +387,7 @@ def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
     root : path, optional
         Data folder; see :func:`resolve_root` for the order in which one is chosen.
 
-    The counts and the sample periods are checked for plausibility
-    (:mod:`alohamora_lib.plausibility`).
+    The timestamps, the counts and the sample periods are checked (:mod:`alohamora_lib.validate`).
     """
     number = set_number(number)
     base = resolve_root(root).path
@@ -433,20 +400,16 @@ def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
     vals = imu["vals"]
     if vals.ndim != 2 or vals.shape[0] != 6:
         raise AlohamoraDataError(f"{imu_path}: 'vals' must be 6xN [ax ay az wz wx wy], got shape {vals.shape}")
-    imu_ts = _timestamps(imu_path, imu["ts"], vals.shape[1])
+    imu_ts = validate.as_timestamps(imu_path, imu["ts"], vals.shape[1])
     repairs: dict = {}
-    keep = _keep_samples(imu_path, "IMU samples", np.all(np.isfinite(vals), axis=0), repairs, "imu_not_finite",
-                         "NaN/Inf counts")
-    keep &= _keep_samples(imu_path, "IMU samples", np.r_[True, np.diff(imu_ts) > 0], repairs, "imu_repeated",
-                          "repeated timestamps")
+    keep = validate.keep_samples(imu_path, "IMU samples", np.all(np.isfinite(vals), axis=0), repairs,
+                                 "imu_not_finite", "NaN/Inf counts")
+    keep &= validate.keep_samples(imu_path, "IMU samples", validate.not_repeated(imu_ts), repairs, "imu_repeated",
+                                  "repeated timestamps")
     vals, imu_ts = vals[:, keep], imu_ts[keep]
-    plausibility.check_counts(imu_path, vals)
-    plausibility.check_sample_period(imu_path, imu_ts, "an IMU")
-    jumps = np.diff(imu_ts) > MAX_IMU_STEP
-    repairs["imu_time_jumps"] = int(jumps.sum())
-    if jumps.any():
-        warnings.warn(f"{imu_path}: the IMU clock jumps by up to {np.diff(imu_ts).max():.2f} s at {jumps.sum()} "
-                      f"place(s): the gyro is integrated across them", DataRepairWarning, stacklevel=2)
+    validate.validate_counts(imu_path, vals)
+    validate.validate_sample_period(imu_path, imu_ts, "an IMU")
+    validate.report_time_jumps(imu_path, imu_ts, repairs)
     params_path = base / "IMUParams.mat"
     ds = Dataset(number, vals, imu_ts, load_params(base), paths={"imu": imu_path, "params": params_path},
                  repairs=repairs)
@@ -456,10 +419,10 @@ def load_dataset(number: int, root: str | os.PathLike | None = None) -> Dataset:
         rots = np.asarray(vic["rots"], dtype=float)
         if rots.ndim != 3 or rots.shape[:2] != (3, 3):
             raise AlohamoraDataError(f"{vicon_path}: 'rots' must be 3x3xM, got shape {rots.shape}")
-        vicon_ts = _timestamps(vicon_path, vic["ts"], rots.shape[2])
-        plausibility.check_sample_period(vicon_path, vicon_ts, "a motion-capture system")
-        keep = _keep_samples(vicon_path, "Vicon frames", np.r_[True, np.diff(vicon_ts) > 0], repairs,
-                             "vicon_repeated", "repeated timestamps")
+        vicon_ts = validate.as_timestamps(vicon_path, vic["ts"], rots.shape[2])
+        validate.validate_sample_period(vicon_path, vicon_ts, "a motion-capture system")
+        keep = validate.keep_samples(vicon_path, "Vicon frames", validate.not_repeated(vicon_ts), repairs,
+                                     "vicon_repeated", "repeated timestamps")
         ds.rots, ds.vicon_ts = rots[:, :, keep], vicon_ts[keep]
         ds.paths["vicon"] = vicon_path
     return ds

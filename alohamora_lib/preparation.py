@@ -9,7 +9,7 @@ import warnings
 
 import numpy as np
 
-from . import plausibility
+from . import validate
 from .align import clean_vicon, gap_mask, overlap_mask, slerp_vicon
 from .constants import ADC_FULL_SCALE
 from .convert import DEFAULT_BIAS_SAMPLES, accel_to_mps2, gyro_to_rads
@@ -32,7 +32,7 @@ def convert_units(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES, sc
         raise AlohamoraDataError(f"{source}: the gyro bias needs {bias_samples} samples at rest at the start, "
                                  f"the file has {n}: record a longer still start, or pass a smaller bias_samples")
     params = dataset.paths.get("params")
-    plausibility.check_rest_gravity(f"{source} (with {params})" if params else source, dataset.vals,
+    validate.validate_rest_gravity(f"{source} (with {params})" if params else source, dataset.vals,
                                     dataset.params, bias_samples)
     saturated = np.any((dataset.vals == 0) | (dataset.vals >= ADC_FULL_SCALE), axis=0)
     if saturated.any():
@@ -64,10 +64,10 @@ def find_clock_offset(ts, gyro, vicon, vts, faulty) -> float:
     return rate_magnitude_lag(tk, gyro[keep], body_rates(tk, slerp_vicon(vicon, vts, tk)), usable)[0]
 
 
-def check_overlap(source, ts, vts, offset=0.0) -> np.ndarray:
-    """``(N_raw,)`` bool: the IMU samples Vicon covers at ``offset``; refused when too few (plausibility)."""
+def covered_samples(source, ts, vts, offset=0.0) -> np.ndarray:
+    """``(N_raw,)`` bool: the IMU samples Vicon covers at ``offset``; refused when too few (:mod:`.validate`)."""
     keep = overlap_mask(ts + offset, vts)
-    plausibility.check_overlap(source, int(keep.sum()), ts.size, (ts[0], ts[-1]), (vts[0], vts[-1]))
+    validate.validate_overlap(source, int(keep.sum()), ts.size, (ts[0], ts[-1]), (vts[0], vts[-1]))
     return keep
 
 
@@ -80,15 +80,15 @@ def align_truth(dataset: Dataset, gyro, faulty, asked, repairs) -> tuple:
     source = str(dataset.paths.get("vicon", "Vicon"))
     vicon, vts, counts = clean_vicon(dataset.rots, dataset.vicon_ts, source)
     repairs.update(counts)
-    keep = check_overlap(source, ts, vts)
+    keep = covered_samples(source, ts, vts)
     tk = ts[keep]
-    plausibility.check_truth_frame(source, tk, gyro[keep], slerp_vicon(vicon, vts, tk),
+    validate.validate_truth_frame(source, tk, gyro[keep], slerp_vicon(vicon, vts, tk),
                                    ~faulty[keep] & ~gap_mask(vts, tk), body_rates)
     offset = 0.0
     if "clock" in asked:
         offset = find_clock_offset(ts, gyro, vicon, vts, faulty)
-        plausibility.check_clock_offset(source, offset, MAX_OFFSET, OFFSET_STEP)
-        keep = check_overlap(source, ts, vts, offset)
+        validate.validate_clock_offset(source, offset, MAX_OFFSET, OFFSET_STEP)
+        keep = covered_samples(source, ts, vts, offset)
     repairs["imu_outside_vicon"] = int(np.sum(~keep))
     tk = ts[keep] + offset
     return keep, slerp_vicon(vicon, vts, tk), gap_mask(vts, tk), offset

@@ -57,7 +57,7 @@ face up) unless the app's "Standardise Units & Frames" was on, which no file rec
 
 Two clocks become one: the accelerometer is linearly interpolated onto the **gyro's**
 timestamps, and gyro samples outside the accelerometer's time span are dropped (counted in
-``repairs["outside_accel"]``). The gyro's clock is kept because the gyro is what gets
+``repairs["gyro_outside_accel"]``). The gyro's clock is kept because the gyro is what gets
 integrated: interpolating it would smooth the rates that the filters sum up, while the
 accelerometer only steers tilt slowly, through the filter's time constant.
 
@@ -68,8 +68,9 @@ course rig's). An app that writes CoreMotion's raw ``CMAccelerometerData`` (iOS,
 z at rest) needs ``accel_sign=-1`` and ``accel_unit="g"``. The sign cannot be found from the
 data: the gravity direction in the body frame obeys the same equation whichever its sign.
 With the wrong sign every estimate of tilt is upside down (errors near 180°). So a recording
-whose accelerometer reads -g on z over its first second (CoreMotion's sign, or a device lying
-face down) is refused unless ``accel_sign`` is stated: -1 flips it, 1 uses it as it is.
+whose accelerometer reads -g along an axis over its first second (CoreMotion's sign, or a device
+lying face down or on its side with that axis down) is refused unless ``accel_sign`` is stated: -1
+flips it, 1 uses it as it is (:func:`alohamora_lib.validate.validate_accel_sign`).
 
 Reading safely
 --------------
@@ -94,10 +95,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .constants import GRAVITY, IMPLAUSIBLE_RATE, MAX_SENSOR_ACCEL, MAX_SENSOR_RATE, SAMPLE_PERIOD_RANGE
-from . import plausibility
-from .data import MAX_IMU_STEP, Prepared
-from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
+from . import validate
+from .constants import GRAVITY
+from .errors import AlohamoraDataError, DataRepairWarning
+from .prepared import Prepared
 
 __all__ = ["ACCEL_UNITS", "FORMATS", "GYRO_UNITS", "TIME_UNITS", "load_recording", "resample", "write_recording"]
 
@@ -165,7 +166,7 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     accel_sign : {1, -1}, optional
         -1 for a file whose accelerometer reads -g along up at rest (CoreMotion's raw sign);
         default 1, except for a Sensor Logger export from iOS, where it must be stated. A recording
-        whose accelerometer reads -g on z at rest (CoreMotion's sign, or a device face down) is
+        whose accelerometer reads -g along an axis at rest (CoreMotion's sign, or a device face down) is
         refused unless it is stated: it is never flipped, nor used as it is, silently.
     experiment : str, optional
         A phone app's archive holding several experiments (one folder each): the folder to read.
@@ -186,83 +187,22 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     units = {k: _unit(k, v, f"{path}: argument {k}_unit") for k, v in units.items()}
     repairs: dict = {}
     if path.is_dir() or path.suffix.lower() == ".zip":
-        t, gyro, accel, truth = _read_phone(path, units, repairs, accel_sign, experiment)
+        t, gyro, accel, truth, index = _read_phone(path, units, repairs, accel_sign, experiment)
     elif path.suffix.lower() == ".npz":
-        t, gyro, accel, truth = _read_npz(path, units, repairs)
+        t, gyro, accel, truth, index = _read_npz(path, units, repairs)
     elif path.suffix.lower() in (".csv", ".txt", ".tsv"):
-        t, gyro, accel, truth = _read_csv_file(path, units, repairs)
+        t, gyro, accel, truth, index = _read_csv_file(path, units, repairs)
     else:
         raise AlohamoraDataError(f"{path}: unknown recording format {path.suffix!r}; expected .csv, .npz, "
                                  "or a phyphox export (a folder or .zip holding Accelerometer.csv and Gyroscope.csv)")
-    _check_ranges(path, gyro, accel)
+    validate.validate_ranges(path, gyro, accel)
     if accel_sign is None:
-        _check_accel_sign(path, t, accel)
+        validate.validate_accel_sign(path, t, accel)
     accel = -accel if accel_sign == -1 else accel
-    _check_plausible(path, t, gyro, accel)
-    jumps = np.diff(t) > MAX_IMU_STEP
-    repairs["time_jumps"] = int(jumps.sum())
-    if jumps.any():
-        warnings.warn(f"{path}: the clock jumps by up to {np.diff(t).max():.2f} s at {jumps.sum()} place(s): "
-                      "the gyro is integrated across them", DataRepairWarning, stacklevel=2)
-    index = repairs.pop("_index")
-    return Prepared(None, t - t[0], t, gyro, accel, truth, np.zeros(t.size, bool), index, repairs=repairs,
-                    source=str(path))
-
-
-#: The start over which the accelerometer's sign at rest is checked, s.
-REST_START = 1.0
-
-
-def _check_ranges(path: Path, gyro: np.ndarray, accel: np.ndarray) -> None:
-    """Refuse readings far beyond any sensor's range (a 1e300 spike), naming the first sample."""
-    from .estimators.common import check_vectors
-
-    try:
-        check_vectors("gyro", gyro, len(gyro), MAX_SENSOR_RATE, "rad/s")
-        check_vectors("accel", accel, len(accel), MAX_SENSOR_ACCEL, "m/s^2")
-    except AlohamoraDataError as exc:
-        raise AlohamoraDataError(f"{path}: the {exc}; drop or fix those rows before loading") from None
-
-
-def _check_accel_sign(path: Path, t: np.ndarray, accel: np.ndarray) -> None:
-    """Refuse an accelerometer that reads -g on z at rest unless its sign is stated (``accel_sign``)."""
-    first = accel[t - t[0] <= REST_START]
-    mean = first.mean(axis=0)
-    g = float(np.linalg.norm(mean))
-    if 0.5 * GRAVITY <= g <= 2 * GRAVITY and mean[2] < -0.8 * g:
-        raise AlohamoraDataError(
-            f"{path}: accelerometer-sign check: over the first {first.shape[0]} samples ({REST_START:g} s) it reads "
-            f"{mean[2]:.2f} m/s^2 on z, expected +g along up at rest: its sign is CoreMotion's (iOS; pass "
-            "accel_sign=-1 to flip it), or the device lay face down at the start (pass accel_sign=1 to use it "
-            "as it is)")
-
-
-def _check_plausible(path: Path, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> None:
-    """Refuse what the stated units cannot mean: a sample rate, gyro rates or a gravity off by a unit factor."""
-    step = float(np.median(np.diff(t)))
-    lo, hi = SAMPLE_PERIOD_RANGE
-    if not lo <= step <= hi:
-        hint = "a finer unit (ms, µs) read as a coarser one?" if step > hi else "a coarser unit read as a finer one?"
-        raise AlohamoraDataError(f"{path}: the median time step is {step:.3g} s ({1 / step:.3g} Hz), outside "
-                                 f"{lo:g}-{hi:g} s: is the time unit right ({hint})? {_how('time')}")
-    peak = float(max(gyro.max(), -gyro.min()))
-    if peak > IMPLAUSIBLE_RATE:  # possible (a 4000 deg/s gyro), so a warning, as in the estimators
-        warnings.warn(f"{path}: the gyro reaches {peak:.1f} rad/s ({np.degrees(peak):.0f} deg/s), beyond what "
-                      "MEMS gyros report: are these deg/s read as rad/s? " + _how("gyro"), ImplausibleDataWarning,
-                      stacklevel=3)
-    g = float(np.median(np.sqrt(np.einsum("ij,ij->i", accel, accel))))  # no (N, 3) temporary: long recordings
-    if not 0.5 * GRAVITY <= g <= 2.0 * GRAVITY:
-        if g < 0.2:
-            hint = "near 0: acceleration without gravity (a 'linear acceleration' sensor) cannot give tilt"
-        elif 0.5 <= g <= 2.0:
-            hint = "about 1: g read as m/s^2?"
-        elif 50 <= g <= 200:
-            hint = "about 9.81 times g: m/s^2 read as g?"
-        else:
-            hint = "not gravity's 9.81"
-        raise AlohamoraDataError(f"{path}: the accelerometer's median magnitude is {g:.3g} m/s^2 ({hint}); "
-                                 + _how("accel"))
-    plausibility.check_gyro_turns_gravity(path, t, gyro, accel)
+    validate.validate_units(path, t, gyro, accel, _how)
+    validate.report_time_jumps(path, t, repairs)
+    return Prepared(number=None, t=t - t[0], timestamps=t, gyro=gyro, accel=accel, truth=truth, imu_index=index,
+                    repairs=repairs, source=str(path))
 
 
 def _split_header(cell: str) -> tuple[str, str | None]:
@@ -438,16 +378,9 @@ def _expected(kind: str) -> str:
 
 
 def _time_seconds(where: str, values: np.ndarray, unit: str) -> np.ndarray:
-    """Seconds, checked: finite, never backwards; repeated timestamps are marked for dropping."""
+    """Seconds, checked (:func:`~alohamora_lib.validate.validate_timestamps`); repeated ones are dropped later."""
     t = _scaled(values, TIME_UNITS[unit])
-    bad = ~np.isfinite(t)
-    if bad.any():
-        raise AlohamoraDataError(f"{where}: time holds {bad.sum()} NaN/Inf value(s), first at sample {np.argmax(bad)}")
-    back = np.flatnonzero(np.diff(t) < 0)
-    if back.size:
-        i = back[0]
-        raise AlohamoraDataError(f"{where}: time runs backwards at {back.size} step(s), first from sample {i} to "
-                                 f"{i + 1} ({t[i]:.6g} -> {t[i + 1]:.6g} s); the samples' order cannot be trusted")
+    validate.validate_timestamps(where, t)
     return t
 
 
@@ -463,29 +396,6 @@ def _finite(where: str, kind: str, values: np.ndarray) -> np.ndarray:
         raise AlohamoraDataError(f"{where}: {kind} holds {bad.sum()} NaN/Inf value(s), first at sample {row} (data "
                                  f"row {row + 1}); drop or fill those rows before loading")
     return values
-
-
-def _drop_repeated(where: str, t: np.ndarray, arrays: list, repairs: dict, key: str):
-    """Drop samples whose timestamp repeats the previous one, loudly; refuse when most would go."""
-    keep = np.r_[True, np.diff(t) > 0]
-    dropped = int((~keep).sum())
-    repairs[key] = repairs.get(key, 0) + dropped
-    if not dropped and keep.size >= 2:
-        return t, arrays, np.arange(t.size)  # nothing to drop: no copies
-    if dropped:
-        if keep.sum() < 2 or dropped > 0.5 * keep.size:
-            raise AlohamoraDataError(f"{where}: {dropped} of {keep.size} samples repeat a timestamp: "
-                                     "too many to repair")
-        coarse = ""
-        if dropped > 0.05 * keep.size:  # many repeats: the clock's resolution, not a glitch
-            resolution = float(np.diff(np.unique(t)).min())
-            coarse = (f"; the time column moves in steps of {resolution:.3g} s, coarser than the sensor samples: "
-                      "export finer timestamps (µs, or s with more decimals)")
-        warnings.warn(f"{where}: dropped {dropped} of {keep.size} samples (repeated timestamps){coarse}",
-                      DataRepairWarning, stacklevel=4)
-    if keep.sum() < 2:
-        raise AlohamoraDataError(f"{where}: fewer than two samples")
-    return t[keep], [None if a is None else a[keep] for a in arrays], np.flatnonzero(keep)
 
 
 def _truth(where: str, quats: np.ndarray | None) -> Rotation | None:
@@ -528,9 +438,8 @@ def _assemble(where: str, cols: dict, repairs: dict):
     gyro = _scaled(_finite(where, "gyro", cols["gyro"][0]), GYRO_UNITS[cols["gyro"][1]])
     accel = _scaled(_finite(where, "accel", cols["accel"][0]), ACCEL_UNITS[cols["accel"][1]])
     quats = cols["truth"][0] if "truth" in cols else None
-    t, (gyro, accel, quats), index = _drop_repeated(where, t, [gyro, accel, quats], repairs, "repeated")
-    repairs["_index"] = index
-    return t, gyro, accel, _truth(where, quats)
+    t, (gyro, accel, quats), index = validate.drop_repeated(where, t, [gyro, accel, quats], repairs, "imu_repeated")
+    return t, gyro, accel, _truth(where, quats), index
 
 
 def read_npz(path: Path, what: str = "an NPZ recording (np.savez)") -> dict[str, np.ndarray]:
@@ -722,7 +631,7 @@ def _sensor(where: str, text: str, kind: str, units: dict, repairs: dict, sensor
         t = _time_seconds(where, *cols["time"])
         values, unit = cols[kind]
     values = _scaled(_finite(where, kind, values), (GYRO_UNITS if kind == "gyro" else ACCEL_UNITS)[unit])
-    t, (values,), index = _drop_repeated(where, t, [values], repairs, f"{kind}_repeated")
+    t, (values,), index = validate.drop_repeated(where, t, [values], repairs, f"{kind}_repeated")
     return t, values, index
 
 
@@ -750,7 +659,7 @@ def _read_phone(path: Path, units: dict, repairs: dict, accel_sign: int | None, 
                                  "record those too")
     inside = (tg >= ta[0]) & (tg <= ta[-1])
     dropped = int((~inside).sum())
-    repairs["outside_accel"] = dropped
+    repairs["gyro_outside_accel"] = dropped
     if inside.sum() < 2:
         raise AlohamoraDataError(f"{path}: the gyro's and the accelerometer's clocks do not overlap (gyro "
                                  f"{tg[0]:.3f}-{tg[-1]:.3f} s, accelerometer {ta[0]:.3f}-{ta[-1]:.3f} s)")
@@ -760,8 +669,7 @@ def _read_phone(path: Path, units: dict, repairs: dict, accel_sign: int | None, 
     tg, gyro = tg[inside], gyro[inside]
     repairs["accel_samples"] = int(ta.size)
     accel_on_gyro = np.column_stack([np.interp(tg, ta, accel[:, k]) for k in range(3)])
-    repairs["_index"] = gyro_index[inside]
-    return tg, gyro, accel_on_gyro, None
+    return tg, gyro, accel_on_gyro, None, gyro_index[inside]
 
 
 # --- writing ----------------------------------------------------------------------------------

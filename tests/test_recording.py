@@ -42,7 +42,7 @@ def test_csv_and_npz_round_trip_with_their_units(tmp_path, session, name, units)
     path = write_recording(session, tmp_path / name, **units)
     prep = load_recording(path)
     same(prep, session)
-    assert prep.source == str(path) and prep.repairs == {"repeated": 0, "time_jumps": 0}
+    assert prep.source == str(path) and prep.repairs == {"imu_repeated": 0, "imu_time_jumps": 0}
 
 
 @pytest.mark.parametrize("name", ["export", "export.zip"])
@@ -52,7 +52,7 @@ def test_phyphox_round_trip(tmp_path, session, name):
     assert prep.truth is None  # phyphox has no place for truth
     assert np.allclose(prep.t, session["t"] - session["t"][0], atol=1e-8)
     assert np.allclose(prep.gyro, session["gyro"], rtol=1e-8) and np.allclose(prep.accel, session["accel"], rtol=1e-8)
-    assert prep.repairs["outside_accel"] == 0 and prep.repairs["accel_samples"] == len(session["t"])
+    assert prep.repairs["gyro_outside_accel"] == 0 and prep.repairs["accel_samples"] == len(session["t"])
 
 
 def test_phyphox_export_looks_like_the_apps(tmp_path, session):
@@ -90,7 +90,7 @@ def test_phyphox_two_clocks_are_resampled_onto_the_gyros(tmp_path):
         prep = load_recording(path)
     start = min(tg[0], ta[0])
     inside = (tg - start >= ta[0] - start) & (tg <= ta[-1])
-    assert prep.repairs["outside_accel"] == (~inside).sum() > 0 and prep.repairs["accel_samples"] == 1240
+    assert prep.repairs["gyro_outside_accel"] == (~inside).sum() > 0 and prep.repairs["accel_samples"] == 1240
     assert np.allclose(prep.timestamps, tg[inside] - start, atol=1e-8)  # the gyro's own clock
     assert np.array_equal(prep.imu_index, np.flatnonzero(inside))
     assert np.allclose(prep.gyro, gyro[inside], rtol=1e-8)
@@ -157,7 +157,7 @@ def test_repeated_timestamps_are_dropped_and_counted(tmp_path, session):
     path = write_recording(s, tmp_path / "rec.csv")
     with pytest.warns(DataRepairWarning, match="dropped 2 of 600 samples"):
         prep = load_recording(path)
-    assert prep.repairs["repeated"] == 2 and len(prep) == 598
+    assert prep.repairs["imu_repeated"] == 2 and len(prep) == 598
     assert 10 not in prep.imu_index and 20 not in prep.imu_index
 
 
@@ -390,7 +390,7 @@ def test_sensor_logger_android_round_trip_on_two_clocks(tmp_path, session, name)
         assert (path / "TotalAcceleration.csv").is_file()
     with pytest.warns(DataRepairWarning, match="outside the accelerometer's time span"):
         prep = load_recording(path)
-    assert prep.repairs["accel_samples"] == 300 and prep.repairs["outside_accel"] == 2
+    assert prep.repairs["accel_samples"] == 300 and prep.repairs["gyro_outside_accel"] == 2
     kept = prep.imu_index
     assert np.allclose(prep.gyro, session["gyro"][kept], rtol=1e-8, atol=1e-9)
     assert np.abs(prep.accel - session["accel"][kept]).max() < 0.05  # interpolated between 2 samples at ~50 Hz

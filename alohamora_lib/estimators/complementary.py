@@ -31,7 +31,8 @@ from scipy.spatial.transform import Rotation
 from ..constants import COURSE_DT, GRAVITY
 from ..errors import AlohamoraDataError
 from ..rotations import UP, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply, quat_rotate
-from .common import (check_gain, check_inputs, check_weight, linear_recursion, start_attitude, tilt_from_gravity,
+from ..validate import as_gain, as_inputs, as_weight
+from .common import (linear_recursion, start_attitude, tilt_from_gravity,
                      unit_vectors, valid_mask)
 from .gyro import integrate_gyro
 from .bias import learn_gyro_bias
@@ -82,7 +83,7 @@ def resolve_tau(tau: float | None, alpha: float | None) -> float:
     if tau is not None and alpha is not None:
         raise AlohamoraDataError(f"give tau (s) or alpha (the gyro weight at 100 Hz), not both: tau={tau}, alpha={alpha}")
     if alpha is not None:
-        return time_constant(check_weight("alpha", alpha))
+        return time_constant(as_weight("alpha", alpha))
     if tau is None:
         return DEFAULT_TAU
     if not isinstance(tau, (int, float, np.floating, np.integer)) or np.isnan(tau) or tau < 0:
@@ -102,7 +103,7 @@ def accel_trust(accel: np.ndarray, gate: float | None) -> np.ndarray:
     """``(N,)`` in [0, 1]: how far to trust each accelerometer sample, by how far ``|a|`` is from g (see :data:`DEFAULT_GATE`)."""
     if gate is None:
         return np.ones(len(accel))
-    gate = check_gain("gate", gate, "fractions of g")
+    gate = as_gain("gate", gate, "fractions of g")
     off = np.abs(np.linalg.norm(accel, axis=1) / GRAVITY - 1.0)
     if gate == 0:
         return (off == 0).astype(float)
@@ -164,7 +165,7 @@ def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | No
     -------
     Rotation of length N, body to world.
     """
-    t, gyro, accel = check_inputs(t, gyro, accel)
+    t, gyro, accel = as_inputs(t, gyro, accel)
     tau = resolve_tau(tau, alpha)
     if bias not in BIAS_MODES:
         raise AlohamoraDataError(f"bias must be 'learn', 'rest' or None, got {bias!r}")
@@ -225,7 +226,7 @@ def complementary_euler(t, gyro, accel, *, tau: float | None = None, alpha: floa
     so it fails under large, combined rotations; kept as the lessons' foil. Where
     ``valid`` is False the rates are taken as zero.
     """
-    t, gyro, accel = check_inputs(t, gyro, accel)
+    t, gyro, accel = as_inputs(t, gyro, accel)
     valid = valid_mask(valid, t.size)
     if valid is not None:
         gyro = np.where(valid[:, None], gyro, 0.0)

@@ -5,7 +5,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..rotations import cumulative_product, euler_zyx, from_euler_zyx
-from .common import check_gyro, check_time, check_vectors, coast, increments, single, tilt_from_gravity
+from ..validate import as_gyro, as_times, as_vectors
+from .common import coast, increments, single, tilt_from_gravity
 
 
 def _start(initial, accel, n):
@@ -13,7 +14,7 @@ def _start(initial, accel, n):
         return single(initial)
     if accel is None:
         return Rotation.identity()
-    return tilt_from_gravity(check_vectors("accel", accel, n)[:1])[0]
+    return tilt_from_gravity(as_vectors("accel", accel, n)[:1])[0]
 
 
 def integrate_gyro(t, gyro, accel=None, *, initial: Rotation | None = None, valid=None) -> Rotation:
@@ -39,8 +40,8 @@ def integrate_gyro(t, gyro, accel=None, *, initial: Rotation | None = None, vali
     -------
     Rotation of length N, body to world.
     """
-    t = check_time(t)
-    gyro = coast(check_gyro(gyro, t.size), valid)
+    t = as_times(t)
+    gyro = coast(as_gyro(gyro, t.size), valid)
     steps = increments(t, gyro)
     steps[0] = _start(initial, accel, t.size).as_quat()
     return Rotation.from_quat(cumulative_product(steps))
@@ -53,8 +54,8 @@ def integrate_gyro_euler(t, gyro, accel=None, *, initial: Rotation | None = None
     about a single axis from level; kept for the lesson that shows why it is wrong.
     Same parameters as :func:`integrate_gyro`.
     """
-    t = check_time(t)
-    gyro = coast(check_gyro(gyro, t.size), valid)
+    t = as_times(t)
+    gyro = coast(as_gyro(gyro, t.size), valid)
     start = euler_zyx(_start(initial, accel, t.size))[0]
     dt = np.diff(t, prepend=t[0])
     angles = start + np.cumsum(gyro * dt[:, None], axis=0)

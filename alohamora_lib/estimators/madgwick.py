@@ -92,7 +92,8 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .common import check_gain, check_inputs, coast, increments, start_attitude, unit_vectors
+from ..validate import as_gain, as_inputs
+from .common import coast, increments, start_attitude, unit_vectors
 
 #: Gain of the gravity step on the course rig, rad/s: the rate at which the accelerometer may turn
 #: the estimate. Tuned on the six course training sets (see the module docstring and
@@ -139,8 +140,8 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
         If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
         ``(N, 3)``, ``(N, 3)``, or ``beta`` is negative or not finite.
     """
-    t, gyro, accel = check_inputs(t, gyro, accel)
-    beta = check_gain("beta", beta, "rad/s")
+    t, gyro, accel = as_inputs(t, gyro, accel)
+    beta = as_gain("beta", beta, "rad/s")
     start = start_attitude(initial, accel).as_quat()
     steps = increments(t, coast(gyro, valid))           # (N, 4) scalar-last exp(w_bar dt / 2), vectorised
     unit, ok = unit_vectors(accel)

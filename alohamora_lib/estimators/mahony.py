@@ -86,7 +86,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import AlohamoraDataError
-from .common import check_gain, check_inputs, coast, start_attitude, unit_vectors
+from ..validate import as_gain, as_inputs
+from .common import coast, start_attitude, unit_vectors
 
 #: Proportional gain on the course rig, 1/s (time constant 1/kp = 0.25 s). Tuned by
 #: leave-one-set-out on the six course training sets; see the module docstring.
@@ -160,10 +161,10 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
         If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
         ``(N, 3)``, ``(N, 3)``, or a gain is negative or not finite.
     """
-    t, gyro, accel = check_inputs(t, gyro, accel)
+    t, gyro, accel = as_inputs(t, gyro, accel)
     gyro = coast(gyro, valid)
-    kp = check_gain("kp", kp, "1/s")
-    ki = check_gain("ki", ki, "1/s²")
+    kp = as_gain("kp", kp, "1/s")
+    ki = as_gain("ki", ki, "1/s²")
     b0 = np.zeros(3) if bias is None else np.asarray(bias, dtype=float)
     if b0.shape != (3,) or not np.all(np.isfinite(b0)):
         raise AlohamoraDataError(f"bias must be a finite (3,) array in rad/s, got {b0!r}")

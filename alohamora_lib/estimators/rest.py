@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import check_inputs, linear_recursion
+from ..validate import as_inputs
+from .common import linear_recursion
 
 #: Length of the trailing window over which rest is judged, s.
 REST_WINDOW = 0.5
@@ -63,7 +64,7 @@ def rest_mask(t, gyro, accel, *, window: float = REST_WINDOW, gyro_std: float = 
     >>> bool(mask[100]), bool(mask[250])
     (True, False)
     """
-    t, gyro, accel = check_inputs(t, gyro, accel)
+    t, gyro, accel = as_inputs(t, gyro, accel)
     return _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
 
 
@@ -90,7 +91,7 @@ def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, 
     ``window`` s before it (the one that could be confirmed by then): causal, a window
     late. ``start`` is the bias before the first sample (zero by default).
     """
-    t, gyro, accel = check_inputs(t, gyro, accel)
+    t, gyro, accel = as_inputs(t, gyro, accel)
     quiet = _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
     ahead = np.searchsorted(t, t + window, side="right") - 1       # last sample within a window after j
     half_step = 0.5 * float(np.median(np.diff(t))) if t.size > 1 else 0.0

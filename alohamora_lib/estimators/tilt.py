@@ -4,7 +4,8 @@ from __future__ import annotations
 from scipy.spatial.transform import Rotation
 
 from ..rotations import euler_zyx
-from .common import check_time, check_vectors, single, tilt_from_gravity
+from ..validate import as_times, as_vectors
+from .common import single, tilt_from_gravity
 
 
 def accel_tilt(t, gyro, accel, *, initial: Rotation | None = None, valid=None) -> Rotation:
@@ -26,6 +27,6 @@ def accel_tilt(t, gyro, accel, *, initial: Rotation | None = None, valid=None) -
     Rotation of length N, body to world.
     """
     if t is not None:
-        accel = check_vectors("accel", accel, check_time(t).size)
+        accel = as_vectors("accel", accel, as_times(t).size)
     yaw = 0.0 if initial is None else euler_zyx(single(initial))[0, 2]
     return tilt_from_gravity(accel, yaw)
