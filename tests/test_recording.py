@@ -151,6 +151,28 @@ def test_accel_sign_for_a_coremotion_style_file(tmp_path, session):
     assert np.allclose(as_is.accel, -session["accel"], rtol=1e-8)
 
 
+@pytest.mark.parametrize("axis, turn", [("x", ("y", 90)), ("y", ("x", -90))])
+def test_a_flipped_sign_is_refused_on_a_device_that_starts_on_its_side(tmp_path, session, axis, turn):
+    """The gravity direction at rest on whatever axis: a device on its side reads g on x or y, not z."""
+    side = Rotation.from_euler(turn[0], turn[1], degrees=True)  # the body's axes turned: gravity off z
+    gyro, accel = side.apply(session["gyro"]), side.apply(session["accel"])
+    assert np.argmax(np.abs(accel[:100].mean(axis=0))) == "xyz".index(axis)
+    rightly = write_recording({"t": session["t"], "gyro": gyro, "accel": accel}, tmp_path / "side.csv")
+    assert np.allclose(load_recording(rightly).accel, accel, rtol=1e-8)  # +g along its up: read as it is
+    flipped = write_recording({"t": session["t"], "gyro": gyro, "accel": -accel}, tmp_path / "flipped.csv")
+    says = rf"reads -\d+\.\d+ m/s\^2 on {axis}, expected \+g along up at rest.*on its side \(its -{axis} axis up\)"
+    with pytest.raises(AlohamoraDataError, match=says + r".*pass accel_sign=1 to use it as it is"):
+        load_recording(flipped)
+    assert np.allclose(load_recording(flipped, accel_sign=-1).accel, accel, rtol=1e-8)
+    # on its other side the right sign reads -g too: it cannot be told from a flipped one, so it must be stated
+    other = Rotation.from_euler(turn[0], -turn[1], degrees=True)
+    upside = write_recording({"t": session["t"], "gyro": other.apply(session["gyro"]),
+                              "accel": other.apply(session["accel"])}, tmp_path / "other.csv")
+    with pytest.raises(AlohamoraDataError, match=says):
+        load_recording(upside)
+    assert np.allclose(load_recording(upside, accel_sign=1).accel, other.apply(session["accel"]), rtol=1e-8)
+
+
 def test_repeated_timestamps_are_dropped_and_counted(tmp_path, session):
     s = dict(session, t=session["t"].copy())
     s["t"][[10, 20]] = s["t"][[9, 19]]
