@@ -98,6 +98,7 @@ from scipy.spatial.transform import Rotation
 from . import validate
 from .constants import GRAVITY
 from .errors import AlohamoraDataError, DataRepairWarning
+from .files import check_output_place, write_atomic, write_text
 from .prepared import Prepared
 
 __all__ = ["ACCEL_UNITS", "FORMATS", "GYRO_UNITS", "TIME_UNITS", "load_recording", "resample", "write_recording"]
@@ -710,14 +711,19 @@ def write_recording(source, path: str | os.PathLike, format: str | None = None, 
         Phone apps only: the accelerometer on a clock of its own (``t`` s, ``accel`` m/s²),
         as a phone records it; by default it shares the gyro's timestamps.
     force : bool
-        Overwrite an existing file or phyphox folder.
+        Overwrite an existing file or phyphox folder; never a recording it was read from (``source``'s or
+        ``accel_source``'s) nor a file inside a data folder, whatever ``force`` says (as the commands).
 
-    Truth is written to CSV and NPZ; the phone apps' files have no place for it.
+    Truth is written to CSV and NPZ; the phone apps' files have no place for it. A CSV, NPZ or zip
+    appears whole or not at all (written beside it, then renamed: a full disk leaves nothing).
     """
     path = Path(path)
     format = format or {".csv": "csv", ".npz": "npz", "": "phyphox", ".zip": "phyphox"}.get(path.suffix.lower())
     if format not in FORMATS:
         raise AlohamoraDataError(f"{path}: unknown format {format!r}; choose one of {list(FORMATS)}")
+    read = [Path(s.source) for s in (source, accel_source) if isinstance(s, Prepared) and s.source
+            and Path(s.source).exists()]
+    check_output_place(path, inputs=read, roots=[r for r in read if r.is_dir()])
     if path.exists() and not force:
         raise AlohamoraDataError(f"{path}: exists; pass force=True to overwrite it")
     t, gyro, accel, truth = _arrays(source)
@@ -731,9 +737,7 @@ def write_recording(source, path: str | os.PathLike, format: str | None = None, 
                   "gyro_unit": np.array(units["gyro"]), "accel_unit": np.array(units["accel"])}
         if truth is not None:
             arrays["truth"] = truth.as_quat()
-        with open(path, "wb") as f:
-            np.savez(f, **arrays)
-        return path
+        return write_atomic(path, lambda fh: np.savez(fh, **arrays))
     u = {"time": units["time"], "gyro": units["gyro"], "accel": "m/s^2" if units["accel"] == "m/s2" else "g"}
     header = ([f"t[{u['time']}]"] + [f"gyro_{a}[{u['gyro']}]" for a in "xyz"]
               + [f"accel_{a}[{u['accel']}]" for a in "xyz"])
@@ -743,8 +747,7 @@ def write_recording(source, path: str | os.PathLike, format: str | None = None, 
         table.append(truth.as_quat())
     buf = io.StringIO()
     np.savetxt(buf, np.hstack(table), delimiter=",", fmt="%.10g", header=",".join(header), comments="")
-    path.write_text(buf.getvalue())
-    return path
+    return write_text(path, buf.getvalue())
 
 
 def _phyphox_csv(header: list[str], columns: np.ndarray) -> str:
@@ -792,12 +795,13 @@ def _write_phone(path: Path, format: str, t, gyro, accel, accel_source) -> Path:
                               '"1970-01-01 00:00:00.000 UTC+00:00"\n'),
         }
     if path.suffix.lower() == ".zip":
-        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
-            for name, text in files.items():
-                info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))  # fixed: the same bytes every time
-                info.compress_type = zipfile.ZIP_DEFLATED
-                z.writestr(info, text)
-        return path
+        def archive(fh):
+            with zipfile.ZipFile(fh, "w", compression=zipfile.ZIP_DEFLATED) as z:
+                for name, text in files.items():
+                    info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))  # fixed: the same bytes every time
+                    info.compress_type = zipfile.ZIP_DEFLATED
+                    z.writestr(info, text)
+        return write_atomic(path, archive)
     for name, text in files.items():
         target = path / name
         target.parent.mkdir(parents=True, exist_ok=True)

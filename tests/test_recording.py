@@ -73,6 +73,40 @@ def test_writing_is_bit_for_bit_repeatable(tmp_path, session):
         write_recording(session, tmp_path / "a.csv")
 
 
+@pytest.mark.parametrize("name", ["rec.npz", "rec.csv", "export"])
+def test_write_recording_never_overwrites_its_input_nor_writes_into_data(tmp_path, session, name):
+    """The commands' output guard, for the library's writer: force=True changes neither rule."""
+    data = tmp_path / "course" / "Train" / "IMU"
+    data.mkdir(parents=True)
+    path = write_recording(session, tmp_path / name)
+    before = sorted((p.relative_to(tmp_path), p.read_bytes()) for p in tmp_path.rglob("*") if p.is_file())
+    prep = load_recording(path)
+    with pytest.raises(AlohamoraDataError, match="is an input of this run"):
+        write_recording(prep, path, force=True)
+    (tmp_path / "link.npz").symlink_to(path)
+    with pytest.raises(AlohamoraDataError, match="is an input of this run"):
+        write_recording(prep, tmp_path / "link.npz", force=True)  # the link followed
+    (tmp_path / "link.npz").unlink()
+    if path.is_dir():
+        with pytest.raises(AlohamoraDataError, match="inside the input folder"):
+            write_recording(prep, path / "copy.csv")
+    with pytest.raises(AlohamoraDataError, match="inside the data folder"):
+        write_recording(session, data / "rec.csv", force=True)
+    assert sorted((p.relative_to(tmp_path), p.read_bytes()) for p in tmp_path.rglob("*") if p.is_file()) == before
+    write_recording(prep, tmp_path / ("other" + path.suffix))  # elsewhere: fine
+
+
+def test_write_recording_onto_a_full_disk_leaves_nothing(tmp_path, session, monkeypatch):
+    import errno
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(np, "savez", full)
+    with pytest.raises(AlohamoraDataError, match=r"rec.npz: cannot write it \(No space left on device\); nothing"):
+        write_recording(session, tmp_path / "rec.npz")
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_phyphox_two_clocks_are_resampled_onto_the_gyros(tmp_path):
     """Gyro at ~400 Hz, accelerometer at ~250 Hz starting later: accel interpolated at the gyro's instants."""
     rng = np.random.default_rng(5)
