@@ -1194,6 +1194,31 @@ def _(tmp):
     return action
 
 
+@case("outputs", "assignments build onto a full disk (ENOSPC at the third notebook), after a killed build", "error")
+def _(tmp):
+    import errno
+
+    import nbformat
+    (tmp / ".made.999999999.part" / "source").mkdir(parents=True)  # a killed build's folder (process gone)
+
+    def action():
+        saved, calls = nbformat.write, []
+
+        def full(*args, **kwargs):
+            calls.append(1)
+            if len(calls) >= 3:
+                raise OSError(errno.ENOSPC, "No space left on device")
+            return saved(*args, **kwargs)
+        nbformat.write = full
+        try:
+            result = cli("assignments", "build", "--out", tmp / "made")
+        finally:
+            nbformat.write = saved
+        *before, error = result[2].strip().splitlines()  # the killed build's folder removed, loudly, first
+        return result[:2] + (f"{error} [{' / '.join(before)}; left: {sorted(p.name for p in tmp.iterdir())}]",)
+    return action
+
+
 @case("outputs", "estimate after a killed estimate left its hidden .part file", "ok")
 def _(tmp):
     (tmp / ".x.npz.999999999.k3j2.part").write_bytes(b"half")  # process 999999999 is gone

@@ -162,36 +162,67 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
     Refuses a non-empty folder that an earlier build did not create. A rebuild rewrites ``source/`` and
     ``release/`` of the lessons and keeps ``gradebook.db`` and ``nbgrader_config.py`` (``cell_timeout``, s,
     when given, updates only its ``c.Execute.timeout`` line); what was kept is appended to ``messages``.
+    Everything is built in a hidden folder beside ``out`` and moved in once complete (a full disk leaves
+    no half-built course); such a folder left by a killed build is removed by the next.
     """
-    from ..files import check_output_place
+    from ..files import check_output_place, part_prefix, remove_stale_parts
 
     require_nbgrader()
     out = Path(out)
     check_output_place(out)  # never inside a data folder
     check_out_folder(out)
     messages = [] if messages is None else messages
+    whole = Path(os.path.abspath(out))  # "." too has a name and a folder beside which to build
+    remove_stale_parts(whole)
+    staging = whole.parent / f"{part_prefix(whole)}part"
+    try:
+        staging.mkdir(parents=True)
+        _build_into(staging, out, cell_timeout, messages)
+        _move_in(staging, out)
+    except OSError as exc:  # a full disk, a quota: said in one line, nothing half-built left (the finally)
+        raise AlohamoraDataError(f"{out}: cannot build the course folder ({exc.strerror or exc}); nothing "
+                                 "half-built was left") from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return out / "release"
+
+
+def _build_into(staging: Path, out: Path, cell_timeout: int | None, messages: list) -> None:
+    """The whole course folder in ``staging``, with ``out``'s gradebook and config (what a rebuild keeps)."""
     config = out / "nbgrader_config.py"
     if config.is_file():
-        if cell_timeout is not None:
-            config.write_text(_config(cell_timeout, config.read_text()))
+        text = config.read_text()
+        (staging / config.name).write_text(text if cell_timeout is None else _config(cell_timeout, text))
         messages.append(f"kept {config} (your edits)" + (f"; set its c.Execute.timeout = {cell_timeout}"
                                                           if cell_timeout is not None else ""))
     if (out / "gradebook.db").is_file():
+        shutil.copy2(out / "gradebook.db", staging / "gradebook.db")
         messages.append(f"kept {out / 'gradebook.db'} ({_students(out / 'gradebook.db')} students, their grades)")
-    for lesson in (*LESSONS, NOTES):
-        for part in ("source", "release"):
-            shutil.rmtree(out / part / lesson, ignore_errors=True)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / MARKER).write_text("made by python -m alohamora_lib assignments build; safe to rebuild\n")
-    make_course(out, cell_timeout=cell_timeout, config=not config.is_file(), notes=True)
-    _generate(out)
+    (staging / MARKER).write_text("made by python -m alohamora_lib assignments build; safe to rebuild\n")
+    make_course(staging, cell_timeout=cell_timeout, config=not config.is_file(), notes=True)
+    _generate(staging)
     readme = (CLASSROOM / "README-students.md").read_text()
     for lesson in LESSONS:
-        _check_release(out / "release" / lesson / f"{lesson}.ipynb")
+        _check_release(staging / "release" / lesson / f"{lesson}.ipynb")
     for lesson in (*LESSONS, NOTES):
-        (out / "release" / lesson / "README.md").write_text(readme)
-    (out / "release" / "README.md").write_text(readme)
-    return out / "release"
+        (staging / "release" / lesson / "README.md").write_text(readme)
+    (staging / "release" / "README.md").write_text(readme)
+
+
+def _move_in(staging: Path, out: Path) -> None:
+    """``staging`` becomes ``out`` (renamed, where ``out`` is new or empty), or its lessons' folders and files
+    replace those of ``out`` one rename each (a rebuild: the instructor's other folders stay)."""
+    if not out.exists() or (out.is_dir() and not any(out.iterdir())):
+        os.replace(staging, out)
+        return
+    for entry in sorted(staging.iterdir()):
+        inner = sorted(entry.iterdir()) if entry.name in ("source", "release") else [entry]
+        for item in inner:
+            target = out / item.relative_to(staging)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            if target.is_dir() and not target.is_symlink():
+                shutil.rmtree(target)
+            os.replace(item, target)
 
 
 def _check_release(path: Path) -> None:
