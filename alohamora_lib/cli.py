@@ -21,18 +21,18 @@ BIAS_WORDS = {"learn": "learnt while running (in motion and at rest)", "rest": "
 
 def _estimate(args) -> None:
     from .data import load_dataset, resolve_root
-    from .files import check_output_file, check_output_place, write_atomic
+    from .files import validate_output_file, validate_output_place, write_atomic
     from .pipeline import filter_settings, run_estimators
     from .preparation import prepare
 
     out = Path(args.out)
-    check_output_file(out, args.force, ".npz")
+    validate_output_file(out, args.force, ".npz")
     if args.recording is not None:
         recording = Path(args.recording).expanduser()
-        check_output_place(out, inputs=[recording], roots=[recording] if recording.is_dir() else [])
+        validate_output_place(out, inputs=[recording], roots=[recording] if recording.is_dir() else [])
         prep, alpha, truth_key = _recording(args), args.alpha, "truth"
     else:
-        check_output_place(out, roots=[resolve_root(args.data, report=False).path])
+        validate_output_place(out, roots=[resolve_root(args.data, report=False).path])
         prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
         alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else COURSE_ALPHA)
         truth_key = "vicon"
@@ -65,11 +65,11 @@ def _recording(args):
 
 def _report(args) -> None:
     from .data import resolve_root
-    from .files import check_output_folder, check_output_place
+    from .files import validate_output_folder, validate_output_place
     from .report import make_report
 
-    check_output_folder(Path(args.out))
-    check_output_place(Path(args.out), roots=[resolve_root(args.data, report=False).path])
+    validate_output_folder(Path(args.out))
+    validate_output_place(Path(args.out), roots=[resolve_root(args.data, report=False).path])
 
     results = make_report(args.out, args.data, args.alpha, force=args.force, animation=not args.no_animation,
                           numbers=args.sets, progress=sys.stderr.isatty())  # no bars in a log file
@@ -78,20 +78,20 @@ def _report(args) -> None:
 
 def _site(args) -> None:
     from .data import resolve_root
-    from .files import check_output_folder, check_output_place
+    from .files import validate_output_folder, validate_output_place
     from .site import build_site
 
-    check_output_folder(Path(args.out))
-    check_output_place(Path(args.out), roots=[resolve_root(args.data, report=False).path])
+    validate_output_folder(Path(args.out))
+    validate_output_place(Path(args.out), roots=[resolve_root(args.data, report=False).path])
     out = build_site(args.out, args.data, jobs=args.jobs)
     say(f"wrote {out}: the lessons as a static site; open {out / 'index.html'} or publish the folder")
 
 
 def _synthesize(args) -> None:
-    from .files import check_output_place
+    from .files import validate_output_place
     from .synthetic import write_default_data
 
-    check_output_place(Path(args.out), regenerate=True)
+    validate_output_place(Path(args.out), regenerate=True)
     written = write_default_data(args.out, seed=args.seed, force=args.force)
     say(f"wrote {len(written)} files to {args.out}")
 

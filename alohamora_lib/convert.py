@@ -109,7 +109,7 @@ def gyro_bias(vals: np.ndarray, n: int = DEFAULT_BIAS_SAMPLES) -> np.ndarray:
 
 
 def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
-                 bias: np.ndarray | None = None, scale: np.ndarray | None = None) -> np.ndarray:
+                 bias_counts: np.ndarray | None = None, scale: np.ndarray | None = None) -> np.ndarray:
     """Gyro counts to angular rate.
 
     Parameters
@@ -118,7 +118,7 @@ def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
         Raw counts in the file's row order ``[ax, ay, az, wz, wx, wy]``.
     bias_samples : int
         Number of samples at the start (rig at rest) whose mean is the bias.
-    bias : (3,) array, optional
+    bias_counts : (3,) array, optional
         Bias in counts as ``[wx, wy, wz]``; overrides ``bias_samples``.
     scale : (3,) array, optional
         Per-axis correction of the handout's constant (true rate / handout rate), e.g.
@@ -137,6 +137,6 @@ def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
     array([0.    , 0.    , 0.1689])
     """
     raw = _check_vals(vals)[list(GYRO_ROWS)].T
-    b = gyro_bias(vals, bias_samples) if bias is None else np.asarray(bias, dtype=float)
+    b = gyro_bias(vals, bias_samples) if bias_counts is None else np.asarray(bias_counts, dtype=float)
     rate = GYRO_RAD_PER_COUNT * (raw - b)
     return rate if scale is None else rate * np.asarray(scale, dtype=float)

@@ -7,9 +7,9 @@
 * :func:`open_zip` and :func:`read_member` read an archive with limits on each member's
   uncompressed size and on its compression ratio, checked from the headers before inflating;
   a corrupt archive is the library's error naming the file and the member;
-* :func:`check_output_place` refuses an output inside a data folder or onto an input
+* :func:`validate_output_place` refuses an output inside a data folder or onto an input
   (resolved paths, links followed), whatever ``--force`` says;
-* :func:`check_output_file` and :func:`check_output_folder` say what is wrong with an output
+* :func:`validate_output_file` and :func:`validate_output_folder` say what is wrong with an output
   path before any work is done (a parent that is a file, a read-only folder, a folder where a
   file is asked for);
 * :func:`write_atomic` writes into a temporary file beside the target and renames it into
@@ -237,7 +237,7 @@ def _data_layout(folder: Path) -> bool:
     return (folder / "Train" / "IMU").is_dir() or (folder / "Test" / "IMU").is_dir()
 
 
-def check_output_place(out, inputs=(), roots=(), regenerate: bool = False) -> None:
+def validate_output_place(out, inputs=(), roots=(), regenerate: bool = False) -> None:
     """Refuse an output ``out`` that is one of ``inputs`` or lies inside one of ``roots`` or inside any
     folder in the course's data layout (``Train/IMU``, ``Test/IMU``), paths resolved with links followed.
 
@@ -262,6 +262,10 @@ def check_output_place(out, inputs=(), roots=(), regenerate: bool = False) -> No
             raise AlohamoraDataError(f"{out}: inside the data folder {folder}; write the output somewhere else")
 
 
+#: The former name, still called by ``assignments/grading.py`` (to follow :func:`validate_output_place`).
+check_output_place = validate_output_place
+
+
 def _nearest_existing(path: Path) -> Path:
     """``path`` or its nearest ancestor that exists (``path`` made absolute)."""
     path = Path(os.path.abspath(path))
@@ -281,7 +285,7 @@ def _check_parent(out: Path, holder: Path) -> None:
         raise AlohamoraDataError(f"{out}: cannot write there: the folder {existing} is read-only for this user")
 
 
-def check_output_file(out: Path, force: bool, suffix: str) -> None:
+def validate_output_file(out: Path, force: bool, suffix: str) -> None:
     """Refuse, before computing, an output file that cannot be written (or must not be overwritten)."""
     if out.suffix != suffix:
         raise AlohamoraDataError(f"{out}: the output must be a {suffix} file")
@@ -297,7 +301,7 @@ def check_output_file(out: Path, force: bool, suffix: str) -> None:
     _check_parent(out, out.parent)
 
 
-def check_output_folder(out: Path) -> None:
+def validate_output_folder(out: Path) -> None:
     """Refuse, before computing, an output folder that cannot be made or written."""
     if out.exists() and not out.is_dir():
         raise AlohamoraDataError(f"{out}: exists and is not a folder")
@@ -490,7 +494,7 @@ def claimed_folder(out: Path, marker: str, command: str, force: bool = False):
     without ``marker`` (the file that says ``command`` made it) is refused unless ``force``.
     """
     out = Path(out)
-    check_output_folder(out)
+    validate_output_folder(out)
     out.mkdir(parents=True, exist_ok=True)
     with FolderLock(out):
         if not force and not (out / marker).is_file():

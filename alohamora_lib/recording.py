@@ -98,7 +98,7 @@ from scipy.spatial.transform import Rotation
 from . import validate
 from .constants import GRAVITY
 from .errors import AlohamoraDataError, DataRepairWarning
-from .files import check_output_place, write_atomic, write_text
+from .files import validate_output_place, write_atomic, write_text
 from .prepared import Prepared
 
 __all__ = ["ACCEL_UNITS", "FORMATS", "GYRO_UNITS", "TIME_UNITS", "load_recording", "resample", "write_recording"]
@@ -723,7 +723,7 @@ def write_recording(source, path: str | os.PathLike, format: str | None = None, 
         raise AlohamoraDataError(f"{path}: unknown format {format!r}; choose one of {list(FORMATS)}")
     read = [Path(s.source) for s in (source, accel_source) if isinstance(s, Prepared) and s.source
             and Path(s.source).exists()]
-    check_output_place(path, inputs=read, roots=[r for r in read if r.is_dir()])
+    validate_output_place(path, inputs=read, roots=[r for r in read if r.is_dir()])
     if path.exists() and not force:
         raise AlohamoraDataError(f"{path}: exists; pass force=True to overwrite it")
     t, gyro, accel, truth = _arrays(source)

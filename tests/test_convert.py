@@ -33,7 +33,7 @@ def test_gyro_rows_are_reordered_and_scaled():
 
 
 def test_explicit_bias_overrides_the_rest_period():
-    w = convert.gyro_to_rads(raw(wx=380, wy=380, wz=380, n=3), bias=[370, 380, 390])
+    w = convert.gyro_to_rads(raw(wx=380, wy=380, wz=380, n=3), bias_counts=[370, 380, 390])
     assert w[0] == pytest.approx(convert.GYRO_RAD_PER_COUNT * np.array([10, 0, -10]))
 
 

@@ -197,12 +197,12 @@ def test_the_input_limit_is_the_users_to_raise(tmp_path, monkeypatch):
 
 # -- outputs: never into the data, never onto an input; leftovers of killed runs ---------------------------
 def test_an_output_reached_through_a_linked_folder_is_still_inside_the_data(tmp_path):
-    from alohamora_lib.files import check_output_place
+    from alohamora_lib.files import validate_output_place
     (tmp_path / "data" / "Train" / "IMU").mkdir(parents=True)
     (tmp_path / "elsewhere").symlink_to(tmp_path / "data" / "Train")
     with pytest.raises(AlohamoraDataError, match="inside the data folder"):
-        check_output_place(tmp_path / "elsewhere" / "x.npz")
-    check_output_place(tmp_path / "x.npz")  # beside the data: fine
+        validate_output_place(tmp_path / "elsewhere" / "x.npz")
+    validate_output_place(tmp_path / "x.npz")  # beside the data: fine
 
 
 def test_only_the_leftovers_of_a_dead_run_are_removed(tmp_path):

@@ -145,7 +145,7 @@ def test_mahony_starts_from_a_given_bias():
     bias = np.array([0.1, -0.2, 0.3])
     gyro = np.tile(bias, (t.size, 1))
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
-    est = mahony(t, gyro, accel, kp=0.0, ki=0.0, initial=Rotation.identity(), bias=bias)
+    est = mahony(t, gyro, accel, kp=0.0, ki=0.0, initial=Rotation.identity(), bias0=bias)
     assert metrics.rotation_error(est, constant(Rotation.identity(), t.size)).max() < 1e-9
 
 
@@ -192,7 +192,7 @@ def test_bad_gains_raise_a_data_error(gain):
 def test_a_bad_initial_bias_raises_a_data_error():
     t, gyro, accel = _good()
     with pytest.raises(AlohamoraDataError, match="bias"):
-        mahony(t, gyro, accel, bias=[0.0, 0.0])
+        mahony(t, gyro, accel, bias0=[0.0, 0.0])
 
 
 def test_a_single_sample_returns_the_start():

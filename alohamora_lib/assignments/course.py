@@ -165,11 +165,11 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
     Everything is built in a hidden folder beside ``out`` and moved in once complete (a full disk leaves
     no half-built course); such a folder left by a killed build is removed by the next.
     """
-    from ..files import check_output_place, part_prefix, remove_stale_parts
+    from ..files import validate_output_place, part_prefix, remove_stale_parts
 
     require_nbgrader()
     out = Path(out)
-    check_output_place(out)  # never inside a data folder
+    validate_output_place(out)  # never inside a data folder
     check_out_folder(out)
     messages = [] if messages is None else messages
     whole = Path(os.path.abspath(out))  # "." too has a name and a folder beside which to build

@@ -117,7 +117,7 @@ def _turn(w, x, y, z, rx, ry, rz):
 
 
 def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initial: Rotation | None = None,
-           valid=None, bias: np.ndarray | None = None, return_bias: bool = False):
+           valid=None, bias0: np.ndarray | None = None, return_bias: bool = False):
     """Mahony's explicit complementary filter (with gyro-bias estimation when ``ki`` > 0; off by default).
 
     .. math:: e = \\hat a \\times R^T e_z, \\quad \\dot b = -k_I e, \\quad
@@ -143,7 +143,7 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
         sample with yaw 0.
     valid : (N,) bool array, optional
         False where the gyro is known to be wrong: its rate is taken as zero there.
-    bias : (3,) array, rad/s, optional
+    bias0 : (3,) array, rad/s, optional
         Gyro bias estimate at ``t[0]`` (body frame); zero by default.
     return_bias : bool
         Also return the bias estimate at every sample.
@@ -165,9 +165,9 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
     gyro = coast(gyro, valid)
     kp = as_gain("kp", kp, "1/s")
     ki = as_gain("ki", ki, "1/s²")
-    b0 = np.zeros(3) if bias is None else np.asarray(bias, dtype=float)
+    b0 = np.zeros(3) if bias0 is None else np.asarray(bias0, dtype=float)
     if b0.shape != (3,) or not np.all(np.isfinite(b0)):
-        raise AlohamoraDataError(f"bias must be a finite (3,) array in rad/s, got {b0!r}")
+        raise AlohamoraDataError(f"bias0 must be a finite (3,) array in rad/s, got {b0!r}")
     start = start_attitude(initial, accel).as_quat()
     dt = np.diff(t)
     mean_rate = 0.5 * (gyro[1:] + gyro[:-1])
