@@ -29,6 +29,7 @@ import numpy as np
 
 from .constants import ADC_FULL_SCALE, GRAVITY
 from .errors import AlohamoraDataError
+from .validate import as_counts, as_imu_params
 
 #: Gyro sensitivity of the handout, rad/s per count: 3.3 V over the 10-bit range, 0.3 of a degree per mV.
 GYRO_RAD_PER_COUNT = 3300.0 / ADC_FULL_SCALE * np.pi / 180.0 * 0.3
@@ -40,26 +41,6 @@ ACCEL_ROWS = (0, 1, 2)
 GYRO_ROWS = (4, 5, 3)
 #: Samples at the start of a set used for the gyro bias (the rig is at rest there).
 DEFAULT_BIAS_SAMPLES = 200
-
-
-def _check_vals(vals: np.ndarray) -> np.ndarray:
-    vals = np.asarray(vals)
-    if vals.ndim != 2 or vals.shape[0] != 6:
-        raise AlohamoraDataError(f"raw IMU values must be 6xN, got shape {vals.shape}")
-    vals = vals.astype(float)
-    finite = vals[np.isfinite(vals)]
-    if finite.size and (finite.min() < 0 or finite.max() > ADC_FULL_SCALE):
-        raise AlohamoraDataError(
-            f"raw IMU values must be counts of the rig's 10-bit ADC (0-{ADC_FULL_SCALE}), got "
-            f"{finite.min():g} to {finite.max():g}: counts of another ADC (16-bit?) or values already in physical units")
-    return vals
-
-
-def _check_params(params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    params = np.asarray(params, dtype=float)
-    if params.shape != (2, 3):
-        raise AlohamoraDataError(f"IMUParams must be 2x3 (scale row, bias row), got shape {params.shape}")
-    return params[0], params[1]
 
 
 def accel_to_mps2(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -86,21 +67,21 @@ def accel_to_mps2(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
     >>> accel_to_mps2(vals, params).round(2)
     array([[0.16, 0.2 , 9.46]])
     """
-    scale, bias = _check_params(params)
-    raw = _check_vals(vals)[list(ACCEL_ROWS)].T
+    scale, bias = as_imu_params(params)
+    raw = as_counts(vals)[list(ACCEL_ROWS)].T
     return GRAVITY * (raw * scale + bias)
 
 
 def accel_handout(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
     """The handout's formula ``(raw + b) / s``, in g, ``(N, 3)``: kept to show that it fails."""
-    scale, bias = _check_params(params)
-    raw = _check_vals(vals)[list(ACCEL_ROWS)].T
+    scale, bias = as_imu_params(params)
+    raw = as_counts(vals)[list(ACCEL_ROWS)].T
     return (raw + bias) / scale
 
 
 def gyro_bias(vals: np.ndarray, n: int = DEFAULT_BIAS_SAMPLES) -> np.ndarray:
     """Gyro bias in counts, ``(3,)`` as ``[wx, wy, wz]``: the mean of the first ``n`` samples."""
-    raw = _check_vals(vals)[list(GYRO_ROWS)].T
+    raw = as_counts(vals)[list(GYRO_ROWS)].T
     if n < 1:
         raise AlohamoraDataError(f"the gyro bias needs at least 1 sample, got n={n}")
     if raw.shape[0] < n:
@@ -136,7 +117,7 @@ def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
     >>> gyro_to_rads(vals, bias_samples=2)[:, 0].round(4)
     array([0.    , 0.    , 0.1689])
     """
-    raw = _check_vals(vals)[list(GYRO_ROWS)].T
+    raw = as_counts(vals)[list(GYRO_ROWS)].T
     b = gyro_bias(vals, bias_samples) if bias_counts is None else np.asarray(bias_counts, dtype=float)
     rate = GYRO_RAD_PER_COUNT * (raw - b)
     return rate if scale is None else rate * np.asarray(scale, dtype=float)

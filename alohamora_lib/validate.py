@@ -278,6 +278,30 @@ def validate_units(where, t: np.ndarray, gyro: np.ndarray, accel: np.ndarray, ho
     validate_gyro_turns_gravity(where, t, gyro, accel)
 
 
+# --- the course rig's raw counts -----------------------------------------------------------------
+
+def as_counts(vals) -> np.ndarray:
+    """Raw ``(6, N)`` counts as floats, refused unless 10-bit ADC counts (the file-level check: :func:`validate_counts`)."""
+    vals = np.asarray(vals)
+    if vals.ndim != 2 or vals.shape[0] != 6:
+        raise AlohamoraDataError(f"raw IMU values must be 6xN, got shape {vals.shape}")
+    vals = vals.astype(float)
+    finite = vals[np.isfinite(vals)]
+    if finite.size and (finite.min() < 0 or finite.max() > ADC_FULL_SCALE):
+        raise AlohamoraDataError(
+            f"raw IMU values must be counts of the rig's 10-bit ADC (0-{ADC_FULL_SCALE}), got "
+            f"{finite.min():g} to {finite.max():g}: counts of another ADC (16-bit?) or values already in physical units")
+    return vals
+
+
+def as_imu_params(params) -> tuple[np.ndarray, np.ndarray]:
+    """``IMUParams`` ``(2, 3)`` as its scale row and bias row."""
+    params = np.asarray(params, dtype=float)
+    if params.shape != (2, 3):
+        raise AlohamoraDataError(f"IMUParams must be 2x3 (scale row, bias row), got shape {params.shape}")
+    return params[0], params[1]
+
+
 def validate_counts(source, vals: np.ndarray) -> None:
     """Raw ``(6, N)`` counts (finite ones) must be 10-bit ADC counts and no channel may be stuck."""
     finite = vals[np.isfinite(vals)]

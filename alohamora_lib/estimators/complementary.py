@@ -32,8 +32,7 @@ from ..constants import COURSE_DT, GRAVITY
 from ..errors import AlohamoraDataError
 from ..rotations import UP, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply, quat_rotate
 from ..validate import as_gain, as_inputs, as_weight
-from .common import (linear_recursion, start_attitude, tilt_from_gravity,
-                     unit_vectors, valid_mask)
+from .common import linear_recursion, start_attitude, tilt_from_gravity, unit_vectors, valid_mask
 from .gyro import integrate_gyro
 from .bias import learn_gyro_bias
 from .rest import online_gyro_bias
