@@ -355,10 +355,7 @@ def load_params(root: str | os.PathLike | None = None) -> np.ndarray:
     """``IMUParams`` of a root, ``(2, 3)``: accelerometer scale row and bias row."""
     path = resolve_root(root).path / "IMUParams.mat"
     params = np.asarray(read_mat(path, ("IMUParams",))["IMUParams"], dtype=float)
-    if params.shape != (2, 3):
-        raise AlohamoraDataError(f"{path}: IMUParams must be 2x3 (scale row, bias row), got {params.shape}")
-    if not np.all(np.isfinite(params)) or np.any(params[0] == 0):
-        raise AlohamoraDataError(f"{path}: IMUParams must be finite with non-zero scales, got {params.tolist()}")
+    validate.validate_imu_params(path, params)
     return params
 
 

@@ -302,6 +302,14 @@ def as_imu_params(params) -> tuple[np.ndarray, np.ndarray]:
     return params[0], params[1]
 
 
+def validate_imu_params(source, params: np.ndarray) -> None:
+    """A file's ``IMUParams``: ``(2, 3)``, finite, with non-zero scales."""
+    if params.shape != (2, 3):
+        raise AlohamoraDataError(f"{source}: IMUParams must be 2x3 (scale row, bias row), got {params.shape}")
+    if not np.all(np.isfinite(params)) or np.any(params[0] == 0):
+        raise AlohamoraDataError(f"{source}: IMUParams must be finite with non-zero scales, got {params.tolist()}")
+
+
 def validate_counts(source, vals: np.ndarray) -> None:
     """Raw ``(6, N)`` counts (finite ones) must be 10-bit ADC counts and no channel may be stuck."""
     finite = vals[np.isfinite(vals)]
