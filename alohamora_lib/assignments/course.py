@@ -10,11 +10,11 @@ The lessons and the classroom files come from the repository, or from a plain in
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import re
-import shutil
-import subprocess
 import sys
+import shutil
 from pathlib import Path
 
 from ..errors import AlohamoraDataError
@@ -45,36 +45,12 @@ NOTEBOOK_TIMEOUT = 600
 
 # --- the course folder --------------------------------------------------------------------------------------
 
-def _nbgrader_env(data: Path | None = None) -> dict:
-    """The environment for nbgrader's subprocesses: this interpreter's scripts first (nbgrader calls alembic),
-    and ``$ALOHAMORA_DATA`` as an absolute path when the data came from it (the kernels run elsewhere)."""
-    from ..data import ENV_VAR
-
-    env = dict(os.environ)
-    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
-    env.setdefault("MPLBACKEND", "Agg")
-    if data is not None and env.get(ENV_VAR):
-        env[ENV_VAR] = str(Path(data).resolve())
-    return env
-
-
 def require_nbgrader() -> None:
     import importlib.util
 
     if importlib.util.find_spec("nbgrader") is None:
         raise AlohamoraDataError("nbgrader is not installed: pip install 'alohamora_lib[classroom]' "
                                  "(or pip install -r requirements.txt)")
-
-
-def _nbgrader(course: Path, *args: str, timeout: float, data: Path | None = None) -> subprocess.CompletedProcess:
-    """Run ``python -m nbgrader ARGS`` in the course folder; a run past ``timeout`` s is stopped, not raised."""
-    try:
-        return subprocess.run([sys.executable, "-m", "nbgrader", *args], cwd=course, env=_nbgrader_env(data),
-                              capture_output=True, text=True, timeout=timeout)
-    except subprocess.TimeoutExpired as exc:
-        out = exc.stdout.decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
-        err = exc.stderr.decode() if isinstance(exc.stderr, bytes) else (exc.stderr or "")
-        return subprocess.CompletedProcess(exc.cmd, -9, out, err + f"\nstopped after {timeout:.0f} s")
 
 
 def source_notebook(lesson: str, course: Path | None = None) -> Path:
@@ -135,11 +111,34 @@ def make_course(course: Path, lessons=LESSONS, cell_timeout: int | None = CELL_T
         nbformat.write(nb, course / "source" / assignment / path.name)
 
 
+@contextlib.contextmanager
+def _scripts_on_path():
+    """This interpreter's scripts first on ``PATH`` for the while: nbgrader's gradebook runs ``alembic`` by name."""
+    old = os.environ.get("PATH", "")
+    os.environ["PATH"] = str(Path(sys.executable).parent) + os.pathsep + old
+    try:
+        yield
+    finally:
+        os.environ["PATH"] = old
+
+
 def _generate(course: Path) -> None:
-    proc = _nbgrader(course, "generate_assignment", "*", "--force", "--create", timeout=NOTEBOOK_TIMEOUT)
-    if proc.returncode != 0 or "[GenerateAssignmentApp | ERROR]" in proc.stderr:
-        errors = [line for line in proc.stderr.splitlines() if "ERROR" in line or "Error" in line]
-        raise AlohamoraDataError(f"{course}: nbgrader generate_assignment failed: {' / '.join(errors[-3:])}")
+    """nbgrader's ``generate_assignment`` on every assignment of ``course/source``, through nbgrader's Python API
+    (with the course's ``nbgrader_config.py``): solutions stubbed, hidden tests removed, ``release/`` written."""
+    from nbgrader.apps import NbGraderAPI
+    from nbgrader.coursedir import CourseDirectory
+    from traitlets.config.loader import PyFileConfigLoader
+
+    config = PyFileConfigLoader("nbgrader_config.py", path=str(course)).load_config()
+    config.CourseDirectory.root = str(course)
+    api = NbGraderAPI(coursedir=CourseDirectory(config=config), config=config)
+    for assignment in sorted(p.name for p in (course / "source").iterdir() if p.is_dir()):
+        with _scripts_on_path():
+            result = api.generate_assignment(assignment, force=True, create=True)
+        if not result["success"]:
+            text = "\n".join(result.get(key) or "" for key in ("log", "error"))
+            causes = re.findall(r"^\s*([\w.]*(?:Error|Exception): .*)$", text, flags=re.M) or ["no message"]
+            raise AlohamoraDataError(f"{course}: nbgrader generate_assignment {assignment} failed: {causes[0].strip()}")
 
 
 def check_out_folder(out: Path) -> None:
@@ -152,7 +151,7 @@ def check_out_folder(out: Path) -> None:
 def _students(gradebook: Path) -> int:
     from nbgrader.api import Gradebook
 
-    with Gradebook(f"sqlite:///{gradebook}") as gb:
+    with _scripts_on_path(), Gradebook(f"sqlite:///{gradebook}") as gb:
         return len(gb.students)
 
 
