@@ -5,10 +5,15 @@ outputs) runs each notebook in its own kernel, one test per code cell. The kerne
 ``ALOHAMORA_DATA`` pointing at the generated default data, whatever the environment says, so the
 quick tier always checks what a fresh clone shows; ``tests/test_notebooks.py`` runs them on the
 course data too. ``pytest --nbval-lax notebooks/`` (nbval's own collection) still works as usual.
+
+Each lesson runs once per data set: a run that also builds the static site (``tests/browser/test_site.py``,
+which executes every lesson on the default data and fails on any error in a cell) leaves the lessons' nbval
+runs out, as deselected; the quick tier (``-m "not slow"``) and a run of ``notebooks/`` alone keep them.
 """
 import os
 from pathlib import Path
 
+import pytest
 from nbval.plugin import IPyNbFile
 
 LESSONS = Path(__file__).resolve().parent / "notebooks"
@@ -36,3 +41,16 @@ def pytest_collect_file(file_path, parent):
     opt = parent.config.option
     if file_path.suffix == ".ipynb" and file_path.parent == LESSONS and not (opt.nbval or opt.nbval_lax):
         return Lesson.from_parent(parent, path=file_path)
+
+
+@pytest.hookimpl(trylast=True)  # after the markers' deselection and the browser tests' skips
+def pytest_collection_modifyitems(config, items):
+    if not any(item.path.name == "test_site.py" and not item.get_closest_marker("skip") for item in items):
+        return
+    from alohamora_lib.site import lessons
+
+    built = {path.name for path in lessons()}
+    left = [item for item in items if isinstance(item.parent, Lesson) and item.path.name in built]
+    if left:
+        config.hook.pytest_deselected(items=left)
+        items[:] = [item for item in items if not (isinstance(item.parent, Lesson) and item.path.name in built)]

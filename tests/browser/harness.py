@@ -23,6 +23,9 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 TOKEN = "alohamora-test"
+#: s: the bound of every wait for a server, a page or a kernel, against a hang only: each wait ends as soon as
+#: what it waits for is there, so a busy machine (a CPU-bound process on every core) is slower, not failed.
+HANG = 300
 
 
 def stop(proc: subprocess.Popen, grace: float) -> None:
@@ -52,7 +55,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def _wait_for(url: str, proc: subprocess.Popen, seconds: float = 90) -> None:
+def _wait_for(url: str, proc: subprocess.Popen, seconds: float = HANG) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         if proc.poll() is not None:
@@ -182,7 +185,7 @@ def browser():
             chromium.close()
 
 
-def _wait_for_port(port: int, proc: subprocess.Popen, seconds: float = 90) -> None:
+def _wait_for_port(port: int, proc: subprocess.Popen, seconds: float = HANG) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         if proc.poll() is not None:
@@ -204,9 +207,9 @@ def open_notebook(page, lab: Lab, name: str, *, hide_sidebar: bool = False):
     """
     lab.pages += 1
     page.goto(f"{lab.base}/lab/workspaces/page{lab.pages}/tree/{name}?reset&token={TOKEN}")
-    page.wait_for_selector(".jp-Notebook", timeout=90_000)
+    page.wait_for_selector(".jp-Notebook", timeout=HANG * 1000)
     # the notebook's own indicator says idle while the kernel still starts; the status bar does not
-    page.wait_for_function(IDLE, timeout=120_000)
+    page.wait_for_function(IDLE, timeout=HANG * 1000)
     if hide_sidebar:
         page.evaluate("() => { const s = window.jupyterapp.shell; if (!s.leftCollapsed) s.collapseLeft(); }")
 
@@ -231,7 +234,7 @@ def cells(page) -> list[dict]:
     return page.evaluate(CELLS_JS)
 
 
-def run_all(page, timeout: float = 300) -> list[dict]:
+def run_all(page, timeout: float = 2 * HANG) -> list[dict]:
     """Run All, then wait until every code cell has run (or one failed) and the kernel is idle; the cells."""
     page.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
     end = time.monotonic() + timeout
@@ -270,7 +273,7 @@ _PATCH_JS = """() => {
 }"""
 
 
-def wait_for_explorer(page, timeout: float = 120):
+def wait_for_explorer(page, timeout: float = HANG):
     """Wait until the explorer's canvas has drawn an image and its readout is shown."""
     page.wait_for_function(f"[...document.querySelectorAll('{CANVAS}')].some(c => c.width > 0)",
                            timeout=timeout * 1000)
@@ -302,11 +305,11 @@ def move_alpha(page, key: str, presses: int, settle_ms: int = 1500) -> None:
     for _ in range(presses):
         page.keyboard.press(key)
     page.wait_for_function("([s, t]) => ![...document.querySelectorAll(s)].some(e => e.innerText === t)",
-                           arg=[f"{EXPLORER} .widget-html-content", before], timeout=30_000)
+                           arg=[f"{EXPLORER} .widget-html-content", before], timeout=HANG * 1000)
     page.wait_for_timeout(settle_ms)
 
 
-def press_and_time(page, handle, key: str, timeout: float = 10) -> float:
+def press_and_time(page, handle, key: str, timeout: float = 60) -> float:
     """Press ``key`` on a focused slider handle; ms from the key press to the canvas drawing the new image.
 
     The canvas draws the kernel's image when it arrives; the first draw after the key

@@ -38,7 +38,7 @@ from pathlib import Path
 
 import pytest
 
-from harness import CHROMIUM, FLAGS, free_port, stop
+from harness import HANG, CHROMIUM, FLAGS, free_port, stop
 from paths import DEFAULT_DATA, REPO, course_data_root
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("hub")]
@@ -110,7 +110,7 @@ class Hub:
             raise
         return self
 
-    def _wait(self, url: str, seconds: float = 90) -> None:
+    def _wait(self, url: str, seconds: float = HANG) -> None:
         import urllib.request
 
         end = time.monotonic() + seconds
@@ -161,9 +161,9 @@ class Hub:
         page.fill("#username_input", user)
         page.fill("#password_input", PASSWORD)
         page.click("#login_submit")
-        page.wait_for_url(re.compile(rf"/user/{user}/lab"), timeout=120_000)
-        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.started !== undefined", timeout=90_000)
-        page.wait_for_selector("#jp-main-dock-panel .lm-TabBar-tab", timeout=90_000)
+        page.wait_for_url(re.compile(rf"/user/{user}/lab"), timeout=HANG * 1000)
+        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.started !== undefined", timeout=HANG * 1000)
+        page.wait_for_selector("#jp-main-dock-panel .lm-TabBar-tab", timeout=HANG * 1000)
         return page
 
     def _stop(self) -> None:
@@ -186,7 +186,7 @@ def open_assignments(page) -> None:
     """Nbgrader > Assignments, from JupyterLab's menu bar."""
     page.locator("#jp-menu-panel .lm-MenuBar-itemLabel", has_text="Nbgrader").click()
     page.locator('#jp-mainmenu-nbgrader li[data-command="nbgrader:open-assignment-list"]').click()
-    page.wait_for_selector("#released_assignments_list", timeout=30_000)
+    page.wait_for_selector("#released_assignments_list", timeout=HANG * 1000)
 
 
 def assignment_rows(page, name: str, count: int = 1):
@@ -222,7 +222,7 @@ def write_solutions(page, code: dict) -> None:
     page.wait_for_function(f"() => {{ const w = window.jupyterapp.shell.currentWidget;"
                            f" return w && w.context && w.context.path.endsWith('{LESSON}.ipynb') && w.context.isReady"
                            f" && w.content.model && w.content.model.cells.length > 0; }}",
-                           timeout=60_000)
+                           timeout=HANG * 1000)
     done = page.evaluate("""(code) => {
       const panel = window.jupyterapp.shell.currentWidget, cells = panel.content.model.cells, done = [];
       for (let i = 0; i < cells.length; i++) {
@@ -233,7 +233,7 @@ def write_solutions(page, code: dict) -> None:
     }""", code)
     assert sorted(done) == sorted(code), (done, sorted(code))
     page.evaluate("window.jupyterapp.commands.execute('docmanager:save')")
-    page.wait_for_function("() => !window.jupyterapp.shell.currentWidget.context.model.dirty", timeout=30_000)
+    page.wait_for_function("() => !window.jupyterapp.shell.currentWidget.context.model.dirty", timeout=HANG * 1000)
     page.evaluate("window.jupyterapp.commands.execute('application:close')")  # back to the Assignments tab
     page.locator("#jp-main-dock-panel .lm-TabBar-tab", has_text="Assignments").click()
 
@@ -242,12 +242,12 @@ def open_feedback(page) -> str:
     """Fetch Feedback in the panel, follow its "view feedback" link, open the page: the text it shows."""
     row = assignment_rows(page, "submitted").first
     row.locator(".item_status button", has_text="Fetch Feedback").click()
-    page.locator("#submitted_assignments_list a", has_text="view feedback").first.click(timeout=60_000)
+    page.locator("#submitted_assignments_list a", has_text="view feedback").first.click(timeout=HANG * 1000)
     listing = page.locator(".jp-DirListing-item", has_text=f"{LESSON}.html")
-    listing.wait_for(timeout=30_000)
+    listing.wait_for(timeout=HANG * 1000)
     listing.dblclick()
     frame = page.frame_locator(".jp-HTMLViewer iframe")
-    frame.locator("body", has_text="Autograded").wait_for(timeout=60_000)
+    frame.locator("body", has_text="Autograded").wait_for(timeout=HANG * 1000)
     return frame.locator("body").inner_text()
 
 

@@ -11,7 +11,7 @@ import statistics
 import pytest
 
 from audit import audit, report
-from harness import (CANVAS, EXPLORER, Lab, explorer_latency, focused, move_alpha, open_notebook, readout, run_all,
+from harness import (HANG, CANVAS, EXPLORER, Lab, explorer_latency, focused, move_alpha, open_notebook, readout, run_all,
                      scroll_to, slider, slider_handle, tab_through, wait_for_explorer)
 from paths import DEFAULT_DATA, REPO, course_data_root
 
@@ -162,7 +162,7 @@ def keyboard_tour(page) -> dict:
     tour["alpha_focus"] = focused(page)["name"]
     page.keyboard.press("ArrowLeft")
     page.wait_for_function("t => ![...document.querySelectorAll('.alohamora-explorer .widget-html-content')]"
-                           ".some(e => e.innerText === t)", arg=before, timeout=30_000)
+                           ".some(e => e.innerText === t)", arg=before, timeout=HANG * 1000)
     tour["alpha"] = (before, readout(page))
     for _ in range(6):  # on with Tab (alpha's readout, tau, tau's readout) to the play button
         page.keyboard.press("Tab")
@@ -182,7 +182,7 @@ def keyboard_tour(page) -> dict:
     page.keyboard.press("ArrowUp" if page.locator(first).first.evaluate("s => s.selectedIndex") > 0 else "ArrowDown")
     page.keyboard.press("Enter")
     page.wait_for_function("t => ![...document.querySelectorAll('.alohamora-explorer .widget-html-content')]"
-                           ".some(e => e.innerText === t)", arg=before, timeout=30_000)
+                           ".some(e => e.innerText === t)", arg=before, timeout=HANG * 1000)
     tour["set"] = (before, readout(page))
     return tour
 

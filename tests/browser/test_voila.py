@@ -3,7 +3,7 @@ explorer alone, and its alpha slider redraws the figure and the readout."""
 import pytest
 
 from audit import audit, report
-from harness import CANVAS, EXPLORER, Lab, move_alpha, readout, slider, wait_for_explorer
+from harness import HANG, CANVAS, EXPLORER, Lab, move_alpha, readout, slider, wait_for_explorer
 from paths import DEFAULT_DATA
 
 PROJECTOR = (1280, 720)
@@ -19,8 +19,8 @@ def voila():
 def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila, artifacts):
     with voila.page(PROJECTOR) as page:
         page.goto(f"{voila.base}/voila/render/explorer-dashboard.ipynb", wait_until="domcontentloaded",
-                  timeout=120_000)
-        wait_for_explorer(page, timeout=180)
+                  timeout=HANG * 1000)
+        wait_for_explorer(page)
         page.wait_for_timeout(1500)
         assert not page.locator(".jp-RenderedText[data-mime-type='application/vnd.jupyter.stderr']").count()
         figure = page.locator(CANVAS).first
