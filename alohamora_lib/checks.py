@@ -20,6 +20,7 @@ import functools
 import inspect
 import io
 import warnings
+import weakref
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -49,7 +50,7 @@ HINTS = {
     "atan": "roll is folded into ±90°: that is atan(a_y / a_z); use np.arctan2(a_y, a_z), which keeps both signs",
     "alpha_swap": "alpha is the wrong way round: alpha is the weight of the gyro path, "
                   "h = alpha * (gyro prediction) + (1 - alpha) * (accelerometer) (the seed report's alpha is our 1 - alpha)",
-    "transposed": "the array is transposed: return one row per sample, shape (N, 3)",
+    "transposed": "the array is transposed: return one row per sample",
     "scalar_first": "the quaternion is scalar-first: the library (and scipy) use scalar-last [x, y, z, w]",
     "trapezoid": "use the mean of the two samples' rates, (w_prev + w) / 2, over the step (the trapezoid rule)",
     "strict": "the first and last Vicon instants count as inside: use >= and <=, not > and <",
@@ -73,7 +74,39 @@ HINTS = {
     "step_forward": "the gravity direction is turned the wrong way: h is a direction in the previous body frame, and "
                     "the body turned by step, so in the new frame it is step⁻¹ h: step.inv().apply(h)",
     "tau_dt": "tau and alpha are linked through the sample period: tau = alpha * dt / (1 - alpha), alpha = tau / (tau + dt)",
+    "tilt_degrees": "the angles are 57.3 (180/pi) times too large: roll_pitch returns roll and pitch in radians, as "
+                    "np.arctan2 gives them: no np.degrees, no 180/pi",
+    "unit_vector_g": "every value is 9.81 times the expected one: gravity_in_body returns the direction of world up in "
+                     "the body frame, a unit vector (length 1, no unit), not the accelerometer's reading in m/s²: "
+                     "leave out the 9.81",
+    "inputs_radians_twice": "roll and pitch come in radians already: take np.sin(roll), np.cos(pitch) as they are, "
+                            "without np.radians or pi/180",
+    "roll_sin_cos": "sin and cos of roll are swapped: y = sin φ cos θ and z = cos φ cos θ (level, φ = θ = 0, gives "
+                    "(0, 0, 1): up along the body's z)",
+    "no_accel_term": "the accelerometer's part is missing: h_next = alpha * step.inv().apply(h) + (1 - alpha) * "
+                     "accel / np.linalg.norm(accel)",
+    "tau_inverted": "tau_from_alpha must undo alpha_from_tau: alpha = tau / (tau + dt) gives alpha * (tau + dt) = tau, "
+                    "so tau = alpha * dt / (1 - alpha); dt / (1 - alpha) is tau + dt (the factor alpha is missing; "
+                    "it inverts the approximation alpha ≈ 1 - dt / tau)",
+    "alpha_approx": "1 - dt / tau is only the approximation of alpha for dt much shorter than tau: the exercise asks "
+                    "for the exact alpha = tau / (tau + dt)",
 }
+
+#: What each exercise returns, in which unit (said when a constant factor is off).
+RETURNS = {"accel_to_mps2": "the acceleration in m/s², shape (N, 3)",
+           "gyro_to_rads": "the body rates [wx, wy, wz] in rad/s, shape (N, 3)",
+           "roll_pitch": "[roll, pitch] in radians, shape (N, 2)",
+           "gravity_in_body": "world up in the body frame, a unit vector (no unit), shape (N, 3)",
+           "complementary_step": "the blended gravity direction h_next (no unit, about length 1), shape (3,)",
+           "alpha_from_tau": "alpha, the gyro's weight (no unit, between 0 and 1)",
+           "tau_from_alpha": "tau, the time constant in seconds"}
+
+#: The conversions of lesson 01, whose slightly wrong constants (1023 or 1024 steps, a median) are named.
+LESSON_01 = ("accel_to_mps2", "gyro_to_rads")
+
+#: Constant factors with a known cause; a single number is always some factor of another, so only these are named.
+UNIT_FACTORS = {1000.0: "1000: mV and V, or mm and m", G: "9.81: g and m/s²", 180 / np.pi: "57.3: degrees and radians",
+                1.0: "-1: a sign"}
 
 
 class CheckFailed(AssertionError):
@@ -161,8 +194,8 @@ def _compare(name, case, got, expected, mistakes=(), atol=1e-6, hint=None):
     if _close(got_arr, expected, atol):
         return
     if got_arr.shape != expected.shape:
-        shape_hint = HINTS["transposed"] if got_arr.T.shape == expected.shape else \
-            f"the shape should be {expected.shape}, got {got_arr.shape}"
+        shape_hint = f"{HINTS['transposed']}, shape (N, {expected.shape[1]})" if got_arr.T.shape == expected.shape \
+            and expected.ndim == 2 else f"the shape should be {expected.shape}, got {got_arr.shape}"
         _fail(name, case, expected, got_arr, shape_hint)
     if got_arr.ndim >= 1 and len(got_arr) > 3:  # show the worst row, not the first ones
         diff = np.abs(np.nan_to_num(got_arr - expected, nan=np.inf)).reshape(len(got_arr), -1).max(axis=1)
@@ -175,26 +208,57 @@ def _compare(name, case, got, expected, mistakes=(), atol=1e-6, hint=None):
             continue
         if _close(got_arr, candidate, max(atol, 1e-3 * np.abs(candidate).max())):
             _fail(name, case, shown_expected, shown_got, HINTS[key])
-    finite = np.isfinite(got_arr) & (np.abs(expected) > 1e-3)
-    if finite.any():
-        ratio = got_arr[finite] / expected[finite]
-        if np.allclose(ratio, 180 / np.pi, rtol=1e-3):
-            _fail(name, case, shown_expected, shown_got, HINTS["degrees"])
-        if np.allclose(ratio, np.pi / 180, rtol=1e-3):
-            _fail(name, case, shown_expected, shown_got, HINTS["radians_twice"])
-        factor = float(np.median(ratio))
-        if np.allclose(ratio, factor, rtol=1e-3) and abs(factor - 1) > 1e-3:
-            _fail(name, case, shown_expected, shown_got,
-                  f"every value is {factor:.4g} times the expected one: one constant factor is off (1000: mV and "
-                  "V; 9.81: g and m/s²; 57.3: degrees and radians; -1: a sign)")
+    factor = _constant_factor(got_arr, expected)
+    if factor is not None:
+        _fail(name, case, shown_expected, shown_got, _factor_hint(name, factor))
     size = np.abs(expected).max() if expected.size else 0.0
     worst = np.abs(got_arr - expected).max() if got_arr.size else np.inf
     if np.isfinite(worst) and size > 0 and worst < 0.01 * size:
+        examples = " (1023 steps, not 1024) or a median where a mean is asked" if name in LESSON_01 else ""
         close = (f"close, but not within the tolerance: the largest difference is {100 * worst / size:.2g} % of the "
-                 "values' size; look for a slightly wrong constant (1023 steps, not 1024) or a median where a mean "
-                 "is asked")
+                 f"values' size; look for a slightly wrong constant{examples}")
         hint = f"{close}. {hint}" if hint else close
     _fail(name, case, shown_expected, shown_got, hint)
+
+
+def _constant_factor(got, expected) -> float | None:
+    """The factor f with ``got = f * expected`` on every element, if one explains the difference, else None.
+
+    None when got and expected differ by more than one factor (an entry where one is 0 and the other is not),
+    when f would be 0 or infinite, and for a single number unless f is one of :data:`UNIT_FACTORS`.
+    """
+    got, expected = np.asarray(got, dtype=float), np.asarray(expected, dtype=float)
+    big = np.abs(expected) > 1e-3
+    if got.shape != expected.shape or not big.any() or not np.all(np.isfinite(got)):
+        return None
+    factor = float(np.median(got[big] / expected[big]))
+    if abs(factor) < 1e-6 or abs(factor - 1) <= 1e-3:
+        return None
+    if not np.allclose(got, factor * expected, rtol=1e-3, atol=1e-3 * abs(factor) * np.abs(expected).max()):
+        return None
+    if np.count_nonzero(big) < 2 and _unit_factor(factor) is None:
+        return None
+    return factor
+
+
+def _unit_factor(factor: float) -> str | None:
+    """The known cause of a constant factor (:data:`UNIT_FACTORS`, or its inverse), or None."""
+    for unit, cause in UNIT_FACTORS.items():
+        if np.isclose(abs(factor), unit, rtol=1e-3) or np.isclose(abs(factor), 1 / unit, rtol=1e-3):
+            return cause if unit != 1.0 or factor < 0 else None
+    return None
+
+
+def _factor_hint(name: str, factor: float) -> str:
+    """The words for ``got = factor * expected``: 57.3 either way as degrees, else the factor, its cause, the unit."""
+    if np.isclose(factor, 180 / np.pi, rtol=1e-3):
+        return HINTS["degrees"]
+    if np.isclose(factor, np.pi / 180, rtol=1e-3):
+        return HINTS["radians_twice"]
+    cause = _unit_factor(factor)
+    returns = f"; {name} returns {RETURNS[name]}" if name in RETURNS else ""
+    return (f"every value is {factor:.4g} times the expected one: one constant factor is off"
+            f"{f' ({cause})' if cause else ''}{returns}")
 
 
 def _passed(name: str, cases: int) -> None:
@@ -284,12 +348,55 @@ def reference_tau_from_alpha(alpha, dt=0.01):
 REFERENCES = {name[len("reference_"):]: f for name, f in list(globals().items()) if name.startswith("reference_")}
 
 
+_OUTCOMES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # function -> passed the check the student ran
+_QUIET: list = []  # non-empty while a check runs on the checker's own behalf (not remembered)
+
+
+def _remembered(check):
+    """``check`` that records, for :func:`yours_or_library`, whether each function given to it passed."""
+    @functools.wraps(check)
+    def run(*funcs, **kwargs):
+        __tracebackhide__ = True  # IPython shows the message, not the checker's frames
+        try:
+            check(*funcs, **kwargs)
+        except CheckFailed:
+            _remember(funcs, False)
+            raise
+        _remember(funcs, True)
+    return run
+
+
+def _remember(funcs, passed: bool) -> None:
+    for f in funcs if not _QUIET else ():
+        with contextlib.suppress(TypeError):  # not a plain function (no weak reference): nothing to remember
+            _OUTCOMES[inspect.unwrap(f)] = passed
+
+
+def _checked(func) -> bool | None:
+    """True / False if the student ran ``func``'s check and it passed / failed; None if it was not checked."""
+    try:
+        return _OUTCOMES.get(func)
+    except TypeError:
+        return None
+
+
+def _quietly(check, func) -> None:
+    """Run ``check(func)`` on the checker's behalf: no printout, not remembered as the student's check."""
+    _QUIET.append(True)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            check(func)
+    finally:
+        _QUIET.pop()
+
+
 def yours_or_library(func, library=None):
     """``func`` itself if it passes its check, else the library's version, so that the lesson's next cells run.
 
     A function that still raises ``NotImplementedError`` is used until it does, the library's version
     standing in, said in one line the first time. A function that fails its check (quietly re-run here)
-    is replaced by the library's version at once, said in one line. ``library`` defaults to the
+    is replaced by the library's version at once, said in one line: that it failed its check above, or,
+    when its check was not run on it, that it was not checked yet and what the check says. ``library`` defaults to the
     reference of the exercise of the same name (:data:`REFERENCES`). The graded checks always test the
     student's own function.
     """
@@ -301,15 +408,18 @@ def yours_or_library(func, library=None):
     library = REFERENCES[name] if library is None else library
     told = []
     if check is not None:
+        checked = _checked(mine)
         try:
-            with contextlib.redirect_stdout(io.StringIO()):
-                check(mine)
+            _quietly(check, mine)
         except NotAttempted:
             pass
-        except CheckFailed:
-            print(f"{name} did not pass its check (above), so the rest of the lesson uses the library's version: "
+        except CheckFailed as failed:
+            what = "did not pass its check (above)" if checked is False else \
+                "has not been checked yet (its check cell was not run) and fails its check, run here (below)"
+            why = "" if checked is False else "\n  " + str(failed).replace("\n", "\n  ")
+            print(f"{name} {what}, so the rest of the lesson uses the library's version: "
                   "the cells below run and show what they should. Fix yours, then run its cell, its check and "
-                  "this cell again.")
+                  f"this cell again.{why}")
             return functools.wraps(mine)(lambda *args, **kwargs: library(*args, **kwargs))
 
     @functools.wraps(mine)
@@ -337,6 +447,7 @@ def _accel_mistakes(vals, params):
             ("gyro_rows", G * (raw[[3, 4, 5]].T * s + b))]
 
 
+@_remembered
 def check_accel_to_mps2(accel_to_mps2, thorough: bool = False) -> None:
     """Check ``accel_to_mps2(vals, params) -> (N, 3)`` m/s²: ``9.81 * (raw * s + b)`` on rows 0-2."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -383,6 +494,7 @@ def _rest_then_motion(rng, n=400, rest=200):
     return vals.astype(np.uint16)
 
 
+@_remembered
 def check_gyro_to_rads(gyro_to_rads, thorough: bool = False) -> None:
     """Check ``gyro_to_rads(vals, n_rest=200) -> (N, 3)`` rad/s ``[wx, wy, wz]``, bias from the first n_rest samples."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -403,6 +515,7 @@ def check_gyro_to_rads(gyro_to_rads, thorough: bool = False) -> None:
 
 # --- lesson 02 ----------------------------------------------------------------------------------------------
 
+@_remembered
 def check_overlap_mask(overlap_mask, thorough: bool = False) -> None:
     """Check ``overlap_mask(imu_ts, vicon_ts) -> (N,)`` bool: True inside ``[vicon_ts[0], vicon_ts[-1]]``."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -461,6 +574,7 @@ def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=
     _fail(name, f"{case}, largest difference {angle[worst]:.3g}° at entry {worst}", expected[worst], got[worst], hint)
 
 
+@_remembered
 def check_slerp(slerp, thorough: bool = False) -> None:
     """Check ``slerp(R, ts, t) -> Rotation (N,)``: ``R_i * exp(s * log(R_i^-1 R_(i+1)))`` between the frames around t."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -515,6 +629,7 @@ def _same_quat(a, b, tol=1e-6) -> bool:
     return a.shape == b.shape and (np.allclose(a, b, atol=tol) or np.allclose(a, -b, atol=tol))
 
 
+@_remembered
 def check_gyro_step(gyro_step, thorough: bool = False) -> None:
     """Check ``gyro_step(q, w_prev, w, dt) -> (4,)`` ``[x, y, z, w]``: ``q * exp((w_prev + w) / 2 * dt)``."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -551,6 +666,7 @@ def check_gyro_step(gyro_step, thorough: bool = False) -> None:
     _passed(name, len(cases))
 
 
+@_remembered
 def check_integrate(integrate, thorough: bool = False) -> None:
     """Check ``integrate(t, gyro, start) -> Rotation (N,)``: ``start`` at t[0], then one gyro step per sample."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -605,8 +721,7 @@ def _failing_helper(func, helper: str, check) -> str | None:
     if not callable(mine) or mine is REFERENCES.get(helper):
         return None
     try:
-        with contextlib.redirect_stdout(io.StringIO()):
-            check(mine)
+        _quietly(check, mine)
     except CheckFailed as failed:
         first = str(failed).splitlines()[0]
         return f"your {helper}, which this function calls, fails its own check ({first}): fix {helper} first"
@@ -615,6 +730,7 @@ def _failing_helper(func, helper: str, check) -> str | None:
 
 # --- lesson 04 ----------------------------------------------------------------------------------------------
 
+@_remembered
 def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
     """Check ``roll_pitch(accel) -> (N, 2)`` ``[roll, pitch]`` rad: ``atan2(ay, az)``, ``atan2(-ax, sqrt(ay² + az²))``."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -643,7 +759,7 @@ def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
         swapped = np.column_stack([np.arctan2(az, ay), np.arctan2(np.hypot(ay, az), -ax)])
         sign = np.column_stack([expected[:, 0], -expected[:, 1]])
         _compare(name, case, got_arr, expected, [("atan", atan_roll), ("atan", atan_both),
-                                                 ("degrees", np.degrees(expected)), ("atan2_order", swapped),
+                                                 ("tilt_degrees", np.degrees(expected)), ("atan2_order", swapped),
                                                  ("atan2_order", np.column_stack([swapped[:, 0], expected[:, 1]])),
                                                  ("atan2_order", np.column_stack([expected[:, 0], swapped[:, 1]])),
                                                  ("pitch_sign", sign)], atol=1e-9,
@@ -652,6 +768,7 @@ def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
     _passed(name, len(cases))
 
 
+@_remembered
 def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
     """Check ``gravity_in_body(roll, pitch) -> (N, 3)``: ``(-sin θ, sin φ cos θ, cos φ cos θ)``."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -669,8 +786,10 @@ def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
         got = _call(name, case, func, roll.copy(), pitch.copy())
         expected = reference_gravity_in_body(roll, pitch)
         flipped = expected * [-1, 1, 1]
-        _compare(name, case, got, expected, [("degrees", reference_gravity_in_body(np.radians(roll), np.radians(pitch))),
-                                             ("in_g", G * expected)], atol=1e-9,
+        sin_cos = np.column_stack([-np.sin(pitch), np.cos(roll) * np.cos(pitch), np.sin(roll) * np.cos(pitch)])
+        _compare(name, case, got, expected, [("inputs_radians_twice", reference_gravity_in_body(np.radians(roll),
+                                                                                                np.radians(pitch))),
+                                             ("unit_vector_g", G * expected), ("roll_sin_cos", sin_cos)], atol=1e-9,
                  hint="(-sin θ, sin φ cos θ, cos φ cos θ): mind the minus sign on x" if _close(got, flipped, 1e-6)
                  else "np.column_stack([-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)])")
     _passed(name, len(cases))
@@ -678,6 +797,7 @@ def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
 
 # --- lesson 05 ----------------------------------------------------------------------------------------------
 
+@_remembered
 def check_complementary_step(complementary_step, thorough: bool = False) -> None:
     """Check ``complementary_step(h, step, accel, alpha) -> (3,)``: ``alpha * step⁻¹ h + (1 - alpha) a / |a|``."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -699,7 +819,8 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         mistakes = [("alpha_swap", (1 - alpha) * step.inv().apply(h) + alpha * a_unit),
                     ("step_forward", alpha * step.apply(h) + (1 - alpha) * a_unit),
                     ("not_normalised", alpha * step.inv().apply(h) + (1 - alpha) * accel),
-                    ("by_g", alpha * step.inv().apply(h) + (1 - alpha) * accel / G)]
+                    ("by_g", alpha * step.inv().apply(h) + (1 - alpha) * accel / G),
+                    ("no_accel_term", alpha * step.inv().apply(h))]
         right = reference_complementary_step(h, step, accel, alpha)
         mistakes.append(("normalised_h", right / np.linalg.norm(right)))
         _compare(name, case, got, reference_complementary_step(h, step, accel, alpha), mistakes, atol=1e-9,
@@ -721,6 +842,7 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
     _passed(name, len(cases))
 
 
+@_remembered
 def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> None:
     """Check ``alpha_from_tau(tau, dt) = tau / (tau + dt)`` and ``tau_from_alpha(alpha, dt) = alpha dt / (1 - alpha)``."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
@@ -733,13 +855,27 @@ def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> N
         case = f"tau = {tau:g} s, dt = {dt:g} s"
         alpha = reference_alpha_from_tau(tau, dt)
         got = _call("alpha_from_tau", case, a_func, tau, dt)
-        _compare("alpha_from_tau", case, got, alpha, [("alpha_swap", dt / (tau + dt)), ("tau_dt", tau / (tau + 1))],
-                 atol=1e-12, hint=HINTS["tau_dt"])
+        _compare("alpha_from_tau", case, got, alpha, [("alpha_swap", dt / (tau + dt)), ("tau_dt", tau / (tau + 1)),
+                                                      ("alpha_approx", 1 - dt / tau)],
+                 atol=1e-12, hint=_fixed_dt_hint(got, reference_alpha_from_tau(tau), dt, 1e-12))
         case = f"alpha = {alpha:.6g}, dt = {dt:g} s"
         got = _call("tau_from_alpha", case, t_func, alpha, dt)
         _compare("tau_from_alpha", case, got, tau, [("alpha_swap", (1 - alpha) * dt / alpha),
-                                                    ("tau_dt", alpha / (1 - alpha))], atol=1e-9, hint=HINTS["tau_dt"])
+                                                    ("tau_dt", alpha / (1 - alpha)), ("tau_inverted", dt / (1 - alpha))],
+                 atol=1e-9, hint=_fixed_dt_hint(got, reference_tau_from_alpha(alpha), dt, 1e-9))
     _passed("alpha_from_tau and tau_from_alpha", 2 * len(cases))
+
+
+def _fixed_dt_hint(got, at_001, dt: float, atol: float) -> str:
+    """The hint of alpha_from_tau / tau_from_alpha: own words when ``got`` is the answer at dt = 0.01 s, not at ``dt``."""
+    try:
+        fixed = abs(dt - 0.01) > 1e-12 and _close(got, at_001, atol)
+    except (TypeError, ValueError):  # not a number: _compare says so
+        fixed = False
+    if fixed:
+        return (f"fails at dt = {dt:g} s, right only at dt = 0.01 s: does your function use dt? Use the dt it is "
+                f"given, not 0.01; {HINTS['tau_dt']}")
+    return HINTS["tau_dt"]
 
 
 #: The check of each exercise by the name of its function (:func:`yours_or_library` re-runs it).

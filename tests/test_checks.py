@@ -69,7 +69,7 @@ MISTAKES = {
         Rotation.from_quat(q) * Rotation.from_rotvec(b * dt)).as_quat(), "trapezoid"),
     "roll with atan": (checks.check_roll_pitch, lambda a: np.column_stack(
         [np.arctan(a[:, 1] / a[:, 2]), np.arctan2(-a[:, 0], np.hypot(a[:, 1], a[:, 2]))]), "atan"),
-    "tilt in degrees": (checks.check_roll_pitch, lambda a: np.degrees(checks.reference_roll_pitch(a)), "degrees"),
+    "tilt in degrees": (checks.check_roll_pitch, lambda a: np.degrees(checks.reference_roll_pitch(a)), "tilt_degrees"),
     "alpha the wrong way round": (checks.check_complementary_step, lambda h, s, a, al: (
         (1 - al) * s.inv().apply(h) + al * a / np.linalg.norm(a)), "alpha_swap"),
     "filter step turning the wrong way": (checks.check_complementary_step, lambda h, s, a, al: (
@@ -147,6 +147,69 @@ def test_an_unlisted_mistake_still_gets_told_its_size(func, says):
     assert says in str(err.value), str(err.value)
 
 
+def _swapped_roll(roll, pitch):
+    return np.column_stack([-np.sin(pitch), np.cos(roll) * np.cos(pitch), np.sin(roll) * np.cos(pitch)])
+
+
+def _alpha_tau(alpha_from_tau=None, tau_from_alpha=None):
+    return lambda: checks.check_alpha_tau(alpha_from_tau or REFERENCES["alpha_from_tau"],
+                                          tau_from_alpha or REFERENCES["tau_from_alpha"])
+
+
+FACTOR = "one constant factor is off"
+
+
+@pytest.mark.parametrize("run, says, not_says", [
+    (lambda: checks.check_gravity_in_body(_swapped_roll), HINTS["roll_sin_cos"], ["every value is 0 times", FACTOR]),
+    (lambda: checks.check_gravity_in_body(lambda r, p: 9.81 * checks.reference_gravity_in_body(r, p)),
+     HINTS["unit_vector_g"], ["the result is in g", "multiply raw * s + b by 9.81"]),
+    (lambda: checks.check_gravity_in_body(lambda r, p: checks.reference_gravity_in_body(np.radians(r), np.radians(p))),
+     HINTS["inputs_radians_twice"], ["57.3 (180/pi) times too large"]),
+    (lambda: checks.check_roll_pitch(lambda a: checks.reference_roll_pitch(a).T),
+     "the array is transposed: return one row per sample, shape (N, 2)", ["(N, 3)"]),
+    (lambda: checks.check_complementary_step(lambda h, s, a, al: al * s.inv().apply(h)),
+     HINTS["no_accel_term"], [FACTOR, "0.96 times"]),
+    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: dt / (1 - alpha)), HINTS["tau_inverted"], [FACTOR, "1.042"]),
+    (_alpha_tau(alpha_from_tau=lambda tau, dt=0.01: 1 - dt / tau), HINTS["alpha_approx"], ["1023 steps, not 1024"]),
+    (_alpha_tau(alpha_from_tau=lambda tau, dt=0.01: tau / (tau + 0.01)),
+     "fails at dt = 0.005 s, right only at dt = 0.01 s: does your function use dt?", [FACTOR, "0.98 times"]),
+    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: alpha * 0.01 / (1 - alpha)),
+     "fails at dt = 0.005 s, right only at dt = 0.01 s: does your function use dt?", [FACTOR, "2 times"]),
+], ids=["gravity sin and cos of roll swapped", "gravity in m/s²", "gravity's radians converted again",
+        "roll and pitch transposed", "blend without the accelerometer", "tau inverted", "alpha's approximation",
+        "alpha at a fixed dt",
+        "tau at a fixed dt"])
+def test_a_lesson_04_or_05_mistake_gets_its_own_words_not_a_wrong_factor(run, says, not_says):
+    with pytest.raises(CheckFailed) as err:
+        run()
+    text = str(err.value)
+    assert says in text and not any(old in text for old in not_says), text
+
+
+@pytest.mark.parametrize("got, expected, factor", [
+    ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0], None),          # 0 times: no factor explains a swap
+    ([0.1, 0.0, 0.96], [0.0, 0.0, 1.0], None),         # one entry scaled, another off
+    ([2.0, 4.0], [1.0, 2.0], 2.0),
+    ([1.0, 0.0], [0.0, 0.0], None),                    # infinite
+    (1.042, 1.0, None),                                # a single number: only a unit's factor is named
+    (9.81, 1.0, 9.81),
+    ([-0.5, 0.2], [0.5, -0.2], -1.0),
+])
+def test_a_constant_factor_is_named_only_when_it_explains_every_entry(got, expected, factor):
+    found = checks._constant_factor(np.array(got), np.array(expected))
+    assert found == pytest.approx(factor) if factor is not None else found is None
+
+
+def test_the_fallback_says_when_a_function_was_not_checked_yet(capsys):
+    def roll_pitch(accel):  # pitch's sign wrong, and its check cell never run
+        return checks.reference_roll_pitch(accel) * [1, -1]
+
+    checks.yours_or_library(roll_pitch)
+    out = capsys.readouterr().out
+    assert "roll_pitch has not been checked yet (its check cell was not run) and fails its check, run here" in out, out
+    assert HINTS["pitch_sign"] in out and "did not pass its check (above)" not in out, out
+
+
 def _slerp_world(R, ts, t):
     i = np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2)
     s = (t - ts[i]) / (ts[i + 1] - ts[i])
@@ -188,6 +251,8 @@ def test_after_a_failed_check_the_rest_of_the_lesson_runs_on_the_library_and_say
         scale, bias = params
         return (vals[[0, 1, 2]].T + bias) / scale
 
+    with pytest.raises(CheckFailed):
+        checks.check_accel_to_mps2(accel_to_mps2)   # the check cell, run and failed
     fallback = checks.yours_or_library(accel_to_mps2)
     vals, params = np.full((6, 4), 500), checks.PARAMS
     assert np.allclose(fallback(vals, params), REFERENCES["accel_to_mps2"](vals, params))
