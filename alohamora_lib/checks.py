@@ -105,7 +105,7 @@ RETURNS = {"accel_to_mps2": "the acceleration in m/s², shape (N, 3)",
 LESSON_01 = ("accel_to_mps2", "gyro_to_rads")
 
 #: Constant factors with a known cause; a single number is always some factor of another, so only these are named.
-UNIT_FACTORS = {1000.0: "1000: mV and V, or mm and m", G: "9.81: g and m/s²", 180 / np.pi: "57.3: degrees and radians",
+UNIT_FACTORS = {1000.0: "1000: mV and V", G: "9.81: g and m/s²", 180 / np.pi: "57.3: degrees and radians",
                 1.0: "-1: a sign"}
 
 
@@ -242,18 +242,19 @@ def _constant_factor(got, expected) -> float | None:
 
 
 def _unit_factor(factor: float) -> str | None:
-    """The known cause of a constant factor (:data:`UNIT_FACTORS`, or its inverse), or None."""
+    """The known cause of a constant factor other than 1 (:data:`UNIT_FACTORS`, either way round), or None."""
     for unit, cause in UNIT_FACTORS.items():
         if np.isclose(abs(factor), unit, rtol=1e-3) or np.isclose(abs(factor), 1 / unit, rtol=1e-3):
-            return cause if unit != 1.0 or factor < 0 else None
+            return cause
     return None
 
 
 def _factor_hint(name: str, factor: float) -> str:
-    """The words for ``got = factor * expected``: 57.3 either way as degrees, else the factor, its cause, the unit."""
-    if np.isclose(factor, 180 / np.pi, rtol=1e-3):
+    """The words for ``got = factor * expected``: the factor, its cause and what ``name`` returns in which unit
+    (lesson 01's conversions: 57.3 either way in the words of the gyro's degrees)."""
+    if name in LESSON_01 and np.isclose(factor, 180 / np.pi, rtol=1e-3):
         return HINTS["degrees"]
-    if np.isclose(factor, np.pi / 180, rtol=1e-3):
+    if name in LESSON_01 and np.isclose(factor, np.pi / 180, rtol=1e-3):
         return HINTS["radians_twice"]
     cause = _unit_factor(factor)
     returns = f"; {name} returns {RETURNS[name]}" if name in RETURNS else ""

@@ -165,6 +165,9 @@ FACTOR = "one constant factor is off"
      HINTS["unit_vector_g"], ["the result is in g", "multiply raw * s + b by 9.81"]),
     (lambda: checks.check_gravity_in_body(lambda r, p: checks.reference_gravity_in_body(np.radians(r), np.radians(p))),
      HINTS["inputs_radians_twice"], ["57.3 (180/pi) times too large"]),
+    (lambda: checks.check_gravity_in_body(lambda r, p: -checks.reference_gravity_in_body(r, p)),
+     "every value is -1 times the expected one: one constant factor is off (-1: a sign); gravity_in_body returns "
+     "world up in the body frame, a unit vector (no unit)", ["1000: mV and V", "9.81: g and m/s²"]),
     (lambda: checks.check_roll_pitch(lambda a: checks.reference_roll_pitch(a).T),
      "the array is transposed: return one row per sample, shape (N, 2)", ["(N, 3)"]),
     (lambda: checks.check_complementary_step(lambda h, s, a, al: al * s.inv().apply(h)),
@@ -176,6 +179,7 @@ FACTOR = "one constant factor is off"
     (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: alpha * 0.01 / (1 - alpha)),
      "fails at dt = 0.005 s, right only at dt = 0.01 s: does your function use dt?", [FACTOR, "2 times"]),
 ], ids=["gravity sin and cos of roll swapped", "gravity in m/s²", "gravity's radians converted again",
+        "gravity upside down: a factor, in the exercise's unit",
         "roll and pitch transposed", "blend without the accelerometer", "tau inverted", "alpha's approximation",
         "alpha at a fixed dt",
         "tau at a fixed dt"])
