@@ -397,9 +397,9 @@ def yours_or_library(func, library=None):
     A function that still raises ``NotImplementedError`` is used until it does, the library's version
     standing in, said in one line the first time. A function that fails its check (quietly re-run here)
     is replaced by the library's version at once, said in one line: that it failed its check above, or,
-    when its check was not run on it, that it was not checked yet and what the check says. ``library`` defaults to the
-    reference of the exercise of the same name (:data:`REFERENCES`). The graded checks always test the
-    student's own function.
+    when its check was not run on it, that it was not checked yet, and then what the check says.
+    ``library`` defaults to the reference of the exercise of the same name (:data:`REFERENCES`). The
+    graded checks always test the student's own function.
     """
     mine = inspect.unwrap(func)
     name = mine.__name__
@@ -415,8 +415,9 @@ def yours_or_library(func, library=None):
         except NotAttempted:
             pass
         except CheckFailed as failed:
-            what = "did not pass its check (above)" if checked is False else \
-                "has not been checked yet (its check cell was not run) and fails its check, run here (below)"
+            what = {False: "did not pass its check (above)",
+                    None: "has not been checked yet (its check cell was not run) and fails its check, run here (below)"
+                    }.get(checked, "fails its check, run here (below)")
             why = "" if checked is False else "\n  " + str(failed).replace("\n", "\n  ")
             print(f"{name} {what}, so the rest of the lesson uses the library's version: "
                   "the cells below run and show what they should. Fix yours, then run its cell, its check and "
