@@ -8,7 +8,8 @@ from . import metrics
 from .errors import AlohamoraDataError
 from .data import Prepared
 from .estimators import (COURSE_TAU, DEFAULT_BIAS, DEFAULT_GATE, DEFAULT_TAU, ESTIMATORS, METHODS, estimator,
-                         tilt_from_gravity, time_constant)
+                         time_constant)
+from .estimators.common import start_attitude
 from .rotations import euler_zyx
 
 __all__ = ["METHODS", "euler_degrees", "filter_settings", "initial_attitude", "run_estimators", "score"]
@@ -16,9 +17,7 @@ __all__ = ["METHODS", "euler_degrees", "filter_settings", "initial_attitude", "r
 
 def initial_attitude(prep: Prepared) -> Rotation:
     """Where every estimator starts: the truth's first attitude, or the accelerometer tilt (yaw 0) without truth."""
-    if prep.truth is not None:
-        return prep.truth[0]
-    return tilt_from_gravity(prep.accel[:1])[0]
+    return start_attitude(None if prep.truth is None else prep.truth[0], prep.accel)
 
 
 def run_estimators(prep: Prepared, names=METHODS, *, tau: float | None = None, alpha: float | None = None,
@@ -44,7 +43,6 @@ def run_estimators(prep: Prepared, names=METHODS, *, tau: float | None = None, a
     """
     names = list(ESTIMATORS) if names == "all" else list(names)
     start = initial_attitude(prep)
-    valid = None if prep.gyro_valid.all() else prep.gyro_valid
     out = {}
     for name in names:
         est = estimator(name)
@@ -56,7 +54,7 @@ def run_estimators(prep: Prepared, names=METHODS, *, tau: float | None = None, a
         if prep.number is not None:  # a course set: the rig's own parameters
             for key, value in est.course.items():
                 options.setdefault(key, value)
-        out[name] = est.run(prep.t, prep.gyro, prep.accel, initial=start, valid=valid, **options)
+        out[name] = est.run(prep.t, prep.gyro, prep.accel, initial=start, valid=prep.gyro_valid, **options)
     return out
 
 

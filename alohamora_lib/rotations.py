@@ -10,6 +10,8 @@ Conventions (the same everywhere in the library):
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -64,16 +66,27 @@ def body_rates(t: np.ndarray, rot: Rotation) -> np.ndarray:
     return np.column_stack([np.interp(t, mid, step[:, i]) for i in range(3)])
 
 
+def quat_product(p, q) -> tuple:
+    """Hamilton product ``p * q`` (apply ``q`` first, then ``p``) of scalar-last quaternions given as their
+    components ``(x, y, z, w)``: Python floats or arrays alike (the one product of the library)."""
+    px, py, pz, pw = p
+    qx, qy, qz, qw = q
+    return (pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+            pw * qw - px * qx - py * qy - pz * qz)
+
+
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Hamilton product of scalar-last quaternions, ``(..., 4)``: ``p * q`` (apply ``q`` first, then ``p``)."""
-    px, py, pz, pw = np.moveaxis(p, -1, 0)
-    qx, qy, qz, qw = np.moveaxis(q, -1, 0)
-    return np.stack([
-        pw * qx + px * qw + py * qz - pz * qy,
-        pw * qy - px * qz + py * qw + pz * qx,
-        pw * qz + px * qy - py * qx + pz * qw,
-        pw * qw - px * qx - py * qy - pz * qz,
-    ], axis=-1)
+    """:func:`quat_product` of scalar-last quaternion arrays ``(..., 4)``."""
+    return np.stack(quat_product(np.moveaxis(p, -1, 0), np.moveaxis(q, -1, 0)), axis=-1)
+
+
+def quat_normalised(q) -> tuple:
+    """The components ``(x, y, z, w)`` of a quaternion of Python floats, scaled to unit length."""
+    x, y, z, w = q
+    n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
+    return x * n, y * n, z * n, w * n
 
 
 def quat_rotate(q: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.ndarray:
@@ -96,21 +109,11 @@ def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     return np.column_stack([rotvec * scale[:, None], np.cos(half)])
 
 
-def _product(p, q):
-    """Hamilton product of quaternions given as component tuples ``(x, y, z, w)`` of arrays."""
-    px, py, pz, pw = p
-    qx, qy, qz, qw = q
-    return (pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw,
-            pw * qw - px * qx - py * qy - pz * qz)
-
-
 def _scan_last_axis(c: np.ndarray) -> np.ndarray:
     """Hillis-Steele running products along the last axis of components ``c`` ``(4, ..., L)``, in place."""
     shift = 1
     while shift < c.shape[-1]:
-        c[..., shift:] = np.array(_product(c[..., :-shift], c[..., shift:]))
+        c[..., shift:] = np.array(quat_product(c[..., :-shift], c[..., shift:]))
         shift *= 2
     return c
 
@@ -131,6 +134,6 @@ def cumulative_product(quats: np.ndarray, block: int = 32) -> np.ndarray:
     c[:, :n] = quats.T
     c = _scan_last_axis(c.reshape(4, m, block))
     totals = _scan_last_axis(c[:, :, -1].copy())         # product of the blocks up to and including j
-    c[:, 1:] = np.array(_product(totals[:, :-1, None], c[:, 1:]))
+    c[:, 1:] = np.array(quat_product(totals[:, :-1, None], c[:, 1:]))
     out = c.reshape(4, -1)[:, :n].T
     return out / np.linalg.norm(out, axis=1, keepdims=True)

@@ -127,9 +127,11 @@ def single(rot: Rotation) -> Rotation:
     return rot if rot.single else rot[0]
 
 
-def start_attitude(initial: Rotation | None, accel: np.ndarray) -> Rotation:
-    """``initial``, or by default the accelerometer tilt of the first sample with yaw 0."""
-    return tilt_from_gravity(accel[:1])[0] if initial is None else single(initial)
+def start_attitude(initial: Rotation | None, accel: np.ndarray | None) -> Rotation:
+    """``initial``, or by default the accelerometer tilt of the first sample with yaw 0 (identity without ``accel``)."""
+    if initial is not None:
+        return single(initial)
+    return Rotation.identity() if accel is None else tilt_from_gravity(accel[:1])[0]
 
 
 def valid_mask(valid, n: int) -> np.ndarray | None:

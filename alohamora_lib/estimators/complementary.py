@@ -31,7 +31,7 @@ from scipy.spatial.transform import Rotation
 from ..constants import COURSE_DT, GRAVITY
 from ..errors import AlohamoraDataError
 from ..rotations import UP, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply, quat_rotate
-from .common import (check_gain, check_inputs, check_weight, linear_recursion, start_attitude, tilt_from_gravity,
+from .common import (check_gain, check_inputs, coast, check_weight, linear_recursion, start_attitude, tilt_from_gravity,
                      unit_vectors, valid_mask)
 from .gyro import integrate_gyro
 from .bias import learn_gyro_bias
@@ -226,9 +226,7 @@ def complementary_euler(t, gyro, accel, *, tau: float | None = None, alpha: floa
     ``valid`` is False the rates are taken as zero.
     """
     t, gyro, accel = check_inputs(t, gyro, accel)
-    valid = valid_mask(valid, t.size)
-    if valid is not None:
-        gyro = np.where(valid[:, None], gyro, 0.0)
+    gyro = coast(gyro, valid)
     weight = step_weights(t, resolve_tau(tau, alpha))
     start = euler_zyx(start_attitude(initial, accel))[0]
     tilt = euler_zyx(tilt_from_gravity(accel))

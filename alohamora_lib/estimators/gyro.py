@@ -5,15 +5,12 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..rotations import cumulative_product, euler_zyx, from_euler_zyx
-from .common import check_gyro, check_time, check_vectors, coast, increments, single, tilt_from_gravity
+from .common import check_gyro, check_time, check_vectors, coast, increments, start_attitude
 
 
 def _start(initial, accel, n):
-    if initial is not None:
-        return single(initial)
-    if accel is None:
-        return Rotation.identity()
-    return tilt_from_gravity(check_vectors("accel", accel, n)[:1])[0]
+    """:func:`~.common.start_attitude`, with ``accel`` checked only where the start needs it."""
+    return start_attitude(initial, None if initial is not None or accel is None else check_vectors("accel", accel, n))
 
 
 def integrate_gyro(t, gyro, accel=None, *, initial: Rotation | None = None, valid=None) -> Rotation:

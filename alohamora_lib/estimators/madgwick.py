@@ -92,6 +92,7 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..rotations import quat_normalised, quat_product
 from .common import check_gain, check_inputs, coast, increments, start_attitude, unit_vectors
 
 #: Gain of the gravity step on the course rig, rad/s: the rate at which the accelerometer may turn
@@ -147,15 +148,12 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
     step_len = np.zeros(t.size)
     step_len[1:] = beta * np.diff(t)        # length of the gravity step at each sample
     step_len[~ok] = 0.0
-    x, y, z, w = (float(c) for c in start)
-    out = [(x, y, z, w)]
+    q = tuple(float(c) for c in start)
+    out = [q]
     # Plain Python floats: a per-sample loop over lists is several times faster than numpy indexing.
-    for (sx, sy, sz, sw), (ax, ay, az), h in zip(steps[1:].tolist(), unit[1:].tolist(), step_len[1:].tolist()):
-        # 1. predict: q <- q (x) exp(w_bar dt / 2)   (Hamilton product, body increment on the right)
-        w, x, y, z = (w * sw - x * sx - y * sy - z * sz,
-                      w * sx + x * sw + y * sz - z * sy,
-                      w * sy - x * sz + y * sw + z * sx,
-                      w * sz + x * sy - y * sx + z * sw)
+    for step, (ax, ay, az), h in zip(steps[1:].tolist(), unit[1:].tolist(), step_len[1:].tolist()):
+        # 1. predict: q <- q (x) exp(w_bar dt / 2)   (body increment on the right)
+        x, y, z, w = quat_product(q, step)
         if h > 0.0:
             # 2. correct: f = (world up seen in the body) - measured up; grad = J^T f
             f1 = 2.0 * (x * z - w * y) - ax
@@ -168,14 +166,7 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
             gn = math.sqrt(gw * gw + gx * gx + gy * gy + gz * gz)
             if gn > 0.0:
                 s = h / gn
-                w -= s * gw
-                x -= s * gx
-                y -= s * gy
-                z -= s * gz
-        n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
-        w *= n
-        x *= n
-        y *= n
-        z *= n
-        out.append((x, y, z, w))
+                x, y, z, w = x - s * gx, y - s * gy, z - s * gz, w - s * gw
+        q = quat_normalised((x, y, z, w))
+        out.append(q)
     return Rotation.from_quat(np.array(out))

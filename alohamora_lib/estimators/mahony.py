@@ -86,6 +86,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import AlohamoraDataError
+from ..rotations import quat_normalised, quat_product
 from .common import check_gain, check_inputs, coast, start_attitude, unit_vectors
 
 #: Proportional gain on the course rig, 1/s (time constant 1/kp = 0.25 s). Tuned by
@@ -99,8 +100,8 @@ DEFAULT_KP = 0.5
 DEFAULT_KI = 0.05
 
 
-def _turn(w, x, y, z, rx, ry, rz):
-    """``q (x) exp(r / 2)`` for scalar-first ``q = (w, x, y, z)`` and a body rotation vector ``r``, rad."""
+def _turn(q, rx, ry, rz):
+    """``q (x) exp(r / 2)`` for scalar-last ``q = (x, y, z, w)`` and a body rotation vector ``r``, rad."""
     angle = math.sqrt(rx * rx + ry * ry + rz * rz)
     if angle > 1e-8:
         c = math.cos(0.5 * angle)
@@ -108,11 +109,7 @@ def _turn(w, x, y, z, rx, ry, rz):
     else:  # cos(a/2) ~ 1 - a^2/8, sin(a/2)/a ~ 1/2 - a^2/48: exact to rounding here
         c = 1.0 - angle * angle / 8.0
         s = 0.5 - angle * angle / 48.0
-    sx, sy, sz = s * rx, s * ry, s * rz
-    return (w * c - x * sx - y * sy - z * sz,
-            w * sx + x * c + y * sz - z * sy,
-            w * sy - x * sz + y * c + z * sx,
-            w * sz + x * sy - y * sx + z * c)
+    return quat_product(q, (s * rx, s * ry, s * rz, c))
 
 
 def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initial: Rotation | None = None,
@@ -171,18 +168,19 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
     dt = np.diff(t)
     mean_rate = 0.5 * (gyro[1:] + gyro[:-1])
     unit, ok = unit_vectors(accel)
-    x, y, z, w = (float(c) for c in start)
+    q = tuple(float(c) for c in start)
     bx, by, bz = (float(c) for c in b0)
     kp, ki = float(kp), float(ki)
-    out = [(x, y, z, w)]
+    out = [q]
     biases = [(bx, by, bz)]
     # Plain Python floats: a per-sample loop over lists is several times faster than numpy indexing.
     for h, (gx, gy, gz), (ax, ay, az), valid in zip(dt.tolist(), mean_rate.tolist(), unit[1:].tolist(),
                                                     ok[1:].tolist()):
         # 1. predict with the bias-corrected gyro: q <- q (x) exp((w_bar - b) dt / 2)
-        w, x, y, z = _turn(w, x, y, z, (gx - bx) * h, (gy - by) * h, (gz - bz) * h)
+        q = _turn(q, (gx - bx) * h, (gy - by) * h, (gz - bz) * h)
         if valid:
             # 2. error e = v_meas x v_est, with v_est = world up in the body (third row of R)
+            x, y, z, w = q
             vx = 2.0 * (x * z - w * y)
             vy = 2.0 * (w * x + y * z)
             vz = 1.0 - 2.0 * (x * x + y * y)
@@ -191,16 +189,12 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
             ez = ax * vy - ay * vx
             # 3. correct the attitude, q <- q (x) exp(kp e dt / 2), and integrate the bias, b <- b - ki e dt
             if kp > 0.0:
-                w, x, y, z = _turn(w, x, y, z, kp * ex * h, kp * ey * h, kp * ez * h)
+                q = _turn(q, kp * ex * h, kp * ey * h, kp * ez * h)
             bx -= ki * ex * h
             by -= ki * ey * h
             bz -= ki * ez * h
-        n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
-        w *= n
-        x *= n
-        y *= n
-        z *= n
-        out.append((x, y, z, w))
+        q = quat_normalised(q)
+        out.append(q)
         biases.append((bx, by, bz))
     rot = Rotation.from_quat(np.array(out))
     return (rot, np.array(biases)) if return_bias else rot
