@@ -1,10 +1,14 @@
 """Attitude estimators, one a module, all called alike.
 
-Every estimator takes time ``t`` ``(N,)`` in s, body rates ``gyro`` ``(N, 3)`` in rad/s and
-specific force ``accel`` ``(N, 3)`` in m/s², positionally; everything else is
-keyword-only, ``initial=`` (the attitude at ``t[0]``) and ``valid=`` (False where the gyro
-is known to be wrong) among it. Each returns a body-to-world
-:class:`~scipy.spatial.transform.Rotation` of length N. :data:`ESTIMATORS` lists them.
+Every estimator takes time ``t`` ``(N,)`` in s (strictly increasing), body rates ``gyro``
+``(N, 3)`` in rad/s and specific force ``accel`` ``(N, 3)`` in m/s² (body frame, pointing
+**up** at rest), positionally; everything else is keyword-only, ``initial=`` (the
+body-to-world attitude at ``t[0]``; by default the accelerometer tilt of the first sample
+with yaw 0) and ``valid=`` (``(N,)`` bool, False where the gyro is known to be wrong: its
+rate is taken as zero there) among it. Each returns a body-to-world
+:class:`~scipy.spatial.transform.Rotation` of length N, and refuses inputs of other shapes,
+NaN/Inf or a ``t`` that does not increase with an ``AlohamoraDataError``.
+:data:`ESTIMATORS` lists them.
 """
 from .common import tilt_from_gravity
 from .bias import learn_gyro_bias

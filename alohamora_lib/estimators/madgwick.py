@@ -113,32 +113,21 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
 
     Parameters
     ----------
-    t : (N,) array, s
-        Sample times, strictly increasing.
-    gyro : (N, 3) array, rad/s
-        Body angular rate ``[wx, wy, wz]``, body frame.
-    accel : (N, 3) array, m/s²
-        Specific force, body frame; points **up** at rest (+g along the body's up). Only its
-        direction is used; a zero sample skips the correction.
+    t, gyro, accel, initial, valid
+        As every estimator takes them (:mod:`alohamora_lib.estimators`). Only the direction of
+        ``accel`` is used; a zero sample skips the correction.
     beta : float >= 0, rad/s
         Gravity gain, per second (each step moves at most ``beta * dt`` along the gradient,
         so the same beta means the same filter at any rate); 0 is pure gyro integration.
-    initial : Rotation, optional
-        Body-to-world attitude at ``t[0]``; by default the accelerometer tilt of the first
-        sample with yaw 0.
-    valid : (N,) bool array, optional
-        False where the gyro is known to be wrong: its rate is taken as zero there.
 
     Returns
     -------
-    Rotation of length N
-        Body-to-world attitude at every sample; the first is ``initial``.
+    Rotation of length N, body to world: the attitude at every sample, the first the start attitude.
 
     Raises
     ------
     AlohamoraDataError
-        If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
-        ``(N, 3)``, ``(N, 3)``, or ``beta`` is negative or not finite.
+        For inputs an estimator refuses, or a ``beta`` that is negative or not finite.
     """
     t, gyro, accel = check_inputs(t, gyro, accel)
     beta = check_gain("beta", beta, "rad/s")

@@ -123,22 +123,13 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
 
     Parameters
     ----------
-    t : (N,) array, s
-        Sample times, strictly increasing.
-    gyro : (N, 3) array, rad/s
-        Body angular rate ``[wx, wy, wz]``, body frame.
-    accel : (N, 3) array, m/s²
-        Specific force, body frame; points **up** at rest (+g along the body's up). Only its
-        direction is used; a zero sample skips the correction and the bias update.
+    t, gyro, accel, initial, valid
+        The estimators' common inputs (:mod:`alohamora_lib.estimators`); a zero ``accel`` sample
+        (only its direction is used) skips the correction and the bias update.
     kp : float >= 0, 1/s
         Proportional gain; 0 (with ``ki = 0``) is pure gyro integration.
     ki : float >= 0, 1/s²
         Integral gain of the bias estimate; 0 holds the bias at its start value.
-    initial : Rotation, optional
-        Body-to-world attitude at ``t[0]``; by default the accelerometer tilt of the first
-        sample with yaw 0.
-    valid : (N,) bool array, optional
-        False where the gyro is known to be wrong: its rate is taken as zero there.
     bias : (3,) array, rad/s, optional
         Gyro bias estimate at ``t[0]`` (body frame); zero by default.
     return_bias : bool
@@ -147,15 +138,15 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
     Returns
     -------
     Rotation of length N
-        Body-to-world attitude at every sample; the first is ``initial``.
+        Body-to-world attitude at every sample; the first is the start attitude.
     (N, 3) ndarray, rad/s
         Only with ``return_bias=True``: the estimate :math:`b` after each sample (body frame).
 
     Raises
     ------
     AlohamoraDataError
-        If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
-        ``(N, 3)``, ``(N, 3)``, or a gain is negative or not finite.
+        For inputs an estimator refuses, a gain that is negative or not finite, or a ``bias``
+        that is not a finite ``(3,)`` array.
     """
     t, gyro, accel = check_inputs(t, gyro, accel)
     gyro = coast(gyro, valid)
