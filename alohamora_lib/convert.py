@@ -55,11 +55,12 @@ def _check_vals(vals: np.ndarray) -> np.ndarray:
     return vals
 
 
-def _check_params(params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _accel_counts(vals: np.ndarray, params: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The accelerometer's ``(N, 3)`` raw counts, and the scale and bias rows of ``params``, checked."""
     params = np.asarray(params, dtype=float)
     if params.shape != (2, 3):
         raise AlohamoraDataError(f"IMUParams must be 2x3 (scale row, bias row), got shape {params.shape}")
-    return params[0], params[1]
+    return _check_vals(vals)[list(ACCEL_ROWS)].T, params[0], params[1]
 
 
 def accel_to_mps2(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -86,15 +87,13 @@ def accel_to_mps2(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
     >>> accel_to_mps2(vals, params).round(2)
     array([[0.16, 0.2 , 9.46]])
     """
-    scale, bias = _check_params(params)
-    raw = _check_vals(vals)[list(ACCEL_ROWS)].T
+    raw, scale, bias = _accel_counts(vals, params)
     return GRAVITY * (raw * scale + bias)
 
 
 def accel_handout(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
     """The handout's formula ``(raw + b) / s``, in g, ``(N, 3)``: kept to show that it fails."""
-    scale, bias = _check_params(params)
-    raw = _check_vals(vals)[list(ACCEL_ROWS)].T
+    raw, scale, bias = _accel_counts(vals, params)
     return (raw + bias) / scale
 
 
@@ -115,7 +114,7 @@ def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
     Parameters
     ----------
     vals : (6, N) array
-        Raw counts in the file's row order ``[ax, ay, az, wz, wx, wy]``.
+        Raw counts, as :func:`accel_to_mps2` takes them.
     bias_samples : int
         Number of samples at the start (rig at rest) whose mean is the bias.
     bias : (3,) array, optional

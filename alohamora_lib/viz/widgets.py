@@ -57,6 +57,8 @@ PLAY_STEP = 0.1
 PLAY_INTERVAL = 100
 PANELS = ("gyro", "accel", "complementary", "vicon")
 ESTIMATES = ("gyro", "accel", "complementary")
+#: The figure's small print (axis labels, ticks, titles), points.
+SMALL = 7.5
 #: The 12 edges of the box as pairs of corner indices (corners differ in one sign).
 _EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(CORNERS[i] != CORNERS[j]) == 1]
 
@@ -228,14 +230,20 @@ class Explorer:
         self.axes = list(left.subplots(4, 1, sharex=True, gridspec_kw={"height_ratios": [1, 1, 1, 1.5]}))
         right_grid = right.add_gridspec(3, 2, height_ratios=[1, 1, 0.75], hspace=0.0, wspace=0.0)
         self.curve_ax = right.add_subplot(right_grid[2, :])
-        small = 7.5
+        self._build_time_plots()
+        self._build_curve()
+        self._build_boxes(right, right_grid)
+        self._prepare_blitting()
+
+    def _build_time_plots(self):
+        """Left: roll, pitch and yaw of every estimate and Vicon, and the tilt errors, against time."""
         self.lines = {}
         for i, (ax, angle) in enumerate(zip(self.axes, ANGLES)):
             for name in PANELS:
                 self.lines[name, i] = ax.plot([], [], **style(name), lw=1.8 if name == "vicon" else 0.9,
                                               alpha=0.55 if name == "vicon" else 0.9)[0]
-            ax.set_ylabel(f"{angle} (°)", fontsize=small, labelpad=1)
-            ax.tick_params(labelsize=small, labelbottom=False, pad=1)
+            ax.set_ylabel(f"{angle} (°)", fontsize=SMALL, labelpad=1)
+            ax.tick_params(labelsize=SMALL, labelbottom=False, pad=1)
         tilt_ax = self.axes[3]
         self.default_line, = tilt_ax.plot([], [], color="0.35", lw=0.9, ls=(0, (2, 1.5)),
                                           label=f"complementary at alpha = {COURSE_ALPHA}")
@@ -243,16 +251,20 @@ class Explorer:
             self.lines[name, "tilt"] = tilt_ax.plot([], [], **style(name, markers=False),  # noisy: line styles only
                                                     lw=1.3 if name == "complementary" else 0.7,
                                                     alpha=1.0 if name == "complementary" else 0.55)[0]
-        tilt_ax.set_ylabel("tilt error (°)", fontsize=small, labelpad=1)
-        tilt_ax.set_xlabel("time (s)", fontsize=small, labelpad=1)
-        tilt_ax.tick_params(labelsize=small, pad=1)
+        tilt_ax.set_ylabel("tilt error (°)", fontsize=SMALL, labelpad=1)
+        tilt_ax.set_xlabel("time (s)", fontsize=SMALL, labelpad=1)
+        tilt_ax.tick_params(labelsize=SMALL, pad=1)
         tilt_ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=6.5, handlelength=1.6,
                        borderaxespad=0.1, frameon=False)
-        self.axes[0].legend(loc="lower left", bbox_to_anchor=(0, 1.0), ncol=4, fontsize=small, frameon=False,
+        self.axes[0].legend(loc="lower left", bbox_to_anchor=(0, 1.0), ncol=4, fontsize=SMALL, frameon=False,
                             borderaxespad=0.1, handlelength=1.5, columnspacing=1.0)
         self.cursors = [ax.axvline(0, color="0.3", lw=0.8, ls="--") for ax in self.axes]
-        for ax in self.axes + [self.curve_ax]:
+        for ax in self.axes:
             ax.grid(alpha=0.3)
+
+    def _build_curve(self):
+        """Right, below: the mean tilt error against alpha (tau) of every set, the current one marked."""
+        self.curve_ax.grid(alpha=0.3)
         taus = np.array(TAU_GRID)
         self.curve_lines = {n: self.curve_ax.plot(taus, c.curve, color="0.75", lw=1)[0]
                             for n, c in self.sets.items()}
@@ -260,13 +272,15 @@ class Explorer:
         ticks = [a for a in (0.8, 0.96, 0.99, 0.998) if a in ALPHA_GRID]
         self.curve_ax.set_xticks([time_constant(a, DT) for a in ticks], [f"{a:g}" for a in ticks])
         self.curve_ax.minorticks_off()
-        self.curve_ax.set_xlabel("alpha", fontsize=small, labelpad=1)
-        self.curve_ax.set_ylabel("mean tilt\nerror (°)", fontsize=small, labelpad=1)
-        self.curve_ax.set_title("by alpha (grey: the other sets)", fontsize=small, pad=2)
+        self.curve_ax.set_xlabel("alpha", fontsize=SMALL, labelpad=1)
+        self.curve_ax.set_ylabel("mean tilt\nerror (°)", fontsize=SMALL, labelpad=1)
+        self.curve_ax.set_title("by alpha (grey: the other sets)", fontsize=SMALL, pad=2)
         self.curve_ax.tick_params(labelsize=6.5, pad=1)
         self.curve_marker = self.curve_ax.axvline(1.0, color=COLORS["complementary"], lw=1.2)
         self.curve_dot, = self.curve_ax.plot([], [], "o", ms=4, color=COLORS["complementary"])
 
+    def _build_boxes(self, right, right_grid):
+        """Right, above: the rig as four boxes (gyro, accelerometer, complementary, Vicon), Vicon dashed over each."""
         self.boxes, self.ghosts = {}, {}
         box_axes = [right.add_subplot(right_grid[i // 2, i % 2], projection="3d") for i in range(4)]
         for ax, name in zip(box_axes, PANELS):
@@ -284,6 +298,7 @@ class Explorer:
         self.box_axes["vicon"].text2D(0.5, 0.03, "(dashed over the others)", transform=self.box_axes["vicon"].transAxes,
                                       ha="center", va="bottom", fontsize=7.5, color="0.3")
 
+    def _prepare_blitting(self):
         # what alpha and time move is drawn over cached backgrounds (blitting): no full redraw.
         # Two layers: the figure without what moves, and with what alpha moves (for time steps).
         self.alpha_artists = [self.lines["complementary", i] for i in (0, 1, 2, "tilt")]
@@ -470,18 +485,17 @@ class Explorer:
             self._redraw(fast="alpha")
 
     def _time_moved(self, seconds):
-        if self._syncing_time:
-            return
-        self._syncing_time = True
-        self.play.value = int(round(seconds / PLAY_STEP))  # play resumes from here
-        self._syncing_time = False
-        self.set_time(seconds)
+        self._follow(self.play, int(round(seconds / PLAY_STEP)))  # play resumes from here
 
     def _play_ticked(self, tick):
+        self._follow(self.time_slider, min(tick * PLAY_STEP, self.time_slider.max))
+
+    def _follow(self, other, value):
+        """One time control moved: set the ``other`` to ``value`` (without its echo) and go to the slider's time."""
         if self._syncing_time:
             return
         self._syncing_time = True
-        self.time_slider.value = min(tick * PLAY_STEP, self.time_slider.max)
+        other.value = value
         self._syncing_time = False
         self.set_time(self.time_slider.value)
 
