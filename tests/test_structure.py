@@ -1,7 +1,10 @@
-"""The package's shape: no import cycle, display code imported only on demand, one list of estimators."""
+"""The package's shape: no import cycle, display code imported only on demand, one list of estimators, short
+functions."""
 import ast
+import io
 import subprocess
 import sys
+import tokenize
 from pathlib import Path
 
 import alohamora_lib
@@ -103,3 +106,52 @@ def test_no_module_imports_another_ones_private_names():
                 private += [f"{path.relative_to(PACKAGE)}: {alias.name}" for alias in node.names
                             if alias.name.startswith("_") and not alias.name.startswith("__")]
     assert not private, private
+
+
+#: The longest a function of the library may be, in lines of code (its docstring, blank lines and comments not counted).
+MAX_FUNCTION_LINES = 60
+#: Over the limit for now, and on the way down elsewhere: pending on the branch that splits the grading (remove then).
+LONG_FUNCTIONS_PENDING = {"assignments/grading.py:grade"}
+
+
+def function_lengths(source: str) -> dict[str, int]:
+    """``{"name": lines of code}`` of every function in ``source`` (methods as ``Class.name``): the lines that
+    hold code, not counting docstrings, blank lines or lines with only a comment; a nested function counts in its
+    outer one too."""
+    tree = ast.parse(source)
+    code = set()
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type not in (tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT,
+                            tokenize.ENDMARKER):
+            code.update(range(tok.start[0], tok.end[0] + 1))
+    for node in ast.walk(tree):  # docstrings are not code
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Module)) and node.body \
+                and isinstance(node.body[0], ast.Expr) and isinstance(node.body[0].value, ast.Constant) \
+                and isinstance(node.body[0].value.value, str):
+            code -= set(range(node.body[0].lineno, node.body[0].end_lineno + 1))
+    lengths = {}
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lengths[prefix + child.name] = len(code & set(range(child.lineno, child.end_lineno + 1)))
+            visit(child, prefix + child.name + "." if isinstance(child, ast.ClassDef) else prefix)
+
+    visit(tree, "")
+    return lengths
+
+
+def test_the_length_counter_skips_docstrings_blank_lines_and_comments():
+    body = "\n".join(f"    x{i} = {i}  # a comment" for i in range(3))
+    source = (f'class A:\n    def f(self):\n        """Doc\n\n        string."""\n\n        # only a comment\n'
+              f'        return (1,\n                2)\n\n\ndef g():\n{body}\n\n    return x0\n')
+    assert function_lengths(source) == {"A.f": 3, "g": 5}
+
+
+def test_no_function_of_the_library_is_over_60_lines_of_code():
+    long = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for name, lines in function_lengths(path.read_text()).items():
+            if lines > MAX_FUNCTION_LINES:
+                long[f"{path.relative_to(PACKAGE).as_posix()}:{name}"] = lines
+    assert set(long) <= LONG_FUNCTIONS_PENDING, {k: v for k, v in long.items() if k not in LONG_FUNCTIONS_PENDING}
