@@ -36,9 +36,9 @@ html_show_sourcelink = False
 html_last_updated_fmt = None
 language = "en"
 exclude_patterns = ["_build", "**.ipynb_checkpoints"]
-# every lesson run once, on the data the command was given; a lesson that fails stops the build. Measured
-# (benchmarks/site.py, default data, 2 cores): 76 s wall with -j 1, 72 s with -j 2; running the lessons
-# with nbclient, two processes at a time, before the build took 64 s but hung under pytest: not used
+# every lesson run once, on the data the command was given; a lesson that fails stops the build
+# (`python benchmarks/site.py` times it with 1 and 2 jobs). Running the lessons with nbclient, two processes
+# at a time, before the build hung under pytest: not used
 nb_execution_mode = "force"
 nb_execution_timeout = 900
 nb_execution_raise_on_error = True

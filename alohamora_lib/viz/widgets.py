@@ -14,7 +14,8 @@ the complementary filter's), the mean error against alpha, and four boxes (gyro,
 accelerometer, complementary, Vicon) with Vicon's attitude drawn as a wireframe ghost
 over every estimate's box.
 
-Moving alpha recomputes the filter from the cached gyro integration (a few ms); what
+Moving alpha recomputes the filter from the cached gyro integration (``python
+benchmarks/explorer_latency.py`` times it); what
 alpha and time move is drawn over a cached background (blitting), never a full redraw.
 
 Every control works from the keyboard (Tab, the arrow keys, Space, Enter), with a name and
