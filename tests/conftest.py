@@ -1,5 +1,6 @@
 """Shared fixtures: the generated default data, and the real course data when it is available."""
 import os
+import subprocess
 import sys
 
 import matplotlib
@@ -48,3 +49,22 @@ def default_data_env():
     os.environ["ALOHAMORA_DATA"] = str(DEFAULT_DATA)
     yield DEFAULT_DATA
     os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)
+
+
+@pytest.fixture
+def cli(capsys, monkeypatch):
+    """``python -m alohamora_lib ARGS`` in this process, where a new one adds nothing:
+    ``cli(*args, cwd=None)`` returns a ``CompletedProcess`` with the exit code, stdout and stderr."""
+    from alohamora_lib.cli import main
+
+    def run(*args, cwd=None):
+        if cwd is not None:
+            monkeypatch.chdir(cwd)
+        capsys.readouterr()  # only this call's output
+        try:
+            code = main([str(a) for a in args])
+        except SystemExit as exc:  # argparse's usage errors and --help
+            code = exc.code
+        out = capsys.readouterr()
+        return subprocess.CompletedProcess(["alohamora_lib", *map(str, args)], code, out.out, out.err)
+    return run

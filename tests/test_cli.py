@@ -55,23 +55,35 @@ def test_report_writes_figures_and_tables(tmp_path, default_root):
     assert "| 1 |" in (out / "errors.md").read_text()
 
 
+def test_python_m_alohamora_lib_lists_its_commands():
+    proc = run("--help")
+    assert proc.returncode == 0, proc.stderr
+    assert all(command in proc.stdout for command in ("estimate", "report", "site", "synthesize", "assignments"))
+
+
+def test_bad_input_in_a_process_of_its_own_is_one_line_on_stderr_and_exit_code_2(tmp_path, default_root):
+    proc = run("estimate", "--data", str(default_root), "--set", "42", "--out", "x.npz", cwd=tmp_path)
+    assert proc.returncode == 2 and proc.stderr.startswith("error: no set 42")
+    assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
+
+
 @pytest.mark.parametrize("args, message", [
     (["estimate", "--set", "42", "--out", "x.npz"], "no set 42"),
     (["estimate", "--data", "no/such/folder", "--set", "1", "--out", "x.npz"], "does not exist"),
     (["report", "--data", "no/such/folder", "--out", "r"], "does not exist"),
     (["report", "--out", "r", "--sets", "7"], "no set(s) [7]"),
 ])
-def test_bad_input_is_one_clear_line_and_exit_code_2(tmp_path, default_root, args, message):
+def test_bad_input_is_one_clear_line_and_exit_code_2(tmp_path, default_root, args, message, cli):
     if "--data" not in args:
         args = args[:1] + ["--data", str(default_root)] + args[1:]
-    proc = run(*args, cwd=tmp_path)
+    proc = cli(*args, cwd=tmp_path)
     assert proc.returncode == 2
     assert proc.stderr.startswith("error: ") and message in proc.stderr
     assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
 
 
-def test_bad_alpha_is_an_argument_error(tmp_path, default_root):
-    proc = run("estimate", "--data", str(default_root), "--set", "1", "--out", "x.npz", "--alpha", "2", cwd=tmp_path)
+def test_bad_alpha_is_an_argument_error(tmp_path, default_root, cli):
+    proc = cli("estimate", "--data", str(default_root), "--set", "1", "--out", "x.npz", "--alpha", "2", cwd=tmp_path)
     assert proc.returncode == 2 and "alpha must lie in [0, 1]" in proc.stderr
 
 

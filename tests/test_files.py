@@ -107,7 +107,7 @@ def test_a_lock_left_by_a_killed_run_is_taken_over(tmp_path):
     assert not (tmp_path / FolderLock.NAME).exists()
 
 
-def test_a_report_after_a_killed_one_takes_the_folder_over_and_removes_its_half_files(tmp_path, default_root):
+def test_a_report_after_a_killed_one_takes_the_folder_over_and_removes_its_half_files(tmp_path, default_root, cli):
     out = tmp_path / "report"
     assert main(["report", "--data", str(default_root), "--out", str(out), "--no-animation"]) == 0
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
@@ -116,8 +116,7 @@ def test_a_report_after_a_killed_one_takes_the_folder_over_and_removes_its_half_
     os.utime(out / FolderLock.NAME, (old, old))
     (out / ".set1-euler.png.k3j2.part").write_bytes(b"\x89PNG half")  # and its half-written figure
     (out / ".set1-rotplot.4242.part.mp4").write_bytes(b"half a movie")  # and its animation's, another suffix
-    proc = subprocess.run([sys.executable, "-m", "alohamora_lib", "report", "--data", str(default_root), "--out",
-                           str(out), "--no-animation"], capture_output=True, text=True)
+    proc = cli("report", "--data", default_root, "--out", out, "--no-animation")
     assert proc.returncode == 0, proc.stderr
     assert ("removed 2 half-written file(s) left by a run that was killed: .set1-euler.png.k3j2.part, "
             ".set1-rotplot.4242.part.mp4") in proc.stderr

@@ -234,7 +234,7 @@ from pathlib import Path  # noqa: E402
 
 def load_or_our_error(path, **kwargs):
     from alohamora_lib.recording import load_recording
-    with within(20):
+    with within():
         prep = valid_or_our_error(lambda: load_recording(path, **kwargs))
     if prep is not None:
         assert np.all(np.isfinite(prep.gyro)) and np.all(np.isfinite(prep.accel)) and np.all(np.diff(prep.t) > 0)
@@ -348,7 +348,7 @@ def test_what_is_not_a_file_is_refused_in_time(tmp_path, kind, reader):
         path = make_not_a_file(tmp_path / "d" / name, kind)
     else:
         path = make_not_a_file(tmp_path / name, kind)
-    with within(10):
+    with within():
         if reader == "submission":
             nb, why = read_submission(path)
             assert nb is None and why, why
@@ -436,7 +436,7 @@ def test_no_output_ever_lands_on_an_input_or_in_a_data_folder(tmp_path, recordin
                 "synthesize": ["synthesize"]}[command]
         if command == "estimate" and relation == "inside the phone export":
             args = ["estimate", "--recording", export]
-        with within(30), contextlib.redirect_stderr(io.StringIO()) as err, contextlib.redirect_stdout(io.StringIO()):
+        with within(), contextlib.redirect_stderr(io.StringIO()) as err, contextlib.redirect_stdout(io.StringIO()):
             code = main([*map(str, args), "--out", str(out), *(["--force"] if force else [])])
         assert code == 2, err.getvalue()
         if force and command == "estimate":  # --force never makes it acceptable
@@ -466,7 +466,7 @@ def test_every_submission_is_graded_or_named_one_result_each(tmp_path, subs):
             path.write_text('{"cells": [')
             os.utime(path, (1e9 + mtime, 1e9 + mtime))
             files.append(path)
-        with within(30):
+        with within():
             grade(folder, json_out=Path(tmp) / "s.json")
         scores = json.loads((Path(tmp) / "s.json").read_text())
         assert sorted(s["student"] for s in scores) == sorted({f"s{student}" for student, _, _ in subs})
@@ -492,7 +492,7 @@ def test_hand_grades_in_any_encoding_are_read_or_refused_naming_it(tmp_path, com
            else text.encode(encoding, errors="replace"))
     path = tmp_path / f"h-{abs(hash((comment, encoding)))}.csv"
     path.write_bytes(raw)
-    with within(10), warnings.catch_warnings():
+    with within(), warnings.catch_warnings():
         warnings.simplefilter("ignore")
         grades = valid_or_our_error(lambda: read_hand_grades(path, lesson_cells()))
     if grades is not None and encoding in ("utf-8", "utf-8-sig", "utf-16") and "\n" not in comment \

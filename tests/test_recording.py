@@ -1,7 +1,5 @@
 """Any recording: our CSV and NPZ, phyphox's export on two clocks, units stated never guessed, one-line errors."""
 import json
-import subprocess
-import sys
 import warnings
 import zipfile
 
@@ -174,15 +172,15 @@ def test_an_empty_cell_says_a_sensor_may_run_on_another_clock(tmp_path):
         load_recording(path)
 
 
-def test_the_command_line_takes_tau_and_shows_each_warning_once(tmp_path, session):
+def test_the_command_line_takes_tau_and_shows_each_warning_once(tmp_path, session, cli):
     fast = dict(session, t=session["t"] / 60, gyro=session["gyro"] * 60)  # the same motion, 60 times as fast
     assert np.abs(fast["gyro"]).max() > 40  # past any MEMS gyro: every estimator warns
     path = write_recording(fast, tmp_path / "fast.csv")
-    proc = run("estimate", "--recording", str(path), "--tau", "0.5", "--out", "est.npz", cwd=tmp_path)
+    proc = cli("estimate", "--recording", str(path), "--tau", "0.5", "--out", "est.npz", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     lines = [line for line in proc.stderr.splitlines() if "beyond what MEMS gyros report" in line]
     assert len(lines) == len(set(lines)) >= 1, proc.stderr
-    assert run("estimate", "--recording", str(path), "--out", "default.npz", cwd=tmp_path).returncode == 0
+    assert cli("estimate", "--recording", str(path), "--out", "default.npz", cwd=tmp_path).returncode == 0
     tau2, default = np.load(tmp_path / "est.npz"), np.load(tmp_path / "default.npz")
     assert not np.allclose(tau2["complementary"], default["complementary"])  # tau reached the filter
     assert np.allclose(tau2["gyro"], default["gyro"])
@@ -323,10 +321,6 @@ def test_a_400hz_2000dps_csv_runs_through_every_estimator_with_defaults(fast_csv
     assert tilt["complementary"] < tilt["gyro"] and tilt["complementary"] < tilt["accel"], tilt
 
 
-def run(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "alohamora_lib", *args], capture_output=True, text=True, cwd=cwd)
-
-
 def test_cli_estimate_one_experiment_of_an_archive_holding_two(tmp_path, session, capsys):
     import zipfile
     one = write_recording(session, tmp_path / "one.zip")
@@ -343,12 +337,12 @@ def test_cli_estimate_one_experiment_of_an_archive_holding_two(tmp_path, session
     assert (tmp_path / "est.npz").is_file()
 
 
-def test_cli_estimate_recording_end_to_end(tmp_path, session):
+def test_cli_estimate_recording_end_to_end(tmp_path, session, cli):
     bare = tmp_path / "rec.csv"
     table = np.column_stack([session["t"] * 1e3, np.degrees(session["gyro"]), session["accel"],
                              session["truth"].as_quat()])
     np.savetxt(bare, table, delimiter=",", fmt="%.12g", comments="", header="t,gx,gy,gz,ax,ay,az,qx,qy,qz,qw")
-    proc = run("estimate", "--recording", "rec.csv", "--time-unit", "ms", "--gyro-unit", "deg/s",
+    proc = cli("estimate", "--recording", "rec.csv", "--time-unit", "ms", "--gyro-unit", "deg/s",
                "--accel-unit", "m/s2", "--out", "est.npz", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     out = np.load(tmp_path / "est.npz")
@@ -370,10 +364,10 @@ def test_cli_estimate_recording_end_to_end(tmp_path, session):
     (["--recording", "rec.csv", "--time-unit", "s"], "or pass --gyro-unit rad/s|deg/s"),  # its flags, not keywords
     (["--recording", "good.csv", "--tau", "0"], "must be > 0"),
 ])
-def test_cli_recording_errors_are_one_line_and_exit_2(tmp_path, session, args, message):
+def test_cli_recording_errors_are_one_line_and_exit_2(tmp_path, session, args, message, cli):
     write_recording(session, tmp_path / "good.csv")
     (tmp_path / "rec.csv").write_text("t,gx,gy,gz,ax,ay,az\n0,0,0,0,0,0,9.8\n0.01,0,0,0,0,0,9.8\n")
-    proc = run("estimate", *args, "--out", "x.npz", cwd=tmp_path)
+    proc = cli("estimate", *args, "--out", "x.npz", cwd=tmp_path)
     assert proc.returncode == 2 and message in proc.stderr, proc.stderr
     assert "Traceback" not in proc.stderr
     if "not allowed" not in message:
