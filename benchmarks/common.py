@@ -6,6 +6,7 @@ import warnings
 import numpy as np
 
 from alohamora_lib import data, metrics, prepare
+from alohamora_lib.estimators.common import coast as coast_through_faults
 
 
 def training_sets(root, repair=None, coast=False):
@@ -20,7 +21,7 @@ def training_sets(root, repair=None, coast=False):
         sets = [prepare(data.load_dataset(d.number, root), repair=repair)
                 for d in data.find_datasets(root) if d.has_vicon]
     if coast:
-        sets = [replace(p, gyro=np.where(p.gyro_valid[:, None], p.gyro, 0.0)) for p in sets]
+        sets = [replace(p, gyro=coast_through_faults(p.gyro, p.gyro_valid)) for p in sets]
     return sets
 
 
