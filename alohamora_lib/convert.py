@@ -43,6 +43,12 @@ GYRO_ROWS = (4, 5, 3)
 DEFAULT_BIAS_SAMPLES = 200
 
 
+def _accel_counts(vals: np.ndarray, params: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The accelerometer's ``(N, 3)`` raw counts, and the scale and bias rows of ``params``, checked."""
+    scale, bias = as_imu_params(params)
+    return as_counts(vals)[list(ACCEL_ROWS)].T, scale, bias
+
+
 def accel_to_mps2(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
     """Accelerometer counts to specific force.
 
@@ -67,15 +73,13 @@ def accel_to_mps2(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
     >>> accel_to_mps2(vals, params).round(2)
     array([[0.16, 0.2 , 9.46]])
     """
-    scale, bias = as_imu_params(params)
-    raw = as_counts(vals)[list(ACCEL_ROWS)].T
+    raw, scale, bias = _accel_counts(vals, params)
     return GRAVITY * (raw * scale + bias)
 
 
 def accel_handout(vals: np.ndarray, params: np.ndarray) -> np.ndarray:
     """The handout's formula ``(raw + b) / s``, in g, ``(N, 3)``: kept to show that it fails."""
-    scale, bias = as_imu_params(params)
-    raw = as_counts(vals)[list(ACCEL_ROWS)].T
+    raw, scale, bias = _accel_counts(vals, params)
     return (raw + bias) / scale
 
 
@@ -96,7 +100,7 @@ def gyro_to_rads(vals: np.ndarray, bias_samples: int = DEFAULT_BIAS_SAMPLES,
     Parameters
     ----------
     vals : (6, N) array
-        Raw counts in the file's row order ``[ax, ay, az, wz, wx, wy]``.
+        Raw counts, as :func:`accel_to_mps2` takes them.
     bias_samples : int
         Number of samples at the start (rig at rest) whose mean is the bias.
     bias_counts : (3,) array, optional

@@ -1,15 +1,20 @@
 """Shared fixtures: the generated default data, and the real course data when it is available."""
 import os
+import subprocess
 import sys
 
 import matplotlib
 import pytest
+from hypothesis import settings
 
 from paths import DEFAULT_DATA, course_data_root
 
 matplotlib.use("Agg")
 # as alohamora_lib.assignments does: jsonschema (under nbformat) would build rfc3987_syntax's parser for 4 s
 sys.modules.setdefault("rfc3987_syntax", None)
+# no wall-clock deadline for a property test's example: a busy machine is slower, not wrong
+settings.register_profile("alohamora", deadline=None)
+settings.load_profile("alohamora")
 
 
 def pytest_collection_modifyitems(config, items):
@@ -48,3 +53,22 @@ def default_data_env():
     os.environ["ALOHAMORA_DATA"] = str(DEFAULT_DATA)
     yield DEFAULT_DATA
     os.environ.pop("ALOHAMORA_DATA") if old is None else os.environ.__setitem__("ALOHAMORA_DATA", old)
+
+
+@pytest.fixture
+def cli(capsys, monkeypatch):
+    """``python -m alohamora_lib ARGS`` in this process, where a new one adds nothing:
+    ``cli(*args, cwd=None)`` returns a ``CompletedProcess`` with the exit code, stdout and stderr."""
+    from alohamora_lib.cli import main
+
+    def run(*args, cwd=None):
+        if cwd is not None:
+            monkeypatch.chdir(cwd)
+        capsys.readouterr()  # only this call's output
+        try:
+            code = main([str(a) for a in args])
+        except SystemExit as exc:  # argparse's usage errors and --help
+            code = exc.code
+        out = capsys.readouterr()
+        return subprocess.CompletedProcess(["alohamora_lib", *map(str, args)], code, out.out, out.err)
+    return run

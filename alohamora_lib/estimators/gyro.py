@@ -6,15 +6,12 @@ from scipy.spatial.transform import Rotation
 
 from ..rotations import cumulative_product, euler_zyx, from_euler_zyx
 from ..validate import as_gyro, as_times, as_vectors
-from .common import coast, increments, single, tilt_from_gravity
+from .common import coast, increments, start_attitude
 
 
 def _start(initial, accel, n):
-    if initial is not None:
-        return single(initial)
-    if accel is None:
-        return Rotation.identity()
-    return tilt_from_gravity(as_vectors("accel", accel, n)[:1])[0]
+    """:func:`~.common.start_attitude`, with ``accel`` checked only where the start needs it."""
+    return start_attitude(initial, None if initial is not None or accel is None else as_vectors("accel", accel, n))
 
 
 def integrate_gyro(t, gyro, accel=None, *, initial: Rotation | None = None, valid=None) -> Rotation:

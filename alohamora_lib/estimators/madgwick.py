@@ -92,6 +92,7 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..rotations import quat_normalised, quat_product
 from ..validate import as_gain, as_inputs
 from .common import coast, increments, start_attitude, unit_vectors
 
@@ -113,32 +114,21 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
 
     Parameters
     ----------
-    t : (N,) array, s
-        Sample times, strictly increasing.
-    gyro : (N, 3) array, rad/s
-        Body angular rate ``[wx, wy, wz]``, body frame.
-    accel : (N, 3) array, m/s²
-        Specific force, body frame; points **up** at rest (+g along the body's up). Only its
-        direction is used; a zero sample skips the correction.
+    t, gyro, accel, initial, valid
+        As every estimator takes them (:mod:`alohamora_lib.estimators`). Only the direction of
+        ``accel`` is used; a zero sample skips the correction.
     beta : float >= 0, rad/s
         Gravity gain, per second (each step moves at most ``beta * dt`` along the gradient,
         so the same beta means the same filter at any rate); 0 is pure gyro integration.
-    initial : Rotation, optional
-        Body-to-world attitude at ``t[0]``; by default the accelerometer tilt of the first
-        sample with yaw 0.
-    valid : (N,) bool array, optional
-        False where the gyro is known to be wrong: its rate is taken as zero there.
 
     Returns
     -------
-    Rotation of length N
-        Body-to-world attitude at every sample; the first is ``initial``.
+    Rotation of length N, body to world: the attitude at every sample, the first the start attitude.
 
     Raises
     ------
     AlohamoraDataError
-        If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
-        ``(N, 3)``, ``(N, 3)``, or ``beta`` is negative or not finite.
+        For inputs an estimator refuses, or a ``beta`` that is negative or not finite.
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
     beta = as_gain("beta", beta, "rad/s")
@@ -148,15 +138,12 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
     step_len = np.zeros(t.size)
     step_len[1:] = beta * np.diff(t)        # length of the gravity step at each sample
     step_len[~ok] = 0.0
-    x, y, z, w = (float(c) for c in start)
-    out = [(x, y, z, w)]
+    q = tuple(float(c) for c in start)
+    out = [q]
     # Plain Python floats: a per-sample loop over lists is several times faster than numpy indexing.
-    for (sx, sy, sz, sw), (ax, ay, az), h in zip(steps[1:].tolist(), unit[1:].tolist(), step_len[1:].tolist()):
-        # 1. predict: q <- q (x) exp(w_bar dt / 2)   (Hamilton product, body increment on the right)
-        w, x, y, z = (w * sw - x * sx - y * sy - z * sz,
-                      w * sx + x * sw + y * sz - z * sy,
-                      w * sy - x * sz + y * sw + z * sx,
-                      w * sz + x * sy - y * sx + z * sw)
+    for step, (ax, ay, az), h in zip(steps[1:].tolist(), unit[1:].tolist(), step_len[1:].tolist()):
+        # 1. predict: q <- q (x) exp(w_bar dt / 2)   (body increment on the right)
+        x, y, z, w = quat_product(q, step)
         if h > 0.0:
             # 2. correct: f = (world up seen in the body) - measured up; grad = J^T f
             f1 = 2.0 * (x * z - w * y) - ax
@@ -169,14 +156,7 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
             gn = math.sqrt(gw * gw + gx * gx + gy * gy + gz * gz)
             if gn > 0.0:
                 s = h / gn
-                w -= s * gw
-                x -= s * gx
-                y -= s * gy
-                z -= s * gz
-        n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
-        w *= n
-        x *= n
-        y *= n
-        z *= n
-        out.append((x, y, z, w))
+                x, y, z, w = x - s * gx, y - s * gy, z - s * gz, w - s * gw
+        q = quat_normalised((x, y, z, w))
+        out.append(q)
     return Rotation.from_quat(np.array(out))

@@ -86,6 +86,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import AlohamoraDataError
+from ..rotations import quat_normalised, quat_product
 from ..validate import as_gain, as_inputs
 from .common import coast, start_attitude, unit_vectors
 
@@ -100,8 +101,8 @@ DEFAULT_KP = 0.5
 DEFAULT_KI = 0.05
 
 
-def _turn(w, x, y, z, rx, ry, rz):
-    """``q (x) exp(r / 2)`` for scalar-first ``q = (w, x, y, z)`` and a body rotation vector ``r``, rad."""
+def _turn(q, rx, ry, rz):
+    """``q (x) exp(r / 2)`` for scalar-last ``q = (x, y, z, w)`` and a body rotation vector ``r``, rad."""
     angle = math.sqrt(rx * rx + ry * ry + rz * rz)
     if angle > 1e-8:
         c = math.cos(0.5 * angle)
@@ -109,11 +110,7 @@ def _turn(w, x, y, z, rx, ry, rz):
     else:  # cos(a/2) ~ 1 - a^2/8, sin(a/2)/a ~ 1/2 - a^2/48: exact to rounding here
         c = 1.0 - angle * angle / 8.0
         s = 0.5 - angle * angle / 48.0
-    sx, sy, sz = s * rx, s * ry, s * rz
-    return (w * c - x * sx - y * sy - z * sz,
-            w * sx + x * c + y * sz - z * sy,
-            w * sy - x * sz + y * c + z * sx,
-            w * sz + x * sy - y * sx + z * c)
+    return quat_product(q, (s * rx, s * ry, s * rz, c))
 
 
 def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initial: Rotation | None = None,
@@ -127,22 +124,13 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
 
     Parameters
     ----------
-    t : (N,) array, s
-        Sample times, strictly increasing.
-    gyro : (N, 3) array, rad/s
-        Body angular rate ``[wx, wy, wz]``, body frame.
-    accel : (N, 3) array, m/s²
-        Specific force, body frame; points **up** at rest (+g along the body's up). Only its
-        direction is used; a zero sample skips the correction and the bias update.
+    t, gyro, accel, initial, valid
+        The estimators' common inputs (:mod:`alohamora_lib.estimators`); a zero ``accel`` sample
+        (only its direction is used) skips the correction and the bias update.
     kp : float >= 0, 1/s
         Proportional gain; 0 (with ``ki = 0``) is pure gyro integration.
     ki : float >= 0, 1/s²
         Integral gain of the bias estimate; 0 holds the bias at its start value.
-    initial : Rotation, optional
-        Body-to-world attitude at ``t[0]``; by default the accelerometer tilt of the first
-        sample with yaw 0.
-    valid : (N,) bool array, optional
-        False where the gyro is known to be wrong: its rate is taken as zero there.
     bias0 : (3,) array, rad/s, optional
         Gyro bias estimate at ``t[0]`` (body frame); zero by default.
     return_bias : bool
@@ -151,15 +139,15 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
     Returns
     -------
     Rotation of length N
-        Body-to-world attitude at every sample; the first is ``initial``.
+        Body-to-world attitude at every sample; the first is the start attitude.
     (N, 3) ndarray, rad/s
         Only with ``return_bias=True``: the estimate :math:`b` after each sample (body frame).
 
     Raises
     ------
     AlohamoraDataError
-        If ``t`` is not strictly increasing, the arrays do not have shapes ``(N,)``,
-        ``(N, 3)``, ``(N, 3)``, or a gain is negative or not finite.
+        For inputs an estimator refuses, a gain that is negative or not finite, or a ``bias0``
+        that is not a finite ``(3,)`` array.
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
     gyro = coast(gyro, valid)
@@ -172,18 +160,19 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
     dt = np.diff(t)
     mean_rate = 0.5 * (gyro[1:] + gyro[:-1])
     unit, ok = unit_vectors(accel)
-    x, y, z, w = (float(c) for c in start)
+    q = tuple(float(c) for c in start)
     bx, by, bz = (float(c) for c in b0)
     kp, ki = float(kp), float(ki)
-    out = [(x, y, z, w)]
+    out = [q]
     biases = [(bx, by, bz)]
     # Plain Python floats: a per-sample loop over lists is several times faster than numpy indexing.
     for h, (gx, gy, gz), (ax, ay, az), valid in zip(dt.tolist(), mean_rate.tolist(), unit[1:].tolist(),
                                                     ok[1:].tolist()):
         # 1. predict with the bias-corrected gyro: q <- q (x) exp((w_bar - b) dt / 2)
-        w, x, y, z = _turn(w, x, y, z, (gx - bx) * h, (gy - by) * h, (gz - bz) * h)
+        q = _turn(q, (gx - bx) * h, (gy - by) * h, (gz - bz) * h)
         if valid:
             # 2. error e = v_meas x v_est, with v_est = world up in the body (third row of R)
+            x, y, z, w = q
             vx = 2.0 * (x * z - w * y)
             vy = 2.0 * (w * x + y * z)
             vz = 1.0 - 2.0 * (x * x + y * y)
@@ -192,16 +181,12 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
             ez = ax * vy - ay * vx
             # 3. correct the attitude, q <- q (x) exp(kp e dt / 2), and integrate the bias, b <- b - ki e dt
             if kp > 0.0:
-                w, x, y, z = _turn(w, x, y, z, kp * ex * h, kp * ey * h, kp * ez * h)
+                q = _turn(q, kp * ex * h, kp * ey * h, kp * ez * h)
             bx -= ki * ex * h
             by -= ki * ey * h
             bz -= ki * ez * h
-        n = 1.0 / math.sqrt(w * w + x * x + y * y + z * z)
-        w *= n
-        x *= n
-        y *= n
-        z *= n
-        out.append((x, y, z, w))
+        q = quat_normalised(q)
+        out.append(q)
         biases.append((bx, by, bz))
     rot = Rotation.from_quat(np.array(out))
     return (rot, np.array(biases)) if return_bias else rot
