@@ -30,7 +30,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import sandbox, wire
+from . import sandbox, wire, worker
 
 #: The largest message of the worker read (the graded notebook is its longest).
 MAX_LINE = 64 * 2**20
@@ -305,7 +305,7 @@ def run(run_nb, tests: dict, points: dict, workdir: Path, *, cell_timeout: int, 
 
     sandbox.prepare_workdir(workdir)
     nbformat.write(run_nb, workdir / "run.ipynb")
-    argv = [sys.executable, "-m", "alohamora_lib.assignments.worker", str(workdir), str(int(cell_timeout))]
+    argv = [sys.executable, "-I", worker.__file__, str(workdir), str(int(cell_timeout))]
     env = sandbox.environment(workdir, {"ALOHAMORA_DATA": str(data)} if data else None)
     proc = subprocess.Popen(sandbox.command(argv, workdir, hide=hide, readable=[data] if data else []),
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,

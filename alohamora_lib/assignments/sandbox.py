@@ -23,7 +23,10 @@ from pathlib import Path
 
 NOBODY = 65534
 #: What the sandboxed process may keep of the grader's environment (nothing secret).
-KEEP_ENV = ("PATH", "LANG", "LC_ALL", "OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "OMP_NUM_THREADS")
+KEEP_ENV = ("PATH", "LANG", "LC_ALL", "OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")
+#: One thread per notebook for NumPy's BLAS: the jobs are the parallelism, and BLAS threads spinning beside
+#: another job's kernel cost more CPU than they save (a notebook's arrays are small).
+ONE_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
 
 
 @functools.lru_cache(maxsize=1)
@@ -51,6 +54,7 @@ def environment(workdir: Path, extra: dict | None = None) -> dict:
     """A clean environment for the sandboxed process: its work folder as home, nothing of the grader's secrets."""
     env = {k: os.environ[k] for k in KEEP_ENV if k in os.environ}
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "/usr/bin:/bin")
+    env.update(ONE_THREAD)
     env.update(HOME=str(workdir), TMPDIR="/tmp", MPLBACKEND="Agg", PYTHONNOUSERSITE="1",
                JUPYTER_RUNTIME_DIR=str(workdir / ".runtime"), IPYTHONDIR=str(workdir / ".ipython"),
                MPLCONFIGDIR=str(workdir / ".matplotlib"), JUPYTER_PLATFORM_DIRS="1",

@@ -1,6 +1,7 @@
 """The part of grading that runs inside the sandbox, beside the student's kernel: it decides nothing.
 
-``python -m alohamora_lib.assignments.worker WORKDIR CELL_TIMEOUT`` runs ``WORKDIR/run.ipynb`` cell by
+``python -I worker.py WORKDIR CELL_TIMEOUT`` (run by its path, so that it does not import the library and its
+NumPy and SciPy: a second of CPU per notebook the kernel pays anyway) runs ``WORKDIR/run.ipynb`` cell by
 cell in a fresh kernel (the notebook :mod:`alohamora_lib.assignments.autograde` prepared: the instructor's
 locked cells, the student's answers). At each test cell it stops and tells the grader, which
 runs the instructor's test in its own process and calls the student's functions through this
@@ -128,6 +129,7 @@ def _call(client, request: dict) -> dict:
 
 
 def main(argv: list[str]) -> int:
+    sys.modules.setdefault("rfc3987_syntax", None)  # 1.5 s of CPU at import, no use here: see the package's note
     import nbformat
     from nbclient import NotebookClient
     from nbclient.exceptions import DeadKernelError
@@ -141,7 +143,7 @@ def main(argv: list[str]) -> int:
     os.dup2(devnull, 1)  # nothing but the protocol reaches the grader on this channel
     nb = nbformat.read(os.path.join(workdir, "run.ipynb"), as_version=4)
     client = NotebookClient(nb, timeout=cell_timeout, kernel_name="python3", allow_errors=True,
-                            interrupt_on_timeout=True, iopub_timeout=60, record_timing=False,
+                            interrupt_on_timeout=True, iopub_timeout=60, record_timing=False, shutdown_kernel="immediate",
                             resources={"metadata": {"path": workdir}})
     died = None
     with client.setup_kernel(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL):
