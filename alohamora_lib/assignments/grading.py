@@ -142,13 +142,48 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     (:mod:`.cache`; ``rerun``: run every notebook). ``jobs``: notebooks graded at once (default: the machine's
     cores). Time limits in s, ``memory`` in bytes per notebook (default :data:`MEMORY_LIMIT`; 0: none).
     """
-    import nbformat
-
     from ..data import resolve_root
-    from ..files import check_output_place
 
     require_nbgrader()
     target = Path(target)
+    course = _check_places(target, json_out, feedback, course, hand_grades)
+    cells = {lesson: graded_cells(lesson, course) if course is None or (course / "source" / lesson).is_dir()
+             else [] for lesson in LESSONS}
+    hand = read_hand_grades(hand_grades, cells) if hand_grades is not None else {}
+    results = Graded()
+    results.messages += _isolation_warning()
+    groups = _groups(target, cells)
+    tmp = Path(tempfile.mkdtemp(prefix="alohamora-grade-"))
+    kept = cache.folder(json_out) if json_out is not None else None
+    if kept is not None:  # made before any notebook runs, so that every sandbox has it hidden
+        kept.mkdir(parents=True, exist_ok=True)
+    hidden = [tmp, target if target.is_dir() else target.parent, course, feedback, json_out, kept, hand_grades,
+              Path.cwd()]
+    data = resolve_root(report=False)
+    settings = {"cell_timeout": int(cell_timeout), "notebook_timeout": float(notebook_timeout),
+                "memory": MEMORY_LIMIT if memory is None else memory or None,
+                "data": str(data.path), "hide": [str(h) for h in hidden if h is not None]}
+    try:
+        pending, queued = _queue(groups, cells, course, tmp, settings, str(data), results)
+        done = _run_kept(queued, jobs, kept, not rerun, results.messages)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    for (r, also), outcome in zip(pending, done):
+        _merge(r, also, outcome, hand)
+    if feedback is not None:
+        write_feedback(results, Path(feedback))
+    results.messages += _unused_hand_grades(hand, results, hand_grades)
+    if json_out is not None:
+        results.messages.append(write_scores(json_out, results))
+    return results
+
+
+def _check_places(target: Path, json_out, feedback, course, hand_grades) -> Path | None:
+    """Refuse outputs onto an input or into a data folder, a foreign scores file and a folder that is not a course,
+    before anything runs; the course folder as a Path (or None)."""
+    from ..data import resolve_root
+    from ..files import check_output_place
+
     inputs = [target, hand_grades]
     roots = [resolve_root(report=False).path, target if target.is_dir() else None]
     if feedback is not None:
@@ -157,84 +192,87 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     if json_out is not None:
         check_output_place(Path(json_out), inputs=inputs, roots=roots)
         read_scores(Path(json_out))  # refuse a foreign file before grading, not after
-    if course is not None:
-        course = Path(course)
-        if not (course / "source").is_dir():
-            raise AlohamoraDataError(f"{course}: not a course folder (it has no source/); "
-                                     "make one with 'assignments build --out'")
-    cells = {lesson: graded_cells(lesson, course) if course is None or (course / "source" / lesson).is_dir()
-             else [] for lesson in LESSONS}
-    hand = read_hand_grades(hand_grades, cells) if hand_grades is not None else {}
-    data = resolve_root(report=False)
-    results = Graded()
-    if sandbox.isolation() != "bubblewrap":
-        results.messages.append(
-            "warning: bubblewrap is not installed or cannot run here: the notebooks ran "
+    if course is None:
+        return None
+    course = Path(course)
+    if not (course / "source").is_dir():
+        raise AlohamoraDataError(f"{course}: not a course folder (it has no source/); "
+                                 "make one with 'assignments build --out'")
+    return course
+
+
+def _isolation_warning() -> list[str]:
+    if sandbox.isolation() == "bubblewrap":
+        return []
+    return ["warning: bubblewrap is not installed or cannot run here: the notebooks ran "
             + ("as the user nobody, with the rest of the machine visible" if sandbox.isolation() == "nobody" else
-               "with your rights: a notebook could read or change your files") + " (apt-get install bubblewrap)")
+               "with your rights: a notebook could read or change your files") + " (apt-get install bubblewrap)"]
+
+
+def _groups(target: Path, cells: dict) -> dict:
+    """The submissions read, by (student, lesson): ``[(path, notebook or None, problem), ...]``."""
     groups: dict = {}
     for student, path in find_submissions(target):
         nb, problem = read_submission(path)
         lesson = lesson_of(nb, path, cells)
         groups.setdefault((student, lesson if nb is not None or lesson else str(path)), []).append((path, nb, problem))
-    tmp = Path(tempfile.mkdtemp(prefix="alohamora-grade-"))
-    kept = cache.folder(json_out) if json_out is not None else None
-    if kept is not None:  # made before any notebook runs, so that every sandbox has it hidden
-        kept.mkdir(parents=True, exist_ok=True)
-    hide = [tmp, target if target.is_dir() else target.parent, course, feedback, json_out, kept, hand_grades,
-            Path.cwd()]
-    queued, pending, also = [], [], {}
-    try:
-        for (student, _), found in groups.items():
-            pick, rule = choose([(p, nb) for p, nb, _ in found])
-            path, nb, problem = found[pick]
-            lesson = lesson_of(nb, path, cells)
-            result = Result(student=student, lesson=lesson, file=str(path), data=str(data))
-            also[id(result)] = [f"also submitted, not graded: {other} (one submission per student and lesson is "
-                                f"graded: {rule})" for k, (other, _, _) in enumerate(found) if k != pick]
-            if nb is not None and lesson is None:
-                problem = "not one of the graded lessons (no graded cells of lessons 01-05, no lesson file name)"
-            if lesson is not None:
-                if not cells[lesson]:
-                    source_notebook(lesson, course)  # the course folder has no source of this lesson: say so
-                result.exercises = [Exercise(c["id"], c["points"], manual=c["manual"]) for c in cells[lesson]]
-            results.append(result)
-            if problem:
-                result.notes = also[id(result)]
-                result.reason = problem
-                for e in result.exercises:
-                    e.status, e.reason, e.points = "failed", problem, 0.0
-                result.totals()
-                continue
-            queued.append({"result": asdict(result), "notebook": nbformat.writes(nb),
-                           "source": str(source_notebook(lesson, course)), "cells": cells[lesson],
-                           "workdir": str(tmp / f"{len(queued):05d}"), "cell_timeout": int(cell_timeout),
-                           "notebook_timeout": float(notebook_timeout),
-                           "memory": MEMORY_LIMIT if memory is None else memory or None,
-                           "data": str(data.path), "hide": [str(h) for h in hide if h is not None]})
-            pending.append(result)
-        done = _run_kept(queued, jobs, kept, not rerun, results.messages)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    for r, (fields, graded_nb) in zip(pending, done):
-        notes, file = also[id(r)], r.file
-        r.__dict__.update(Result(**{k: v for k, v in fields.items() if k != "exercises"}).__dict__)
-        r.file = file  # a kept result was maybe graded from another folder
-        r.exercises = [Exercise(**e) for e in fields["exercises"]]
-        r.notes = notes + r.notes
-        r.graded_notebook = graded_nb
-        _hand(r, hand)
-    if feedback is not None:
-        write_feedback(results, Path(feedback))
+    return groups
+
+
+def _queue(groups: dict, cells: dict, course, tmp: Path, settings: dict, data: str,
+           results: Graded) -> tuple[list, list]:
+    """One :class:`Result` per (student, lesson) appended to ``results``; those that cannot run are scored 0 with
+    their reason here. Returns ``[(result, notes on the other submissions), ...]`` and the jobs that run them."""
+    import nbformat
+
+    pending, queued = [], []
+    for (student, _), found in groups.items():
+        pick, rule = choose([(p, nb) for p, nb, _ in found])
+        path, nb, problem = found[pick]
+        lesson = lesson_of(nb, path, cells)
+        result = Result(student=student, lesson=lesson, file=str(path), data=data)
+        also = [f"also submitted, not graded: {other} (one submission per student and lesson is graded: {rule})"
+                for k, (other, _, _) in enumerate(found) if k != pick]
+        if nb is not None and lesson is None:
+            problem = "not one of the graded lessons (no graded cells of lessons 01-05, no lesson file name)"
+        if lesson is not None:
+            if not cells[lesson]:
+                source_notebook(lesson, course)  # the course folder has no source of this lesson: say so
+            result.exercises = [Exercise(c["id"], c["points"], manual=c["manual"]) for c in cells[lesson]]
+        results.append(result)
+        if problem:
+            result.notes, result.reason = also, problem
+            for e in result.exercises:
+                e.status, e.reason, e.points = "failed", problem, 0.0
+            result.totals()
+            continue
+        queued.append({"result": asdict(result), "notebook": nbformat.writes(nb),
+                       "source": str(source_notebook(lesson, course)), "cells": cells[lesson],
+                       "workdir": str(tmp / f"{len(queued):05d}"), **settings})
+        pending.append((result, also))
+    return pending, queued
+
+
+def _merge(r: Result, also: list, outcome: tuple, hand: dict) -> None:
+    """Put a job's ``(result fields, graded notebook)`` into its result, the notes on other submissions first."""
+    fields, graded_nb = outcome
+    file = r.file
+    r.__dict__.update(Result(**{k: v for k, v in fields.items() if k != "exercises"}).__dict__)
+    r.file = file  # a kept result was maybe graded from another folder
+    r.exercises = [Exercise(**e) for e in fields["exercises"]]
+    r.notes = also + r.notes
+    r.graded_notebook = graded_nb
+    _hand(r, hand)
+
+
+def _unused_hand_grades(hand: dict, results: Graded, hand_grades) -> list[str]:
     graded = {(r.student, r.lesson) for r in results}
     unused = sorted({(student, lesson) for student, lesson, _ in hand} - graded)
-    if unused:
-        listed = ", ".join(f"{student} {lesson}" for student, lesson in unused)
-        results.messages.append(f"warning: {hand_grades}: hand grades for {listed} match no submission graded here "
-                                "(a typo in the student's name?); they were not used")
-    if json_out is not None:
-        results.messages.append(write_scores(json_out, results))
-    return results
+    if not unused:
+        return []
+    listed = ", ".join(f"{student} {lesson}" for student, lesson in unused)
+    return [f"warning: {hand_grades}: hand grades for {listed} match no submission graded here "
+            "(a typo in the student's name?); they were not used"]
 
 
 def _run_kept(queued: list[dict], jobs: int | None, kept: Path | None, reuse: bool, messages: list) -> list:
@@ -254,8 +292,22 @@ def _run_kept(queued: list[dict], jobs: int | None, kept: Path | None, reuse: bo
 
 
 def _run_jobs(queued: list[dict], jobs: int | None) -> list:
+    """Each job's outcome, in order; ``jobs`` at a time, handed out one by one, the longest-looking first (the
+    lesson with the most code), so that no long notebook is left running alone at the end."""
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(queued) or 1))
     if jobs == 1:
         return [_grade_job(job) for job in queued]
+    sizes = {source: _code_size(source) for source in {job["source"] for job in queued}}
+    order = sorted(range(len(queued)), key=lambda k: -sizes[queued[k]["source"]])
+    done: list = [None] * len(queued)
     with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
-        return list(pool.map(_grade_job, queued))
+        for k, outcome in zip(order, pool.map(_grade_job, [queued[k] for k in order])):
+            done[k] = outcome
+    return done
+
+
+def _code_size(source: str) -> int:
+    """Characters of code in a source notebook: how long it runs, roughly."""
+    import nbformat
+
+    return sum(len(c.source) for c in nbformat.read(source, as_version=4).cells if c.cell_type == "code")
