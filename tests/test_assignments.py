@@ -375,3 +375,25 @@ def test_broken_submissions_get_a_score_and_a_reason_never_a_traceback(course, t
     assert "not one of the graded lessons" in scores["stranger"]["reason"]
     assert "reason:" in proc.stdout
     assert proc.stdout.startswith(f"data: {DEFAULT_DATA} (from $ALOHAMORA_DATA)\n"), proc.stdout[:300]
+
+
+def test_a_filters_steps_cross_the_wire_as_columns_with_the_same_values():
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    from alohamora_lib.assignments import wire
+
+    turns = Rotation.random(40, random_state=3)
+    steps = [(turns[k], np.full(3, float(k)), 0.5 + k / 100) for k in range(40)]
+    text = wire.encode(steps)
+    assert '"__rows__"' in text and len(text) < len(wire.encode(steps[:15])) * 40 / 15
+    back = wire.decode(text)
+    assert [type(x) for x in back[0]] == [Rotation, np.ndarray, float]
+    for (r, a, alpha), one in zip(back, steps):  # the same values as each step sent alone
+        r0, a0, alpha0 = wire.decode(wire.encode(one))
+        assert np.array_equal(r.as_quat(), r0.as_quat()) and np.array_equal(a, a0) and alpha == alpha0
+    assert wire.decode(wire.encode([(1, "x")] * 20)) == [(1, "x")] * 20  # not alike enough: as before
+    for bad in ('{"__rows__": [[1]], "n": 1}', '{"__rows__": [{"rot": {"__nd__": "<f8", "shape": [1, 3], '
+                '"b64": "' + "A" * 32 + '"}}], "n": 1}'):
+        with pytest.raises(wire.WireError):
+            wire.decode(bad)

@@ -3,7 +3,8 @@
 The grader sends a student's function its arguments and reads back what it returned across a
 process boundary, from a process it does not trust. Only plain values cross: ``None``, bools,
 numbers, strings, lists, tuples, string-keyed dicts, numeric NumPy arrays (dtype, shape and
-bytes) and scipy ``Rotation`` objects (as scalar-last quaternions). :func:`decode` builds
+bytes) and scipy ``Rotation`` objects (as scalar-last quaternions). A long list of alike tuples (a
+filter's steps: a rotation, an array, a float each) crosses as one array per position. :func:`decode` builds
 nothing else, checks every array's byte count against its shape and bounds the total size,
 so a hostile reply can give a wrong answer but cannot run code or exhaust memory.
 
@@ -21,6 +22,8 @@ import numpy as np
 #: The largest reply, in bytes of JSON, that :func:`decode` reads (a result array of ~48 MB).
 MAX_BYTES = 64 * 2**20
 _KINDS = "biufc"  # bool, signed, unsigned, float, complex
+#: The shortest list of alike tuples sent as columns (:func:`_pack_rows`).
+ROWS = 16
 
 
 class WireError(ValueError):
@@ -44,10 +47,39 @@ def _pack(value):
     if isinstance(value, tuple):
         return {"__tuple__": [_pack(v) for v in value]}
     if isinstance(value, list):
-        return [_pack(v) for v in value]
+        rows = _pack_rows(value)
+        return rows if rows is not None else [_pack(v) for v in value]
     if isinstance(value, dict) and all(isinstance(k, str) for k in value):
         return {"__dict__": {k: _pack(v) for k, v in value.items()}}
     raise WireError(f"a {type(value).__name__} (return a NumPy array, a number or a scipy Rotation)")
+
+
+def _column_kind(column: list) -> str | None:
+    from scipy.spatial.transform import Rotation
+
+    first = column[0]
+    if isinstance(first, Rotation) and all(isinstance(v, Rotation) and v.single for v in column):
+        return "rot"
+    if isinstance(first, np.ndarray) and first.dtype.kind in _KINDS and all(
+            isinstance(v, np.ndarray) and v.dtype == first.dtype and v.shape == first.shape for v in column):
+        return "nd"
+    if all(type(v) is float or isinstance(v, np.floating) for v in column):
+        return "float"
+    return None
+
+
+def _pack_rows(value: list):
+    """A list of at least :data:`ROWS` tuples of the same length, each position all rotations, all arrays of one
+    dtype and shape, or all floats, as one array per position; None for any other list."""
+    if len(value) < ROWS or not all(type(v) is tuple and len(v) == len(value[0]) for v in value):
+        return None
+    columns = list(zip(*value))
+    kinds = [_column_kind(list(c)) for c in columns]
+    if not columns or None in kinds:
+        return None
+    packed = [np.array([r.as_quat() for r in c]) if kind == "rot" else np.stack(c) if kind == "nd" else
+              np.array(c, dtype=float) for c, kind in zip(columns, kinds)]
+    return {"__rows__": [{kind: _pack(arr)} for kind, arr in zip(kinds, packed)], "n": len(value)}
 
 
 def encode(value) -> str:
@@ -82,9 +114,28 @@ def _unpack(obj, budget: list):
         return rot
     if "__tuple__" in obj:
         return tuple(_unpack(v, budget) for v in obj["__tuple__"])
+    if "__rows__" in obj:
+        return _unpack_rows(obj, budget)
     if "__dict__" in obj:
         return {str(k): _unpack(v, budget) for k, v in obj["__dict__"].items()}
     raise WireError("an object of unknown kind")
+
+
+def _unpack_rows(obj: dict, budget: list) -> list:
+    from scipy.spatial.transform import Rotation
+
+    n, columns = int(obj["n"]), []
+    for column in obj["__rows__"]:
+        if not isinstance(column, dict) or len(column) != 1:
+            raise WireError("a malformed column of rows")
+        (kind, packed), = column.items()
+        arr = _unpack(packed, budget)
+        if not isinstance(arr, np.ndarray) or arr.ndim < 1 or len(arr) != n or kind not in ("rot", "nd", "float") \
+                or (kind == "rot" and arr.shape != (n, 4)) or (kind == "float" and arr.shape != (n,)):
+            raise WireError("a malformed column of rows")
+        columns.append([Rotation.from_quat(q) for q in arr] if kind == "rot" else
+                       arr.tolist() if kind == "float" else [row.copy() for row in arr])
+    return [tuple(row) for row in zip(*columns)] if columns else []
 
 
 def decode(text: str):

@@ -59,6 +59,8 @@ def __alohamora_call__(name, payload, iterate=False):
                 for step in steps:
                     carry = _np.asarray(func(carry, *step), dtype=float)
                     value.append(carry)
+                if value and len({v.shape for v in value}) == 1:
+                    value = _np.stack(value)  # one array crosses faster than thousands
             else:
                 value = func(*args, **kwargs)
         finally:
