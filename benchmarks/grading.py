@@ -200,7 +200,8 @@ def main(argv=None) -> None:
     jobs = max(runs)
     per = runs[jobs][0] / executed  # every notebook as costly as one that runs: the garbled ones cost nothing
     print(f"a class of 120 students x 5 lessons (600 notebooks that run), {jobs} job{'s' if jobs > 1 else ''}: "
-          f"about {600 * per / 60:.0f} min at this rate")
+          f"about {600 * per / 60:.0f} min at this rate; on {os.cpu_count()} free cores, from the CPU per notebook, "
+          f"about {600 * runs[jobs][1] / executed / os.cpu_count() / 60:.0f} min")
 
 
 if __name__ == "__main__":
