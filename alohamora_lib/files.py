@@ -262,9 +262,6 @@ def validate_output_place(out, inputs=(), roots=(), regenerate: bool = False) ->
             raise AlohamoraDataError(f"{out}: inside the data folder {folder}; write the output somewhere else")
 
 
-#: The former name, still called by ``assignments/grading.py`` (to follow :func:`validate_output_place`).
-check_output_place = validate_output_place
-
 
 def _nearest_existing(path: Path) -> Path:
     """``path`` or its nearest ancestor that exists (``path`` made absolute)."""

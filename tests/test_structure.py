@@ -110,8 +110,6 @@ def test_no_module_imports_another_ones_private_names():
 
 #: The longest a function of the library may be, in lines of code (its docstring, blank lines and comments not counted).
 MAX_FUNCTION_LINES = 60
-#: Over the limit for now, and on the way down elsewhere: pending on the branch that splits the grading (remove then).
-LONG_FUNCTIONS_PENDING = {"assignments/grading.py:grade"}
 
 
 def function_lengths(source: str) -> dict[str, int]:
@@ -154,4 +152,4 @@ def test_no_function_of_the_library_is_over_60_lines_of_code():
         for name, lines in function_lengths(path.read_text()).items():
             if lines > MAX_FUNCTION_LINES:
                 long[f"{path.relative_to(PACKAGE).as_posix()}:{name}"] = lines
-    assert set(long) <= LONG_FUNCTIONS_PENDING, {k: v for k, v in long.items() if k not in LONG_FUNCTIONS_PENDING}
+    assert not long, long

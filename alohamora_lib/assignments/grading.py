@@ -182,15 +182,15 @@ def _check_places(target: Path, json_out, feedback, course, hand_grades) -> Path
     """Refuse outputs onto an input or into a data folder, a foreign scores file and a folder that is not a course,
     before anything runs; the course folder as a Path (or None)."""
     from ..data import resolve_root
-    from ..files import check_output_place
+    from ..files import validate_output_place
 
     inputs = [target, hand_grades]
     roots = [resolve_root(report=False).path, target if target.is_dir() else None]
     if feedback is not None:
-        check_output_place(Path(feedback), inputs=inputs, roots=roots)
+        validate_output_place(Path(feedback), inputs=inputs, roots=roots)
         check_out_folder(Path(feedback))
     if json_out is not None:
-        check_output_place(Path(json_out), inputs=inputs, roots=roots)
+        validate_output_place(Path(json_out), inputs=inputs, roots=roots)
         read_scores(Path(json_out))  # refuse a foreign file before grading, not after
     if course is None:
         return None
