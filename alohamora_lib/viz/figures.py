@@ -196,20 +196,22 @@ def bias_drift(t, drift: dict, bounds: dict, tilt: dict, number: int):
     return fig
 
 
-def rate_scale(gyro_dps, vicon_dps, slopes, lim: float | None = None):
+def rate_scale(gyro_dps, vicon_dps, slopes, title: str = "", lim: float | None = None):
     """Vicon's body rate against the gyro's, per axis (``gyro_dps``, ``vicon_dps``: (N, 3) deg/s),
     with the 1 : 1 line and the fitted ``slopes`` (3,); axes to ±``lim`` deg/s (default: the data's)."""
-    fig, axes = _panels(1, 3, size=(12, 3.8))
+    fig, axes = _panels(1, 3, size=(12, 3.6))
     for i, ax in enumerate(axes):
         ax.plot(gyro_dps[:, i], vicon_dps[:, i], ".", ms=1.5, color=COLORS["gyro"], alpha=0.4)
         edge = lim or np.abs(gyro_dps[:, i]).max()
-        ax.plot([-edge, edge], [-edge, edge], "k:", lw=1, label="1 : 1 (the handout's scale right)")
+        ax.plot([-edge, edge], [-edge, edge], "k:", lw=1, label="1 : 1")
         ax.plot([-edge, edge], [-slopes[i] * edge, slopes[i] * edge], color="tab:red", lw=1.2,
                 label=f"fit: Vicon = {slopes[i]:.3f} × gyro")
         ax.set(xlabel=f"gyro ω{'xyz'[i]} (deg/s)", ylabel=f"Vicon ω{'xyz'[i]} (deg/s)", title=f"axis {'xyz'[i]}")
         if lim:
             ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal")
     _finish(axes, loc="upper left")
+    if title:
+        fig.suptitle(title)
     return fig
 
 
