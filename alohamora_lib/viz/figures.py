@@ -251,3 +251,86 @@ def dropout(dataset, prep, run, vicon_rate, estimate=None, around: float = 2.5):
     axes[-1].set_xlabel("time (s)")
     _finish(axes, loc="center left", bbox_to_anchor=(1.01, 0.5))  # beside the panels, not over the curves
     return fig
+
+
+# -- 04: accelerometer tilt ----------------------------------------------------------------
+
+def yaw_held(t, truth_yaw, accel_yaw, number: int):
+    """Yaw (deg) of the truth and of accelerometer tilt (which holds it), ``t`` (N,) s, the gap shaded."""
+    fig, ax = _panels(size=(11, 3.2))
+    ax.plot(t, truth_yaw, color=COLORS["vicon"], lw=2, alpha=0.7, label=LABELS["vicon"])
+    ax.plot(t, accel_yaw, color=COLORS["accel"], label=LABELS["accel"] + " (yaw held)")
+    ax.fill_between(t, truth_yaw, accel_yaw, color=COLORS["accel"], alpha=0.12, label="yaw error")
+    ax.set(xlabel="time (s)", ylabel="yaw (deg)", title=f"Set {number}: gravity knows nothing about yaw")
+    _finish(ax, loc="upper left")
+    return fig
+
+
+def tilt_vs_acceleration(dev_g, tilt_err, edges, binned: dict, number: int):
+    """Left: tilt error (deg) against ``dev_g`` = | |a| − g | (g), every sample of set ``number``;
+    right: the median tilt error per bin of ``edges`` (K + 1,) g, per set (``binned``: set -> (K,) deg)."""
+    fig, (left, right) = _panels(1, 2, size=(12, 4))
+    left.plot(dev_g, tilt_err, ".", ms=2, alpha=0.3, color=COLORS["accel"])
+    left.set(xlabel="| |a| − g |  (g)", ylabel="tilt error (deg)", title=f"set {number}: every sample")
+    for n, med in binned.items():
+        right.plot(range(len(edges) - 1), med, **set_style(n, len(binned)), label=f"set {n}")
+    right.set_xticks(range(len(edges) - 1), [f"{a:g}-{b:g}" for a, b in zip(edges[:-1], edges[1:])])
+    right.set(xlabel="| |a| − g |  (g)", ylabel="median tilt error (deg)", title="all training sets, binned")
+    right.legend(fontsize=8)
+    _finish((left, right), legend=False)
+    return fig
+
+
+def roll_noise(pitch_deg, roll_std, sigma: float, samples: int):
+    """The spread (deg) of roll from a noisy accelerometer (``sigma`` g, ``samples`` each) against
+    pitch (deg), log scale, with σ / cos θ (the last pitch, near 90°, left out of the curve)."""
+    fig, ax = _panels(size=(6.5, 3.5))
+    ax.semilogy(pitch_deg, roll_std, "o-", color=COLORS["accel"], label=f"simulated ({samples} samples each)")
+    ax.semilogy(pitch_deg[:-1], np.degrees(sigma / np.cos(np.radians(pitch_deg[:-1]))), "k:", label="σ / cos θ")
+    ax.set(xlabel="pitch θ (deg)", ylabel="std of roll estimate (deg)",
+           title=f"{sigma:g} g of noise, seen through atan2(a_y, a_z)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    return fig
+
+
+def gimbal_lock(t, truth_deg, accel_deg, tilt_err, yz_g, t_peak: float, number: int):
+    """Roll, pitch, yaw (deg; ``truth_deg``, ``accel_deg`` (N, 3)) around the largest pitch at
+    ``t_peak`` s, and the tilt error (deg) with √(a_y² + a_z²) / g (``yz_g`` (N,)) on its own axis."""
+    fig, axes = _panels(4, 1, size=(11, 8.5), sharex=True)
+    for i, name in enumerate(["roll", "pitch", "yaw"]):
+        axes[i].plot(*break_at_wraps(t, truth_deg[:, i]), color=COLORS["vicon"], lw=2, alpha=0.7,
+                     label=LABELS["vicon"])  # a wrap at ±180° is a gap
+        axes[i].plot(*break_at_wraps(t, accel_deg[:, i]), color=COLORS["accel"], lw=1, label=LABELS["accel"])
+        axes[i].set_ylabel(f"{name} (deg)" + ("\naccel: held" if i == 2 else ""))
+    (tilt_line,) = axes[3].plot(t, tilt_err, color=COLORS["accel"], label="tilt error (left axis)")
+    axes[3].set(ylabel="tilt error (deg)", xlabel="time (s)")
+    side = axes[3].twinx()  # its own axis, its own unit
+    (norm_line,) = side.plot(t, yz_g, color="0.4", ls="--", label="√(a_y² + a_z²) / g (right axis)")
+    side.set(ylabel="√(a_y² + a_z²) / g", ylim=(0, 1.15))
+    for ax in axes:
+        ax.axvline(t_peak, color="tab:red", lw=0.8, ls=":")
+        ax.grid(alpha=0.3)
+    # the legends beside the panels, off the curves: one for the angles, one for the errors
+    axes[0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.07, 1.0))
+    axes[3].legend(handles=[tilt_line, norm_line], fontsize=8, loc="upper left", bbox_to_anchor=(1.07, 1.0))
+    peak = truth_deg[np.argmin(np.abs(t - t_peak)), 1]
+    axes[0].set_title(f"Set {number}, ±3 s around its largest pitch ({peak:.1f}°, dotted red line)")
+    return fig
+
+
+def smoothing_tradeoff(t, truth_pitch, raw_pitch, smooth_pitch, windows, errors: dict, number: int):
+    """Left: pitch (deg) of the truth, of raw accelerometer tilt and of its trailing 30-sample
+    average, ``t`` (N,) s; right: mean tilt error (deg) against the window (samples), per kind
+    of average (``errors``: "trailing" / "centred" -> one per window)."""
+    fig, (left, right) = _panels(1, 2, size=(12, 3.8), width_ratios=[2, 1])
+    left.plot(t, truth_pitch, color=COLORS["vicon"], lw=2, alpha=0.7, label=LABELS["vicon"])
+    left.plot(t, raw_pitch, color=COLORS["accel"], lw=0.8, label="accel tilt, raw")
+    left.plot(t, smooth_pitch, color="tab:brown", lw=1.5, label="accel tilt, trailing 30-sample average")
+    left.set(xlabel="time (s)", ylabel="pitch (deg)", title=f"Set {number}: smoother, but late")
+    right.plot(windows, errors["trailing"], "o-", color="tab:brown", label="trailing (real time)")
+    right.plot(windows, errors["centred"], "s--", color="tab:olive", label="centred (needs the future)")
+    right.set(xlabel="moving-average window (samples at ~100 Hz)", ylabel="mean tilt error (deg)",
+              title="the trade-off")
+    _finish((left, right), loc="best")
+    return fig
