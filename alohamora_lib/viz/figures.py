@@ -334,3 +334,243 @@ def smoothing_tradeoff(t, truth_pitch, raw_pitch, smooth_pitch, windows, errors:
               title="the trade-off")
     _finish((left, right), loc="best")
     return fig
+
+
+# -- 05: the complementary filter ------------------------------------------------------------
+
+def toy_fusion(t, truth, accel, gyro_only, fused, alpha: float, title: str, shaken=(12, 16)):
+    """The toy angle (deg) against ``t`` (N,) s: the truth, the accelerometer's angle, the gyro
+    integrated and the ``fused`` estimate at ``alpha``, the ``shaken`` stretch (s) shaded.
+    9 in wide: 900 px even once a lesson has switched to ``%matplotlib widget``."""
+    fig, ax = _panels(size=(9, 3.6))
+    ax.plot(t, accel, color=COLORS["accel"], lw=0.6, alpha=0.6, label="accelerometer angle")
+    ax.plot(t, gyro_only, color=COLORS["gyro"], lw=1.2, label="gyro, integrated (α = 1)")
+    ax.plot(t, truth, color=COLORS["vicon"], lw=2, label="truth")
+    ax.plot(t, fused, color=COLORS["complementary"], lw=1.5, label=f"fused, α = {alpha:.3f}")
+    ax.axvspan(*shaken, color="0.9", zorder=0, label="shaken")
+    ax.set(xlabel="time (s)", ylabel="angle (deg)", ylim=(-45, 45), title=title)
+    _finish(ax, ncol=5, loc="lower left")
+    return fig
+
+
+def path_gains(f, low, high, f_c: float, tau: float, alpha: float):
+    """Gains of the filter's two paths against frequency ``f`` (K,) Hz, log-log: ``low`` and
+    ``high`` (K,) complex responses, their sum, and the crossing ``f_c`` Hz = 1/(2πτ)."""
+    fig, ax = _panels(size=(8, 3.2))
+    ax.loglog(f, np.abs(low), color=COLORS["accel"], label="accelerometer path: low-pass")
+    ax.loglog(f, np.abs(high), color=COLORS["gyro"], label="gyro path: high-pass")
+    ax.loglog(f, np.abs(low + high), color="k", lw=1, ls=":", label="|low + high|: the complex sum")
+    ax.axvline(f_c, color="0.5", ls="--", lw=1, label=f"1/(2πτ), τ = {tau:.2f} s")
+    ax.set(xlabel="frequency (Hz)", ylabel="gain", ylim=(1e-2, 2), title=f"alpha = {alpha}")
+    ax.legend(fontsize=8, loc="lower center")
+    ax.grid(alpha=0.3, which="both")
+    return fig
+
+
+def tau_sweep(taus, curves: dict, mean_curve, marked_tau: float, marked_label: str):
+    """Mean tilt error (deg) against the time constant ``taus`` (K,) s, log scale: one line per
+    set (``curves``: set -> (K,) deg), their mean, and ``marked_tau`` s drawn as ``marked_label``."""
+    fig, ax = _panels(size=(10, 4))
+    for n, c in curves.items():  # sets: not the methods' colours
+        ax.plot(taus, c, lw=1, **set_style(n, len(curves)), label=f"set {n}")
+    ax.plot(taus, mean_curve, color="k", lw=2.5, label="mean over sets")
+    ax.axvline(marked_tau, color=COLORS["complementary"], lw=2, label=marked_label)
+    ax.set_xscale("log")
+    ax.set(xlabel="time constant tau (s)", ylabel="mean tilt error (deg)",
+           title="complementary filter: error against its time constant (alpha = tau / (tau + dt))")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
+    ax.grid(alpha=0.3, which="both")
+    return fig
+
+
+# -- 06: results on every set ----------------------------------------------------------------
+
+def tilt_bars(tilt, sets, methods, title: str):
+    """Grouped bars of the mean tilt error (deg, log scale; ``tilt`` (S, M)) of each method
+    (``methods``, M registry names) on each of ``sets`` (S), each value written on its bar."""
+    fig, ax = _panels(size=(9, 3.6))
+    width = 0.8 / len(methods)
+    for j, m in enumerate(methods):
+        x = np.arange(len(sets)) + (j - (len(methods) - 1) / 2) * width
+        bars = ax.bar(x, tilt[:, j], width, color=COLORS[m], label=LABELS[m])
+        ax.bar_label(bars, fmt="%.1f", fontsize=7, padding=1)  # the number on each bar
+    ax.set_xticks(range(len(sets)), [f"set {n}" for n in sets])
+    ax.set_yscale("log")
+    ax.set_ylim(top=tilt.max() * 1.5)  # room for the numbers on the bars
+    ticks = [t for t in (0.5, 1, 2, 3, 5, 10, 20, 50) if tilt.min() / 1.5 < t < tilt.max() * 1.5]
+    ax.set_yticks(ticks, [f"{t:g}" for t in ticks])
+    ax.minorticks_off()
+    ax.set(ylabel="mean tilt error (deg, log scale)", title=title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y", which="both")
+    return fig
+
+
+def test_set_gaps(t: dict, gaps: dict):
+    """Per test set (``t``: set -> (N,) s), how far the complementary filter's tilt is (deg) from
+    each other method's (``gaps``: set -> {method: (N,) deg}), one panel per set."""
+    fig, axes = _panels(len(t), 1, size=(11, 2.2 * len(t)), squeeze=False)
+    for ax, n in zip(axes[:, 0], t):
+        for m, gap in gaps[n].items():
+            ax.plot(t[n], gap, color=COLORS[m], lw=0.8, label=f"complementary vs {LABELS[m]}")
+        ax.set(ylabel="tilt difference (deg)", title=f"test set {n}")
+        _finish(ax, loc="upper left")
+    axes[-1, 0].set_xlabel("time (s)")
+    return fig
+
+
+# -- 07: beyond the handout ------------------------------------------------------------------
+
+def gimbal_errors(t, err, combo, tilt, rotation, t_lock: float, means: dict, number: int, half: float = 2.0):
+    """Near gimbal lock at ``t_lock`` s (``t`` (N,) s, ±``half`` s): left, |roll| and |yaw| error
+    (``err`` (N, 3) deg), the rotation and tilt errors (N,) deg and |``combo``| (N,) deg, the
+    error of ψ − sign(θ)φ; right, bars of ``means`` (deg): "roll", "pitch", "yaw" (Euler RMSE),
+    "tilt" and "rotation" (mean errors)."""
+    fig, (ax, bx) = _panels(1, 2, size=(12, 4), width_ratios=[2.2, 1])
+    ax.plot(t, np.abs(err[:, 0]), color="tab:red", lw=1, label="|roll error|")
+    ax.plot(t, np.abs(err[:, 2]), color="tab:purple", lw=1, label="|yaw error|")
+    ax.plot(t, rotation, color="black", lw=2.5, label="rotation error")
+    ax.plot(t, np.abs(combo), color="tab:brown", ls=(0, (4, 2)), lw=2, zorder=5,
+            label=r"|error of $\psi - $sign$(\theta)\,\phi$|")
+    ax.plot(t, tilt, color="tab:cyan", lw=2, label="tilt error")
+    ax.axvline(t_lock, color="0.4", ls=":", lw=1)
+    ax.set(xlabel="time (s)", ylabel="error (deg)", ylim=(0, 185), title=f"Complementary filter, set {number}")
+    _finish(ax, loc="center right", framealpha=0.95)
+    names = ["roll\nRMSE", "pitch\nRMSE", "yaw\nRMSE", "mean\ntilt", "mean\nrotation"]
+    values = [means[k] for k in ("roll", "pitch", "yaw", "tilt", "rotation")]
+    bars = bx.bar(names, values, color=["tab:red", "tab:gray", "tab:purple", "tab:cyan", "black"])
+    bx.bar_label(bars, fmt="%.1f°", fontsize=8)
+    bx.set(ylabel="deg", title=f"Over t = {t_lock - half:.1f}-{t_lock + half:.1f} s")
+    bx.grid(alpha=0.3, axis="y")
+    return fig
+
+
+def body_rates(t, vicon_dps, gyro_dps, title: str):
+    """Body rates about x, y and z (deg/s; ``vicon_dps``, ``gyro_dps`` (N, 3)) against ``t`` (N,) s."""
+    fig, axes = _panels(3, 1, size=(11, 6), sharex=True)
+    for i, (ax, name) in enumerate(zip(axes, "xyz")):
+        ax.plot(t, vicon_dps[:, i], color=COLORS["vicon"], lw=2, alpha=0.7, label="Vicon-derived")
+        ax.plot(t, gyro_dps[:, i], color=COLORS["gyro"], lw=1, label="gyro (handout scale)")
+        ax.set_ylabel(f"$\\omega_{name}$ (deg/s)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper left")
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title)
+    return fig
+
+
+def grouped_bars(groups, values: dict, colors: dict, ylabel: str, title: str = "", ax=None, labels=True,
+                 legend=True):
+    """Bars of ``values`` (name -> one value per group, drawn in ``colors[name]``) side by side
+    for each of ``groups`` (their tick labels); each value written on its bar where ``labels``.
+    Returns the axes (drawn on ``ax``, or on a figure of its own)."""
+    if ax is None:
+        _, ax = _panels(size=(9, 4))
+    x = np.arange(len(groups))
+    width = 0.8 / len(values)
+    for j, (name, vals) in enumerate(values.items()):
+        bars = ax.bar(x + (j - (len(values) - 1) / 2) * width, vals, width, color=colors[name], label=name)
+        if labels:
+            ax.bar_label(bars, fmt="%.1f", fontsize=7)
+    ax.set(xticks=x, xticklabels=groups, ylabel=ylabel, title=title)
+    ax.grid(alpha=0.3, axis="y")
+    if legend:
+        ax.legend(fontsize=8)
+    return ax
+
+
+def repair_worth(groups, tilt: dict, rotation: dict, colors: dict):
+    """The complementary filter's mean tilt error (top) and mean rotation error (bottom, log
+    scale), deg, per repair (``tilt``, ``rotation``: repair -> one value per group) and group
+    (the sets, then their mean, shaded)."""
+    fig, axes = _panels(2, 1, size=(12, 7), sharex=True)
+    for ax, values, what in zip(axes, (tilt, rotation), ("mean tilt error (deg)", "mean rotation error (deg)")):
+        grouped_bars(groups, values, colors, what, ax=ax, labels=False, legend=False)
+        ax.axvspan(len(groups) - 1.5, len(groups) - 0.5, color="0.93", zorder=0)
+    axes[0].set_title("Complementary filter: what each repair is worth")
+    axes[1].set_yscale("log")
+    axes[1].set_ylabel("mean rotation error (deg, log scale)")
+    ticks = [0.5, 1, 2, 5, 10, 20, 30, 50, 70, 100]
+    axes[1].set_yticks(ticks, [f"{t:g}" for t in ticks])
+    axes[1].yaxis.set_minor_formatter(plt.NullFormatter())
+    per_set = np.array([v[:-1] for v in rotation.values()])  # the mean of the sets left out
+    axes[1].set_ylim(0.7 * per_set.min(), 1.5 * per_set.max())
+    axes[0].legend(ncol=len(tilt), fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.08),
+                   title="prepare(ds, repair=...)")
+    return fig
+
+
+def alpha_sweep(taus, curves: dict, best: dict, colors=("0.5", "#08306b")):
+    """Mean tilt error (deg) against the time constant ``taus`` (K,) s, log scale, one line per
+    variant (``curves``: name -> (K,) deg), its ``best[name]`` alpha in the legend."""
+    fig, ax = _panels(size=(7, 3.5))
+    for (name, c), col in zip(curves.items(), colors):
+        ax.plot(taus, c, "o-", color=col, label=f"{name}: best alpha {best[name]}")
+    ax.set_xscale("log")
+    ax.set_xticks([0.2, 0.5, 1, 2], ["0.2", "0.5", "1", "2"])
+    ax.xaxis.set_minor_formatter(plt.NullFormatter())
+    ax.set(xlabel="time constant (s)", ylabel="mean tilt error (deg)", title="Complementary filter: alpha sweep")
+    _finish(ax)
+    return fig
+
+
+# -- 08: your own IMU ------------------------------------------------------------------------
+
+def resampled_accel(t, accel, own_t=None, own_accel=None):
+    """The accelerometer brought onto the gyro's clock (``accel`` (N, 3) m/s² at ``t`` (N,) s), and,
+    where given, its own samples (``own_accel`` (M, 3) at ``own_t`` (M,) s), x, y and z."""
+    fig, ax = _panels(size=(10, 3))
+    for k, name in enumerate("xyz"):
+        (line,) = ax.plot(t, accel[:, k], ".-", ms=3, label=f"{name}: on the gyro's clock")
+        if own_t is not None:
+            ax.plot(own_t, own_accel[:, k], "o", color=line.get_color(), ms=5, mfc="none",
+                    label=f"{name}: accelerometer's own samples")
+    ax.set(xlabel="time (s)", ylabel="specific force (m/s²)", title="The accelerometer brought onto the gyro's clock")
+    ax.legend(ncol=3, fontsize=8, loc="center left", bbox_to_anchor=(0, 0.35))
+    return fig
+
+
+def every_estimator(t, roll: dict, tilt_gap: dict, truth_roll=None, gap_label: str = "tilt error, 1 s mean (deg)"):
+    """Top: roll (deg) of each estimator (``roll``: name -> (N,) deg) against ``t`` (N,) s, with
+    ``truth_roll`` where there is a truth; bottom: each one's tilt gap to the reference
+    (``tilt_gap``: name -> (N,) deg), log scale."""
+    fig, axes = _panels(2, 1, size=(11, 5.5), sharex=True)
+    if truth_roll is not None:
+        axes[0].plot(*break_at_wraps(t, truth_roll), color="black", lw=2.5, alpha=0.35, label="truth")
+    for name, r in roll.items():
+        axes[0].plot(*break_at_wraps(t, r), color=COLORS[name], lw=0.9, label=LABELS[name])
+    for name, gap in tilt_gap.items():
+        axes[1].plot(t, gap, color=COLORS[name], lw=1.5)
+    axes[0].set_ylabel("roll (deg)")
+    axes[1].set(ylabel=gap_label, xlabel="time (s)", yscale="log", ylim=(1e-2, None))
+    axes[0].legend(ncol=3, fontsize=8, loc="upper left")
+    axes[0].set_title("Every estimator on the phone recording")
+    return fig
+
+
+def tau_with_bias(taus, learnt, given, marks: dict, title: str):
+    """Mean tilt error (deg) against ``taus`` (K,) s, log scale, with the gyro bias ``learnt`` and
+    as ``given`` (each (K,) deg); ``marks``: label -> tau (s), drawn as dotted lines."""
+    fig, ax = _panels(size=(7, 3.2))
+    ax.semilogx(taus, learnt, "o-", color=COLORS["complementary"], label="bias learnt")
+    ax.semilogx(taus, given, "s--", color="0.4", label="bias as given")
+    for name, x in marks.items():
+        ax.axvline(x, color="0.6", lw=1, ls=":")
+        ax.annotate(name, (x, ax.get_ylim()[1]), ha="center", va="top", fontsize=8)
+    ax.set(xlabel="time constant tau (s)", ylabel="mean tilt error (deg)", title=title)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def rate_lines(rates, lines: dict, ylabel: str, title: str):
+    """One value per sample rate ``rates`` (Hz, log axis) for each entry of ``lines``: label ->
+    (values, name of the estimator whose colour it takes, marker and line format)."""
+    fig, ax = _panels(size=(7, 3.5))
+    for label, (values, name, fmt) in lines.items():
+        ax.plot(rates, values, fmt, color=COLORS[name], label=label)
+    ax.set_xscale("log")
+    ax.minorticks_off()
+    ax.set_xticks(rates, [str(r) for r in rates])
+    ax.set(xlabel="sample rate (Hz)", ylim=(0, None), ylabel=ylabel, title=title)
+    ax.legend()
+    return fig
