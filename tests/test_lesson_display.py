@@ -1,5 +1,6 @@
 """What the lessons show: warnings as one line each, animations that need no internet."""
 import base64
+import io
 import re
 import struct
 import warnings
@@ -35,6 +36,12 @@ def test_show_warnings_lets_other_categories_through():
     assert [str(w.message) for w in outer] == ["not a repair"]
 
 
+def test_show_warnings_quiet_catches_without_printing(capsys):
+    with show_warnings(DataRepairWarning, quiet=True) as caught:
+        warnings.warn("set 1: dropped 3 Vicon frames", DataRepairWarning, stacklevel=1)
+    assert capsys.readouterr().out == "" and len(caught) == 1
+
+
 def test_one_line_keeps_relative_names():
     assert one_line("C:\\data\\imuRaw1.mat: bad") == "imuRaw1.mat: bad"
     assert one_line("data/imuRaw1.mat:  two\n lines") == "data/imuRaw1.mat: two lines"
@@ -51,6 +58,24 @@ def test_inline_animation_is_offline_and_wide():
     assert len(frames) == len(anim.frame_samples)
     png = base64.b64decode(re.sub(r"\\\n|\\n|\s", "", frames[0]))
     assert struct.unpack(">I", png[16:20])[0] >= 800                 # frame width, px
+    assert png[25] == 3                                               # colour type 3: on a palette
+
+
+def test_palette_frames_keep_the_picture_at_a_fraction_of_the_bytes():
+    from PIL import Image
+
+    t = np.arange(100) * 0.01
+    rot = Rotation.from_rotvec(np.c_[t, 0.5 * t, 0 * t])
+
+    def frames(colors):
+        html = animation.inline(animation.animate(t, {"a": rot}, fps=5, panel_size=2.0, dpi=60), colors=colors).data
+        found = re.findall(r'data:image/png;base64,(.*?)"', html, re.S)
+        return len(html), [Image.open(io.BytesIO(base64.b64decode(re.sub(r"\\\n|\\n|\s", "", f)))) for f in found]
+
+    (full, before), (small, after) = frames(None), frames(animation.FRAME_COLORS)
+    assert len(before) == len(after) and small < 0.6 * full
+    a, b = (np.asarray(im.convert("RGB"), float) for im in (before[-1], after[-1]))
+    assert a.shape == b.shape and np.abs(a - b).mean() < 2.0           # mean difference per channel, of 255
 
 
 def test_euler_lines_break_where_an_angle_wraps_and_nowhere_else():

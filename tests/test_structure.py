@@ -103,3 +103,38 @@ def test_no_module_imports_another_ones_private_names():
                 private += [f"{path.relative_to(PACKAGE)}: {alias.name}" for alias in node.names
                             if alias.name.startswith("_") and not alias.name.startswith("__")]
     assert not private, private
+
+
+LESSONS = sorted((PACKAGE.parent / "notebooks").glob("*.ipynb"))
+#: Longest code cell of a lesson: one idea a cell; figures are drawn by ``viz.figures``.
+MAX_CODE_CELL = 30
+
+
+def lesson_code(path: Path) -> list[str]:
+    """The sources of the notebook's code cells."""
+    import json
+
+    return ["".join(c["source"]) for c in json.loads(path.read_text())["cells"] if c["cell_type"] == "code"]
+
+
+def test_no_code_cell_of_a_lesson_is_over_30_lines():
+    long = {f"{p.name} code cell {i}": n for p in LESSONS for i, src in enumerate(lesson_code(p))
+            if (n := len(src.strip("\n").splitlines())) > MAX_CODE_CELL}
+    assert LESSONS and not long, f"code cells over {MAX_CODE_CELL} lines (move the plotting into viz.figures): {long}"
+
+
+def test_lessons_handle_warnings_one_way_and_write_no_number_the_library_names():
+    """Warnings through ``show_warnings`` only; g, the dropout level and the ADC's full scale by name."""
+    import re
+
+    from alohamora_lib.constants import ADC_FULL_SCALE, GRAVITY
+    from alohamora_lib.diagnostics import DROPOUT_LEVEL
+
+    named = {str(GRAVITY): "GRAVITY", str(DROPOUT_LEVEL): "DROPOUT_LEVEL", str(ADC_FULL_SCALE): "ADC_FULL_SCALE"}
+    found = []
+    for path in LESSONS:
+        for src in lesson_code(path):
+            code = "\n".join(line.split("#")[0] for line in src.splitlines())  # not the comments
+            found += [f"{path.name}: warnings.{w}" for w in re.findall(r"warnings\.(catch_warnings|simplefilter)", code)]
+            found += [f"{path.name}: {n} (use {named[n]})" for n in re.findall(r"(?<![\w.])(9\.81|383|1023)(?![\w.])", code)]
+    assert not found, found

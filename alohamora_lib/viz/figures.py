@@ -13,11 +13,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..constants import GRAVITY
 from ..convert import DEFAULT_BIAS_SAMPLES, GYRO_ROWS
 from ..diagnostics import DROPOUT_LEVEL, dropout_mask
 from ..metrics import rotation_error, tilt_error
-from .plotting import COLORS, LABELS, break_at_wraps, set_style, style
+from .plotting import COLORS, LABELS, break_at_wraps, set_style
 
 #: Colours of the x, y and z axes (and of roll, pitch and yaw) in the lessons' figures.
 XYZ = ("tab:red", "tab:green", "tab:blue")
