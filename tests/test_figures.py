@@ -111,7 +111,7 @@ def test_filter_and_results_figures_draw_the_input():
     tilt = np.array([[5.0, 3.0, 1.0], [6.0, 4.0, 2.0]])
     fig = figures.tilt_bars(tilt, [1, 2], ("gyro", "accel", "complementary"), "t")
     assert sorted(p.get_height() for p in fig.axes[0].patches) == sorted(tilt.ravel())
-    fig = figures.test_set_gaps({7: T}, {7: {"accel": T, "gyro": T}})
+    fig = figures.gaps_on_test_sets({7: T}, {7: {"accel": T, "gyro": T}})
     assert [line.get_color() for line in fig.axes[0].lines] == [COLORS["accel"], COLORS["gyro"]]
 
 

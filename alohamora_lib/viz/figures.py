@@ -405,7 +405,7 @@ def tilt_bars(tilt, sets, methods, title: str):
     return fig
 
 
-def test_set_gaps(t: dict, gaps: dict):
+def gaps_on_test_sets(t: dict, gaps: dict):
     """Per test set (``t``: set -> (N,) s), how far the complementary filter's tilt is (deg) from
     each other method's (``gaps``: set -> {method: (N,) deg}), one panel per set."""
     fig, axes = _panels(len(t), 1, size=(11, 2.2 * len(t)), squeeze=False)
