@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 from alohamora_lib import DataRepairWarning, load_dataset, prepare
 from alohamora_lib.diagnostics import DROPOUT_LEVEL, gyro_dropouts, vicon_body_rate
 from alohamora_lib.viz import figures
-from alohamora_lib.viz.plotting import COLORS
+from alohamora_lib.viz.plotting import COLORS, style
 from paths import REPO
 
 matplotlib.use("Agg")
@@ -131,7 +131,10 @@ def test_beyond_and_own_imu_figures_draw_the_input():
     fig = figures.resampled_accel(T[:10], XYZ[:10], T[:5], XYZ[:5])
     assert len(fig.axes[0].lines) == 6
     fig = figures.every_estimator(T, {"gyro": T, "accel": T}, {"accel": T + 1}, truth_roll=T)
-    assert labels(fig.axes[0])[0] == "truth" and len(fig.axes[1].lines) == 1
+    assert labels(fig.axes[0])[-1] == "truth" and fig.axes[0].lines[-1].get_zorder() > fig.axes[0].lines[0].get_zorder()
+    (gap,) = fig.axes[1].lines  # each estimator's own line style and marker, named in a legend
+    assert (gap.get_linestyle(), gap.get_marker()) == (style("accel")["linestyle"], style("accel")["marker"])
+    assert [t.get_text() for t in fig.axes[1].get_legend().texts] == [style("accel")["label"]]
     fig = figures.tau_with_bias(taus, [1, 2], [2, 3], {"default": 0.3}, "t")
     assert len(fig.axes[0].lines) == 3 and fig.axes[0].texts[0].get_text() == "default"
     fig = figures.rate_lines((50, 100), {"tau": ([1, 1], "complementary", "o-")}, "deg", "t")

@@ -16,7 +16,7 @@ import numpy as np
 from ..convert import DEFAULT_BIAS_SAMPLES, GYRO_ROWS
 from ..diagnostics import DROPOUT_LEVEL, dropout_mask
 from ..metrics import rotation_error, tilt_error
-from .plotting import COLORS, LABELS, break_at_wraps, set_style
+from .plotting import COLORS, LABELS, break_at_wraps, set_style, style
 
 #: Colours of the x, y and z axes (and of roll, pitch and yaw) in the lessons' figures.
 XYZ = ("tab:red", "tab:green", "tab:blue")
@@ -296,7 +296,7 @@ def roll_noise(pitch_deg, roll_std, sigma: float, samples: int):
 def gimbal_lock(t, truth_deg, accel_deg, tilt_err, yz_g, t_peak: float, number: int):
     """Roll, pitch, yaw (deg; ``truth_deg``, ``accel_deg`` (N, 3)) around the largest pitch at
     ``t_peak`` s, and the tilt error (deg) with √(a_y² + a_z²) / g (``yz_g`` (N,)) on its own axis."""
-    fig, axes = _panels(4, 1, size=(11, 8.5), sharex=True)
+    fig, axes = _panels(4, 1, size=(11, 7), sharex=True)
     for i, name in enumerate(["roll", "pitch", "yaw"]):
         axes[i].plot(*break_at_wraps(t, truth_deg[:, i]), color=COLORS["vicon"], lw=2, alpha=0.7,
                      label=LABELS["vicon"])  # a wrap at ±180° is a gap
@@ -534,15 +534,16 @@ def every_estimator(t, roll: dict, tilt_gap: dict, truth_roll=None, gap_label: s
     ``truth_roll`` where there is a truth; bottom: each one's tilt gap to the reference
     (``tilt_gap``: name -> (N,) deg), log scale."""
     fig, axes = _panels(2, 1, size=(11, 5.5), sharex=True)
-    if truth_roll is not None:
-        axes[0].plot(*break_at_wraps(t, truth_roll), color="black", lw=2.5, alpha=0.35, label="truth")
     for name, r in roll.items():
-        axes[0].plot(*break_at_wraps(t, r), color=COLORS[name], lw=0.9, label=LABELS[name])
+        axes[0].plot(*break_at_wraps(t, r), lw=0.9, **style(name, markers=False))
+    if truth_roll is not None:  # on top, thin and dashed: the estimates lie on it
+        axes[0].plot(*break_at_wraps(t, truth_roll), color="black", lw=1.2, ls=(0, (4, 2)), label="truth", zorder=5)
     for name, gap in tilt_gap.items():
-        axes[1].plot(t, gap, color=COLORS[name], lw=1.5)
+        axes[1].plot(t, gap, lw=1.3, **style(name))
     axes[0].set_ylabel("roll (deg)")
     axes[1].set(ylabel=gap_label, xlabel="time (s)", yscale="log", ylim=(1e-2, None))
     axes[0].legend(ncol=3, fontsize=8, loc="upper left")
+    axes[1].legend(ncol=len(tilt_gap), fontsize=8, loc="lower right")
     axes[0].set_title("Every estimator on the phone recording")
     return fig
 

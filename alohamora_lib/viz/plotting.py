@@ -102,7 +102,9 @@ def plot_tilt_error(t, errors: dict, title: str = "", ax=None):
     for name, err in errors.items():
         kw = style(name)
         kw["label"] = f"{kw['label']} (mean {np.nanmean(err):.2f}°)"
-        ax.plot(t, err, **kw, lw=1)
+        if "marker" in kw:  # a dozen per line, by sample: spaced by path length, a noisy line would crowd them
+            kw["markevery"] = max(1, len(t) // 12)
+        ax.plot(t, err, **kw, lw=1, zorder=3 if name == "complementary" else 2)  # the filter's on top
     ax.set_xlabel("time (s)")
     ax.set_ylabel("tilt error (deg)")
     ax.grid(alpha=0.3)
