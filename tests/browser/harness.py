@@ -55,7 +55,8 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def _wait_for(url: str, proc: subprocess.Popen, seconds: float = HANG) -> None:
+def wait_for_url(url: str, proc: subprocess.Popen, seconds: float = HANG) -> None:
+    """Return once ``url`` answers; raise if ``proc`` (its server) exits first or ``seconds`` pass."""
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         if proc.poll() is not None:
@@ -103,7 +104,7 @@ class Lab:
                 if self.voila:
                     _wait_for_port(self.port, self.server)
                 else:
-                    _wait_for(self.ready, self.server)
+                    wait_for_url(self.ready, self.server)
                 break
             except RuntimeError as exc:
                 exited = self.server.poll() is not None  # died on its own (a taken port), not slow

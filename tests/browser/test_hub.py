@@ -38,7 +38,7 @@ from pathlib import Path
 
 import pytest
 
-from harness import HANG, CHROMIUM, FLAGS, free_port, stop
+from harness import HANG, CHROMIUM, FLAGS, free_port, stop, wait_for_url
 from paths import DEFAULT_DATA, REPO, course_data_root
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("hub")]
@@ -110,19 +110,11 @@ class Hub:
             raise
         return self
 
-    def _wait(self, url: str, seconds: float = HANG) -> None:
-        import urllib.request
-
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            if self.proc.poll() is not None:
-                break
-            try:
-                urllib.request.urlopen(url, timeout=2)
-                return
-            except OSError:
-                time.sleep(0.3)
-        raise RuntimeError(f"the hub did not answer at {url}; its log ends with:\n{self.tail()}")
+    def _wait(self, url: str) -> None:
+        try:
+            wait_for_url(url, self.proc)
+        except RuntimeError as exc:
+            raise RuntimeError(f"the hub did not answer at {url} ({exc}); its log ends with:\n{self.tail()}") from None
 
     def tail(self) -> str:
         self.log.flush()
