@@ -397,3 +397,22 @@ def test_a_filters_steps_cross_the_wire_as_columns_with_the_same_values():
                 '"b64": "' + "A" * 32 + '"}}], "n": 1}'):
         with pytest.raises(wire.WireError):
             wire.decode(bad)
+
+
+def test_a_widget_cells_output_lands_in_the_cell_and_the_worker_never_answers_its_comms(tmp_path):
+    """The worker plays no Output widget: nbclient's mimic answers the kernel on the shell socket while
+    the client waits there for the cell's reply, which was then sometimes not seen until the time limit
+    (lesson 05's ``interact`` cell, about 1 notebook in 8 in one grading run)."""
+    import nbformat
+
+    from alohamora_lib.assignments import autograde
+
+    code = ("import ipywidgets as widgets\n"
+            "widgets.interact(lambda a: print('toy', a), a=widgets.IntSlider(3))\n"
+            "print('after')")
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(code)])
+    graded = autograde.run(nb, {}, {}, tmp_path / "w", cell_timeout=60, notebook_timeout=120, memory=None,
+                           data=None)
+    text = "".join(o.get("text", "") for o in graded.notebook.cells[0].outputs if o.get("output_type") == "stream")
+    assert "toy 3" in text and "after" in text, graded.notebook.cells[0]
+    assert graded.reason == ""
