@@ -345,7 +345,7 @@ def toy_fusion(t, truth, accel, gyro_only, fused, alpha: float, title: str, shak
     ax.plot(t, accel, color=COLORS["accel"], lw=0.6, alpha=0.6, label="accelerometer angle")
     ax.plot(t, gyro_only, color=COLORS["gyro"], lw=1.2, label="gyro, integrated (α = 1)")
     ax.plot(t, truth, color=COLORS["vicon"], lw=2, label="truth")
-    ax.plot(t, fused, color=COLORS["complementary"], lw=1.5, label=f"fused, α = {alpha:.3f}")
+    ax.plot(t, fused, color=COLORS["complementary"], lw=1.5, label=f"fused, α = {alpha:g}")
     ax.axvspan(*shaken, color="0.9", zorder=0, label="shaken")
     ax.set(xlabel="time (s)", ylabel="angle (deg)", ylim=(-45, 45), title=title)
     _finish(ax, ncol=5, loc="lower left")
