@@ -15,13 +15,14 @@ times bubblewrap does not hand back, are read from ``/proc`` every 0.05 s (so up
 process is missed). Linux with bubblewrap only. The own Run-All runs with one BLAS thread, as the
 sandbox does.
 
-    python benchmarks/grading.py [--per-kind 1] [--data PATH] [--jobs 1 2]
+    python benchmarks/grading.py [--per-kind 1] [--data PATH] [--jobs 1 2] [--lessons LESSON ...] [--no-own]
 """
 from __future__ import annotations
 
 import argparse
 import os
 import resource
+import subprocess
 import sys
 import tempfile
 import threading
@@ -58,9 +59,9 @@ def submission(lesson: str, kind: str):
     return nb
 
 
-def make_class(folder: Path, per_kind: int) -> int:
+def make_class(folder: Path, per_kind: int, lessons) -> int:
     count = 0
-    for lesson in assignments.LESSONS:
+    for lesson in lessons:
         for kind in KINDS:
             for k in range(per_kind):
                 path = folder / f"{kind}{k}" / f"{lesson}.ipynb"
@@ -142,21 +143,28 @@ def measured(run):
     return value, wall, grader + sum(meter.cpu.values()), meter.loads + [os.getloadavg()[0]]
 
 
-def own_run_all(per_kind: int) -> None:
+def own_run_all(per_kind: int, lessons) -> None:
     """Run-All of the submissions that have a notebook to run, with nbclient alone, one after the other."""
     from nbclient import NotebookClient
     from nbclient.exceptions import DeadKernelError
 
     with tempfile.TemporaryDirectory() as tmp:
-        for lesson in assignments.LESSONS:
+        for lesson in lessons:
             for kind in RUN:
                 for _ in range(per_kind):
                     client = NotebookClient(submission(lesson, kind), timeout=600, kernel_name="python3",
                                             allow_errors=True, resources={"metadata": {"path": tmp}})
+                    client.comm_open_handlers = {}  # as the grader's worker: no Output widget mimic to stall on
                     try:
-                        client.execute()
+                        client.execute(stderr=subprocess.DEVNULL)
                     except DeadKernelError:
                         pass
+
+
+def stopped(results) -> int:
+    """How many notebooks a time limit stopped (a cell, a call or the whole notebook): none, when all is well."""
+    return sum(any("time limit" in text for text in [r.reason, *r.notes, *(e.reason or "" for e in r.exercises)])
+               for r in results)
 
 
 def loads(seen: list) -> str:
@@ -168,6 +176,9 @@ def main(argv=None) -> None:
     parser.add_argument("--per-kind", type=int, default=1, help="students of each kind per lesson (default 1)")
     parser.add_argument("--data", help="data folder (default: as the library resolves it)")
     parser.add_argument("--jobs", type=int, nargs="+", default=[1, 2], help="job counts to time (default 1 2)")
+    parser.add_argument("--lessons", nargs="+", choices=assignments.LESSONS, default=list(assignments.LESSONS),
+                        metavar="LESSON", help="graded lessons to submit (default: all five)")
+    parser.add_argument("--no-own", action="store_true", help="skip the own Run-All (grading times only)")
     args = parser.parse_args(argv)
     if sandbox.isolation() != "bubblewrap":
         sys.exit("this benchmark reads the sandboxes' CPU time: it needs bubblewrap (apt-get install bubblewrap)")
@@ -178,16 +189,18 @@ def main(argv=None) -> None:
     print(f"{os.cpu_count()} cores; load average before: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
     runs = {}
     with tempfile.TemporaryDirectory() as tmp:
-        n = make_class(Path(tmp), args.per_kind)
-        executed = len(assignments.LESSONS) * len(RUN) * args.per_kind
+        n = make_class(Path(tmp), args.per_kind, args.lessons)
+        executed = len(args.lessons) * len(RUN) * args.per_kind
         for jobs in args.jobs:
             results, wall, cpu, seen = measured(lambda jobs=jobs: assignments.grade(tmp, jobs=jobs))
             assert len(results) == n, (len(results), n)
             runs[jobs] = wall, cpu
             print(f"{jobs} job{'s' if jobs > 1 else ' '}: {n} notebooks in {wall:5.0f} s, "
                   f"{60 * n / wall:4.1f} notebooks/min, CPU {cpu / executed:.2f} s per notebook run, "
-                  f"{loads(seen)}", flush=True)
-    _, own, own_cpu, seen = measured(lambda: own_run_all(args.per_kind))
+                  f"{loads(seen)}; {stopped(results)} stopped by a time limit", flush=True)
+    if args.no_own:
+        return
+    _, own, own_cpu, seen = measured(lambda: own_run_all(args.per_kind, args.lessons))
     print(f"own Run-All of the {executed} that run: {own:.0f} s, CPU {own_cpu / executed:.2f} s per notebook, "
           f"{loads(seen)}")
     if 1 in runs:

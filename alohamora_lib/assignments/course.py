@@ -132,13 +132,14 @@ def _generate(course: Path) -> None:
     config = PyFileConfigLoader("nbgrader_config.py", path=str(course)).load_config()
     config.CourseDirectory.root = str(course)
     api = NbGraderAPI(coursedir=CourseDirectory(config=config), config=config)
-    for assignment in sorted(p.name for p in (course / "source").iterdir() if p.is_dir()):
-        with _scripts_on_path():
+    with _scripts_on_path():
+        for assignment in sorted(p.name for p in (course / "source").iterdir() if p.is_dir()):
             result = api.generate_assignment(assignment, force=True, create=True)
-        if not result["success"]:
-            text = "\n".join(result.get(key) or "" for key in ("log", "error"))
-            causes = re.findall(r"^\s*([\w.]*(?:Error|Exception): .*)$", text, flags=re.M) or ["no message"]
-            raise AlohamoraDataError(f"{course}: nbgrader generate_assignment {assignment} failed: {causes[0].strip()}")
+            if not result["success"]:
+                text = "\n".join(result.get(key) or "" for key in ("log", "error"))
+                causes = re.findall(r"^\s*([\w.]*(?:Error|Exception): .*)$", text, flags=re.M) or ["no message"]
+                raise AlohamoraDataError(f"{course}: nbgrader generate_assignment {assignment} failed: "
+                                         f"{causes[0].strip()}")
 
 
 def check_out_folder(out: Path) -> None:

@@ -221,7 +221,7 @@ def inline(anim, max_mb: float = 8.0, min_width_px: int = 960, description: str 
     if fig.get_figwidth() * fig.dpi < min_width_px:
         fig.set_dpi(min_width_px / fig.get_figwidth())
     with plt.rc_context({"animation.embed_limit": max_mb}):
-        html = anim.to_jshtml(default_mode="once")
+        html = _jshtml(anim)
     if colors:
         html = palette_frames(html, colors)
     size = (round(fig.get_figwidth() * fig.dpi), round(fig.get_figheight() * fig.dpi))
@@ -230,6 +230,19 @@ def inline(anim, max_mb: float = 8.0, min_width_px: int = 960, description: str 
         raise ValueError(f"inline animation is over {max_mb} MB: use a shorter clip or export() it")
     alt = getattr(anim, "alt", "a frame of the animation described above")
     return HTML(_offline_player(html, size, description or getattr(anim, "description", ""), alt))
+
+
+def _jshtml(anim) -> str:
+    """``anim.to_jshtml(default_mode="once")``, each frame drawn once (``to_jshtml`` saves, which draws each twice)."""
+    import tempfile
+
+    if not hasattr(anim, "frame_samples"):
+        return anim.to_jshtml(default_mode="once")
+    writer = mpl_animation.HTMLWriter(fps=1000 / anim._interval, embed_frames=True, default_mode="once")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "player.html"
+        _write_frames(anim, writer, path, None)
+        return path.read_text()
 
 
 def _write_frames(anim, writer, path: Path, progress) -> None:

@@ -271,7 +271,7 @@ class Explorer:
         self.curve_lines = {n: self.curve_ax.plot(taus, c.curve, color="0.75", lw=1)[0]
                             for n, c in self.sets.items()}
         self.curve_ax.set_xscale("log")
-        ticks = [a for a in (0.8, 0.96, 0.99, 0.998) if a in ALPHA_GRID]
+        ticks = [a for a in (0.5, 0.8, 0.96, 0.99, 0.998) if a in ALPHA_GRID]
         self.curve_ax.set_xticks([time_constant(a, DT) for a in ticks], [f"{a:g}" for a in ticks])
         self.curve_ax.minorticks_off()
         self.curve_ax.set_xlabel("alpha", fontsize=SMALL, labelpad=1)
