@@ -37,8 +37,7 @@ html_last_updated_fmt = None
 language = "en"
 exclude_patterns = ["_build", "**.ipynb_checkpoints"]
 # every lesson run once, on the data the command was given; a lesson that fails stops the build
-# (`python benchmarks/site.py` times it with 1 and 2 jobs). Running the lessons with nbclient, two processes
-# at a time, before the build hung under pytest: not used
+# (`python benchmarks/site.py` times it with 1 and 2 jobs)
 nb_execution_mode = "force"
 nb_execution_timeout = 900
 nb_execution_raise_on_error = True
@@ -47,6 +46,11 @@ nb_merge_streams = True
 # widgets need a kernel: a page shows the static figure each widget also carries (text/html)
 nb_mime_priority_overrides = [("html", "application/vnd.jupyter.widget-view+json", None)]
 nb_ipywidgets_js = {}
+# nbclient (myst-nb runs the lessons with it) plays no Output widget: its stand-in answers the kernel on the
+# socket where it waits for the cell's reply, which is then now and then not seen until the time limit
+# (nbclient issue 312; lesson 05's interact hit it). A widget cell's output (the toy's figure) lands in the cell.
+import nbclient.client
+nbclient.client.NotebookClient.on_comm_open_jupyter_widget = lambda self, msg: None
 '''
 
 INDEX = """\

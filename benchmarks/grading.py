@@ -154,7 +154,7 @@ def own_run_all(per_kind: int, lessons) -> None:
                 for _ in range(per_kind):
                     client = NotebookClient(submission(lesson, kind), timeout=600, kernel_name="python3",
                                             allow_errors=True, resources={"metadata": {"path": tmp}})
-                    client.comm_open_handlers = {}  # as the grader's worker: no Output widget mimic to stall on
+                    client.widget_registry = {}  # as the grader's worker: no Output widget mimic to stall on
                     try:
                         client.execute(stderr=subprocess.DEVNULL)
                     except DeadKernelError:

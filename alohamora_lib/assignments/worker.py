@@ -150,7 +150,7 @@ def main(argv: list[str]) -> int:
     # No front end's mimic of the Output widget: it answers the kernel on the shell socket while the client
     # waits for the cell's reply on that socket, and that reply is then sometimes not seen until the cell's
     # time limit (nbclient issue 312; ``interact`` in lesson 05 hit it). Widget outputs land in the cell.
-    client.comm_open_handlers = {}
+    client.widget_registry = {}
     died = None
     with client.setup_kernel(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL):
         _run_in_kernel(client, KERNEL_SETUP, cell_timeout)

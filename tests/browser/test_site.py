@@ -53,6 +53,7 @@ def test_the_site_has_every_lesson_and_every_image_a_specific_alt(site):
     assert count >= 60 and not bad, "\n".join(bad)
     explorer = (site / "05-complementary-filter.html").read_text(encoding="utf-8")
     assert "alohamora-explorer-static" in explorer and "complementary-filter explorer on set" in explorer
+    assert 'alt="The toy angle over 30 s' in explorer  # the toy's figure, not its widget's text form
 
 
 def test_the_site_fetches_nothing_from_the_network(site):
