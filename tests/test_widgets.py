@@ -155,3 +155,26 @@ def test_at_alpha_near_1_the_error_dot_stays_on_its_panel(explorer):
     assert explorer.mean_tilt > top and y == top and explorer.curve_dot.get_marker() == "^"
     explorer.alpha_slider.value = COURSE_ALPHA
     assert explorer.curve_dot.get_marker() == "o" and explorer.curve_dot.get_ydata()[0] == explorer.mean_tilt
+
+
+def test_a_larger_scale_draws_the_same_figure_bigger_and_the_page_address_gives_it(default_root, monkeypatch):
+    from matplotlib import pyplot as plt
+
+    from alohamora_lib.viz.widgets import Explorer, scale_from_address
+
+    big = Explorer(default_root, numbers=[1], scale=1.4)
+    try:
+        assert canvas_png(big.fig).shape[:2] == (686, 1260)  # 490 x 900 px at scale 1
+        assert big.fig.get_size_inches().tolist() == [9.0, 4.9]  # the same layout, text included, bigger
+    finally:
+        plt.close(big.fig)
+    with pytest.raises(ValueError, match="scale must be from 0.5 to 3.0, not 5"):
+        Explorer(default_root, numbers=[1], scale=5)
+    monkeypatch.delenv("QUERY_STRING", raising=False)
+    assert scale_from_address() == 1.0
+    monkeypatch.setenv("QUERY_STRING", "scale=1.4&theme=dark")
+    assert scale_from_address() == 1.4
+    for bad in ("scale=big", "scale=0.1", "scale=nan"):
+        monkeypatch.setenv("QUERY_STRING", bad)
+        with pytest.raises(ValueError, match="page address's scale must be a number from 0.5 to 3.0"):
+            scale_from_address()

@@ -52,6 +52,8 @@ DT = COURSE_DT
 #: (about evenly spaced in log tau); :data:`COURSE_ALPHA` is one of them.
 ALPHA_GRID = (0.5, 0.7, 0.8, 0.85, 0.9, 0.93, 0.94, 0.95, 0.96, 0.97, 0.98, 0.985, 0.99, 0.993, 0.995, 0.997,
               0.998, 0.999)
+#: The smallest and largest :class:`Explorer` scale (its figure's size times this).
+SCALES = (0.5, 3.0)
 #: Time constants (s) of :data:`ALPHA_GRID` at 100 Hz.
 TAU_GRID = tuple(time_constant(a, DT) for a in ALPHA_GRID)
 #: Seconds the play button advances per tick (one tick every :data:`PLAY_INTERVAL` ms: real time).
@@ -125,6 +127,27 @@ def _ghost_segments(rot: Rotation) -> np.ndarray:
     return corners[np.array(_EDGES)]
 
 
+def scale_from_address(default: float = 1.0) -> float:
+    """The ``scale`` in a Voilà page's address (``.../explorer-dashboard.ipynb?scale=1.7``), else ``default``.
+
+    Voilà hands each page's query string to its kernel as ``$QUERY_STRING``; a value that is not a
+    number within :data:`SCALES` raises ValueError naming it."""
+    import os
+    from urllib.parse import parse_qs
+
+    given = parse_qs(os.environ.get("QUERY_STRING", "")).get("scale")
+    if not given:
+        return default
+    try:
+        scale = float(given[-1])
+    except ValueError:
+        scale = float("nan")
+    if not SCALES[0] <= scale <= SCALES[1]:
+        raise ValueError(f"the page address's scale must be a number from {SCALES[0]} to {SCALES[1]}, "
+                         f"not {given[-1]!r}")
+    return scale
+
+
 class Explorer:
     """Interactive complementary-filter explorer over the training sets of a data root.
 
@@ -136,6 +159,9 @@ class Explorer:
         Training sets to offer; all sets with Vicon by default.
     number : int, optional
         Set to open on; by default :func:`opening_set` (no gimbal lock if there is a choice).
+    scale : float
+        The figure's size, its text included, times this (:data:`SCALES`): 1 (900 x 490 px below
+        about 190 px of controls) fits JupyterLab on a laptop and a 1280 x 720 page, 1.7 a 1920 x 1080 one.
 
     Attributes
     ----------
@@ -149,7 +175,10 @@ class Explorer:
         Everything, to display in a notebook.
     """
 
-    def __init__(self, root=None, numbers=None, number=None):
+    def __init__(self, root=None, numbers=None, number=None, scale: float = 1.0):
+        if not SCALES[0] <= scale <= SCALES[1]:
+            raise ValueError(f"the explorer's scale must be from {SCALES[0]} to {SCALES[1]}, not {scale}")
+        self.scale = float(scale)
         infos = [d.number for d in find_datasets(root) if d.has_vicon]
         numbers = infos if numbers is None else list(numbers)
         if not numbers:
@@ -227,7 +256,7 @@ class Explorer:
         with plt.ioff():
             # 900 x 490 px at 100 dpi: below the controls, inside JupyterLab on a 1366x768 laptop screen
             # with the file browser open
-            self.fig = plt.figure(figsize=(9.0, 4.9), layout="constrained")
+            self.fig = plt.figure(figsize=(9.0, 4.9), dpi=100 * self.scale, layout="constrained")
         left, right = self.fig.subfigures(1, 2, width_ratios=[1.75, 1], wspace=0.0)
         self.axes = list(left.subplots(4, 1, sharex=True, gridspec_kw={"height_ratios": [1, 1, 1, 1.5]}))
         right_grid = right.add_gridspec(3, 2, height_ratios=[1, 1, 0.75], hspace=0.0, wspace=0.0)

@@ -51,3 +51,16 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
     assert after_png != before_png
     assert paused > 0.5 and still == paused, (paused, still)
     assert playing_png != after_png
+
+
+def test_scale_in_the_address_makes_the_figure_fill_a_1080p_screen(voila, artifacts):
+    screen = (1920, 1080)
+    with voila.page(screen) as page:
+        page.goto(f"{voila.base}/voila/render/explorer-dashboard.ipynb?scale=1.7", wait_until="domcontentloaded",
+                  timeout=HANG * 1000)
+        wait_for_explorer(page)
+        page.wait_for_timeout(1500)
+        box = page.locator(CANVAS).first.bounding_box()
+        page.screenshot(path=str(artifacts / "voila-1920x1080-scale-1.7.png"))
+    assert 1500 <= box["width"] and box["x"] + box["width"] <= screen[0], box  # 1530 px: 900 x 1.7
+    assert box["y"] + box["height"] <= screen[1], box
