@@ -19,6 +19,7 @@ import contextlib
 import functools
 import inspect
 import io
+import os
 import warnings
 import weakref
 
@@ -27,6 +28,7 @@ from scipy.spatial.transform import Rotation
 
 from . import (COURSE_TAU, GRAVITY, align, alpha_for, complementary, convert, find_datasets, integrate_gyro,
                load_dataset, prepare, resolve_root, tilt_from_gravity, time_constant)
+from .constants import GRADING_ENV
 from .rotations import euler_zyx, from_euler_zyx, up_in_body
 
 G = GRAVITY
@@ -419,6 +421,8 @@ def yours_or_library(func, library=None):
                     None: "has not been checked yet (its check cell was not run) and fails its check, run here (below)"
                     }.get(checked, "fails its check, run here (below)")
             why = "" if checked is False else "\n  " + str(failed).replace("\n", "\n  ")
+            if checked is None and os.environ.get(GRADING_ENV) == "1":  # its check is the grader's: scored above
+                what, why = "did not pass its graded check (its points are above)", ""
             print(f"{name} {what}, so the rest of the lesson uses the library's version: "
                   "the cells below run and show what they should. Fix yours, then run its cell, its check and "
                   f"this cell again.{why}")

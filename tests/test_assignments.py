@@ -257,9 +257,10 @@ def test_hand_grades_from_a_csv_and_the_feedback_says_what_is_pending(graded):
         (out / "messages.txt").read_text()
 
 
-def test_new_hand_grades_run_no_notebook_again(graded, tmp_path, monkeypatch):
+def test_new_hand_grades_run_no_notebook_again(course, graded, tmp_path, monkeypatch):
     """Grading again into the same scores file with a new CSV reuses the kept result: no sandbox starts, and the
-    hand grades, the totals and the feedback page are the new ones."""
+    hand grades, the totals and the feedback page are the new ones; as the README's commands do, the first
+    grading had no course folder and this one has (its source/ differs from the lessons in their links only)."""
     results, out = graded
     first = results[("teacher", "01-raw-to-physical")]
     assert assignments.grading.cache.clean(dataclasses.asdict(first))  # a run that ended cleanly is kept
@@ -275,7 +276,7 @@ def test_new_hand_grades_run_no_notebook_again(graded, tmp_path, monkeypatch):
     (tmp_path / "hand.csv").write_text("student,lesson,grade_id,points,comment\n"
                                        "teacher,01,answer-01-1,2,now complete\nteacher,01,answer-01-2,0.5,\n")
     again = assignments.grade(subs, json_out=tmp_path / "scores.json", feedback=tmp_path / "feedback",
-                              hand_grades=tmp_path / "hand.csv", jobs=1)
+                              hand_grades=tmp_path / "hand.csv", course=course, jobs=1)
     assert f"{len(again)} of {len(again)} notebooks were not run again" in "\n".join(again.messages)
     r = next(r for r in again if (r.student, r.lesson) == ("teacher", "01-raw-to-physical"))
     assert r.file == str(subs / "teacher" / "01-raw-to-physical.ipynb")
@@ -416,3 +417,17 @@ def test_a_widget_cells_output_lands_in_the_cell_and_the_worker_never_answers_it
     text = "".join(o.get("text", "") for o in graded.notebook.cells[0].outputs if o.get("output_type") == "stream")
     assert "toy 3" in text and "after" in text, graded.notebook.cells[0]
     assert graded.reason == ""
+
+
+def test_only_a_published_solution_of_some_length_is_flagged_when_copied():
+    from alohamora_lib.assignments.autograde import matches_published
+    from alohamora_lib.assignments.grading import _solutions
+
+    def solution(lesson, gid):
+        return _solutions(nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb", as_version=4))[gid]
+
+    accel = solution("01-raw-to-physical", "ex-accel_to_mps2")  # three statements: a copy says something
+    assert matches_published(accel.replace("# (N, 3) counts", "") + "\n# mine\n", accel)
+    assert not matches_published(accel.replace("GRAVITY * ", "9.81 * "), accel)
+    alpha_tau = solution("05-complementary-filter", "ex-alpha_tau")  # return tau / (tau + dt): any correct one
+    assert not matches_published(alpha_tau, alpha_tau)

@@ -365,7 +365,25 @@ def _normalised(code: str) -> str | None:
     return ast.dump(tree, annotate_fields=False)
 
 
+#: Statements in a published solution's longest function below which matching it says nothing: any correct
+#: student writes ``return tau / (tau + dt)`` the same way.
+MIN_FLAGGED_STATEMENTS = 3
+
+
+def _longest_body(code: str) -> int:
+    """Statements (its docstring left out) in the longest function body of ``code``; 0 if it does not parse."""
+    try:
+        tree = ast.parse(code)
+    except SyntaxError:
+        return 0
+    bodies = [[s for s in f.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
+              for f in ast.walk(tree) if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))]
+    return max((len(b) for b in bodies), default=0)
+
+
 def matches_published(submitted: str, solution: str) -> bool:
-    """Whether a solution cell is the published solution, but for comments, docstrings and layout."""
+    """Whether a solution cell is the published solution, but for comments, docstrings and layout (solutions of
+    fewer than :data:`MIN_FLAGGED_STATEMENTS` statements a function are never flagged: every correct one is alike)."""
     a, b = _normalised(submitted), _normalised(solution)
-    return a is not None and a == b and not is_stub(submitted)
+    return (a is not None and a == b and not is_stub(submitted)
+            and _longest_body(solution) >= MIN_FLAGGED_STATEMENTS)

@@ -2,7 +2,8 @@
 
 ``grade --json scores.json`` keeps each graded notebook's result in ``scores.json.graded/``. Grading
 again into the same scores file (new hand grades, one student's resubmission) reuses a kept result
-instead of running the notebook again when the submission, the lesson's source notebook, the checks,
+instead of running the notebook again when the submission, the lesson's source notebook (its code and its
+points: not its text, so the repository's lessons and a built course's ``source/`` agree), the checks,
 the data folder, the student and the limits are all the same (wherever the file now is). Hand grades are applied after,
 never kept here, so a new CSV needs no run. Only runs that ended cleanly are kept (no crash, no time
 limit reached: those may have been the machine's fault); ``--rerun`` ignores what is kept.
@@ -22,13 +23,26 @@ def folder(json_out) -> Path:
     return json_out.with_name(json_out.name + ".graded")
 
 
+def _graded_part(source: Path) -> str:
+    """The source notebook's code cells and nbgrader metadata (points, ids), as text: what its grades depend on.
+
+    Its markdown is left out: a built course's ``source/`` differs from the repository's lessons only
+    there (the links between the lessons), and grading against either gives the same points."""
+    cells = json.loads(source.read_text(encoding="utf-8")).get("cells", [])
+
+    def text(cell):
+        code = cell.get("source", "")
+        return "".join(code) if cell.get("cell_type") == "code" else ""
+    return json.dumps([[text(c), c.get("metadata", {}).get("nbgrader")] for c in cells], sort_keys=True)
+
+
 def fingerprint(job: dict) -> str:
-    """What a grading job's result depends on, as one hash: the submission's text (not where it is), the source,
-    the checks, the data folder, the student, the lesson and the limits."""
+    """What a grading job's result depends on, as one hash: the submission's text (not where it is), the source's
+    code and points, the checks, the data folder, the student, the lesson and the limits."""
     from .. import __version__, checks
 
     h = hashlib.sha256()
-    parts = (job["notebook"], Path(job["source"]).read_text(encoding="utf-8"), Path(checks.__file__).read_text(),
+    parts = (job["notebook"], _graded_part(Path(job["source"])), Path(checks.__file__).read_text(),
              __version__, job["data"], job["result"]["student"], str(job["result"]["lesson"]),
              str(job["cell_timeout"]), str(job["notebook_timeout"]), str(job["memory"]))
     for part in parts:

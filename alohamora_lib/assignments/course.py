@@ -13,8 +13,9 @@ from __future__ import annotations
 import contextlib
 import os
 import re
-import sys
 import shutil
+import sys
+import warnings
 from pathlib import Path
 
 from ..errors import AlohamoraDataError
@@ -177,7 +178,9 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
     staging = whole.parent / f"{part_prefix(whole)}part"
     try:
         staging.mkdir(parents=True)
-        _build_into(staging, out, cell_timeout, messages)
+        with warnings.catch_warnings():  # the lessons are nbformat 4.4, which has no cell ids: nothing is wrong
+            warnings.filterwarnings("ignore", message="Cell is missing an id field")
+            _build_into(staging, out, cell_timeout, messages)
         _move_in(staging, out)
     except OSError as exc:  # a full disk, a quota: said in one line, nothing half-built left (the finally)
         raise AlohamoraDataError(f"{out}: cannot build the course folder ({exc.strerror or exc}); nothing "

@@ -21,6 +21,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from ..constants import GRADING_ENV
+
 NOBODY = 65534
 #: What the sandboxed process may keep of the grader's environment (nothing secret).
 KEEP_ENV = ("PATH", "LANG", "LC_ALL", "OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")
@@ -55,6 +57,7 @@ def environment(workdir: Path, extra: dict | None = None) -> dict:
     env = {k: os.environ[k] for k in KEEP_ENV if k in os.environ}
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "/usr/bin:/bin")
     env.update(ONE_THREAD)
+    env[GRADING_ENV] = "1"  # the lessons' checks are the grader's here: checks.yours_or_library says so
     env.update(HOME=str(workdir), TMPDIR="/tmp", MPLBACKEND="Agg", PYTHONNOUSERSITE="1",
                JUPYTER_RUNTIME_DIR=str(workdir / ".runtime"), IPYTHONDIR=str(workdir / ".ipython"),
                MPLCONFIGDIR=str(workdir / ".matplotlib"), JUPYTER_PLATFORM_DIRS="1",
