@@ -236,6 +236,7 @@ def test_the_json_scores_and_the_fallback_line_in_the_feedback(graded):
     assert all(e["points"] is None and e["status"] == "to grade by hand" for e in one["exercises"] if e["manual"])
     page = (out / "feedback" / "blank" / "01-raw-to-physical.html").read_text()
     assert "accel_to_mps2 is not written yet: the rest of the lesson uses the library" in html.unescape(page)
+    assert "00-start-here.ipynb" not in page  # no navigation between lessons: the page is alone
 
 
 def test_hand_grades_from_a_csv_and_the_feedback_says_what_is_pending(graded):

@@ -18,13 +18,16 @@ def _score_text(e: Exercise) -> str:
 
 
 def feedback_notebook(r: Result, graded_nb):
-    """The graded notebook with a summary at the top and each exercise's score and reason after its cell."""
+    """The graded notebook with a summary at the top and each exercise's score and reason after its cell
+    (its navigation between the lessons left out)."""
     import nbformat
 
     nb = copy.deepcopy(graded_nb)
     by_id = {e.id: e for e in r.exercises}
     cells = []
     for cell in nb.cells:
+        if "nav" in cell.metadata.get("tags", []):  # links to the other lessons: none is beside a feedback page
+            continue
         cells.append(cell)
         gid = cell.metadata.get("alohamora_test") or cell.metadata.get("nbgrader", {}).get("grade_id")
         e = by_id.get(gid)
