@@ -249,7 +249,7 @@ def test_hand_grades_from_a_csv_and_the_feedback_says_what_is_pending(graded):
     assert r.manual_points == 1.5 and r.manual_pending == 4 and r.manual_max == 6
     assert (r.points, r.max_points) == (r.auto_points + 1.5, r.auto_max + 6)
     line = assignments.table([r]).splitlines()[0]
-    assert f"by hand 1.5 / 6 so far, 4 of them pending (not graded yet, not lost); total {r.points:g} / 12" in line
+    assert f"by hand 1.5 / 6 so far, 4 points of them pending (not graded yet, not lost); total {r.points:g} / 12" in line
     page = html.unescape(re.sub(r"<[^>]+>", "", (out / "feedback" / "teacher" / "01-raw-to-physical.html").read_text()))
     assert "4 points graded by hand pending" in page and "pending, not lost" in page
     assert "Score: pending / 2.0 (graded by hand)" in page and "Score: 1.5 / 2.0" in page

@@ -160,7 +160,7 @@ def table(results: list[Result]) -> str:
         hand = ""
         if r.manual_max:
             hand = f"; by hand {r.manual_points or 0:g} / {r.manual_max:g}" + (
-                f" so far, {r.manual_pending:g} of them pending (not graded yet, not lost)" if r.manual_pending else "")
+                f" so far, {r.manual_pending:g} points of them pending (not graded yet, not lost)" if r.manual_pending else "")
         lines.append(f"{head}: {r.auto_points:g} / {r.auto_max:g} autograded points"
                      + (f" ({100 * r.auto_points / r.auto_max:.0f} %)" if r.auto_max else "") + hand
                      + (f"; total {r.points:g} / {r.max_points:g}" if r.manual_max else ""))
