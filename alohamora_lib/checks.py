@@ -52,6 +52,8 @@ HINTS = {
     "atan": "roll is folded into ±90°: that is atan(a_y / a_z); use np.arctan2(a_y, a_z), which keeps both signs",
     "alpha_swap": "alpha is the wrong way round: alpha is the weight of the gyro path, "
                   "h = alpha * (gyro prediction) + (1 - alpha) * (accelerometer) (the seed report's alpha is our 1 - alpha)",
+    "alpha_swap_tau": "alpha is the wrong way round: alpha is the gyro path's weight, nearer 1 the longer tau is: "
+                      "alpha = tau / (tau + dt), tau = alpha * dt / (1 - alpha)",
     "transposed": "the array is transposed: return one row per sample",
     "scalar_first": "the quaternion is scalar-first: the library (and scipy) use scalar-last [x, y, z, w]",
     "trapezoid": "use the mean of the two samples' rates, (w_prev + w) / 2, over the step (the trapezoid rule)",
@@ -861,12 +863,12 @@ def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> N
         case = f"tau = {tau:g} s, dt = {dt:g} s"
         alpha = reference_alpha_from_tau(tau, dt)
         got = _call("alpha_from_tau", case, a_func, tau, dt)
-        _compare("alpha_from_tau", case, got, alpha, [("alpha_swap", dt / (tau + dt)), ("tau_dt", tau / (tau + 1)),
+        _compare("alpha_from_tau", case, got, alpha, [("alpha_swap_tau", dt / (tau + dt)), ("tau_dt", tau / (tau + 1)),
                                                       ("alpha_approx", 1 - dt / tau)],
                  atol=1e-12, hint=_fixed_dt_hint(got, reference_alpha_from_tau(tau), dt, 1e-12))
         case = f"alpha = {alpha:.6g}, dt = {dt:g} s"
         got = _call("tau_from_alpha", case, t_func, alpha, dt)
-        _compare("tau_from_alpha", case, got, tau, [("alpha_swap", (1 - alpha) * dt / alpha),
+        _compare("tau_from_alpha", case, got, tau, [("alpha_swap_tau", (1 - alpha) * dt / alpha),
                                                     ("tau_dt", alpha / (1 - alpha)), ("tau_inverted", dt / (1 - alpha))],
                  atol=1e-9, hint=_fixed_dt_hint(got, reference_tau_from_alpha(alpha), dt, 1e-9))
     _passed("alpha_from_tau and tau_from_alpha", 2 * len(cases))

@@ -231,8 +231,10 @@ def test_a_usual_mistake_fails_with_its_hint(mistake):
 
 
 def test_alpha_the_wrong_way_round_in_alpha_from_tau():
-    with pytest.raises(CheckFailed, match="wrong way round"):
+    with pytest.raises(CheckFailed, match=r"wrong way round.*alpha = tau / \(tau \+ dt\)"):
         checks.check_alpha_tau(lambda tau, dt=0.01: dt / (tau + dt), REFERENCES["tau_from_alpha"])
+    with pytest.raises(CheckFailed, match=r"wrong way round.*tau = alpha \* dt / \(1 - alpha\)"):
+        checks.check_alpha_tau(REFERENCES["alpha_from_tau"], lambda alpha, dt=0.01: (1 - alpha) * dt / alpha)
 
 
 def test_a_stub_is_not_attempted_and_the_fallback_says_so_once(capsys):
