@@ -236,8 +236,6 @@ def _jshtml(anim) -> str:
     """``anim.to_jshtml(default_mode="once")``, each frame drawn once (``to_jshtml`` saves, which draws each twice)."""
     import tempfile
 
-    if not hasattr(anim, "frame_samples"):
-        return anim.to_jshtml(default_mode="once")
     writer = mpl_animation.HTMLWriter(fps=1000 / anim._interval, embed_frames=True, default_mode="once")
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "player.html"
