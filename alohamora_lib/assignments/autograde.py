@@ -1,15 +1,16 @@
 """Autograde one submitted notebook so that its code cannot touch the grade: the checks run here.
 
-The student's notebook runs in a sandbox (:mod:`.sandbox`) through
-:mod:`.worker`: the instructor's locked cells (imports, fallbacks) restored
-from the source notebook, the student's answers as written, and at each test cell a pause. There
+The notebook that runs is the instructor's source with the student's answers in its answer cells
+(:mod:`.assemble`), in a sandbox (:mod:`.sandbox`) through :mod:`.worker`, with a pause at each test cell. There
 the instructor's test — the source notebook's test cell, hidden tests included — runs in *this*
 process, on this process's ``alohamora_lib.checks``, with the student's functions standing in as
 proxies that call into the sandbox and bring back plain values (:mod:`.wire`). A
 notebook that rebinds the checks, edits the installed library, kills its parent, rewrites files
 or forges output changes nothing here: what counts is what its functions return, compared here.
-Points, status and reason per exercise come from this module; the graded notebook (outputs of
-the student's cells, and each test's outcome in its test cell) is returned for the feedback page.
+Points, status and reason per exercise come from this module; the graded notebook (the assembled notebook, with
+the run's outputs made safe to show by :mod:`.outputs`) is returned for the feedback page. The hidden tests draw
+their random cases from a seed of the student's (``seed``), and a passing function whose results equal the
+library's bit for bit on fresh random inputs is noted (a call of the library by any route).
 """
 from __future__ import annotations
 
@@ -30,11 +31,11 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import sandbox, wire, worker
+from . import assemble, sandbox, wire, worker
+from .outputs import clean_text, safe_outputs
 
 #: The largest message of the worker read (the graded notebook is its longest).
 MAX_LINE = 64 * 2**20
-STUB_LINES = {"raise NotImplementedError()", "YOUR ANSWER HERE"}
 
 
 @dataclass
@@ -58,85 +59,13 @@ class Graded:
     reason: str = ""
 
 
-# --- the notebook to run -----------------------------------------------------------------------------------
+# --- the notebook to run: :mod:`.assemble` -------------------------------------------------------------------
 
-def _meta(cell) -> dict:
-    return cell.metadata.get("nbgrader", {}) if "metadata" in cell else {}
+is_stub = assemble.is_stub
 
 
 def _test_code(source: str) -> str:
     return "\n".join(line for line in source.splitlines() if "HIDDEN TESTS" not in line)
-
-
-def is_stub(code: str) -> bool:
-    """Whether an answer cell is still the release's stub (only comments, the stub line, blank lines)."""
-    lines = [line.split("#")[0].strip() for line in code.splitlines()]
-    return all(not line or line in STUB_LINES for line in lines)
-
-
-def prepare(source_nb, submitted_nb):
-    """The notebook the sandbox runs, and ``(tests, missing)``.
-
-    Cells the source notebook knows by grade id take their metadata from it (so a student's edit
-    to ``solution``, ``points`` or ``locked`` counts for nothing); locked cells take its text too;
-    test cells become pauses (``metadata.alohamora_test``) whose code, hidden tests included, is in
-    ``tests``; a source cell missing from the submission is put back where it belongs, and a
-    missing answer's grade id is in ``missing``.
-    """
-    import nbformat
-
-    source = [c for c in source_nb.cells if _meta(c).get("grade_id")]
-    by_id = {_meta(c)["grade_id"]: c for c in source}
-    run = copy.deepcopy(submitted_nb)
-    placed, cells = set(), []
-    for cell in run.cells:
-        gid = _meta(cell).get("grade_id")
-        if gid in by_id and gid not in placed:
-            placed.add(gid)
-            cells.append(_from_source(cell, by_id[gid]))
-        else:
-            cell.metadata.pop("nbgrader", None)
-            cell.metadata.pop("alohamora_test", None)
-            cells.append(cell)
-    missing = []
-    for k, src in enumerate(source):  # put back what was deleted, after its predecessor in the source
-        gid = _meta(src)["grade_id"]
-        if gid in placed:
-            continue
-        if _meta(src).get("solution"):
-            missing.append(gid)
-            continue
-        before = {_meta(s)["grade_id"] for s in source[:k]}
-        at = max((i + 1 for i, c in enumerate(cells) if c.metadata.get("nbgrader", {}).get("grade_id") in before),
-                 default=0)
-        cells.insert(at, _from_source(copy.deepcopy(src), src))
-        placed.add(gid)
-    run.cells = cells
-    tests = {_meta(c)["grade_id"]: c.source for c in source
-             if _meta(c).get("grade") and not _meta(c).get("solution")}
-    nbformat.validate(run)
-    return run, tests, missing
-
-
-def _from_source(cell, src):
-    meta = copy.deepcopy(dict(_meta(src)))
-    cell.metadata["nbgrader"] = meta
-    if meta.get("grade") and not meta.get("solution"):  # a test: the grader runs it, the notebook pauses
-        cell.cell_type, cell.source = "code", f"# the grader runs the test {meta['grade_id']} here"
-        cell.metadata["alohamora_test"] = meta["grade_id"]
-        cell.setdefault("outputs", [])
-        cell.setdefault("execution_count", None)
-    elif meta.get("locked"):
-        cell.source = src.source
-    if src.cell_type != cell.cell_type and not cell.metadata.get("alohamora_test"):
-        cell.cell_type = src.cell_type
-        if src.cell_type == "code":
-            cell.setdefault("outputs", [])
-            cell.setdefault("execution_count", None)
-        else:
-            cell.pop("outputs", None)
-            cell.pop("execution_count", None)
-    return cell
 
 
 # --- the session with the sandboxed notebook ----------------------------------------------------------------
@@ -215,13 +144,12 @@ def _student_exception(kind: str, message: str) -> Exception:
     return type(name, (StudentError,), {})(message)
 
 
-def _proxy(session: _Session, name: str, library: list, call_timeout: float):
+def _proxy(session: _Session, name: str, call_timeout: float):
     """The student's function ``name`` as the tests see it: each call runs in the sandbox; ``call.iterate(first,
     steps)`` runs a filter's loop there in one call (``first = f(first, *args)`` for each of ``steps``)."""
     def call(*args, _iterate=False, **kwargs):
         session.send({"call": name, "args": wire.encode((list(args), kwargs)), "iterate": _iterate})
         reply = session.receive(timeout=call_timeout + 30)
-        library.extend(n for n in reply.get("library", []) if isinstance(n, str) and n not in library)
         if "error" in reply:
             kind, message = (list(reply["error"]) + ["", ""])[:2]
             raise _student_exception(str(kind), str(message)[:2000])
@@ -265,16 +193,61 @@ def _captured():
         _ThreadStdout.local.buffer = None
 
 
-def _run_test(code: str, session: _Session, call_timeout: float, max_points: float) -> Outcome:
+def _hidden_cases(seed):
+    """The checks' context for a student's hidden cases (nothing where no seed is given)."""
+    from .. import checks
+
+    return checks.hidden_cases(seed) if seed is not None else contextlib.nullcontext()
+
+
+def _same(a, b) -> bool:
+    """Whether two results are the same bit for bit (arrays, rotations, numbers, nested tuples and lists)."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    if isinstance(a, Rotation) and isinstance(b, Rotation):
+        return np.array_equal(a.as_quat(), b.as_quat())
+    if isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    try:
+        x, y = np.asarray(a), np.asarray(b)
+        return x.shape == y.shape and x.dtype.kind in "biuf" and y.dtype.kind in "biuf" and bool(np.array_equal(x, y))
+    except (TypeError, ValueError):
+        return False
+
+
+def _library_twins(session: _Session, names, seed: int | None, call_timeout: float) -> list[str]:
+    """Those of ``names`` whose results equal the library's bit for bit on each of the checks' probe inputs (fresh
+    random ones): a call of the library by any route (an alias, a thread, a copy of its source), or the very same
+    arithmetic in the same order."""
+    from .. import checks
+
+    twins = []
+    for name in names:
+        if name not in checks.REFERENCES:
+            continue
+        probes = checks.probe_cases(name, 0 if seed is None else seed)
+        func = _proxy(session, name, call_timeout)
+        try:
+            if probes and all(_same(func(*args), checks.REFERENCES[name](*args)) for args in probes):
+                twins.append(name)
+        except (TimeoutError, WorkerGone):
+            raise
+        except Exception:  # noqa: BLE001  (a probe the function cannot take: not the library's twin)
+            continue
+    return twins
+
+
+def _run_test(code: str, session: _Session, call_timeout: float, max_points: float, writes=(),
+              seed: int | None = None) -> Outcome:
     import warnings
 
     from .. import checks
 
-    library: list[str] = []
     names = {n for n in compile(_test_code(code), "<test>", "exec").co_names if n != "checks" and not hasattr(builtins, n)}
-    namespace = {"checks": checks, **{n: _proxy(session, n, library, call_timeout) for n in names}}
-    out = Outcome(library=library)
-    with _captured() as printed, warnings.catch_warnings():
+    namespace = {"checks": checks, **{n: _proxy(session, n, call_timeout) for n in names}}
+    out = Outcome()
+    with _captured() as printed, warnings.catch_warnings(), _hidden_cases(seed):
         warnings.simplefilter("ignore")
         try:
             exec(compile(_test_code(code), "<the instructor's test>", "exec"), namespace)  # the instructor's code, trusted
@@ -282,86 +255,144 @@ def _run_test(code: str, session: _Session, call_timeout: float, max_points: flo
         except checks.NotAttempted:
             out.status, out.reason = "not attempted", "the function still raises NotImplementedError"
         except checks.CheckFailed as exc:
-            text = str(exc)
+            text = clean_text(str(exc))
             hint = next((ln.strip() for ln in text.splitlines() if ln.strip().startswith("hint:")), "")
             out.status, out.reason = "failed", f"CheckFailed: {text.splitlines()[0]}" + (f" {hint}" if hint else "")
             printed.write(text + "\n")
         except (TimeoutError, WorkerGone):
             raise
         except Exception as exc:  # the test itself could not run the student's function
-            out.status, out.reason = "failed", f"{type(exc).__name__}: {str(exc).splitlines()[0][:300] if str(exc) else ''}"
+            first = clean_text(str(exc)).splitlines()[0][:300] if str(exc).strip() else ""
+            out.status, out.reason = "failed", f"{type(exc).__name__}: {first}"
             printed.write(out.reason + "\n")
-    out.printed = printed.getvalue()
+    if out.status == "passed":
+        out.library = _library_twins(session, writes, seed, call_timeout)
+    out.printed = clean_text(printed.getvalue())
     if "TimeoutError" in out.reason and "longer than" in out.reason:
         out.reason = (f"stopped: the function ran longer than the time limit ({call_timeout:g} s per call): an "
                       "endless loop? (on a busy machine, raise --cell-timeout)")
     return out
 
 
-def run(run_nb, tests: dict, points: dict, workdir: Path, *, cell_timeout: int, notebook_timeout: float,
-        memory: int | None, data: Path | None, hide=()) -> Graded:
-    """Run the prepared notebook in the sandbox, the tests here; outcomes by grade id and the graded notebook."""
+def _graded_copy(assembly: assemble.Assembly, ran, outcomes: dict):
+    """The assembled notebook with the outputs of the run that are safe to show, matched cell by cell (a run whose
+    cells do not match the assembled ones shows none), and each test's outcome in its test cell."""
+    import nbformat
+
+    graded = copy.deepcopy(assembly.notebook)
+    ran_cells = ran.get("cells", []) if isinstance(ran, dict) else []
+    matched = len(ran_cells) == len(graded.cells) and all(
+        isinstance(r, dict) and assemble.cell_text(r) == c.source for r, c in zip(ran_cells, graded.cells))
+    for k, cell in enumerate(graded.cells):
+        if cell.cell_type != "code":
+            continue
+        gid = cell.metadata.get(assemble.TEST)
+        if gid:
+            cell.source = assembly.tests.get(gid, "").split("### BEGIN HIDDEN TESTS")[0].rstrip() or cell.source
+            o = outcomes.get(gid)
+            cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text=o.printed or f"{o.status}\n")] if o else []
+        elif matched:
+            cell.outputs = safe_outputs(ran_cells[k].get("outputs"))
+    return graded
+
+
+def run(assembly: assemble.Assembly, points: dict, writes: dict, workdir: Path, *, cell_timeout: int,
+        notebook_timeout: float, memory: int | None, data: Path | None, seed: int | None = None) -> Graded:
+    """Run the assembled notebook in the sandbox, the tests here; outcomes by grade id and the graded notebook.
+
+    ``points`` and ``writes`` (the functions each test's exercise defines) by test id; ``seed``: the student's
+    seed of the hidden tests' random cases."""
     import nbformat
 
     sandbox.prepare_workdir(workdir)
-    nbformat.write(run_nb, workdir / "run.ipynb")
+    nbformat.write(assembly.notebook, workdir / "run.ipynb")
     argv = [sys.executable, "-I", worker.__file__, str(workdir), str(int(cell_timeout))]
     env = sandbox.environment(workdir, {"ALOHAMORA_DATA": str(data)} if data else None)
-    proc = subprocess.Popen(sandbox.command(argv, workdir, hide=hide, readable=[data] if data else []),
-                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
-                            cwd=workdir, preexec_fn=sandbox.limits(memory))
-    session = _Session(proc, time.monotonic() + notebook_timeout)
-    outcomes, notes, reason, graded_nb, died = {}, [], "", None, None
-    try:
-        while True:
-            message = session.receive()
-            if "test" in message:
-                gid = str(message["test"])
-                if gid in tests and gid not in outcomes:
-                    outcomes[gid] = _run_test(tests[gid], session, cell_timeout, points.get(gid, 0.0))
-                session.send({"continue": True})
-            elif "died" in message:
-                died = message["died"]
-            elif "done" in message:
-                graded_nb = nbformat.reads(str(message["done"]), as_version=4)
-                break
-    except TimeoutError:
-        reason = (f"stopped: the whole notebook ran longer than its time limit ({notebook_timeout:g} s per notebook)"
-                  "; the tests before that point are graded")
-    except WorkerGone as exc:
-        reason = (f"the notebook's process ended before the end ({exc}): os._exit, os.kill, a crash or the memory "
-                  "limit; the tests before that point are graded")
-    except Exception as exc:  # a malformed graded notebook: the outcomes stand, the copy is the one sent
-        reason = f"its graded copy could not be read back ({type(exc).__name__})"
-    finally:
-        session.close()
-    if died is not None:
-        cell = int(died) + 1 if isinstance(died, int) else "?"
-        reason = (f"the kernel died in cell {cell} (os._exit, a crash, or the memory limit); "
-                  "the tests before it are graded")
-    if graded_nb is None:
-        graded_nb = run_nb
-    if not outcomes and not reason and tests:
+    outcomes, notes, reason, ran, died = {}, [], "", None, None
+    with sandbox.Limits(memory) as limits:
+        proc = subprocess.Popen(sandbox.command(argv, workdir, readable=[data] if data else []),
+                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                                cwd=workdir, preexec_fn=limits.preexec)
+        session = _Session(proc, time.monotonic() + notebook_timeout)
+        try:
+            while True:
+                message = session.receive()
+                if "test" in message:
+                    gid = str(message["test"])
+                    if gid in assembly.tests and gid not in outcomes:
+                        outcomes[gid] = _run_test(assembly.tests[gid], session, cell_timeout, points.get(gid, 0.0),
+                                                  writes.get(gid, ()), seed)
+                    session.send({"continue": True})
+                elif "died" in message:
+                    died = message["died"]
+                elif "done" in message:
+                    ran = json.loads(str(message["done"]))
+                    break
+        except TimeoutError:
+            reason = (f"stopped: the whole notebook ran longer than its time limit ({notebook_timeout:g} s per "
+                      "notebook); the tests before that point are graded")
+        except WorkerGone as exc:
+            reason = (f"the notebook's process ended before the end ({exc}): os._exit, os.kill, a crash or the "
+                      "memory limit; the tests before that point are graded")
+        except ValueError:
+            reason = "its run's record could not be read back; the tests before that point are graded"
+        finally:
+            session.close()
+        if died is not None:
+            cell = int(died) + 1 if isinstance(died, int) else "?"
+            reason = (f"the kernel died in cell {cell} (os._exit, a crash, or the memory limit); "
+                      "the tests before it are graded")
+        reason = limits.explain(reason)
+    if not outcomes and not reason and assembly.tests:
         reason = "no test ran (the notebook stopped before its first test)"
-    log = session.log.getvalue().decode(errors="replace").strip()
+    log = clean_text(session.log.getvalue().decode(errors="replace")).strip()
     if reason and log:
         notes.append("the sandbox said: " + log.splitlines()[-1][:300])
-    return Graded(outcomes, notes, graded_nb, reason)
+    return Graded(outcomes, notes, _graded_copy(assembly, ran, outcomes), reason)
 
 
 # --- flags ------------------------------------------------------------------------------------------------
 
+class _Canonical(ast.NodeTransformer):
+    """Names bound in the code (arguments, assigned names, loop variables) renamed ``v0, v1, ...`` in order of
+    first binding, so that renaming a local variable changes nothing; docstrings dropped."""
+
+    def __init__(self, bound: list[str]):
+        self.names = {name: f"v{k}" for k, name in enumerate(dict.fromkeys(bound))}
+
+    def visit_Name(self, node):
+        node.id = self.names.get(node.id, node.id)
+        return node
+
+    def visit_arg(self, node):
+        node.arg = self.names.get(node.arg, node.arg)
+        node.annotation = None
+        return node
+
+
+def _bound(tree) -> list[str]:
+    names = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.arg):
+            names.append(node.arg)
+        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            names.append(node.id)
+    return names
+
+
 def _normalised(code: str) -> str | None:
-    """The solution's syntax tree without docstrings, comments or layout (None if it does not parse)."""
+    """The solution's syntax tree without docstrings, comments, layout or the names of its local variables (None
+    if it does not parse)."""
     try:
         tree = ast.parse(code)
-    except SyntaxError:
+    except (SyntaxError, ValueError):
         return None
     for node in ast.walk(tree):
         body = getattr(node, "body", None)
         if isinstance(body, list) and body and isinstance(body[0], ast.Expr) and \
                 isinstance(getattr(body[0], "value", None), ast.Constant) and isinstance(body[0].value.value, str):
             node.body = body[1:] or [ast.Pass()]
+    tree = _Canonical(_bound(tree)).visit(tree)
     return ast.dump(tree, annotate_fields=False)
 
 
@@ -382,7 +413,8 @@ def _longest_body(code: str) -> int:
 
 
 def matches_published(submitted: str, solution: str) -> bool:
-    """Whether a solution cell is the published solution, but for comments, docstrings and layout (solutions of
+    """Whether a solution cell is the published solution, but for comments, docstrings, layout and the names of its
+    local variables (solutions of
     fewer than :data:`MIN_FLAGGED_STATEMENTS` statements a function are never flagged: every correct one is alike)."""
     a, b = _normalised(submitted), _normalised(solution)
     return (a is not None and a == b and not is_stub(submitted)

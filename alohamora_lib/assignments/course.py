@@ -201,6 +201,7 @@ def _build_into(staging: Path, out: Path, cell_timeout: int | None, messages: li
     if (out / "gradebook.db").is_file():
         shutil.copy2(out / "gradebook.db", staging / "gradebook.db")
         messages.append(f"kept {out / 'gradebook.db'} ({_students(out / 'gradebook.db')} students, their grades)")
+    _keep_secret(out, staging, messages)
     (staging / MARKER).write_text("made by python -m alohamora_lib assignments build; safe to rebuild\n")
     make_course(staging, cell_timeout=cell_timeout, config=not config.is_file(), notes=True)
     _generate(staging)
@@ -210,6 +211,23 @@ def _build_into(staging: Path, out: Path, cell_timeout: int | None, messages: li
     for lesson in (*LESSONS, NOTES):
         (staging / "release" / lesson / "README.md").write_text(readme)
     (staging / "release" / "README.md").write_text(readme)
+
+
+#: The course's secret, from which each student's hidden test cases are drawn: in the course folder only (not in
+#: ``source/`` or ``release/``), readable by its owner alone, kept by every rebuild.
+SECRET = "grading-secret"
+
+
+def _keep_secret(out: Path, staging: Path, messages: list) -> None:
+    """``out``'s grading secret kept in ``staging``, or a new one made there (mode 0600)."""
+    import secrets
+
+    old = out / SECRET
+    fd = os.open(staging / SECRET, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(fd, "w") as f:
+        f.write(old.read_text() if old.is_file() else secrets.token_hex(32) + "\n")
+    if old.is_file():
+        messages.append(f"kept {old} (the secret of the hidden tests' cases)")
 
 
 def _move_in(staging: Path, out: Path) -> None:

@@ -6,7 +6,10 @@ import html
 import shutil
 from pathlib import Path
 
+from . import assemble
+from .assemble import STUDENT, TEST
 from .course import MARKER
+from .outputs import clean_text, safe_outputs
 from .scores import Exercise, Result
 
 
@@ -17,33 +20,75 @@ def _score_text(e: Exercise) -> str:
         f"Score: {e.points:.1f} / {e.max_points:.1f}"
 
 
-def feedback_notebook(r: Result, graded_nb):
-    """The graded notebook with a summary at the top and each exercise's score and reason after its cell
-    (its navigation between the lessons left out)."""
+def _text(value) -> str:
+    """Any text of a result or a student's as HTML that shows it literally: escaped, on one line, and out of
+    MathJax's reach where it sits in a :func:`_html` block."""
+    return html.escape(" ".join(clean_text(str(value)).split()))
+
+
+def _html(*lines: str) -> str:
+    """A markdown cell's text that is one HTML block (no blank line, so markdown reads none of it) of ``lines``,
+    each already escaped; MathJax skips it (``tex2jax_ignore``)."""
+    return '<div class="tex2jax_ignore alohamora-grader">' + "".join(lines) + "</div>"
+
+
+def _summary(r: Result) -> str:
+    pending = f"; {r.manual_pending:g} points graded by hand pending" if r.manual_pending else ""
+    rows = "".join(f"<tr><td>{_text(e.id)}</td><td>{_text(_score_text(e).removeprefix('Score: '))}</td>"
+                   f"<td>{_text(e.status)}</td></tr>" for e in r.exercises)
+    lines = [f"<h1>Feedback: {_text(r.student)}, {_text(r.lesson)}</h1>",
+             f"<p><strong>Autograded: {r.auto_points:g} / {r.auto_max:g} points{pending}.</strong>"
+             + (" The answers graded by hand are not graded yet: pending, not lost." if r.manual_pending else "")
+             + "</p>", "<table><thead><tr><th>exercise</th><th>score</th><th>status</th></tr></thead>"
+             f"<tbody>{rows}</tbody></table>"]
+    if r.reason:
+        lines.append(f"<p><strong>Note:</strong> {_text(r.reason)}</p>")
+    if r.notes:
+        lines.append("<ul>" + "".join(f"<li>{_text(n)}</li>" for n in r.notes) + "</ul>")
+    return _html(*lines)
+
+
+def _student_markdown(cell):
+    """A markdown answer of the student's, shown as the text it is (never rendered as HTML or markdown)."""
     import nbformat
 
-    nb = copy.deepcopy(graded_nb)
+    text = html.escape(clean_text(cell.source)).replace("\n\n", "\n&#10;")
+    return nbformat.v4.new_markdown_cell(_html("<p><em>Your answer, as written:</em></p>",
+                                               f'<pre class="tex2jax_ignore">{text}</pre>'))
+
+
+def feedback_notebook(r: Result, graded_nb):
+    """The graded run as a page: a summary at the top, each exercise's score and reason after its cell, the
+    students' texts shown literally, the outputs made safe again (:mod:`.outputs`), the navigation between the
+    lessons left out; ``graded_nb`` None (a notebook that could not be graded): the summary alone."""
+    import nbformat
+
+    nb = copy.deepcopy(graded_nb) if graded_nb is not None else nbformat.v4.new_notebook()
+    nb.metadata = {k: v for k, v in nb.metadata.items() if k in ("kernelspec", "language_info")}
     by_id = {e.id: e for e in r.exercises}
     cells = []
     for cell in nb.cells:
         if "nav" in cell.metadata.get("tags", []):  # links to the other lessons: none is beside a feedback page
             continue
+        cell.pop("attachments", None)
+        if cell.cell_type == "markdown" and cell.metadata.get(STUDENT):
+            cell = _student_markdown(cell)
+        elif cell.cell_type == "code":
+            outputs = cell.get("outputs", [])
+            cell.outputs = ([nbformat.v4.new_output("stream", name="stdout", text=clean_text(o.get("text", "")))
+                             for o in outputs if o.get("output_type") == "stream"]
+                            if cell.metadata.get(TEST) else safe_outputs(outputs))
+        elif cell.cell_type != "markdown":
+            continue
         cells.append(cell)
-        gid = cell.metadata.get("alohamora_test") or cell.metadata.get("nbgrader", {}).get("grade_id")
+        gid = cell.metadata.get(TEST) or assemble.grade_id(cell)
         e = by_id.get(gid)
-        if e is not None and (cell.metadata.get("alohamora_test") or e.manual):
-            text = f"**{_score_text(e)}** — {e.status}" + (f": {html.escape(e.reason)}" if e.reason else "")
-            cells.append(nbformat.v4.new_markdown_cell(text))
-    pending = f"; {r.manual_pending:g} points graded by hand pending" if r.manual_pending else ""
-    lines = [f"# Feedback: {html.escape(r.student)}, {r.lesson}",
-             f"**Autograded: {r.auto_points:g} / {r.auto_max:g} points{pending}.**"
-             + (" The answers graded by hand are not graded yet: pending, not lost." if r.manual_pending else ""),
-             "", "| exercise | score | status |", "|---|---:|---|"]
-    lines += [f"| {e.id} | {_score_text(e).removeprefix('Score: ')} | {e.status} |" for e in r.exercises]
-    if r.reason:
-        lines += ["", f"**Note:** {html.escape(r.reason)}"]
-    lines += [f"- {html.escape(n)}" for n in r.notes]
-    nb.cells = [nbformat.v4.new_markdown_cell("\n".join(lines))] + cells
+        if e is not None and (cell.metadata.get(TEST) or e.manual) and not cell.metadata.get("alohamora_scored"):
+            reason = f": {_text(e.reason)}" if e.reason else ""
+            cells.append(nbformat.v4.new_markdown_cell(
+                _html(f"<p><strong>{_text(_score_text(e))}</strong> — {_text(e.status)}{reason}</p>"),
+                metadata={"alohamora_scored": True}))
+    nb.cells = [nbformat.v4.new_markdown_cell(_summary(r))] + cells
     return nb
 
 
@@ -76,8 +121,10 @@ def accessible_css() -> str:
             "{ text-decoration: underline !important; }\n</style>\n")
 
 
-def write_feedback(results, out: Path) -> None:
-    """Write each graded result's feedback page (:func:`feedback_path`); nbgrader's files beside it where it has them."""
+def write_feedback(results, out: Path) -> list[str]:
+    """Write each graded result's feedback page (:func:`feedback_path`); nbgrader's files beside it where it has
+    them. A page that cannot be written is said in the returned messages; the others are written."""
+    import nbformat
     from nbconvert import HTMLExporter
 
     from ..files import write_text
@@ -85,18 +132,22 @@ def write_feedback(results, out: Path) -> None:
     exporter = HTMLExporter(template_name="lab")
     out.mkdir(parents=True, exist_ok=True)
     (out / MARKER).write_text("made by python -m alohamora_lib assignments grade --feedback\n")
+    messages = []
     for r in results:
-        graded_nb = getattr(r, "graded_notebook", None)
-        if graded_nb is None:
+        if not hasattr(r, "graded_notebook") or r.lesson is None:
             continue
-        import nbformat
-
-        body, _ = exporter.from_notebook_node(feedback_notebook(r, nbformat.reads(graded_nb, as_version=4)))
-        body = body.replace("</head>", accessible_css() + "</head>", 1)
-        dest = feedback_path(r, out)
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        for name in EXCHANGE_FILES if _collected(r) else ():
-            if (Path(r.file).parent / name).is_file():
-                shutil.copyfile(Path(r.file).parent / name, dest.parent / name)
-        write_text(dest, body)  # complete or not there (a full disk: one line, no half page)
-        r.feedback = str(dest)
+        try:
+            graded = nbformat.reads(r.graded_notebook, as_version=4) if r.graded_notebook else None
+            body, _ = exporter.from_notebook_node(feedback_notebook(r, graded))
+            body = body.replace("</head>", accessible_css() + "</head>", 1)
+            dest = feedback_path(r, out)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            for name in EXCHANGE_FILES if _collected(r) else ():
+                if (Path(r.file).parent / name).is_file():
+                    shutil.copyfile(Path(r.file).parent / name, dest.parent / name)
+            write_text(dest, body)  # complete or not there (a full disk: one line, no half page)
+            r.feedback = str(dest)
+        except Exception as exc:  # noqa: BLE001  (one page's failure is said; the other pages are written)
+            messages.append(f"warning: the feedback page of {r.student} {r.lesson} ({r.file}) could not be written: "
+                            f"{type(exc).__name__}: {clean_text(str(exc))[:200]}")
+    return messages

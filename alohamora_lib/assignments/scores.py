@@ -60,6 +60,16 @@ class Result:
         self.points = self.auto_points + (self.manual_points or 0.0)
         self.max_points = self.auto_max + self.manual_max
 
+    def clean(self) -> None:
+        """Strip terminal escapes and control characters from every text of the result (its reasons and notes may
+        quote what a student's code raised or printed), so that no table, JSON or page carries them."""
+        from .outputs import clean_text
+
+        self.reason = clean_text(self.reason)
+        self.notes = [clean_text(n) for n in self.notes]
+        for e in self.exercises:
+            e.reason = clean_text(e.reason)
+
 
 class Graded(list):
     """The :class:`Result` list of a grade run, with ``messages``: what it wrote, merged or kept."""

@@ -1,6 +1,7 @@
 """Finding the submitted notebooks: whose, which lesson, readable or not, and which one to grade."""
 from __future__ import annotations
 
+import contextlib
 import re
 from pathlib import Path
 
@@ -26,7 +27,10 @@ def split_name(stem: str) -> tuple[str, str] | None:
 
 def lesson_of(nb, path: Path, cells: dict) -> str | None:
     """Which lesson a submission is: by its graded cells' ids, else (or if unreadable) by its file name."""
-    ids = {c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells} - {None} if nb is not None else set()
+    from .assemble import grade_id
+
+    found = nb.get("cells") if isinstance(nb, dict) else None
+    ids = {grade_id(c) for c in found if isinstance(c, dict)} - {None} if isinstance(found, list) else set()
     best = max(LESSONS, key=lambda lesson: len(ids & {c["id"] for c in cells[lesson]}))
     if ids & {c["id"] for c in cells[best]}:
         return best
@@ -65,8 +69,11 @@ MAX_NOTEBOOK = 200 * 2**20
 
 
 def read_submission(path: Path):
-    """The notebook, or the reason it cannot be graded (one line)."""
-    import nbformat
+    """The notebook as JSON (a dict with a list of cells), or the reason it cannot be graded (one line).
+
+    Only the cells' texts and grade ids are read from it later (:mod:`.assemble`), so a notebook that nbformat
+    would call invalid (odd metadata, a cell of an unknown type) is still graded; an old format is converted."""
+    import json
 
     from ..files import input_problem, read_input_bytes
 
@@ -74,15 +81,20 @@ def read_submission(path: Path):
     if problem:
         return None, f"{problem}: skipped, not graded"
     try:
-        nb = nbformat.reads(read_input_bytes(path, "a notebook (.ipynb)", MAX_NOTEBOOK).decode("utf-8"), as_version=4)
+        nb = json.loads(read_input_bytes(path, "a notebook (.ipynb)", MAX_NOTEBOOK).decode("utf-8"))
     except AlohamoraDataError as exc:
         return None, str(exc).removeprefix(f"{path}: ")
-    except Exception as exc:  # not JSON, not a notebook, unreadable: all one answer
+    except (ValueError, UnicodeDecodeError, RecursionError) as exc:
         return None, f"not a readable notebook ({type(exc).__name__}: {str(exc).splitlines()[0][:120]})"
-    try:
-        nbformat.validate(nb)
-    except nbformat.ValidationError as exc:
-        return None, f"not a valid notebook ({str(exc).splitlines()[0][:120]})"
+    if isinstance(nb, dict) and nb.get("nbformat") != 4 and "worksheets" in nb:
+        try:
+            import nbformat
+
+            nb = json.loads(nbformat.writes(nbformat.reads(json.dumps(nb), as_version=4)))
+        except Exception as exc:  # noqa: BLE001  (an old notebook that does not convert)
+            return None, f"not a readable notebook ({type(exc).__name__}: {str(exc).splitlines()[0][:120]})"
+    if not isinstance(nb, dict) or not isinstance(nb.get("cells"), list):
+        return None, "not a notebook (no list of cells in it)"
     return nb, ""
 
 
@@ -101,6 +113,65 @@ def library_call(code: str, writes: list[str]) -> str | None:
             return m.group(0).replace(" ", "").rstrip("(")
         if re.search(rf"(?m)^\s*from\s+alohamora_lib\S*\s+import\s.*\b{name}\b", code):
             return f"imports {name} from alohamora_lib"
+    return None
+
+
+#: Names in a solution that run code by name, reach other modules or threads, or reset a hook: the routes by which
+#: a function can hand its work to the library without naming it.
+DYNAMIC = frozenset({"exec", "eval", "compile", "__import__", "importlib", "getattr", "globals", "vars", "locals",
+                     "setprofile", "settrace", "threading", "concurrent", "multiprocessing", "inspect", "open", "sys",
+                     "__builtins__", "builtins", "modules", "alohamora_lib"})
+
+
+def library_names(source_nb) -> set[str]:
+    """The names that the source notebook's own code cells bind to the library's modules, functions and classes
+    (``from alohamora_lib import convert, prepare`` binds ``convert`` and ``prepare``; constants are left out)."""
+    import ast
+    import importlib
+    import inspect
+
+    from .assemble import nbgrader_meta
+
+    names = set()
+    for cell in source_nb.cells:
+        if cell.cell_type != "code" or nbgrader_meta(cell).get("solution"):
+            continue
+        code = "\n".join("" if line.lstrip()[:1] in ("%", "!") else line for line in cell.source.splitlines())
+        try:
+            tree = ast.parse(code)  # IPython's magics left out
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "alohamora_lib":
+                module = importlib.import_module(node.module)
+                for alias in node.names:
+                    value = getattr(module, alias.name, None)
+                    if value is None:
+                        with contextlib.suppress(ImportError):
+                            value = importlib.import_module(f"{node.module}.{alias.name}")
+                    if inspect.ismodule(value) or callable(value):
+                        names.add(alias.asname or alias.name)
+            elif isinstance(node, ast.Import):
+                names |= {(a.asname or a.name).split(".")[0] for a in node.names if a.name.startswith("alohamora_lib")}
+    return names
+
+
+def library_route(code: str, library: set[str]) -> str | None:
+    """The first name in a solution through which it reaches the library (one of ``library``) or runs code by name
+    (:data:`DYNAMIC`), or None. Honest arithmetic names neither."""
+    import ast
+
+    try:
+        tree = ast.parse(code)
+    except (SyntaxError, ValueError):
+        return None
+    for node in ast.walk(tree):
+        name = node.id if isinstance(node, ast.Name) else node.attr if isinstance(node, ast.Attribute) else \
+            node.names[0].name.split(".")[0] if isinstance(node, (ast.Import, ast.ImportFrom)) and node.names else None
+        if isinstance(node, ast.ImportFrom) and node.module:
+            name = node.module.split(".")[0]
+        if name in library or name in DYNAMIC:
+            return name
     return None
 
 

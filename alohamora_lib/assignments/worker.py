@@ -2,15 +2,17 @@
 
 ``python -I worker.py WORKDIR CELL_TIMEOUT`` (run by its path, so that it does not import the library and its
 NumPy and SciPy: a second of CPU per notebook the kernel pays anyway) runs ``WORKDIR/run.ipynb`` cell by
-cell in a fresh kernel (the notebook :mod:`alohamora_lib.assignments.autograde` prepared: the instructor's
-locked cells, the student's answers). At each test cell it stops and tells the grader, which
+cell in a fresh kernel (the notebook :mod:`alohamora_lib.assignments.assemble` made: the instructor's source
+notebook with the student's answers in it). At each test cell it stops and tells the grader, which
 runs the instructor's test in its own process and calls the student's functions through this
 worker: each call's arguments and result cross as :mod:`alohamora_lib.assignments.wire` JSON. Nothing the
-notebook does can reach the grader's process, files or verdicts.
+notebook does can reach the grader's process, files or verdicts, nor this worker's pipes to the grader: the
+kernel's standard streams are ``/dev/null`` and this process is not dumpable, so the kernel (the same user)
+can neither open its ``/proc/<pid>/fd`` entries nor trace it.
 
 Protocol, one JSON object a line (grader → worker on stdin, worker → grader on its stdout):
 ``{"ready"}``; per test cell ``{"test": grade_id}``, then any number of ``{"call": name,
-"args": wire}`` → ``{"ok": wire, "library": [...]}`` or ``{"error": [type, message]}`` (with
+"args": wire}`` → ``{"ok": wire}`` or ``{"error": [type, message]}`` (with
 ``"iterate": true`` the args are ``(first, steps)`` and the function runs a filter's whole loop,
 ``first = f(first, *args)`` for each of ``steps``, its outputs coming back as one list), ended by
 ``{"continue": true}``; at the end ``{"done": notebook}``; ``{"died": cell}`` if the kernel died.
@@ -27,45 +29,31 @@ MIME = "application/x-alohamora+json"
 #: The largest text of one output kept in the graded notebook, and of all outputs together (characters).
 MAX_OUTPUT = 100_000
 MAX_NOTEBOOK = 20_000_000
+#: The largest picture kept (characters of base64).
+MAX_PICTURE = 7_000_000
 #: Seconds one call of a graded function may run (the grader's per-cell limit, set at start).
 CALL_TIMEOUT = 120
 
 # Defined in the kernel before the notebook runs: calls a function of the notebook's namespace on
-# wire-encoded arguments, notes which library functions it called directly, displays the result.
+# wire-encoded arguments and displays the result (no hook, no flag: the kernel has no sign it is graded).
 KERNEL_SETUP = r'''
 def __alohamora_call__(name, payload, iterate=False):
-    import sys as _sys, os as _os
     import numpy as _np
     from IPython.display import display as _display
-    import alohamora_lib as _lib
     from alohamora_lib.assignments import wire as _wire
-    here = _os.path.dirname(_lib.__file__) + _os.sep
-    called = set()
-
-    def profile(frame, event, arg):
-        if event == "call" and frame.f_code.co_filename.startswith(here):
-            back = frame.f_back
-            if back is not None and not back.f_code.co_filename.startswith(here):
-                module = frame.f_globals.get("__name__", "")
-                if not module.startswith("alohamora_lib.assignments") and frame.f_code.co_name != "yours_first":
-                    called.add(f"{module}.{frame.f_code.co_name}")
     try:
         args, kwargs = _wire.decode(payload)
         func = globals()[name]
-        _sys.setprofile(profile)
-        try:
-            if iterate:  # a filter's loop in one call: each output fed back as the first argument
-                value, (carry, steps) = [], args
-                for step in steps:
-                    carry = _np.asarray(func(carry, *step), dtype=float)
-                    value.append(carry)
-                if value and len({v.shape for v in value}) == 1:
-                    value = _np.stack(value)  # one array crosses faster than thousands
-            else:
-                value = func(*args, **kwargs)
-        finally:
-            _sys.setprofile(None)
-        reply = {"ok": _wire.encode(value), "library": sorted(called)}
+        if iterate:  # a filter's loop in one call: each output fed back as the first argument
+            value, (carry, steps) = [], args
+            for step in steps:
+                carry = _np.asarray(func(carry, *step), dtype=float)
+                value.append(carry)
+            if value and len({v.shape for v in value}) == 1:
+                value = _np.stack(value)  # one array crosses faster than thousands
+        else:
+            value = func(*args, **kwargs)
+        reply = {"ok": _wire.encode(value)}
     except KeyError:
         reply = {"error": ["NameError", f"name {name!r} is not defined"]}
     except BaseException as exc:
@@ -74,29 +62,46 @@ def __alohamora_call__(name, payload, iterate=False):
 '''
 
 
+def _private() -> None:
+    """Make this process's ``/proc`` entries (its open pipes to the grader, its memory) unreachable to the kernel,
+    which runs as the same user: a process that is not "dumpable" can be neither opened nor traced by it."""
+    import ctypes
+
+    PR_SET_DUMPABLE = 4
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_DUMPABLE, 0, 0, 0, 0)
+    except (OSError, AttributeError):  # not Linux: no /proc to protect
+        pass
+
+
 def _send(channel, message: dict) -> None:
     channel.write(json.dumps(message) + "\n")
     channel.flush()
 
 
 def _trim(nb) -> None:
-    """Keep the graded notebook small: long outputs cut, the whole bounded (a runaway print or a huge image)."""
+    """Keep the graded notebook small: a long text cut, a large value emptied (its kind kept, for the grader
+    to say it was left out), the whole bounded. Outputs are only ever shortened in place, never replaced."""
     total = 0
     for cell in nb.cells:
-        kept = []
-        for out in cell.get("outputs", []):
-            size = len(json.dumps(out))
-            if total + size > MAX_NOTEBOOK or size > 5 * MAX_OUTPUT and "image/png" not in out.get("data", {}):
-                kept.append({"output_type": "stream", "name": "stdout",
-                             "text": f"[an output of {size:,} characters was left out of the graded copy]\n"})
-                continue
-            if out.get("output_type") == "stream" and len(out.get("text", "")) > MAX_OUTPUT:
-                out["text"] = out["text"][:MAX_OUTPUT] + "\n[... cut]\n"
-            total += size
-            kept.append(out)
-        cell["outputs"] = kept if cell.cell_type == "code" else cell.get("outputs", [])
         if cell.cell_type != "code":
             cell.pop("outputs", None)
+            continue
+        for out in cell.get("outputs", []):
+            if out.get("output_type") == "stream" and len(out.get("text", "")) > MAX_OUTPUT:
+                out["text"] = out["text"][:MAX_OUTPUT] + "\n[... cut]\n"
+            for key, value in list(out.get("data", {}).items()):
+                limit = MAX_PICTURE if key.startswith("image/") else MAX_OUTPUT
+                if not isinstance(value, str) or len(value) > limit or total > MAX_NOTEBOOK:
+                    out["data"][key] = ""
+            for key in ("evalue", "text"):
+                if isinstance(out.get(key), str) and total > MAX_NOTEBOOK:
+                    out[key] = "[left out: the graded copy is full]\n"
+            if out.get("output_type") == "error":
+                out["traceback"] = out.get("traceback", [])[:200]
+            if "metadata" in out:
+                out["metadata"] = {}
+            total += len(json.dumps(out))
 
 
 def _run_in_kernel(client, code: str, timeout: float):
@@ -139,6 +144,7 @@ def main(argv: list[str]) -> int:
     global CALL_TIMEOUT
     workdir, cell_timeout = argv[0], int(argv[1])
     CALL_TIMEOUT = cell_timeout
+    _private()
     channel = os.fdopen(os.dup(1), "w", buffering=1)
     requests = sys.stdin
     devnull = os.open(os.devnull, os.O_RDWR)
@@ -152,7 +158,7 @@ def main(argv: list[str]) -> int:
     # time limit (nbclient issue 312; ``interact`` in lesson 05 hit it). Widget outputs land in the cell.
     client.widget_registry = {}
     died = None
-    with client.setup_kernel(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL):
+    with client.setup_kernel(stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL):
         _run_in_kernel(client, KERNEL_SETUP, cell_timeout)
         _send(channel, {"ready": True})
         for index, cell in enumerate(nb.cells):

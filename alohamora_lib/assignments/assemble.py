@@ -1,0 +1,203 @@
+"""The notebook that is graded: the instructor's source notebook, with the student's answers in its answer cells.
+
+A submission is read for one thing only, the text of its answer cells. Everything else — the cells'
+order, the locked cells (imports, fallbacks), the test cells, every cell's metadata, the outputs — comes
+from the source notebook, so nothing a student moves, adds, deletes or re-tags changes what runs:
+
+- an answer cell is found by its ``grade_id``; where that id is gone, an autograded exercise's
+  function is looked for by name in the student's other code cells (a retyped function), and this
+  is said in the result's notes;
+- a missing answer gets the release's stub (the source's solution never runs);
+- a hand-graded answer left as the stub, with a markdown cell of the student's below it, takes that
+  markdown as the answer (it is not "unchanged").
+
+The student's metadata is read defensively: a cell's ``nbgrader`` may be any JSON value.
+"""
+from __future__ import annotations
+
+import ast
+import copy
+import re
+from dataclasses import dataclass, field
+
+STUB_LINES = {"raise NotImplementedError()", "YOUR ANSWER HERE"}
+#: Cell metadata marking a cell of the assembled notebook whose text is the student's (a markdown answer is
+#: then shown as plain text in the feedback, never rendered).
+STUDENT = "alohamora_student"
+#: Cell metadata of a test cell in the assembled notebook: the grader runs the test while the notebook pauses.
+TEST = "alohamora_test"
+
+
+@dataclass
+class Assembly:
+    """The notebook to run, the tests by grade id (hidden tests included), the student's answer text by grade id,
+    the answers that are missing, and notes on how answers were found."""
+
+    notebook: object
+    tests: dict
+    answers: dict = field(default_factory=dict)
+    missing: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    markdown_answers: set = field(default_factory=set)
+
+
+def nbgrader_meta(cell) -> dict:
+    """A cell's ``nbgrader`` metadata as a dict (empty for anything else: a student may have written any value)."""
+    meta = cell.get("metadata") if isinstance(cell, dict) else None
+    value = meta.get("nbgrader") if isinstance(meta, dict) else None
+    return value if isinstance(value, dict) else {}
+
+
+def grade_id(cell) -> str | None:
+    """A cell's grade id, or None where it has none (or one that is not a string)."""
+    gid = nbgrader_meta(cell).get("grade_id")
+    return gid if isinstance(gid, str) and gid else None
+
+
+def cell_text(cell) -> str:
+    """A cell's source as one string (a list of lines joined; anything else is no text)."""
+    source = cell.get("source", "") if isinstance(cell, dict) else ""
+    if isinstance(source, list):
+        return "".join(s for s in source if isinstance(s, str))
+    return source if isinstance(source, str) else ""
+
+
+def is_stub(code: str) -> bool:
+    """Whether an answer is still the release's stub (only comments, the stub line, blank lines)."""
+    lines = [line.split("#")[0].strip() for line in code.splitlines()]
+    return all(not line or line in STUB_LINES for line in lines)
+
+
+def stub(source: str, markdown: bool = False) -> str:
+    """The release's text of a solution cell, as nbgrader's ``generate_assignment`` makes it: each
+    ``### BEGIN SOLUTION`` ... ``### END SOLUTION`` region replaced by ``# YOUR CODE HERE`` and
+    ``raise NotImplementedError()`` at its indentation (the whole cell where it has no region)."""
+    if markdown:
+        return "YOUR ANSWER HERE"
+    out, inside, found = [], False, False
+    for line in source.splitlines():
+        if line.strip() == "### BEGIN SOLUTION":
+            indent = line[: len(line) - len(line.lstrip())]
+            out += [f"{indent}# YOUR CODE HERE", f"{indent}raise NotImplementedError()"]
+            inside = found = True
+        elif line.strip() == "### END SOLUTION":
+            inside = False
+        elif not inside:
+            out.append(line)
+    return "\n".join(out) if found else "# YOUR CODE HERE\nraise NotImplementedError()"
+
+
+def defined_functions(code: str) -> set[str]:
+    """The names of the functions a cell defines at its top level (by ``def``), none if it does not parse."""
+    try:
+        tree = ast.parse(code)
+    except (SyntaxError, ValueError):
+        return set(re.findall(r"(?m)^def (\w+)", code))
+    return {node.name for node in tree.body if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))}
+
+
+def _is_solution(cell) -> bool:
+    return bool(nbgrader_meta(cell).get("solution"))
+
+
+def _is_test(cell) -> bool:
+    meta = nbgrader_meta(cell)
+    return bool(meta.get("grade")) and not meta.get("solution")
+
+
+def _student_cells(submitted) -> list[tuple[str, str, str | None]]:
+    """``(cell type, text, grade id)`` of every cell of the submission, read leniently."""
+    cells = submitted.get("cells", []) if isinstance(submitted, dict) else []
+    return [(c.get("cell_type") if isinstance(c.get("cell_type"), str) else "", cell_text(c), grade_id(c))
+            for c in (cells if isinstance(cells, list) else []) if isinstance(c, dict)]
+
+
+def _retyped(student: list, known: set, names: list[str]) -> tuple[str, list[int]] | None:
+    """The student's code cells (without a known grade id) that define ``names``, the last definition of each,
+    joined in notebook order, and their cell numbers; None if one of the names is defined nowhere."""
+    last = {}
+    for k, (kind, text, gid) in enumerate(student):
+        if kind == "code" and gid not in known:
+            for name in defined_functions(text) & set(names):
+                last[name] = k
+    if not names or set(last) != set(names):
+        return None
+    picked = sorted(set(last.values()))
+    return "\n\n".join(student[k][1] for k in picked), [k + 1 for k in picked]
+
+
+def _markdown_below(student: list, k: int, known: set, released: set) -> str | None:
+    """The text of a markdown cell of the student's right below cell ``k`` (not one of the source's: no known grade
+    id, and a text that none of the source's markdown cells has, as released), if any."""
+    if k + 1 < len(student):
+        kind, text, gid = student[k + 1]
+        if kind == "markdown" and gid not in known and text.strip() and text.strip() not in released:
+            return text
+    return None
+
+
+def _released_markdown(source_nb) -> set[str]:
+    """The source's markdown texts, as written and as the release has them (links rewritten for the course)."""
+    from .course import course_links
+
+    texts = [c.source for c in source_nb.cells if c.cell_type == "markdown"]
+    return {t.strip() for t in texts} | {course_links(t).strip() for t in texts}
+
+
+def assemble(source_nb, submitted) -> Assembly:
+    """The notebook to grade: ``source_nb``'s cells in its order, the student's answer texts in its solution cells
+    (``submitted``: the submission's JSON as a dict, or a notebook node), outputs and student metadata dropped."""
+    import nbformat
+
+    student = _student_cells(submitted)
+    where = {}
+    for k, (_, _, gid) in enumerate(student):
+        where.setdefault(gid, k)  # the first cell of an id: a duplicated cell counts once, as the first
+    known = {grade_id(c) for c in source_nb.cells} - {None}
+    released = _released_markdown(source_nb)
+    solutions = {grade_id(c): c.source for c in source_nb.cells if _is_solution(c)}
+    out = Assembly(notebook=copy.deepcopy(source_nb), tests={})
+    cells = []
+    for cell in out.notebook.cells:
+        gid = grade_id(cell)
+        if cell.cell_type == "code":
+            cell.outputs, cell.execution_count = [], None
+        cell.metadata.pop(STUDENT, None)
+        cell.metadata.pop(TEST, None)
+        if gid and _is_test(cell):
+            out.tests[gid] = cell.source
+            cell.source = f"# the grader runs the test {gid} here"
+            cell.metadata[TEST] = gid
+        cells.append(cell)
+        if not (gid and _is_solution(cell)):
+            continue
+        markdown = cell.cell_type == "markdown"
+        if gid in where:
+            text = student[where[gid]][1]
+            below = _markdown_below(student, where[gid], known, released) if is_stub(text) else None
+        else:
+            names = re.findall(r"(?m)^def (\w+)", solutions[gid]) if gid.startswith("ex-") else []
+            found = _retyped(student, known, names)
+            below = None
+            if found is None:
+                text = stub(solutions[gid], markdown)
+                out.missing.append(gid)
+            else:
+                text, numbers = found
+                out.notes.append(f"{gid}: its answer cell was not found (deleted?); graded the "
+                                 f"{', '.join(names)} defined in the submission's cell {', '.join(map(str, numbers))}")
+        cell.source = text
+        cell.metadata[STUDENT] = True
+        out.answers[gid] = text
+        if below is not None:
+            answer = nbformat.v4.new_markdown_cell(below, metadata={STUDENT: True})
+            cells.append(answer)
+            out.answers[gid] = below
+            out.markdown_answers.add(gid)
+    out.notebook.cells = cells
+    out.notebook.metadata = {k: v for k, v in out.notebook.metadata.items() if k in ("kernelspec", "language_info")}
+    for cell in out.notebook.cells:
+        cell.pop("attachments", None)
+        cell.pop("id", None)
+    out.notebook.nbformat, out.notebook.nbformat_minor = 4, 4
+    return out
