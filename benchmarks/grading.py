@@ -16,6 +16,8 @@ process is missed). Linux with bubblewrap only. The own Run-All runs with one BL
 sandbox does.
 
     python benchmarks/grading.py [--per-kind 1] [--data PATH] [--jobs 1 2] [--lessons LESSON ...] [--no-own]
+
+Which data the notebooks ran on is printed first: the default data's lessons are shorter than the course's.
 """
 from __future__ import annotations
 
@@ -186,7 +188,11 @@ def main(argv=None) -> None:
         os.environ["ALOHAMORA_DATA"] = args.data
     os.environ.setdefault("MPLBACKEND", "Agg")
     os.environ.update(sandbox.ONE_THREAD)  # the own Run-All's kernels as the sandbox's
-    print(f"{os.cpu_count()} cores; load average before: {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    from alohamora_lib.data import resolve_root
+
+    data = resolve_root(report=False)
+    print(f"{os.cpu_count()} cores; load average before: {' '.join(f'{x:.1f}' for x in os.getloadavg())}; "
+          f"{data}")
     runs = {}
     with tempfile.TemporaryDirectory() as tmp:
         n = make_class(Path(tmp), args.per_kind, args.lessons)

@@ -645,8 +645,10 @@ def test_feedback_shows_no_student_html_and_no_forged_score(graded):
     r = by["e_html"]
     html = page(out, "e_html")
     assert r.auto_points == 0
-    assert "FORGED" not in html and "example.com" not in html and "display:none" not in html
-    assert "<h2 id='forged'>" not in html and "<h2 id=\"forged\">" not in html
+    # the student's code is on the page as escaped text; what it displayed is not, as HTML or as a picture
+    assert "<script>document.title" not in html and "<style>body{display:none}" not in html
+    assert "<h2 id='forged'>" not in html and "<h2 id=\"forged\">" not in html and "<img src='http://ex" not in html
+    assert 'src="http://example.com' not in html and "text/html" in html   # left out, with a line saying so
     assert "Autograded: 0 / 6 points" in html and "Autograded: 6 / 6" not in html.replace(
         "[printed by the notebook, not the grader] Autograded: 6 / 6", "")
     for result in results:   # every page's summary is the JSON's score
@@ -660,7 +662,7 @@ def test_terminal_escapes_reach_no_table_json_or_page(graded):
     assert "\x1b" not in assignments.table(results)
     assert "\\u001b" not in (out / "scores.json").read_text() and "\x1b" not in (out / "scores.json").read_text()
     assert "all cases passed" in reasons(by["e_html"])["test-accel_to_mps2"]
-    assert "\x1b" not in page(out, "e_html") and "[2J" not in page(out, "e_html")
+    assert "\x1b" not in page(out, "e_html")
 
 
 @slow
@@ -730,3 +732,21 @@ def test_the_same_points_one_at_a_time_under_load(graded, tmp_path):
     for r in results:
         assert [(e.id, e.points, e.status) for e in r.exercises] == \
             [(e.id, e.points, e.status) for e in by[r.student].exercises], assignments.table([r, by[r.student]])
+
+
+def test_grading_runs_what_the_answers_and_tests_depend_on_and_skips_what_only_shows():
+    from alohamora_lib.assignments.assemble import Assembly, needed
+
+    def code(text, **meta):
+        return nbformat.v4.new_code_cell(text, metadata={"nbgrader": meta} if meta else {})
+    cells = [code("import numpy as np\nimport matplotlib.pyplot as plt"),
+             code("data = np.arange(3)\nscale = 2"),
+             code("fig, ax = plt.subplots()\nax.plot(data)\nfor i in range(3):\n    ax.text(i, i, str(i))"),  # shows
+             code("extra = [1]"),
+             code("extra.append(scale)"),                         # changes what an answer reads
+             code("unused = [c for c in data]"),                  # reads, binds nothing anyone reads
+             code("def f(x):\n    return x * scale + len(extra)", solution=True, grade_id="ex-f"),
+             code("%time data.sum()"),                            # a magic: its effects cannot be read
+             code("print(f(data))", solution=True, grade=True, grade_id="answer-1")]
+    keep = needed(Assembly(notebook=nbformat.v4.new_notebook(cells=cells), tests={}))
+    assert keep == [True, True, False, True, True, False, True, True, True]

@@ -11,7 +11,9 @@ from the source notebook, so nothing a student moves, adds, deletes or re-tags c
 - a hand-graded answer left as the stub, with a markdown cell of the student's below it, takes that
   markdown as the answer (it is not "unchanged").
 
-The student's metadata is read defensively: a cell's ``nbgrader`` may be any JSON value.
+The student's metadata is read defensively: a cell's ``nbgrader`` may be any JSON value. Of the
+lesson's own cells, only those that an answer, a test or a locked cell depends on are run
+(:func:`prune`): the figures and animations that nothing graded reads are left out.
 """
 from __future__ import annotations
 
@@ -201,3 +203,126 @@ def assemble(source_nb, submitted) -> Assembly:
         cell.pop("id", None)
     out.notebook.nbformat, out.notebook.nbformat_minor = 4, 4
     return out
+
+
+# --- what grading needs to run --------------------------------------------------------------------------------
+
+#: Names whose use means a cell's effects cannot be read from its text: it is always run.
+OPAQUE = frozenset({"globals", "locals", "vars", "exec", "eval", "get_ipython", "__builtins__", "setattr", "delattr"})
+
+
+_SCOPES = (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ListComp, ast.SetComp, ast.DictComp,
+           ast.GeneratorExp, ast.ClassDef)
+
+
+def _scan(node, modules: set, out: dict) -> None:
+    """Fill ``out["bound"]``, ``out["used"]`` (in order of evaluation, roughly: a name read before this statement
+    binds it) and ``out["mutated"]`` for ``node``; a nested function, class or comprehension is a scope of its own,
+    whose free names count as read (a function reads them when called)."""
+    if isinstance(node, _SCOPES) and node is not out.get("top"):
+        inner = {"bound": set(), "used": set(), "mutated": set(), "top": node}
+        args = node.args if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)) else None
+        if args is not None:
+            inner["bound"] |= {a.arg for a in [*args.posonlyargs, *args.args, *args.kwonlyargs, args.vararg, args.kwarg]
+                               if a is not None}
+            for default in [*args.defaults, *[d for d in args.kw_defaults if d is not None]]:
+                _scan(default, modules, out)
+        for decorator in getattr(node, "decorator_list", []):
+            _scan(decorator, modules, out)
+        if isinstance(node, ast.ClassDef):
+            for base in node.bases:
+                _scan(base, modules, out)
+        body = node.body if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) else \
+            [node.body] if isinstance(node, ast.Lambda) else [*node.generators, getattr(node, "elt", None),
+                                                             getattr(node, "key", None), getattr(node, "value", None)]
+        for child in body:
+            if child is not None:
+                _scan(child, modules, inner)
+        out["used"] |= inner["used"] - inner["bound"]
+        out["mutated"] |= inner["mutated"] - inner["bound"]
+        if hasattr(node, "name"):
+            out["bound"].add(node.name)
+        return
+    if isinstance(node, ast.Name):
+        (out["bound"] if isinstance(node.ctx, (ast.Store, ast.Del)) else out["used"]).add(node.id)
+    elif isinstance(node, (ast.Import, ast.ImportFrom)):
+        out["bound"] |= {(a.asname or a.name).split(".")[0] for a in node.names}
+    elif isinstance(node, (ast.Global, ast.Nonlocal)):
+        out["mutated"] |= set(node.names)
+    elif isinstance(node, (ast.Subscript, ast.Attribute)) and isinstance(node.ctx, (ast.Store, ast.Del)):
+        out["mutated"].add(_root(node))
+    elif isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and _root(node.func) not in modules:
+        out["mutated"].add(_root(node.func))
+    for child in ast.iter_child_nodes(node):
+        _scan(child, modules, out)
+
+
+def _effects(code: str, modules: set) -> tuple[set, set, set] | None:
+    """``(rebinds, mutates, reads)``: the names a cell binds, the names whose object it may change (an item or
+    attribute set, a method called, ``global``), and the names it reads before binding them itself (a function's
+    body reads its free names when called: they count); None if it cannot be read (a magic, a syntax error, a name
+    in :data:`OPAQUE`)."""
+    if any(line.lstrip()[:1] in ("%", "!") for line in code.splitlines()):
+        return None
+    try:
+        tree = ast.parse(code)
+    except (SyntaxError, ValueError):
+        return None
+    rebinds, mutates, reads = set(), set(), set()
+    for statement in tree.body:
+        out = {"bound": set(), "used": set(), "mutated": set()}
+        _scan(statement, modules, out)
+        if out["used"] & OPAQUE:
+            return None
+        reads |= out["used"] - rebinds   # what earlier statements of the cell bound is its own
+        rebinds |= out["bound"]
+        mutates |= out["mutated"]
+    return rebinds, mutates - {None}, reads
+
+
+def _root(node) -> str | None:
+    while isinstance(node, (ast.Attribute, ast.Subscript, ast.Call)):
+        node = node.func if isinstance(node, ast.Call) else node.value
+    return node.id if isinstance(node, ast.Name) else None
+
+
+def needed(assembly: Assembly) -> list[bool]:
+    """For each cell of the assembled notebook, whether grading must run it: the answer, test and locked cells, any
+    cell whose effects cannot be read from its text, and every cell that binds or changes a name such a cell reads
+    later (found backwards, cell by cell). The rest only shows (a figure, an animation) and is not run."""
+    cells = assembly.notebook.cells
+    modules = {n for c in cells if c.cell_type == "code" for n in _imported(c.source)}
+    keep, wanted = [False] * len(cells), set()
+    for k in range(len(cells) - 1, -1, -1):
+        cell = cells[k]
+        if cell.cell_type != "code":
+            keep[k] = True
+            continue
+        meta = nbgrader_meta(cell)
+        source = assembly.tests.get(cell.metadata.get(TEST), cell.source) if cell.metadata.get(TEST) else cell.source
+        effects = _effects(source, modules)
+        root = effects is None or bool(meta.get("solution") or meta.get("locked") or cell.metadata.get(TEST))
+        if effects is None:
+            keep[k] = True
+            continue
+        rebinds, mutates, reads = effects
+        if root or (rebinds | mutates) & wanted:
+            keep[k] = True
+            wanted = (wanted - rebinds) | reads | (mutates & wanted)
+    return keep
+
+
+def _imported(code: str) -> set[str]:
+    try:
+        tree = ast.parse("\n".join("" if ln.lstrip()[:1] in ("%", "!") else ln for ln in code.splitlines()))
+    except (SyntaxError, ValueError):
+        return set()
+    return {(a.asname or a.name).split(".")[0] for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
+            for a in node.names}
+
+
+def prune(assembly: Assembly) -> int:
+    """Leave out of the assembled notebook the code cells that grading does not need (:func:`needed`); how many."""
+    keep = needed(assembly)
+    assembly.notebook.cells = [c for c, k in zip(assembly.notebook.cells, keep) if k]
+    return keep.count(False)

@@ -41,6 +41,8 @@ def _summary(r: Result) -> str:
              + (" The answers graded by hand are not graded yet: pending, not lost." if r.manual_pending else "")
              + "</p>", "<table><thead><tr><th>exercise</th><th>score</th><th>status</th></tr></thead>"
              f"<tbody>{rows}</tbody></table>"]
+    lines.append("<p>The page shows the graded run: the lesson's cells that no answer or test depends on (its "
+                 "figures and animations) were not run for it.</p>")
     if r.reason:
         lines.append(f"<p><strong>Note:</strong> {_text(r.reason)}</p>")
     if r.notes:

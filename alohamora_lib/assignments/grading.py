@@ -144,6 +144,7 @@ def _grade(job: dict) -> tuple[dict, str]:
     result = _result_of(job)
     source_nb = nbformat.read(job["source"], as_version=4)
     assembly = assemble.assemble(source_nb, json.loads(job["notebook"]))
+    assemble.prune(assembly)  # the cells that only show (figures, animations) are not run
     cells = job["cells"]
     writes = {c["id"]: c["writes"] for c in cells}
     seed = student_seed(job["secret"], result.student, result.lesson) if job.get("secret") else None

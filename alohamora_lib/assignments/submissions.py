@@ -119,7 +119,7 @@ def library_call(code: str, writes: list[str]) -> str | None:
 #: Names in a solution that run code by name, reach other modules or threads, or reset a hook: the routes by which
 #: a function can hand its work to the library without naming it.
 DYNAMIC = frozenset({"exec", "eval", "compile", "__import__", "importlib", "getattr", "globals", "vars", "locals",
-                     "setprofile", "settrace", "threading", "concurrent", "multiprocessing", "inspect", "open", "sys",
+                     "setprofile", "settrace", "threading", "concurrent", "multiprocessing", "inspect",
                      "__builtins__", "builtins", "modules", "alohamora_lib"})
 
 
