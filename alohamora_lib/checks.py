@@ -16,10 +16,10 @@ version while the student's is not written yet. Only the library's public API is
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import functools
 import inspect
 import io
-import os
 import warnings
 import weakref
 
@@ -28,7 +28,6 @@ from scipy.spatial.transform import Rotation
 
 from . import (COURSE_TAU, GRAVITY, align, alpha_for, complementary, convert, find_datasets, integrate_gyro,
                load_dataset, prepare, resolve_root, tilt_from_gravity, time_constant)
-from .constants import GRADING_ENV
 from .rotations import euler_zyx, from_euler_zyx, up_in_body
 
 G = GRAVITY
@@ -55,6 +54,8 @@ HINTS = {
     "alpha_swap_tau": "alpha is the wrong way round: alpha is the gyro path's weight, nearer 1 the longer tau is: "
                       "alpha = tau / (tau + dt), tau = alpha * dt / (1 - alpha)",
     "transposed": "the array is transposed: return one row per sample",
+    "precision": "float16 keeps about 3 significant digits and float32 about 7 (which the check accepts unless its "
+                 "errors add up): compute in float64, NumPy's default",
     "scalar_first": "the quaternion is scalar-first: the library (and scipy) use scalar-last [x, y, z, w]",
     "trapezoid": "use the mean of the two samples' rates, (w_prev + w) / 2, over the step (the trapezoid rule)",
     "strict": "the first and last Vicon instants count as inside: use >= and <=, not > and <",
@@ -111,6 +112,50 @@ LESSON_01 = ("accel_to_mps2", "gyro_to_rads")
 #: Constant factors with a known cause; a single number is always some factor of another, so only these are named.
 UNIT_FACTORS = {1000.0: "1000: mV and V", G: "9.81: g and m/s²", 180 / np.pi: "57.3: degrees and radians",
                 1.0: "-1: a sign"}
+
+
+#: Absolute tolerances of the checks, in each exercise's unit: far below one count of the sensor (one accelerometer
+#: count is 0.09 m/s², one gyro count 0.017 rad/s) and far above the rounding of float32 arithmetic, which is
+#: honest work (float32 carries about 7 digits; its error over a whole set is measured in tests/test_checks.py).
+TOLERANCES = {"accel_to_mps2": 1e-4, "gyro_to_rads": 1e-5, "roll_pitch": 1e-6, "gravity_in_body": 1e-6,
+              "complementary_step": 1e-6, "complementary_loop": 1e-5, "gyro_step": 1e-5,
+              "slerp_deg": 1e-3, "integrate_deg": 2e-3}
+
+#: The seed of the hidden cases under :func:`hidden_cases`, None outside it (each thread and task has its own).
+_HIDDEN_SEED: contextvars.ContextVar = contextvars.ContextVar("alohamora_hidden_seed", default=None)
+
+
+@contextlib.contextmanager
+def hidden_cases(seed: int):
+    """Draw every check's ``thorough=True`` random cases from ``np.random.default_rng([seed, index])``.
+
+    ``index`` is the check's own number (1 for accel_to_mps2 ... 9 for alpha_tau), so that each check gets its
+    own stream; outside the context the cases are the public fixed ones. The grader wraps a student's hidden
+    tests in it with a seed of its own, so that no table of the public cases answers them. Thread-safe: the
+    seed is a context variable.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"hidden_cases needs a non-negative integer seed, got {seed!r}")
+    token = _HIDDEN_SEED.set(int(seed))
+    try:
+        yield
+    finally:
+        _HIDDEN_SEED.reset(token)
+
+
+def _thorough_rng(index: int, public: np.random.Generator | None = None) -> np.random.Generator:
+    """The generator of check ``index``'s random thorough cases: ``public`` (or ``default_rng(index)``) outside
+    :func:`hidden_cases`, ``default_rng([seed, index])`` inside it."""
+    seed = _HIDDEN_SEED.get()
+    if seed is not None:
+        return np.random.default_rng([seed, index])
+    return np.random.default_rng(index) if public is None else public
+
+
+def _random_rotations(rng: np.random.Generator, public_state: int, num: int | None = None) -> Rotation:
+    """Random rotations: from the fixed ``public_state`` outside :func:`hidden_cases` (the public cases), else ``rng``."""
+    state = public_state if _HIDDEN_SEED.get() is None else rng
+    return Rotation.random(num, random_state=state)
 
 
 class CheckFailed(AssertionError):
@@ -215,14 +260,57 @@ def _compare(name, case, got, expected, mistakes=(), atol=1e-6, hint=None):
     factor = _constant_factor(got_arr, expected)
     if factor is not None:
         _fail(name, case, shown_expected, shown_got, _factor_hint(name, factor))
+    if _short_float(got) is not None and not np.all(np.isfinite(got_arr)):
+        hint = (f"the result is {_short_float(got)}, and some of its values overflowed to inf or nan (float16 stops "
+                f"at 65504, a sum of a few hundred counts): {HINTS['precision']}")
     size = np.abs(expected).max() if expected.size else 0.0
     worst = np.abs(got_arr - expected).max() if got_arr.size else np.inf
     if np.isfinite(worst) and size > 0 and worst < 0.01 * size:
-        examples = " (1023 steps, not 1024) or a median where a mean is asked" if name in LESSON_01 else ""
         close = (f"close, but not within the tolerance: the largest difference is {100 * worst / size:.2g} % of the "
-                 f"values' size; look for a slightly wrong constant{examples}")
+                 f"values' size; {_small_difference(name, got, worst / size)}")
         hint = f"{close}. {hint}" if hint else close
     _fail(name, case, shown_expected, shown_got, hint)
+
+
+def _short_float(got) -> np.dtype | None:
+    """The dtype of ``got`` if it is a float shorter than float64 (float16, float32), else None."""
+    dtype = getattr(got, "dtype", None)
+    return dtype if dtype is not None and dtype.kind == "f" and dtype.itemsize < 8 else None
+
+
+def _small_difference(name: str, got, relative: float) -> str:
+    """What a difference of ``relative`` times the values' size suggests: rounding when it is that small (the
+    result's short float type named when it has one), else a slightly wrong constant."""
+    short = _short_float(got)
+    if short is not None and relative < max(1e-4, 10 * np.finfo(short).eps):
+        return f"the result is {short}, too coarse here: {HINTS['precision']}"
+    if relative < 1e-4:
+        return f"a difference the size of rounding: part of the computation in a short float type? {HINTS['precision']}"
+    examples = " (1023 steps, not 1024) or a median where a mean is asked" if name in LESSON_01 else ""
+    return f"look for a slightly wrong constant{examples}"
+
+
+def _numbers(name: str, case: str, got, expected) -> np.ndarray:
+    """``got`` as an array of numbers (its own float dtype kept), or a failed check saying it is not one."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
+    try:
+        arr = np.asarray(got)
+        return arr if arr.dtype.kind == "f" else arr.astype(float)
+    except (TypeError, ValueError):
+        _fail(name, case, expected, got, "return a NumPy array of numbers")
+
+
+def _on_the_circle(got: np.ndarray, expected: np.ndarray) -> np.ndarray:
+    """``got`` ``(N, 2)`` [roll, pitch] with each roll that is the expected angle on the circle (+pi and -pi,
+    or 2 pi apart) written as the expected one: only the difference is wrapped, any other roll is left as it is."""
+    if got.shape != expected.shape or got.ndim != 2:
+        return got
+    diff = got[:, 0].astype(float) - expected[:, 0]
+    wrapped = (diff + np.pi) % (2 * np.pi) - np.pi
+    same = np.abs(wrapped) < 0.1  # the same angle, up to an error the comparison judges
+    out = got.copy()
+    out[same, 0] = expected[same, 0] + wrapped[same]
+    return out
 
 
 def _constant_factor(got, expected) -> float | None:
@@ -353,6 +441,77 @@ def reference_tau_from_alpha(alpha, dt=0.01):
 REFERENCES = {name[len("reference_"):]: f for name, f in list(globals().items()) if name.startswith("reference_")}
 
 
+# --- probes: random valid inputs on which a student's function is compared with the library's, bit for bit -----
+
+def _probe_times(rng, n: int, start: float = 0.0) -> np.ndarray:
+    """``(n,)`` increasing times, s: steps of 8-12 ms from ``start``."""
+    return start + np.cumsum(rng.uniform(0.008, 0.012, n))
+
+
+def _probe_slerp(rng):
+    ts = _probe_times(rng, int(rng.integers(4, 8)))
+    return Rotation.random(len(ts), random_state=rng), ts, np.sort(rng.uniform(ts[0], ts[-1], int(rng.integers(3, 9))))
+
+
+def _probe_overlap(rng):
+    start = 1.2e9 + rng.uniform(0, 1e8)  # unix seconds, as the files store them
+    return _probe_times(rng, int(rng.integers(8, 20)), start), _probe_times(rng, 6, start + rng.uniform(-0.03, 0.06))
+
+
+def _probe_integrate(rng):
+    n = int(rng.integers(5, 12))
+    return _probe_times(rng, n), rng.normal(0, 1.5, (n, 3)), Rotation.random(random_state=rng)
+
+
+def _probe_gyro(rng):
+    n_rest = int(rng.integers(5, 20))
+    return _rest_then_motion(rng, n_rest + int(rng.integers(5, 15)), n_rest), n_rest
+
+
+def _probe_step(rng):
+    h = up_in_body(Rotation.random(random_state=rng))[0] * rng.uniform(0.97, 1.0)
+    accel = rng.normal(0, 2, 3) + [0, 0, G]
+    return h, Rotation.from_rotvec(rng.normal(0, 0.03, 3)), accel, float(rng.uniform(0.9, 0.999))
+
+
+#: For each exercise, one random probe (its argument tuple) drawn from a generator.
+_PROBES = {
+    "accel_to_mps2": lambda rng: (rng.integers(0, 1024, (6, int(rng.integers(3, 9)))).astype(np.uint16),
+                                  PARAMS * rng.uniform(0.9, 1.1, (2, 3))),
+    "gyro_to_rads": _probe_gyro,
+    "overlap_mask": _probe_overlap,
+    "slerp": _probe_slerp,
+    "gyro_step": lambda rng: (Rotation.random(random_state=rng).as_quat(), rng.normal(0, 1.5, 3),
+                              rng.normal(0, 1.5, 3), float(rng.uniform(0.005, 0.02))),
+    "integrate": _probe_integrate,
+    "roll_pitch": lambda rng: (rng.normal(0, 4, (int(rng.integers(3, 9)), 3)) + [0, 0, G],),
+    "gravity_in_body": lambda rng: (lambda n: (rng.uniform(-np.pi, np.pi, n), rng.uniform(-1.5, 1.5, n)))(
+        int(rng.integers(3, 9))),
+    "complementary_step": _probe_step,
+    "alpha_from_tau": lambda rng: (float(rng.uniform(0.05, 2.0)), float(rng.uniform(0.002, 0.03))),
+    "tau_from_alpha": lambda rng: (float(rng.uniform(0.8, 0.999)), float(rng.uniform(0.002, 0.03))),
+}
+
+#: How many probes :func:`probe_cases` gives each exercise.
+PROBES_PER_EXERCISE = 4
+
+
+def probe_cases(name: str, seed: int) -> list[tuple]:
+    """:data:`PROBES_PER_EXERCISE` argument tuples of random valid inputs for exercise ``name``.
+
+    Drawn from ``np.random.default_rng([seed, 100 + k])``, ``k`` the exercise's position in :data:`REFERENCES`
+    (no check's case, public or hidden, comes from these streams); small arrays, plain floats and scipy
+    Rotations, so that they cross a process boundary as JSON. The grader compares a student's function with
+    ``REFERENCES[name]`` on them, bit for bit.
+    """
+    if name not in _PROBES:
+        raise KeyError(f"no probes for {name!r}: the exercises are {sorted(_PROBES)}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"probe_cases needs a non-negative integer seed, got {seed!r}")
+    rng = np.random.default_rng([int(seed), 100 + list(REFERENCES).index(name)])
+    return [_PROBES[name](rng) for _ in range(PROBES_PER_EXERCISE)]
+
+
 _OUTCOMES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # function -> passed the check the student ran
 _QUIET: list = []  # non-empty while a check runs on the checker's own behalf (not remembered)
 
@@ -423,8 +582,6 @@ def yours_or_library(func, library=None):
                     None: "has not been checked yet (its check cell was not run) and fails its check, run here (below)"
                     }.get(checked, "fails its check, run here (below)")
             why = "" if checked is False else "\n  " + str(failed).replace("\n", "\n  ")
-            if checked is None and os.environ.get(GRADING_ENV) == "1":  # its check is the grader's: scored above
-                what, why = "did not pass its graded check (its points are above)", ""
             print(f"{name} {what}, so the rest of the lesson uses the library's version: "
                   "the cells below run and show what they should. Fix yours, then run its cell, its check and "
                   f"this cell again.{why}")
@@ -464,18 +621,21 @@ def check_accel_to_mps2(accel_to_mps2, thorough: bool = False) -> None:
     cases = [("one sample of a board lying flat", np.array([[511], [501], [605], [370], [374], [376]]), PARAMS),
              ("five samples, shape (6, 5) -> (5, 3)", rng.integers(300, 700, (6, 5)), PARAMS)]
     if thorough:
+        rng = _thorough_rng(1, rng)
         cases += [(f"random counts {i}", rng.integers(0, 1024, (6, 7)),
                    PARAMS * rng.uniform(0.8, 1.2, (2, 3))) for i in range(3)]
     cases += [(f"set {d.number}, the data in use", d.vals, d.params) for d in _datasets(thorough)]
     for case, vals, params in cases:
         got = _call(name, case, func, vals.copy(), params.copy())
-        _compare(name, case, got, convert.accel_to_mps2(vals, params), _accel_mistakes(vals, params), atol=1e-6,
+        _compare(name, case, got, convert.accel_to_mps2(vals, params), _accel_mistakes(vals, params),
+                 atol=TOLERANCES[name],
                  hint="a = 9.81 * (raw * s + b), rows 0, 1, 2 of vals, s = params[0], b = params[1]")
-    d = _datasets(False)[0]
-    rest = np.linalg.norm(np.asarray(func(d.vals.copy(), d.params.copy()))[:200], axis=1).mean() / G
-    if abs(rest - 1) > 0.03:
-        _fail(name, f"gravity check on set {d.number}", "|a| at rest about 1 g", f"{rest:.4g} g", HINTS["handout"])
-    _passed(name, len(cases) + 1)
+    for d in _datasets(False)[:1]:  # the gravity check on the lesson's set
+        rest = np.linalg.norm(np.asarray(func(d.vals.copy(), d.params.copy()))[:200], axis=1).mean() / G
+        if abs(rest - 1) > 0.03:
+            _fail(name, f"gravity check on set {d.number}", "|a| at rest about 1 g", f"{rest:.4g} g", HINTS["handout"])
+        cases.append("gravity check")
+    _passed(name, len(cases))
 
 
 def _gyro_mistakes(vals, n_rest):
@@ -511,12 +671,13 @@ def check_gyro_to_rads(gyro_to_rads, thorough: bool = False) -> None:
     cases = [("rest for 200 samples, then turning", _rest_then_motion(rng), 200),
              ("rest for 50 samples, n_rest=50", _rest_then_motion(rng, 120, 50), 50)]
     if thorough:
+        rng = _thorough_rng(2, rng)
         cases += [(f"random rest then motion {i}", _rest_then_motion(rng, 300, r), r) for i, r in enumerate((20, 100))]
     cases += [(f"set {d.number}, the data in use", d.vals, 200) for d in _datasets(thorough)]
     for case, vals, n_rest in cases:
         got = _call(name, case, func, vals.copy(), n_rest)
         _compare(name, case, got, convert.gyro_to_rads(vals, bias_samples=n_rest), _gyro_mistakes(vals, n_rest),
-                 atol=1e-9, hint="w = 3300/1023 * pi/180 * 0.3 * (raw - bias), rows [4, 5, 3], bias = mean of the "
+                 atol=TOLERANCES[name], hint="w = 3300/1023 * pi/180 * 0.3 * (raw - bias), rows [4, 5, 3], bias = mean of the "
                                  "first n_rest samples of those rows")
     _passed(name, len(cases))
 
@@ -533,7 +694,7 @@ def check_overlap_mask(overlap_mask, thorough: bool = False) -> None:
              ("IMU starts after Vicon", imu + 0.5, np.array([0.0, 3.0, 4.2])),
              ("Vicon covers everything", imu, np.array([-1.0, 7.0]))]
     if thorough:
-        rng = np.random.default_rng(3)
+        rng = _thorough_rng(3)
         for i in range(3):
             ts = np.sort(rng.uniform(0, 10, 50))
             cases.append((f"random clocks {i}", ts, np.sort(rng.uniform(0, 10, 30))))
@@ -564,7 +725,7 @@ def _slerp_mistakes(R, ts, t):
     return [("left_right", wrong_side), ("euler_lerp", lerp)]
 
 
-def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=1e-4):
+def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=TOLERANCES["slerp_deg"]):
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     if not isinstance(got, Rotation):
         _fail(name, case, expected, got, "return a scipy Rotation (e.g. R[i] * Rotation.from_rotvec(...))")
@@ -598,10 +759,10 @@ def check_slerp(slerp, thorough: bool = False) -> None:
                                                                                     [30, 40, 80]], degrees=True),
               np.array([0.0, 0.01, 0.03]), np.array([0.0, 0.005, 0.01, 0.02, 0.03]))]
     if thorough:
-        rng = np.random.default_rng(4)
+        rng = _thorough_rng(4)
         for i in range(2):
             ts = np.cumsum(rng.uniform(0.005, 0.02, 20))
-            cases.append((f"random frames {i}", Rotation.random(20, random_state=i + 10), ts,
+            cases.append((f"random frames {i}", _random_rotations(rng, i + 10, 20), ts,
                           np.sort(rng.uniform(ts[0], ts[-1], 40))))
     for d in _datasets(thorough):
         if d.rots is None:
@@ -632,7 +793,7 @@ def _step_mistakes(q, w_prev, w, dt):
             ("degrees", (R * Rotation.from_rotvec(np.radians(mean) * dt)).as_quat())]
 
 
-def _same_quat(a, b, tol=1e-6) -> bool:
+def _same_quat(a, b, tol=TOLERANCES["gyro_step"]) -> bool:
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     return a.shape == b.shape and (np.allclose(a, b, atol=tol) or np.allclose(a, -b, atol=tol))
 
@@ -651,8 +812,8 @@ def check_gyro_step(gyro_step, thorough: bool = False) -> None:
               np.array([0.6, 0.3, -0.2]), 0.01),
              ("no rotation", tilted, np.zeros(3), np.zeros(3), 0.01)]
     if thorough:
-        rng = np.random.default_rng(5)
-        cases += [(f"random attitude and rates {i}", Rotation.random(random_state=i).as_quat(),
+        rng = _thorough_rng(5)
+        cases += [(f"random attitude and rates {i}", _random_rotations(rng, i).as_quat(),
                    rng.normal(0, 2, 3), rng.normal(0, 2, 3), float(rng.uniform(0.005, 0.05))) for i in range(4)]
     for case, q, w_prev, w, dt in cases:
         got = _call(name, case, func, q.copy(), w_prev.copy(), w.copy(), dt)
@@ -698,7 +859,7 @@ def check_integrate(integrate, thorough: bool = False) -> None:
         try:
             _rotation_case(name, case, got, expected, _integrate_mistakes(t, gyro, start),
                            "start with [start]; for k = 1 .. N-1 append gyro_step(previous, gyro[k-1], gyro[k], "
-                           "t[k] - t[k-1]); return Rotation.from_quat(...) of the whole list", tol_deg=1e-5)
+                           "t[k] - t[k-1]); return Rotation.from_quat(...) of the whole list", tol_deg=TOLERANCES["integrate_deg"])
         except CheckFailed as failed:
             blame = _failing_helper(func, "gyro_step", check_gyro_step)
             if blame is None:
@@ -748,29 +909,24 @@ def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
     cases = [("level, rolled 30°, pitched -40°, rolled 120° and -150°, upside down, pitched 80°", known),
              ("the same readings in g instead of m/s² (only the direction matters)", known / G)]
     if thorough:
-        rng = np.random.default_rng(6)
+        rng = _thorough_rng(6)
         cases.append(("random directions", rng.normal(0, 1, (20, 3))))
     cases += [(f"set {p.number}, the data in use", p.accel) for p in _prepared(thorough)]
     for case, accel in cases:
         got = _call(name, case, func, accel.copy())
         expected = reference_roll_pitch(accel)
-        got_arr = np.asarray(got, dtype=float)
+        got_arr = _on_the_circle(_numbers(name, case, got, expected), expected)
         ax, ay, az = np.asarray(accel).T
         with np.errstate(divide="ignore", invalid="ignore"):
             atan_roll = np.column_stack([np.arctan(ay / az), np.arctan2(-ax, np.hypot(ay, az))])
             atan_both = np.column_stack([np.arctan(ay / az), np.arctan(-ax / np.hypot(ay, az))])
-        # roll = ±180° are one angle: compare on the circle
-        if got_arr.shape == expected.shape:
-            got_arr = got_arr.copy()
-            wrap = np.abs(np.abs(got_arr[:, 0]) - np.pi) < 1e-9
-            got_arr[wrap, 0] = expected[wrap, 0]
         swapped = np.column_stack([np.arctan2(az, ay), np.arctan2(np.hypot(ay, az), -ax)])
         sign = np.column_stack([expected[:, 0], -expected[:, 1]])
         _compare(name, case, got_arr, expected, [("atan", atan_roll), ("atan", atan_both),
                                                  ("tilt_degrees", np.degrees(expected)), ("atan2_order", swapped),
                                                  ("atan2_order", np.column_stack([swapped[:, 0], expected[:, 1]])),
                                                  ("atan2_order", np.column_stack([expected[:, 0], swapped[:, 1]])),
-                                                 ("pitch_sign", sign)], atol=1e-9,
+                                                 ("pitch_sign", sign)], atol=TOLERANCES[name],
                  hint="roll = np.arctan2(ay, az), pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), in rad, "
                       "np.column_stack([roll, pitch])")
     _passed(name, len(cases))
@@ -785,7 +941,7 @@ def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
              ("rolled 30°, pitched -40°, both", np.radians([30, 0, 30]), np.radians([0, -40, 20])),
              ("upside down and nose down", np.radians([180, 0]), np.radians([0, -90]))]
     if thorough:
-        rng = np.random.default_rng(7)
+        rng = _thorough_rng(7)
         cases.append(("random attitudes", rng.uniform(-np.pi, np.pi, 25), rng.uniform(-1.5, 1.5, 25)))
     for p in _prepared(thorough):
         rp = euler_zyx(p.truth)
@@ -797,7 +953,8 @@ def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
         sin_cos = np.column_stack([-np.sin(pitch), np.cos(roll) * np.cos(pitch), np.sin(roll) * np.cos(pitch)])
         _compare(name, case, got, expected, [("inputs_radians_twice", reference_gravity_in_body(np.radians(roll),
                                                                                                 np.radians(pitch))),
-                                             ("unit_vector_g", G * expected), ("roll_sin_cos", sin_cos)], atol=1e-9,
+                                             ("unit_vector_g", G * expected), ("roll_sin_cos", sin_cos)],
+                 atol=TOLERANCES[name],
                  hint="(-sin θ, sin φ cos θ, cos φ cos θ): mind the minus sign on x" if _close(got, flipped, 1e-6)
                  else "np.column_stack([-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)])")
     _passed(name, len(cases))
@@ -818,8 +975,8 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
              ("alpha 1: pure gyro", np.array([0.0, 0.6, 0.8]), turn, np.array([1.0, 2.0, 9.0]), 1.0),
              ("alpha 0: pure accelerometer", np.array([0.0, 0.6, 0.8]), turn, np.array([1.0, 2.0, 9.0]), 0.0)]
     if thorough:
-        rng = np.random.default_rng(8)
-        cases += [(f"random {i}", up_in_body(Rotation.random(random_state=i))[0], Rotation.random(random_state=i + 20),
+        rng = _thorough_rng(8)
+        cases += [(f"random {i}", up_in_body(_random_rotations(rng, i))[0], _random_rotations(rng, i + 20),
                    rng.normal(0, 5, 3), float(rng.uniform(0, 1))) for i in range(4)]
     for case, h, step, accel, alpha in cases:
         got = _call(name, case, func, h.copy(), step, accel.copy(), alpha)
@@ -831,7 +988,7 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
                     ("no_accel_term", alpha * step.inv().apply(h))]
         right = reference_complementary_step(h, step, accel, alpha)
         mistakes.append(("normalised_h", right / np.linalg.norm(right)))
-        _compare(name, case, got, reference_complementary_step(h, step, accel, alpha), mistakes, atol=1e-9,
+        _compare(name, case, got, reference_complementary_step(h, step, accel, alpha), mistakes, atol=TOLERANCES[name],
                  hint="h_next = alpha * step.inv().apply(h) + (1 - alpha) * accel / np.linalg.norm(accel)")
     for p in _prepared(thorough):
         n = len(p.t) if thorough else min(len(p.t), 1500)
@@ -844,7 +1001,7 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         ups = [h] + [x / np.linalg.norm(x) for x in _iterate(name, case, func, h, steps)]
         expected = up_in_body(complementary(t, gyro, accel, tau=COURSE_TAU, bias=None, gate=None,
                                                    initial=p.truth[0]))
-        _compare(name, case, np.array(ups), expected, atol=1e-6,
+        _compare(name, case, np.array(ups), expected, atol=TOLERANCES["complementary_loop"],
                  hint="the one-step cases pass but the loop does not: carry h from step to step unchanged")
         cases.append(case)
     _passed(name, len(cases))
@@ -857,7 +1014,7 @@ def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> N
     a_func, t_func = _unwrap(alpha_from_tau), _unwrap(tau_from_alpha)
     cases = [(0.24, 0.01), (1.0, 0.01), (0.24, 0.005), (0.05, 0.02)]
     if thorough:
-        rng = np.random.default_rng(9)
+        rng = _thorough_rng(9)
         cases += [(float(rng.uniform(0.01, 5)), float(rng.uniform(0.001, 0.05))) for _ in range(5)]
     for tau, dt in cases:
         case = f"tau = {tau:g} s, dt = {dt:g} s"

@@ -314,19 +314,16 @@ def test_a_filter_loop_reaches_the_grader_as_one_call_per_set_with_the_same_verd
             checks.check_complementary_step(func)
 
 
-def test_in_a_graded_kernel_a_failed_function_points_at_its_score_not_at_a_check_never_run(capsys, monkeypatch,
-                                                                                        tmp_path):
-    from alohamora_lib.assignments.sandbox import environment
-    from alohamora_lib.constants import GRADING_ENV
-
+def test_the_fallback_gives_no_sign_of_grading(capsys, monkeypatch):
+    """yours_or_library says the same whatever the environment: a graded kernel cannot tell it is graded."""
     def accel_to_mps2(vals, params):   # the handout's formula, its check never run in this kernel
         scale, bias = params
         return (vals[[0, 1, 2]].T + bias) / scale
 
     checks.yours_or_library(accel_to_mps2)
-    assert "has not been checked yet (its check cell was not run)" in capsys.readouterr().out
-    assert environment(tmp_path)[GRADING_ENV] == "1"  # what the grader's sandbox sets
-    monkeypatch.setenv(GRADING_ENV, "1")
+    at_home = capsys.readouterr().out
+    monkeypatch.setenv("ALOHAMORA_GRADING", "1")  # what the grader's sandbox used to set
     checks.yours_or_library(accel_to_mps2)
-    said = capsys.readouterr().out
-    assert "did not pass its graded check (its points are above), so the rest" in said and "not run" not in said
+    assert capsys.readouterr().out == at_home and "has not been checked yet" in at_home
+    source = inspect.getsource(checks)
+    assert "GRADING" not in source and "os.environ" not in source
