@@ -33,22 +33,25 @@ from .rotations import euler_zyx, from_euler_zyx, up_in_body
 G = GRAVITY
 
 HINTS = {
-    "handout": "this looks like the handout's formula (raw + b) / s, about 100 000 g at rest: s is in g per count "
-               "and b in g, so the conversion is a = 9.81 * (raw * s + b)",
-    "in_g": "the result is in g, not m/s²: multiply raw * s + b by 9.81",
-    "degrees": "the numbers are 57.3 (180/pi) times too large: degrees where the library works in radians; "
-               "convert an input in degrees with np.pi / 180 (the gyro's 3300/1023 * 0.3 is in degrees per second), "
-               "and leave the result in radians (no np.degrees, no 180/pi)",
-    "radians_twice": "the numbers are 57.3 (180/pi) times too small: converted to radians twice, or divided by "
-                     "180/pi where pi/180 was meant: multiply by np.pi / 180 once",
-    "gyro_rows": "the gyro rows are not reordered: vals stores [wz, wx, wy] in rows 3, 4, 5; take rows [4, 5, 3] "
-                 "to get [wx, wy, wz]",
+    "handout": "this is the handout's formula (raw + b) / s, about 100 000 g at rest: it holds for a bias in counts and "
+               "a scale in counts per g, but IMUParams stores s in g per count and b in g: let the units decide how "
+               "raw, s and b combine (and give the result in m/s²)",
+    "in_g": "the result is in g, not m/s²: one g is 9.81 m/s²",
+    "degrees": "the numbers are 57.3 (180/pi) times too large: degrees per second where the library works in radians "
+               "per second; the gyro's sensitivity is given in degrees per second: convert to radians once, and leave "
+               "the result in radians (no np.degrees, no 180/pi)",
+    "radians_twice": "the numbers are 57.3 (180/pi) times too small: converted to radians twice, or divided by 180/pi "
+                     "where pi/180 was meant: convert degrees to radians once",
+    "gyro_rows": "the gyro rows are not reordered: vals stores the gyro as wz, wx, wy (rows 3, 4, 5), and the result's "
+                 "columns are wx, wy, wz",
     "bias_motion": "the bias is not the mean of the first n_rest samples: it must be taken at rest, at the start "
                    "(a bias taken during motion, or over the whole set, absorbs part of the motion)",
-    "no_bias": "no bias was subtracted: subtract the mean of the first n_rest samples (counts) before scaling",
-    "left_right": "the increment is multiplied on the wrong side: a turn measured in the body frame multiplies on "
-                  "the right, R_k = R_(k-1) * exp(w dt) (on the left it turns about the world's axes)",
-    "atan": "roll is folded into ±90°: that is atan(a_y / a_z); use np.arctan2(a_y, a_z), which keeps both signs",
+    "no_bias": "no bias was subtracted: at rest the gyro reads a few hundred counts, not 0; subtract its rest level, "
+               "measured on the first n_rest samples, before scaling",
+    "left_right": "the increment is multiplied on the wrong side: on the left it turns the body about the world's axes, "
+                  "but the gyro measures turns about the body's own axes, which act on the other side",
+    "atan": "roll is folded into ±90°: atan of the ratio a_y / a_z loses the signs of a_y and a_z; the two-argument "
+            "arctangent keeps both",
     "alpha_swap": "alpha is the wrong way round: alpha is the weight of the gyro path, "
                   "h = alpha * (gyro prediction) + (1 - alpha) * (accelerometer) (the seed report's alpha is our 1 - alpha)",
     "alpha_swap_tau": "alpha is the wrong way round: alpha is the gyro path's weight, nearer 1 the longer tau is: "
@@ -57,44 +60,88 @@ HINTS = {
     "precision": "float16 keeps about 3 significant digits and float32 about 7 (which the check accepts unless its "
                  "errors add up): compute in float64, NumPy's default",
     "scalar_first": "the quaternion is scalar-first: the library (and scipy) use scalar-last [x, y, z, w]",
-    "trapezoid": "use the mean of the two samples' rates, (w_prev + w) / 2, over the step (the trapezoid rule)",
-    "strict": "the first and last Vicon instants count as inside: use >= and <=, not > and <",
+    "trapezoid": "one sample's rate was used for the whole step: the rate over a step is the mean of its two samples' "
+                 "rates (the trapezoid rule)",
+    "strict": "the first and last Vicon instants count as inside: an IMU sample exactly at either end is True",
     "not_mask": "return a boolean mask of shape (N,), one entry per IMU sample, not the indices",
-    "euler_lerp": "the interpolation takes the long way round ±180°: interpolate the rotation "
-                  "R_i * exp(s * log(R_i^-1 R_(i+1))), not Euler angles or matrix entries",
-    "not_normalised": "divide the accelerometer reading by its length: only its direction, a / |a|, is blended",
-    "by_g": "divide the accelerometer reading by its own length, np.linalg.norm(accel), not by g: under motion "
-            "|a| is not 9.81, and only the direction a / |a| is blended",
-    "normalised_h": "leave h_next as the blend gives it, do not divide it by its length: the exercise's formula is "
-                    "the plain blend (a little shorter than 1; the filter normalises only when it builds the attitude)",
-    "input_w_first": "q comes in scalar-last, [x, y, z, w], as scipy stores it: Rotation.from_quat(q) reads it as it "
-                     "is; do not reorder it",
-    "fixed_dt": "the steps are not all equally long: use each step's own dt = t[k] - t[k-1], not t[1] - t[0] or 0.01",
+    "euler_lerp": "the interpolation takes the long way round ±180° (Euler angles or matrix entries interpolated): "
+                  "interpolate the rotation from one frame to the next, about one fixed axis (lesson 02's SLERP)",
+    "not_normalised": "the accelerometer reading was blended as it is, in m/s²: only its direction, of length 1, is "
+                      "blended",
+    "by_g": "the accelerometer reading was divided by g: under motion |a| is not 9.81, and only its direction (of "
+            "length 1, whatever |a| is) is blended",
+    "normalised_h": "leave h_next as the blend gives it, do not divide it by its length: the exercise asks for the "
+                    "plain blend (a little shorter than 1; the filter normalises only when it builds the attitude)",
+    "input_w_first": "q comes in scalar-last, [x, y, z, w], as scipy reads and writes quaternions: do not reorder it",
+    "fixed_dt": "the steps are not all equally long: each step lasts the time between its two samples, not t[1] - t[0] "
+                "or 0.01 s",
     "one_late": "each attitude is one sample late: the result starts with start at t[0], and entry k is the attitude "
                 "after the step from t[k-1] to t[k]",
-    "atan2_order": "np.arctan2(y, x) takes the opposite side first: roll = np.arctan2(ay, az) and "
-                   "pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), not the other way round",
-    "pitch_sign": "pitch has the wrong sign: nose up (positive pitch about y) puts gravity along the body's -x, "
-                  "so pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), with the minus",
-    "step_forward": "the gravity direction is turned the wrong way: h is a direction in the previous body frame, and "
-                    "the body turned by step, so in the new frame it is step⁻¹ h: step.inv().apply(h)",
+    "atan2_order": "np.arctan2(y, x) takes the opposite side first (y, then x): its two arguments are the other way "
+                   "round",
+    "pitch_sign": "pitch has the wrong sign: in this course positive pitch is nose down (a right-handed turn about the "
+                  "body's y, which points to the left), and a nose-down body sees world up lean towards its tail, a "
+                  "negative a_x",
+    "step_forward": "the up direction is turned the wrong way: h is fixed in the world and seen from the previous body "
+                    "frame; the body turned by step, so seen from the new frame h turns the opposite way, by the "
+                    "inverse of step",
     "tau_dt": "tau and alpha are linked through the sample period: tau = alpha * dt / (1 - alpha), alpha = tau / (tau + dt)",
     "tilt_degrees": "the angles are 57.3 (180/pi) times too large: roll_pitch returns roll and pitch in radians, as "
                     "np.arctan2 gives them: no np.degrees, no 180/pi",
     "unit_vector_g": "every value is 9.81 times the expected one: gravity_in_body returns the direction of world up in "
                      "the body frame, a unit vector (length 1, no unit), not the accelerometer's reading in m/s²: "
                      "leave out the 9.81",
-    "inputs_radians_twice": "roll and pitch come in radians already: take np.sin(roll), np.cos(pitch) as they are, "
-                            "without np.radians or pi/180",
-    "roll_sin_cos": "sin and cos of roll are swapped: y = sin φ cos θ and z = cos φ cos θ (level, φ = θ = 0, gives "
-                    "(0, 0, 1): up along the body's z)",
-    "no_accel_term": "the accelerometer's part is missing: h_next = alpha * step.inv().apply(h) + (1 - alpha) * "
-                     "accel / np.linalg.norm(accel)",
+    "inputs_radians_twice": "roll and pitch come in radians already: use them as they are, without np.radians or pi/180",
+    "roll_sin_cos": "sin and cos of roll are swapped between y and z: at level (roll = pitch = 0) up is the body's z, "
+                    "(0, 0, 1), and rolled by +90° (left side up) it is the body's y, (0, 1, 0)",
+    "no_accel_term": "the accelerometer's part is missing: the new h blends the gyro's prediction (weight alpha) with "
+                     "the accelerometer's direction (weight 1 - alpha)",
     "tau_inverted": "tau_from_alpha must undo alpha_from_tau: alpha = tau / (tau + dt) gives alpha * (tau + dt) = tau, "
                     "so tau = alpha * dt / (1 - alpha); dt / (1 - alpha) is tau + dt (the factor alpha is missing; "
                     "it inverts the approximation alpha ≈ 1 - dt / tau)",
     "alpha_approx": "1 - dt / tau is only the approximation of alpha for dt much shorter than tau: the exercise asks "
-                    "for the exact alpha = tau / (tau + dt)",
+                    "for the exact alpha = tau / (tau + dt)",    "uint16": "some rates are about 1106 rad/s, 65536 counts: the counts are uint16, unsigned 16-bit integers, which "
+              "cannot go below 0, so a subtraction below 0 wrapped around to 65536 minus a little: turn the counts into "
+              "floats before subtracting",
+    "euler_sum": "this adds the body rates to the Euler angles (roll += wx dt, pitch += wy dt, yaw += wz dt), the naive "
+                 "method of this lesson: body rates are not Euler-angle rates once the body is tilted; turn the "
+                 "attitude itself, as a rotation about the body's axes",
+    "rotvec_degrees": "the turn is 57.3 (180/pi) times too small: Rotation.from_rotvec(..., degrees=True) reads its "
+                      "vector in degrees, but rate times dt is in radians (rad/s times s): no degrees=True",
+    "turn_degrees": "the turn is 57.3 (180/pi) times too large: the rates come in rad/s already, so rate times dt is in "
+                    "radians: no np.degrees, no 180/pi",
+    "gyro_step_rotation": "gyro_step returned a scipy Rotation: it must return the attitude as a (4,) quaternion [x, y, "
+                          "z, w] (the Rotation's as_quat()), which integrate feeds into the next step",
+    "slerp_frame": "the step from R_i to R_(i+1) is taken in the world frame but applied in the body frame, on the "
+                   "right: the relative rotation must be measured in the frame in which it is applied",
+    "slerp_end": "at t = ts[-1] (the last frame's time) there is no frame after it, so the index runs past the end: use "
+                 "the last step, from frame M-2 to frame M-1, there (its fraction s is 1)",
+    "vicon_length": "the mask has one entry per Vicon frame, shape (M,): it must have one per IMU sample, shape (N,), "
+                    "True for the IMU samples inside Vicon's time range",
+    "float32_time": "the timestamps lost their digits: unix times of about 1.3e9 s in float32 are 128 s apart; keep "
+                    "timestamps in float64",
+    "up_x_sign": "x has the wrong sign: at a positive pitch (nose down) world up leans towards the tail, the body's -x",
+    "not_rotation": "return a scipy Rotation, of one rotation per requested time",
+    "not_bool": "return booleans (True / False), one per IMU sample",
+    "accel": "let the units decide the formula: s is in g per count, b in g, and the result in m/s²; the accelerometer "
+             "is rows 0, 1, 2 of vals",
+    "gyro": "the result is [wx, wy, wz] in rad/s, each with its rest level (the mean of its first n_rest samples) "
+            "subtracted: check the factor per count, its unit and the row order",
+    "overlap": "True exactly for the IMU samples from the first to the last Vicon timestamp, both ends included",
+    "slerp": "each time t lies in one step, from frame i to frame i+1 (the last step for t = ts[-1]); the result turns "
+             "from R[i] towards R[i+1] about one fixed axis, by the fraction of the step elapsed",
+    "gyro_step": "turn the attitude q by the mean rate over the step, about the body's axes, for dt seconds",
+    "quat_shape": "return a (4,) quaternion [x, y, z, w] (a Rotation's as_quat())",
+    "quat_norm": "a rotation's quaternion has length 1: compose rotations, do not add quaternions",
+    "integrate": "entry 0 is start, at t[0]; each next entry is your gyro_step from the previous entry over its own "
+                 "step of time: N rotations in all",
+    "roll_pitch": "roll and pitch in rad, one row [roll, pitch] per sample: work a few attitudes out by hand (level, "
+                  "rolled, pitched, upside down), minding the course's sign of pitch (positive is nose down)",
+    "gravity_in_body": "world up, (0, 0, 1) in the world, seen from the body: check your result at level, rolled 90° "
+                       "and pitched 90° (nose down: up along the body's -x)",
+    "complementary_step": "h_next blends the previous h, as seen from the new body frame, with the accelerometer's "
+                          "direction, weighted alpha and 1 - alpha",
+    "loop": "the one-step cases pass but the loop does not: carry h from step to step unchanged",
 }
 
 #: What each exercise returns, in which unit (said when a constant factor is off).
@@ -102,7 +149,7 @@ RETURNS = {"accel_to_mps2": "the acceleration in m/s², shape (N, 3)",
            "gyro_to_rads": "the body rates [wx, wy, wz] in rad/s, shape (N, 3)",
            "roll_pitch": "[roll, pitch] in radians, shape (N, 2)",
            "gravity_in_body": "world up in the body frame, a unit vector (no unit), shape (N, 3)",
-           "complementary_step": "the blended gravity direction h_next (no unit, about length 1), shape (3,)",
+           "complementary_step": "the blended up direction h_next (no unit, about length 1), shape (3,)",
            "alpha_from_tau": "alpha, the gyro's weight (no unit, between 0 and 1)",
            "tau_from_alpha": "tau, the time constant in seconds"}
 
@@ -190,7 +237,8 @@ def _unwrap(func):
     return inspect.unwrap(func)
 
 
-def _call(name: str, case: str, func, *args):
+def _call(name: str, case: str, func, *args, explain=None):
+    """``func(*args)``; what it raises becomes a failed check (with ``explain(exception)``'s hint, if any)."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     try:
         with warnings.catch_warnings():
@@ -200,7 +248,9 @@ def _call(name: str, case: str, func, *args):
         raise NotAttempted(f"{name}: not attempted yet: it still raises NotImplementedError. Write it in the "
                            "exercise's cell (replace the raise line), run that cell, then this one.") from None
     except Exception as exc:  # the student's code failed: say where, in one message
-        raise CheckFailed(f"{name}: case '{case}' raised {type(exc).__name__}: {exc}") from None
+        hint = explain(exc) if explain is not None else None
+        raise CheckFailed(f"{name}: case '{case}' raised {type(exc).__name__}: {exc}"
+                          + (f"\n  hint: {hint}" if hint else "")) from None
 
 
 def _iterate(name: str, case: str, func, first, steps) -> list:
@@ -628,8 +678,7 @@ def check_accel_to_mps2(accel_to_mps2, thorough: bool = False) -> None:
     for case, vals, params in cases:
         got = _call(name, case, func, vals.copy(), params.copy())
         _compare(name, case, got, convert.accel_to_mps2(vals, params), _accel_mistakes(vals, params),
-                 atol=TOLERANCES[name],
-                 hint="a = 9.81 * (raw * s + b), rows 0, 1, 2 of vals, s = params[0], b = params[1]")
+                 atol=TOLERANCES[name], hint=HINTS["accel"])
     for d in _datasets(False)[:1]:  # the gravity check on the lesson's set
         rest = np.linalg.norm(np.asarray(func(d.vals.copy(), d.params.copy()))[:200], axis=1).mean() / G
         if abs(rest - 1) > 0.03:
@@ -650,6 +699,21 @@ def _gyro_mistakes(vals, n_rest):
             ("bias_motion", k * (ordered - ordered[-n_rest:].mean(axis=0))),
             ("bias_motion", k * (ordered - ordered[n_rest:2 * n_rest].mean(axis=0))),
             ("no_bias", k * ordered)]
+
+
+def _wrapped_hint(got, vals, n_rest) -> str | None:
+    """The uint16 hint if ``got`` is the right rate plus whole turns of 65536 counts somewhere (a subtraction of
+    unsigned counts that wrapped around below 0), else None."""
+    try:
+        got = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    expected = convert.gyro_to_rads(vals, bias_samples=n_rest)
+    if got.shape != expected.shape or not np.all(np.isfinite(got)):
+        return None
+    turns = (got - expected) / (65536 * convert.GYRO_RAD_PER_COUNT)
+    whole = np.abs(turns - np.round(turns)) < 0.01  # up to a count's difference (a rounded bias)
+    return HINTS["uint16"] if np.any(np.round(turns) != 0) and np.all(whole) else None
 
 
 def _rest_then_motion(rng, n=400, rest=200):
@@ -677,8 +741,7 @@ def check_gyro_to_rads(gyro_to_rads, thorough: bool = False) -> None:
     for case, vals, n_rest in cases:
         got = _call(name, case, func, vals.copy(), n_rest)
         _compare(name, case, got, convert.gyro_to_rads(vals, bias_samples=n_rest), _gyro_mistakes(vals, n_rest),
-                 atol=TOLERANCES[name], hint="w = 3300/1023 * pi/180 * 0.3 * (raw - bias), rows [4, 5, 3], bias = mean of the "
-                                 "first n_rest samples of those rows")
+                 atol=TOLERANCES[name], hint=_wrapped_hint(got, vals, n_rest) or HINTS["gyro"])
     _passed(name, len(cases))
 
 
@@ -705,14 +768,25 @@ def check_overlap_mask(overlap_mask, thorough: bool = False) -> None:
         expected = align.overlap_mask(imu_ts, vicon_ts)
         got_arr = np.asarray(got)
         if got_arr.shape != expected.shape:
-            _fail(name, case, expected, got_arr, HINTS["not_mask"])
+            vicon_length = got_arr.shape == vicon_ts.shape and got_arr.dtype == bool
+            _fail(name, case, expected, got_arr, HINTS["vicon_length" if vicon_length else "not_mask"])
         if got_arr.dtype != bool:
-            _fail(name, case, expected, got_arr, "return booleans (True / False), e.g. (a >= b) & (a <= c)")
+            _fail(name, case, expected, got_arr, HINTS["not_bool"])
         if not np.array_equal(got_arr, expected):
-            strict = (imu_ts > vicon_ts[0]) & (imu_ts < vicon_ts[-1])
-            _fail(name, case, expected, got_arr, HINTS["strict"] if np.array_equal(got_arr, strict) else
-                  "keep t_imu with vicon_ts[0] <= t_imu <= vicon_ts[-1], both ends")
+            _fail(name, case, expected, got_arr, _overlap_hint(got_arr, imu_ts, vicon_ts))
     _passed(name, len(cases))
+
+
+def _overlap_hint(got, imu_ts, vicon_ts) -> str:
+    """The hint of a wrong mask: strict ends, timestamps rounded to float32, or the general one."""
+    strict = (imu_ts > vicon_ts[0]) & (imu_ts < vicon_ts[-1])
+    imu32, vicon32 = imu_ts.astype(np.float32), vicon_ts.astype(np.float32)
+    if np.array_equal(got, strict):
+        return HINTS["strict"]
+    if any(np.array_equal(got, m) for m in ((imu32 >= vicon32[0]) & (imu32 <= vicon32[-1]),
+                                            (imu32 > vicon32[0]) & (imu32 < vicon32[-1]))):
+        return HINTS["float32_time"]
+    return HINTS["overlap"]
 
 
 def _slerp_mistakes(R, ts, t):
@@ -722,16 +796,16 @@ def _slerp_mistakes(R, ts, t):
     wrong_side = R[i] * Rotation.from_rotvec(s[:, None] * world)
     e0, e1 = euler_zyx(R[i]), euler_zyx(R[i + 1])
     lerp = from_euler_zyx(*((1 - s)[:, None] * e0 + s[:, None] * e1).T)
-    return [("left_right", wrong_side), ("euler_lerp", lerp)]
+    return [("slerp_frame", wrong_side), ("euler_lerp", lerp)]
 
 
 def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=TOLERANCES["slerp_deg"]):
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     if not isinstance(got, Rotation):
-        _fail(name, case, expected, got, "return a scipy Rotation (e.g. R[i] * Rotation.from_rotvec(...))")
+        _fail(name, case, expected, got, HINTS["not_rotation"])
     if got.single or len(got) != len(expected):
         _fail(name, case, f"{len(expected)} rotations", f"{1 if got.single else len(got)} rotation(s)",
-              "return one rotation per requested time")
+              HINTS["not_rotation"])
     angle = np.degrees((got.inv() * expected).magnitude())
     if angle.max() <= tol_deg:
         return
@@ -740,6 +814,9 @@ def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=
         if np.degrees((got.inv() * candidate).magnitude()).max() <= max(tol_deg, 1e-3):
             _fail(name, f"{case}, largest difference {angle[worst]:.3g}° at entry {worst}", expected[worst],
                   got[worst], HINTS[key])
+    if angle[worst] < 0.01:  # a hundredth of a degree: rounding that adds up, or a slightly wrong time
+        hint = (f"the largest difference is only {angle[worst]:.2g}°: if part of the computation is float32 or "
+                f"float16, its rounding adds up: {HINTS['precision']}; otherwise: {hint}")
     _fail(name, f"{case}, largest difference {angle[worst]:.3g}° at entry {worst}", expected[worst], got[worst], hint)
 
 
@@ -773,10 +850,10 @@ def check_slerp(slerp, thorough: bool = False) -> None:
         tk = d.imu_ts[align.overlap_mask(d.imu_ts, vts)]
         cases.append((f"set {d.number}, Vicon onto the IMU clock", vicon, vts, tk))
     for case, R, ts, t in cases:
-        got = _call(name, case, func, R, ts.copy(), t.copy())
-        _rotation_case(name, case, got, align.slerp_vicon(R, ts, t), _slerp_mistakes(R, ts, t),
-                       "find i with ts[i] <= t < ts[i+1], s = (t - ts[i]) / (ts[i+1] - ts[i]), "
-                       "then R[i] * Rotation.from_rotvec(s * (R[i].inv() * R[i+1]).as_rotvec())")
+        at_end = bool(np.any(t >= ts[-1]))
+        got = _call(name, case, func, R, ts.copy(), t.copy(),
+                    explain=lambda exc: HINTS["slerp_end"] if at_end and type(exc).__name__ == "IndexError" else None)
+        _rotation_case(name, case, got, align.slerp_vicon(R, ts, t), _slerp_mistakes(R, ts, t), HINTS["slerp"])
     _passed(name, len(cases))
 
 
@@ -790,7 +867,40 @@ def _step_mistakes(q, w_prev, w, dt):
             ("input_w_first", read_w_first.as_quat()), ("input_w_first", np.roll(read_w_first.as_quat(), 1)),
             ("trapezoid", (R * Rotation.from_rotvec(np.asarray(w) * dt)).as_quat()),
             ("trapezoid", (R * Rotation.from_rotvec(np.asarray(w_prev) * dt)).as_quat()),
-            ("degrees", (R * Rotation.from_rotvec(np.radians(mean) * dt)).as_quat())]
+            ("rotvec_degrees", (R * Rotation.from_rotvec(mean * dt, degrees=True)).as_quat()),
+            ("turn_degrees", (R * Rotation.from_rotvec(np.degrees(mean) * dt)).as_quat())] + [
+        ("euler_sum", _euler_sum(R, rate, dt, seq)) for rate in (mean, np.asarray(w, dtype=float))
+        for seq in ("xyz", "XYZ", "zyx", "ZYX")]
+
+
+def _euler_sum(R: Rotation, rate, dt: float, seq: str) -> np.ndarray:
+    """``(4,)``: the naive step, body rates added to the Euler angles of ``seq`` (angles in the order of its axes)."""
+    order = ["xyz".index(axis) for axis in seq.lower()]
+    return Rotation.from_euler(seq, R.as_euler(seq) + np.asarray(rate)[order] * dt).as_quat()
+
+
+def _step_hints(got, expected, q, w_prev, w, dt) -> tuple[list, str]:
+    """The keys of the usual mistakes of ``gyro_step`` that ``got`` matches, and the hint if it matches none."""
+    matched = [key for key, candidate in _step_mistakes(q, w_prev, w, dt) if _same_quat(got, candidate)]
+    if abs(np.linalg.norm(got) - 1) > 1e-3:
+        return matched, HINTS["quat_norm"]
+    if _same_quat(got, expected, 1e-3):
+        off = min(np.abs(got - expected).max(), np.abs(got + expected).max())
+        return matched, f"close: {_small_difference('gyro_step', got, off)}"
+    return matched, HINTS["gyro_step"]
+
+
+def _fail_named(name: str, failed: list) -> None:
+    """Fail on the first of ``failed`` ``(case, expected, got, mistakes, hint)`` that matches a usual mistake, with
+    the mistake every such case matches (two mistakes can agree on one case); else on the first, with its hint."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
+    named = [f for f in failed if f[3]]
+    if not named:
+        case, expected, got, _, hint = failed[0]
+        _fail(name, case, expected, got, hint)
+    common = set.intersection(*(set(f[3]) for f in named))
+    case, expected, got, keys, _ = named[0]
+    _fail(name, case, expected, got, HINTS[next((k for k in keys if k in common), keys[0])])
 
 
 def _same_quat(a, b, tol=TOLERANCES["gyro_step"]) -> bool:
@@ -815,23 +925,21 @@ def check_gyro_step(gyro_step, thorough: bool = False) -> None:
         rng = _thorough_rng(5)
         cases += [(f"random attitude and rates {i}", _random_rotations(rng, i).as_quat(),
                    rng.normal(0, 2, 3), rng.normal(0, 2, 3), float(rng.uniform(0.005, 0.05))) for i in range(4)]
+    failed = []
     for case, q, w_prev, w, dt in cases:
         got = _call(name, case, func, q.copy(), w_prev.copy(), w.copy(), dt)
         expected = reference_gyro_step(q, w_prev, w, dt)
-        got_arr = np.asarray(got, dtype=float) if not isinstance(got, Rotation) else got.as_quat()
+        if isinstance(got, Rotation):  # integrate could not use it
+            _fail(name, case, expected, got, HINTS["gyro_step_rotation"])
+        got_arr = _numbers(name, case, got, expected)
         if got_arr.shape != (4,):
-            _fail(name, case, expected, got_arr, "return a (4,) quaternion [x, y, z, w] (e.g. R.as_quat())")
-        if _same_quat(got_arr, expected):
-            continue
-        if _same_quat(np.roll(got_arr, -1), expected):
+            _fail(name, case, expected, got_arr, HINTS["quat_shape"])
+        if _same_quat(np.roll(got_arr, -1), expected) and not _same_quat(got_arr, expected):
             _fail(name, case, expected, got_arr, HINTS["scalar_first"])
-        for key, candidate in _step_mistakes(q, w_prev, w, dt):
-            if _same_quat(got_arr, candidate):
-                _fail(name, case, expected, got_arr, HINTS[key])
-        if abs(np.linalg.norm(got_arr) - 1) > 1e-6:
-            _fail(name, case, expected, got_arr, "a rotation's quaternion has length 1: compose rotations, "
-                                                  "do not add quaternions")
-        _fail(name, case, expected, got_arr, "R_next = Rotation.from_quat(q) * Rotation.from_rotvec(0.5 * (w_prev + w) * dt)")
+        if not _same_quat(got_arr, expected):
+            failed.append((case, expected, got_arr, *_step_hints(got_arr, expected, q, w_prev, w, dt)))
+    if failed:
+        _fail_named(name, failed)
     _passed(name, len(cases))
 
 
@@ -851,21 +959,25 @@ def check_integrate(integrate, thorough: bool = False) -> None:
         n = len(p.t) if thorough else min(len(p.t), 1500)
         cases.append((f"set {p.number}, first {n} samples", p.t[:n], p.gyro[:n], p.truth[0]))
     for case, t, gyro, start in cases:
-        got = _call(name, case, func, t.copy(), gyro.copy(), start)
-        expected = integrate_gyro(t, gyro, initial=start)
-        if isinstance(got, Rotation) and not got.single and abs(len(got) - len(t)) == 1:
-            _fail(name, case, f"{len(t)} rotations, one per sample", f"{len(got)} rotations",
-                  f"{HINTS['one_late']}: {len(t)} in all, one per sample of t")
-        try:
-            _rotation_case(name, case, got, expected, _integrate_mistakes(t, gyro, start),
-                           "start with [start]; for k = 1 .. N-1 append gyro_step(previous, gyro[k-1], gyro[k], "
-                           "t[k] - t[k-1]); return Rotation.from_quat(...) of the whole list", tol_deg=TOLERANCES["integrate_deg"])
+        try:  # a failure here may be the student's gyro_step's: say so first
+            _integrate_case(name, case, func, t, gyro, start)
         except CheckFailed as failed:
             blame = _failing_helper(func, "gyro_step", check_gyro_step)
             if blame is None:
                 raise
             raise CheckFailed(f"{failed}\n  but first: {blame}") from None
     _passed(name, len(cases))
+
+
+def _integrate_case(name, case, func, t, gyro, start) -> None:
+    """One case of :func:`check_integrate`: ``func`` against the library's integration of ``gyro`` from ``start``."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
+    got = _call(name, case, func, t.copy(), gyro.copy(), start)
+    if isinstance(got, Rotation) and not got.single and abs(len(got) - len(t)) == 1:
+        _fail(name, case, f"{len(t)} rotations, one per sample", f"{len(got)} rotations",
+              f"{HINTS['one_late']}: {len(t)} in all, one per sample of t")
+    _rotation_case(name, case, got, integrate_gyro(t, gyro, initial=start), _integrate_mistakes(t, gyro, start),
+                   HINTS["integrate"], tol_deg=TOLERANCES["integrate_deg"])
 
 
 def _integrate_mistakes(t, gyro, start):
@@ -892,8 +1004,10 @@ def _failing_helper(func, helper: str, check) -> str | None:
     try:
         _quietly(check, mine)
     except CheckFailed as failed:
-        first = str(failed).splitlines()[0]
-        return f"your {helper}, which this function calls, fails its own check ({first}): fix {helper} first"
+        lines = str(failed).splitlines()
+        hint = next((ln.strip()[len("hint: "):] for ln in lines if ln.strip().startswith("hint: ")), None)
+        said = f"{lines[0]} {hint}" if hint else lines[0]
+        return f"your {helper}, which this function calls, fails its own check ({said}): fix {helper} first"
     return None
 
 
@@ -927,19 +1041,18 @@ def check_roll_pitch(roll_pitch, thorough: bool = False) -> None:
                                                  ("atan2_order", np.column_stack([swapped[:, 0], expected[:, 1]])),
                                                  ("atan2_order", np.column_stack([expected[:, 0], swapped[:, 1]])),
                                                  ("pitch_sign", sign)], atol=TOLERANCES[name],
-                 hint="roll = np.arctan2(ay, az), pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), in rad, "
-                      "np.column_stack([roll, pitch])")
+                 hint=HINTS["roll_pitch"])
     _passed(name, len(cases))
 
 
 @_remembered
 def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
-    """Check ``gravity_in_body(roll, pitch) -> (N, 3)``: ``(-sin θ, sin φ cos θ, cos φ cos θ)``."""
+    """Check ``gravity_in_body(roll, pitch) -> (N, 3)``: world up in the body frame, ``(-sin θ, sin φ cos θ, cos φ cos θ)``."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     name, func = "gravity_in_body", _unwrap(gravity_in_body)
     cases = [("level", np.zeros(1), np.zeros(1)),
              ("rolled 30°, pitched -40°, both", np.radians([30, 0, 30]), np.radians([0, -40, 20])),
-             ("upside down and nose down", np.radians([180, 0]), np.radians([0, -90]))]
+             ("upside down; and pitched -90° (nose straight up)", np.radians([180, 0]), np.radians([0, -90]))]
     if thorough:
         rng = _thorough_rng(7)
         cases.append(("random attitudes", rng.uniform(-np.pi, np.pi, 25), rng.uniform(-1.5, 1.5, 25)))
@@ -955,8 +1068,7 @@ def check_gravity_in_body(gravity_in_body, thorough: bool = False) -> None:
                                                                                                 np.radians(pitch))),
                                              ("unit_vector_g", G * expected), ("roll_sin_cos", sin_cos)],
                  atol=TOLERANCES[name],
-                 hint="(-sin θ, sin φ cos θ, cos φ cos θ): mind the minus sign on x" if _close(got, flipped, 1e-6)
-                 else "np.column_stack([-np.sin(pitch), np.sin(roll) * np.cos(pitch), np.cos(roll) * np.cos(pitch)])")
+                 hint=HINTS["up_x_sign"] if _close(got, flipped, 1e-6) else HINTS["gravity_in_body"])
     _passed(name, len(cases))
 
 
@@ -988,12 +1100,11 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
                     ("no_accel_term", alpha * step.inv().apply(h))]
         right = reference_complementary_step(h, step, accel, alpha)
         mistakes.append(("normalised_h", right / np.linalg.norm(right)))
-        _compare(name, case, got, reference_complementary_step(h, step, accel, alpha), mistakes, atol=TOLERANCES[name],
-                 hint="h_next = alpha * step.inv().apply(h) + (1 - alpha) * accel / np.linalg.norm(accel)")
+        _compare(name, case, got, right, mistakes, atol=TOLERANCES[name], hint=HINTS["complementary_step"])
     for p in _prepared(thorough):
         n = len(p.t) if thorough else min(len(p.t), 1500)
         t, gyro, accel = p.t[:n], p.gyro[:n], p.accel[:n]
-        case = f"set {p.number}, first {n} samples, the filter's gravity direction against the library's"
+        case = f"set {p.number}, first {n} samples, the filter's up direction against the library's"
         gyro_only = integrate_gyro(t, gyro, initial=p.truth[0])
         turns = gyro_only[:-1].inv() * gyro_only[1:]
         steps = [(turns[k - 1], accel[k], alpha_for(COURSE_TAU, t[k] - t[k - 1])) for k in range(1, n)]
@@ -1002,7 +1113,7 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         expected = up_in_body(complementary(t, gyro, accel, tau=COURSE_TAU, bias=None, gate=None,
                                                    initial=p.truth[0]))
         _compare(name, case, np.array(ups), expected, atol=TOLERANCES["complementary_loop"],
-                 hint="the one-step cases pass but the loop does not: carry h from step to step unchanged")
+                 hint=HINTS["loop"])
         cases.append(case)
     _passed(name, len(cases))
 

@@ -60,7 +60,7 @@ MISTAKES = {
     "overlap with strict ends": (checks.check_overlap_mask, lambda a, b: (a > b[0]) & (a < b[-1]), "strict"),
     "overlap as indices": (checks.check_overlap_mask, lambda a, b: np.flatnonzero((a >= b[0]) & (a <= b[-1])),
                            "not_mask"),
-    "slerp increment on the wrong side": (checks.check_slerp, lambda R, ts, t: _slerp_world(R, ts, t), "left_right"),
+    "slerp increment on the wrong side": (checks.check_slerp, lambda R, ts, t: _slerp_world(R, ts, t), "slerp_frame"),
     "gyro step on the left": (checks.check_gyro_step, lambda q, a, b, dt: (
         Rotation.from_rotvec(0.5 * (a + b) * dt) * Rotation.from_quat(q)).as_quat(), "left_right"),
     "gyro step scalar first": (checks.check_gyro_step, lambda q, a, b, dt: np.roll(
