@@ -799,6 +799,11 @@ def _slerp_mistakes(R, ts, t):
     return [("slerp_frame", wrong_side), ("euler_lerp", lerp)]
 
 
+def _slerp_crash(ts, t, exc: Exception) -> str | None:
+    """The hint of a slerp that raised ``exc``: an IndexError where a time is the last frame's is the end's."""
+    return HINTS["slerp_end"] if type(exc).__name__ == "IndexError" and np.any(t >= ts[-1]) else None
+
+
 def _rotation_case(name, case, got, expected: Rotation, mistakes, hint, tol_deg=TOLERANCES["slerp_deg"]):
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     if not isinstance(got, Rotation):
@@ -850,9 +855,7 @@ def check_slerp(slerp, thorough: bool = False) -> None:
         tk = d.imu_ts[align.overlap_mask(d.imu_ts, vts)]
         cases.append((f"set {d.number}, Vicon onto the IMU clock", vicon, vts, tk))
     for case, R, ts, t in cases:
-        at_end = bool(np.any(t >= ts[-1]))
-        got = _call(name, case, func, R, ts.copy(), t.copy(),
-                    explain=lambda exc: HINTS["slerp_end"] if at_end and type(exc).__name__ == "IndexError" else None)
+        got = _call(name, case, func, R, ts.copy(), t.copy(), explain=functools.partial(_slerp_crash, ts, t))
         _rotation_case(name, case, got, align.slerp_vicon(R, ts, t), _slerp_mistakes(R, ts, t), HINTS["slerp"])
     _passed(name, len(cases))
 

@@ -1,6 +1,7 @@
 """The checks' hints, third round: each usual mistake named in its own words, the course's conventions said
 right, no hint that hands over the solution's code, and no result accepted that the next exercise cannot use."""
 import ast
+import functools
 import inspect
 import re
 import textwrap
@@ -170,7 +171,7 @@ def _hint_texts() -> dict[str, str]:
     texts = {f"HINTS[{k!r}]": v for k, v in HINTS.items() if k not in ALPHA_TAU}
     texts.update({f"RETURNS[{k!r}]": v for k, v in RETURNS.items()})
     for mistake, (check, func, *_) in MISTAKES.items():
-        texts[mistake] = _failure(lambda: check(func)).split("  hint: ", 1)[-1]
+        texts[mistake] = _failure(functools.partial(check, func)).split("  hint: ", 1)[-1]
     return texts
 
 
