@@ -176,8 +176,8 @@ _HIDDEN_SEED: contextvars.ContextVar = contextvars.ContextVar("alohamora_hidden_
 def hidden_cases(seed: int):
     """Draw every check's ``thorough=True`` random cases from ``np.random.default_rng([seed, index])``.
 
-    ``index`` is the check's own number (1 for accel_to_mps2 ... 9 for alpha_tau), so that each check gets its
-    own stream; outside the context the cases are the public fixed ones. The grader wraps a student's hidden
+    ``index`` is the check's own number (1 for accel_to_mps2 ... 9 for alpha_tau, 10 for integrate), so that
+    each check gets its own stream; outside the context the cases are the public fixed ones. The grader wraps a student's hidden
     tests in it with a seed of its own, so that no table of the public cases answers them. Thread-safe: the
     seed is a context variable.
     """
@@ -958,6 +958,10 @@ def check_integrate(integrate, thorough: bool = False) -> None:
     cases = [("90°/s about y for 1 s, then about x, from level", t2, y_then_x, Rotation.identity()),
              ("three samples, uneven steps, tilted start", np.array([0.0, 0.01, 0.03]),
               np.array([[0.1, 0.2, 0.3], [0.3, -0.2, 0.1], [0.0, 0.5, -0.4]]), Rotation.from_euler("x", 40, degrees=True))]
+    if thorough:
+        rng = _thorough_rng(10)
+        cases.append(("random rates, uneven steps, random start", np.cumsum(rng.uniform(0.005, 0.02, 60)),
+                      rng.normal(0, 2, (60, 3)), _random_rotations(rng, 30)))
     for p in _prepared(thorough):
         n = len(p.t) if thorough else min(len(p.t), 1500)
         cases.append((f"set {p.number}, first {n} samples", p.t[:n], p.gyro[:n], p.truth[0]))

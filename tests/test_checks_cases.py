@@ -144,6 +144,7 @@ SYNTHETIC = {  # exercise: check, exercise functions; the digest of its thorough
     "overlap_mask": (checks.check_overlap_mask, ["overlap_mask"], "e01071aee27959a4"),
     "slerp": (checks.check_slerp, ["slerp"], "e85b01ba5933c8b5"),
     "gyro_step": (checks.check_gyro_step, ["gyro_step"], "836f15e6ad523aad"),
+    "integrate": (checks.check_integrate, ["integrate"], "766027505308288e"),  # new: before, only the data sets
     "roll_pitch": (checks.check_roll_pitch, ["roll_pitch"], "2fadff4cc0acf631"),
     "gravity_in_body": (checks.check_gravity_in_body, ["gravity_in_body"], "5c913254d7026fcd"),
     "complementary_step": (checks.check_complementary_step, ["complementary_step"], "3e5a3abcacde0c2e"),
