@@ -4,14 +4,19 @@ Each ``check_<exercise>(student_function)`` runs the student's function on small
 answer is known and on the loaded data, and compares it with the library. A passing check
 prints one line; a failing one raises :class:`CheckFailed` whose message says, in plain
 words, which case failed, what was expected, what came back, and (when the result matches a
-usual mistake) a hint: the handout's accelerometer formula, degrees for radians, the gyro
-rows not reordered, the bias taken during motion, the increment multiplied on the wrong
-side, ``atan`` for ``atan2``, alpha the wrong way round. A function that still raises
-``NotImplementedError`` fails with :class:`NotAttempted`.
+usual mistake) a hint that names the mistake without handing over the solution: the
+handout's accelerometer formula, degrees for radians, the gyro rows not reordered, uint16
+counts wrapping around, the bias taken during motion, the increment multiplied on the wrong
+side, Euler angles summed, ``atan`` for ``atan2``, the sign of pitch, alpha the wrong way
+round. Tolerances (:data:`TOLERANCES`) accept float32 arithmetic. A function that still
+raises ``NotImplementedError`` fails with :class:`NotAttempted`.
 
 ``thorough=True`` (the hidden tests of the graded notebooks) adds random cases and every
-data set found. :func:`yours_or_library` lets the rest of a lesson run on the library's
-version while the student's is not written yet. Only the library's public API is used.
+data set found; under :func:`hidden_cases` the random cases come from a seed of the
+grader's. :func:`probe_cases` gives random inputs on which the grader compares a student's
+function with the library's. :func:`yours_or_library` lets the rest of a lesson run on the
+library's version while the student's is not written yet. Only the library's public API is
+used.
 """
 from __future__ import annotations
 
