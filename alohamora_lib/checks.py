@@ -128,6 +128,8 @@ HINTS = {
     "up_x_sign": "x has the wrong sign: at a positive pitch (nose down) world up leans towards the tail, the body's -x",
     "not_rotation": "return a scipy Rotation, of one rotation per requested time",
     "not_bool": "return booleans (True / False), one per IMU sample",
+    "not_array": "the lesson's next cells compute with the result as an array (a list has no .T and cannot be "
+                 "divided by a number)",
     "accel": "let the units decide the formula: s is in g per count, b in g, and the result in m/s²; the accelerometer "
              "is rows 0, 1, 2 of vals",
     "gyro": "the result is [wx, wy, wz] in rad/s, each with its rest level (the mean of its first n_rest samples) "
@@ -226,7 +228,10 @@ class NotAttempted(CheckFailed):
 def _show(x) -> str:
     if isinstance(x, Rotation):
         x = x.as_quat()
-    arr = np.asarray(x)
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError):  # not an array of anything (a ragged list, an object)
+        return f"{repr(x)[:200]} (a {type(x).__name__})"
     if arr.dtype == bool or arr.ndim == 0:
         return np.array2string(arr.ravel()[:12], separator=", ") if arr.ndim else str(arr)
     cut = arr.ndim > 1 and len(arr) > 3 or arr.ndim == 1 and len(arr) > 6  # rows of a table; a quaternion whole
@@ -290,6 +295,7 @@ def _close(a, b, atol) -> bool:
 def _compare(name, case, got, expected, mistakes=(), atol=1e-6, hint=None):
     """Pass if ``got`` matches ``expected``; otherwise fail with the hint of the first mistake it matches."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
+    _an_array(name, case, got, expected)
     try:
         got_arr = np.asarray(got, dtype=float)
     except (TypeError, ValueError):
@@ -345,9 +351,17 @@ def _small_difference(name: str, got, relative: float) -> str:
     return f"look for a slightly wrong constant{examples}"
 
 
+def _an_array(name: str, case: str, got, expected) -> None:
+    """Fail unless ``got`` is a NumPy array where ``expected`` is one: the lesson's next cells compute with it."""
+    __tracebackhide__ = True  # IPython shows the message, not the checker's frames
+    if np.ndim(expected) > 0 and not isinstance(got, np.ndarray):
+        _fail(name, case, expected, got, f"return a NumPy array, not a {type(got).__name__}: {HINTS['not_array']}")
+
+
 def _numbers(name: str, case: str, got, expected) -> np.ndarray:
     """``got`` as an array of numbers (its own float dtype kept), or a failed check saying it is not one."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
+    _an_array(name, case, got, expected)
     try:
         arr = np.asarray(got)
         return arr if arr.dtype.kind == "f" else arr.astype(float)
@@ -771,6 +785,7 @@ def check_overlap_mask(overlap_mask, thorough: bool = False) -> None:
     for case, imu_ts, vicon_ts in cases:
         got = _call(name, case, func, imu_ts.copy(), vicon_ts.copy())
         expected = align.overlap_mask(imu_ts, vicon_ts)
+        _an_array(name, case, got, expected)
         got_arr = np.asarray(got)
         if got_arr.shape != expected.shape:
             vicon_length = got_arr.shape == vicon_ts.shape and got_arr.dtype == bool

@@ -188,3 +188,19 @@ def test_no_hint_contains_the_solutions_code_or_a_formula_left_to_the_student():
         code = [f for f in fragments if f in squeezed]
         formulas = [f for f in FORMULAS if _squeezed(f) in squeezed]
         assert not code and not formulas, f"{where} gives away {code or formulas}: {text}"
+
+
+@pytest.mark.parametrize("run", [
+    lambda: checks.check_complementary_step(lambda h, s, a, al: list(REFERENCES["complementary_step"](h, s, a, al))),
+    lambda: checks.check_roll_pitch(lambda a: REFERENCES["roll_pitch"](a).tolist()),
+    lambda: checks.check_gyro_to_rads(lambda v, n=200: REFERENCES["gyro_to_rads"](v, n).tolist()),
+    lambda: checks.check_overlap_mask(lambda a, b: list(REFERENCES["overlap_mask"](a, b))),
+], ids=["filter step", "roll and pitch", "gyro", "overlap mask"])
+def test_a_list_where_the_next_cells_need_an_array_fails_and_says_why(run):
+    text = _failure(run)
+    assert "return a NumPy array, not a list" in text and HINTS["not_array"] in text, text
+
+
+def test_a_ragged_result_is_shown_not_crashed_on():
+    text = _failure(lambda: checks.check_roll_pitch(lambda a: [[1.0, 2.0], [3.0]]))
+    assert "return a NumPy array, not a list" in text and "[[1.0, 2.0], [3.0]]" in text, text
