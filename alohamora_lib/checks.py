@@ -53,59 +53,9 @@ HINTS = {
                    "(a bias taken during motion, or over the whole set, absorbs part of the motion)",
     "no_bias": "no bias was subtracted: at rest the gyro reads a few hundred counts, not 0; subtract its rest level, "
                "measured on the first n_rest samples, before scaling",
-    "left_right": "the increment is multiplied on the wrong side: on the left it turns the body about the world's axes, "
-                  "but the gyro measures turns about the body's own axes, which act on the other side",
-    "atan": "roll is folded into ±90°: atan of the ratio a_y / a_z loses the signs of a_y and a_z; the two-argument "
-            "arctangent keeps both",
-    "alpha_swap": "alpha is the wrong way round: alpha is the weight of the gyro path, "
-                  "h = alpha * (gyro prediction) + (1 - alpha) * (accelerometer) (the seed report's alpha is our 1 - alpha)",
-    "alpha_swap_tau": "alpha is the wrong way round: alpha is the gyro path's weight, nearer 1 the longer tau is: "
-                      "alpha = tau / (tau + dt), tau = alpha * dt / (1 - alpha)",
-    "transposed": "the array is transposed: return one row per sample",
     "precision": "float16 keeps about 3 significant digits and float32 about 7 (which the check accepts unless its "
                  "errors add up): compute in float64, NumPy's default",
-    "scalar_first": "the quaternion is scalar-first: the library (and scipy) use scalar-last [x, y, z, w]",
-    "trapezoid": "one sample's rate was used for the whole step: the rate over a step is the mean of its two samples' "
-                 "rates (the trapezoid rule)",
-    "strict": "the first and last Vicon instants count as inside: an IMU sample exactly at either end is True",
-    "not_mask": "return a boolean mask of shape (N,), one entry per IMU sample, not the indices",
-    "euler_lerp": "the interpolation takes the long way round ±180° (Euler angles or matrix entries interpolated): "
-                  "interpolate the rotation from one frame to the next, about one fixed axis (lesson 02's SLERP)",
-    "not_normalised": "the accelerometer reading was blended as it is, in m/s²: only its direction, of length 1, is "
-                      "blended",
-    "by_g": "the accelerometer reading was divided by g: under motion |a| is not 9.81, and only its direction (of "
-            "length 1, whatever |a| is) is blended",
-    "normalised_h": "leave h_next as the blend gives it, do not divide it by its length: the exercise asks for the "
-                    "plain blend (a little shorter than 1; the filter normalises only when it builds the attitude)",
-    "input_w_first": "q comes in scalar-last, [x, y, z, w], as scipy reads and writes quaternions: do not reorder it",
-    "fixed_dt": "the steps are not all equally long: each step lasts the time between its two samples, not t[1] - t[0] "
-                "or 0.01 s",
-    "one_late": "each attitude is one sample late: the result starts with start at t[0], and entry k is the attitude "
-                "after the step from t[k-1] to t[k]",
-    "atan2_order": "np.arctan2(y, x) takes the opposite side first (y, then x): its two arguments are the other way "
-                   "round",
-    "pitch_sign": "pitch has the wrong sign: in this course positive pitch is nose down (a right-handed turn about the "
-                  "body's y, which points to the left), and a nose-down body sees world up lean towards its tail, a "
-                  "negative a_x",
-    "step_forward": "the up direction is turned the wrong way: h is fixed in the world and seen from the previous body "
-                    "frame; the body turned by step, so seen from the new frame h turns the opposite way, by the "
-                    "inverse of step",
-    "tau_dt": "tau and alpha are linked through the sample period: tau = alpha * dt / (1 - alpha), alpha = tau / (tau + dt)",
-    "tilt_degrees": "the angles are 57.3 (180/pi) times too large: roll_pitch returns roll and pitch in radians, as "
-                    "np.arctan2 gives them: no np.degrees, no 180/pi",
-    "unit_vector_g": "every value is 9.81 times the expected one: gravity_in_body returns the direction of world up in "
-                     "the body frame, a unit vector (length 1, no unit), not the accelerometer's reading in m/s²: "
-                     "leave out the 9.81",
-    "inputs_radians_twice": "roll and pitch come in radians already: use them as they are, without np.radians or pi/180",
-    "roll_sin_cos": "sin and cos of roll are swapped between y and z: at level (roll = pitch = 0) up is the body's z, "
-                    "(0, 0, 1), and rolled by +90° (left side up) it is the body's y, (0, 1, 0)",
-    "no_accel_term": "the accelerometer's part is missing: the new h blends the gyro's prediction (weight alpha) with "
-                     "the accelerometer's direction (weight 1 - alpha)",
-    "tau_inverted": "tau_from_alpha must undo alpha_from_tau: alpha = tau / (tau + dt) gives alpha * (tau + dt) = tau, "
-                    "so tau = alpha * dt / (1 - alpha); dt / (1 - alpha) is tau + dt (the factor alpha is missing; "
-                    "it inverts the approximation alpha ≈ 1 - dt / tau)",
-    "alpha_approx": "1 - dt / tau is only the approximation of alpha for dt much shorter than tau: the exercise asks "
-                    "for the exact alpha = tau / (tau + dt)",    "uint16": "some rates are about 1106 rad/s, 65536 counts: the counts are uint16, unsigned 16-bit integers, which "
+    "uint16": "some rates are about 1106 rad/s, 65536 counts: the counts are uint16, unsigned 16-bit integers, which "
               "cannot go below 0, so a subtraction below 0 wrapped around to 65536 minus a little: turn the counts into "
               "floats before subtracting",
     "euler_sum": "this adds the body rates to the Euler angles (roll += wx dt, pitch += wy dt, yaw += wz dt), the naive "
@@ -149,6 +99,57 @@ HINTS = {
     "complementary_step": "h_next blends the previous h, as seen from the new body frame, with the accelerometer's "
                           "direction, weighted alpha and 1 - alpha",
     "loop": "the one-step cases pass but the loop does not: carry h from step to step unchanged",
+    "left_right": "the increment is multiplied on the wrong side: on the left it turns the body about the world's axes, "
+                  "but the gyro measures turns about the body's own axes, which act on the other side",
+    "atan": "roll is folded into ±90°: atan of the ratio a_y / a_z loses the signs of a_y and a_z; the two-argument "
+            "arctangent keeps both",
+    "alpha_swap": "alpha is the wrong way round: alpha is the weight of the gyro path, "
+                  "h = alpha * (gyro prediction) + (1 - alpha) * (accelerometer) (the seed report's alpha is our 1 - alpha)",
+    "alpha_swap_tau": "alpha is the wrong way round: alpha is the gyro path's weight, nearer 1 the longer tau is: "
+                      "alpha = tau / (tau + dt), tau = alpha * dt / (1 - alpha)",
+    "transposed": "the array is transposed: return one row per sample",
+    "scalar_first": "the quaternion is scalar-first: the library (and scipy) use scalar-last [x, y, z, w]",
+    "trapezoid": "one sample's rate was used for the whole step: the rate over a step is the mean of its two samples' "
+                 "rates (the trapezoid rule)",
+    "strict": "the first and last Vicon instants count as inside: an IMU sample exactly at either end is True",
+    "not_mask": "return a boolean mask of shape (N,), one entry per IMU sample, not the indices",
+    "euler_lerp": "the interpolation takes the long way round ±180° (Euler angles or matrix entries interpolated): "
+                  "interpolate the rotation from one frame to the next, about one fixed axis (lesson 02's SLERP)",
+    "not_normalised": "the accelerometer reading was blended as it is, in m/s²: only its direction, of length 1, is "
+                      "blended",
+    "by_g": "the accelerometer reading was divided by g: under motion |a| is not 9.81, and only its direction (of "
+            "length 1, whatever |a| is) is blended",
+    "normalised_h": "leave h_next as the blend gives it, do not divide it by its length: the exercise asks for the "
+                    "plain blend (a little shorter than 1; the filter normalises only when it builds the attitude)",
+    "input_w_first": "q comes in scalar-last, [x, y, z, w], as scipy reads and writes quaternions: do not reorder it",
+    "fixed_dt": "the steps are not all equally long: each step lasts the time between its two samples, not t[1] - t[0] "
+                "or 0.01 s",
+    "one_late": "each attitude is one sample late: the result starts with start at t[0], and entry k is the attitude "
+                "after the step from t[k-1] to t[k]",
+    "atan2_order": "np.arctan2(y, x) takes the opposite side first (y, then x): its two arguments are the other way "
+                   "round",
+    "pitch_sign": "pitch has the wrong sign: in this course positive pitch is nose down (a right-handed turn about the "
+                  "body's y, which points to the left), and a nose-down body sees world up lean towards its tail, a "
+                  "negative a_x",
+    "step_forward": "the up direction is turned the wrong way: h is fixed in the world and seen from the previous body "
+                    "frame; the body turned by step, so seen from the new frame h turns the opposite way, by the "
+                    "inverse of step",
+    "tau_dt": "tau and alpha are linked through the sample period: tau = alpha * dt / (1 - alpha), alpha = tau / (tau + dt)",
+    "tilt_degrees": "the angles are 57.3 (180/pi) times too large: roll_pitch returns roll and pitch in radians, as "
+                    "np.arctan2 gives them: no np.degrees, no 180/pi",
+    "unit_vector_g": "every value is 9.81 times the expected one: gravity_in_body returns the direction of world up in "
+                     "the body frame, a unit vector (length 1, no unit), not the accelerometer's reading in m/s²: "
+                     "leave out the 9.81",
+    "inputs_radians_twice": "roll and pitch come in radians already: use them as they are, without np.radians or pi/180",
+    "roll_sin_cos": "sin and cos of roll are swapped between y and z: at level (roll = pitch = 0) up is the body's z, "
+                    "(0, 0, 1), and rolled by +90° (left side up) it is the body's y, (0, 1, 0)",
+    "no_accel_term": "the accelerometer's part is missing: the new h blends the gyro's prediction (weight alpha) with "
+                     "the accelerometer's direction (weight 1 - alpha)",
+    "tau_inverted": "tau_from_alpha must undo alpha_from_tau: alpha = tau / (tau + dt) gives alpha * (tau + dt) = tau, "
+                    "so tau = alpha * dt / (1 - alpha); dt / (1 - alpha) is tau + dt (the factor alpha is missing; "
+                    "it inverts the approximation alpha ≈ 1 - dt / tau)",
+    "alpha_approx": "1 - dt / tau is only the approximation of alpha for dt much shorter than tau: the exercise asks "
+                    "for the exact alpha = tau / (tau + dt)",
 }
 
 #: What each exercise returns, in which unit (said when a constant factor is off).
@@ -170,7 +171,7 @@ UNIT_FACTORS = {1000.0: "1000: mV and V", G: "9.81: g and m/s²", 180 / np.pi: "
 
 #: Absolute tolerances of the checks, in each exercise's unit: far below one count of the sensor (one accelerometer
 #: count is 0.09 m/s², one gyro count 0.017 rad/s) and far above the rounding of float32 arithmetic, which is
-#: honest work (float32 carries about 7 digits; its error over a whole set is measured in tests/test_checks.py).
+#: honest work (float32 carries about 7 digits; its error over a whole set is measured in tests/test_checks_cases.py).
 TOLERANCES = {"accel_to_mps2": 1e-4, "gyro_to_rads": 1e-5, "roll_pitch": 1e-6, "gravity_in_body": 1e-6,
               "complementary_step": 1e-6, "complementary_loop": 1e-5, "gyro_step": 1e-5,
               "slerp_deg": 1e-3, "integrate_deg": 2e-3}
@@ -184,9 +185,9 @@ def hidden_cases(seed: int):
     """Draw every check's ``thorough=True`` random cases from ``np.random.default_rng([seed, index])``.
 
     ``index`` is the check's own number (1 for accel_to_mps2 ... 9 for alpha_tau, 10 for integrate), so that
-    each check gets its own stream; outside the context the cases are the public fixed ones. The grader wraps a student's hidden
-    tests in it with a seed of its own, so that no table of the public cases answers them. Thread-safe: the
-    seed is a context variable.
+    each check gets its own stream; outside the context the cases are the public fixed ones. The grader wraps
+    a student's hidden tests in it with a seed of its own, so that no table of the public cases answers them.
+    Thread-safe: the seed is a context variable (a new thread starts outside any context).
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"hidden_cases needs a non-negative integer seed, got {seed!r}")
