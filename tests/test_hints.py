@@ -204,3 +204,35 @@ def test_a_list_where_the_next_cells_need_an_array_fails_and_says_why(run):
 def test_a_ragged_result_is_shown_not_crashed_on():
     text = _failure(lambda: checks.check_roll_pitch(lambda a: [[1.0, 2.0], [3.0]]))
     assert "return a NumPy array, not a list" in text and "[[1.0, 2.0], [3.0]]" in text, text
+
+
+# --- the prompts: goal, conventions, inputs and outputs, the test; the derivation only where one is stuck ---------
+
+#: The autograded exercises' prompt cells, by lesson.
+PROMPTS = {"01-raw-to-physical": ["task-accel_to_mps2", "task-gyro_to_rads"],
+           "02-aligning-vicon": ["task-overlap_mask", "task-slerp"],
+           "03-gyro-integration": ["task-gyro_step", "task-integrate"],
+           "04-accelerometer-tilt": ["task-gravity_in_body", "task-roll_pitch"],
+           "05-complementary-filter": ["task-alpha_tau", "task-complementary_step"]}
+
+
+def _prompts() -> dict[str, str]:
+    found = {}
+    for lesson, ids in PROMPTS.items():
+        for cell in nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb", as_version=4).cells:
+            gid = cell.metadata.get("nbgrader", {}).get("grade_id")
+            if gid in ids:
+                found[gid] = cell.source
+    assert len(found) == sum(map(len, PROMPTS.values())), sorted(found)
+    return found
+
+
+@pytest.mark.parametrize("gid", [g for ids in PROMPTS.values() for g in ids])
+def test_a_prompt_gives_the_goal_and_the_test_and_leaves_the_derivation(gid):
+    text = _prompts()[gid]
+    for part in ("**Goal**", "**Conventions**", "**In and out**", "**Test**"):
+        assert part in text, f"{gid} lacks {part}"
+    shown = re.sub(r"<details>.*?</details>", "", text, flags=re.S)  # what a student reads without asking
+    formulas = [m for m in re.findall(r"\$+([^$]+)\$+", shown) if "=" in m]
+    code = [f for f in _solution_fragments() if f in _squeezed(shown)]
+    assert not formulas and not code, f"{gid} gives {formulas or code}"
