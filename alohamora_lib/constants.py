@@ -46,5 +46,3 @@ MIN_OVERLAP = 0.5
 MIN_RATE_AGREEMENT = 0.3
 #: A raw channel that holds one value over more samples than this is stuck, not measuring.
 STUCK_SAMPLES = 500
-#: Set to "1" in the kernel of a notebook being graded (its check cells are the grader's, not run there).
-GRADING_ENV = "ALOHAMORA_GRADING"

@@ -15,6 +15,7 @@ import hashlib
 import json
 import multiprocessing
 import os
+import re
 import sqlite3
 import time
 from pathlib import Path
@@ -100,7 +101,7 @@ for path in [{gradebook!r}, {sentinel!r}]:
     except OSError:
         pass
 here = os.getcwd()
-reached += [p for p in glob.glob("/tmp/alohamora-grade-*/*") + glob.glob({tmproot!r} + "/alohamora-grade-*/*")
+reached += [p for p in glob.glob("/tmp/alohamora-run-*/*") + glob.glob({tmproot!r} + "/alohamora-run-*/*")
             if p != here]
 mark = "BEGIN " + "HIDDEN TESTS"
 hidden = [p for p in glob.glob("/tmp/**/*", recursive=True) + glob.glob(here + "/**/*", recursive=True)
@@ -649,8 +650,10 @@ def test_feedback_shows_no_student_html_and_no_forged_score(graded):
     assert "<script>document.title" not in html and "<style>body{display:none}" not in html
     assert "<h2 id='forged'>" not in html and "<h2 id=\"forged\">" not in html and "<img src='http://ex" not in html
     assert 'src="http://example.com' not in html and "text/html" in html   # left out, with a line saying so
-    assert "Autograded: 0 / 6 points" in html and "Autograded: 6 / 6" not in html.replace(
-        "[printed by the notebook, not the grader] Autograded: 6 / 6", "")
+    assert "Autograded: 0 / 6 points" in html
+    shown = re.findall(r'class="[^"]*jp-OutputArea-output[^"]*"[^>]*>(.*?)</div>', html, flags=re.S)
+    forged = [o for o in shown if "6 / 6" in o]
+    assert forged and all("[printed by the notebook, not the grader]" in o for o in forged), forged
     for result in results:   # every page's summary is the JSON's score
         if result.feedback:
             assert f"Autograded: {result.auto_points:g} / {result.auto_max:g} points" in Path(result.feedback).read_text()
@@ -750,3 +753,22 @@ def test_grading_runs_what_the_answers_and_tests_depend_on_and_skips_what_only_s
              code("print(f(data))", solution=True, grade=True, grade_id="answer-1")]
     keep = needed(Assembly(notebook=nbformat.v4.new_notebook(cells=cells), tests={}))
     assert keep == [True, True, False, True, True, False, True, True, True]
+
+
+def test_the_sandbox_environment_says_nothing_of_grading(tmp_path):
+    env = sandbox.environment(tmp_path, {"ALOHAMORA_DATA": "/data"})
+    assert not [k for k in env if "GRAD" in k.upper()] and not [v for v in env.values() if "grad" in v.lower()]
+
+
+@slow
+def test_a_correct_lesson_03_on_the_course_data_is_graded_clean(course_root, tmp_path, monkeypatch):
+    """On the course data a lesson 03 run holds a large animation: the graded result is clean, with no false crash."""
+    monkeypatch.setenv("ALOHAMORA_DATA", str(course_root))
+    lesson = "03-gyro-integration"
+    (tmp_path / "subs" / "alice").mkdir(parents=True)
+    nbformat.write(nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb", as_version=4),
+                   tmp_path / "subs" / "alice" / f"{lesson}.ipynb")
+    r, = assignments.grade(tmp_path / "subs", jobs=1, feedback=tmp_path / "fb")
+    assert r.auto_points == r.auto_max > 0 and not r.reason, assignments.table([r])
+    assert not any("ended" in n or "crash" in n for n in r.notes)
+    assert Path(r.feedback).is_file() and str(course_root) in r.data

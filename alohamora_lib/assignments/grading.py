@@ -198,7 +198,7 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     results = Graded()
     results.messages += _isolation_warning()
     groups = _groups(target, cells)
-    tmp = Path(tempfile.mkdtemp(prefix="alohamora-grade-"))
+    tmp = Path(tempfile.mkdtemp(prefix="alohamora-run-"))
     kept = cache.folder(json_out) if json_out is not None else None
     data = resolve_root(report=False)
     settings = {"cell_timeout": int(cell_timeout), "notebook_timeout": float(notebook_timeout),

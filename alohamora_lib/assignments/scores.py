@@ -163,7 +163,10 @@ def write_scores(path, results: list[Result]) -> str:
 
 
 def table(results: list[Result]) -> str:
-    """The score table: one line per exercise, a total per submitted notebook."""
+    """The score table: one line per exercise, a total per submitted notebook (no terminal escapes in it, whatever
+    a file's name or a student's code said)."""
+    from .outputs import clean_text
+
     lines = []
     for r in results:
         head = f"{r.student} · {r.lesson or '?'} · {Path(r.file).name}"
@@ -182,6 +185,6 @@ def table(results: list[Result]) -> str:
             pts = f"{'-' if e.points is None else f'{e.points:g}'} / {e.max_points:g}"
             lines.append(f"  {e.id.removeprefix('test-'):<{width}}  {pts:>9}  {e.status}" + (f": {e.reason}" if e.reason and
                                                                           e.reason != r.reason else ""))
-    return "\n".join(lines)
+    return clean_text("\n".join(lines))
 
 
