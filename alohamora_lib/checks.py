@@ -53,7 +53,7 @@ HINTS = {
     "alpha_swap": "alpha is the wrong way round: alpha is the weight of the gyro path, "
                   "h = alpha * (gyro prediction) + (1 - alpha) * (accelerometer) (the seed report's alpha is our 1 - alpha)",
     "alpha_swap_tau": "alpha is the wrong way round: alpha is the gyro path's weight, nearer 1 the longer tau is: "
-                      "alpha = tau / (tau + dt), tau = alpha * dt / (1 - alpha)",
+                      "alpha = exp(-dt / tau), tau = -dt / ln(alpha); 1 - alpha is the accelerometer's weight",
     "transposed": "the array is transposed: return one row per sample",
     "scalar_first": "the quaternion is scalar-first: the library (and scipy) use scalar-last [x, y, z, w]",
     "trapezoid": "use the mean of the two samples' rates, (w_prev + w) / 2, over the step (the trapezoid rule)",
@@ -77,7 +77,13 @@ HINTS = {
                   "so pitch = np.arctan2(-ax, np.sqrt(ay**2 + az**2)), with the minus",
     "step_forward": "the gravity direction is turned the wrong way: h is a direction in the previous body frame, and "
                     "the body turned by step, so in the new frame it is step⁻¹ h: step.inv().apply(h)",
-    "tau_dt": "tau and alpha are linked through the sample period: tau = alpha * dt / (1 - alpha), alpha = tau / (tau + dt)",
+    "tau_dt": "tau and alpha are linked through the sample period dt: alpha = exp(-dt / tau), tau = -dt / ln(alpha)",
+    "tau_sign": "the sign is off: alpha = exp(-dt / tau) is below 1 for every tau > 0, and tau = -dt / ln(alpha) is "
+                "positive, because ln(alpha) < 0 for alpha in (0, 1)",
+    "tau_log10": "np.log10 is the base-10 logarithm: exp and ln belong together, so use np.log (the natural logarithm)",
+    "tau_approx": "that is only a first-order approximation of tau (alpha * dt / (1 - alpha) undoes alpha ≈ "
+                  "tau / (tau + dt), dt / (1 - alpha) undoes alpha ≈ 1 - dt / tau), a few % off at alpha = 0.96: the "
+                  "exercise asks for the exact inverse of alpha = exp(-dt / tau), tau = -dt / ln(alpha)",
     "tilt_degrees": "the angles are 57.3 (180/pi) times too large: roll_pitch returns roll and pitch in radians, as "
                     "np.arctan2 gives them: no np.degrees, no 180/pi",
     "unit_vector_g": "every value is 9.81 times the expected one: gravity_in_body returns the direction of world up in "
@@ -89,11 +95,11 @@ HINTS = {
                     "(0, 0, 1): up along the body's z)",
     "no_accel_term": "the accelerometer's part is missing: h_next = alpha * step.inv().apply(h) + (1 - alpha) * "
                      "accel / np.linalg.norm(accel)",
-    "tau_inverted": "tau_from_alpha must undo alpha_from_tau: alpha = tau / (tau + dt) gives alpha * (tau + dt) = tau, "
-                    "so tau = alpha * dt / (1 - alpha); dt / (1 - alpha) is tau + dt (the factor alpha is missing; "
-                    "it inverts the approximation alpha ≈ 1 - dt / tau)",
-    "alpha_approx": "1 - dt / tau is only the approximation of alpha for dt much shorter than tau: the exercise asks "
-                    "for the exact alpha = tau / (tau + dt)",
+    "tau_inverted": "tau_from_alpha must undo alpha_from_tau: alpha = exp(-dt / tau) gives ln(alpha) = -dt / tau, so "
+                    "tau = -dt / ln(alpha): dt divided by the logarithm, not multiplied by it",
+    "alpha_approx": "that is only the first-order approximation of alpha, right while dt is much shorter than tau "
+                    "(tau / (tau + dt) and 1 - dt / tau both are): the exercise asks for the exact weight, "
+                    "alpha = exp(-dt / tau), the decay of a first-order low-pass over one step",
 }
 
 #: What each exercise returns, in which unit (said when a constant factor is off).
@@ -341,12 +347,12 @@ def reference_complementary_step(h, step, accel, alpha):
 
 
 def reference_alpha_from_tau(tau, dt=0.01):
-    """Gyro weight alpha for time constant ``tau`` s at sample period ``dt`` s: :func:`alpha_for`."""
+    """Gyro weight alpha = exp(-dt / tau) for time constant ``tau`` s at sample period ``dt`` s: :func:`alpha_for`."""
     return alpha_for(tau, dt)
 
 
 def reference_tau_from_alpha(alpha, dt=0.01):
-    """Time constant tau, s, of gyro weight ``alpha`` at sample period ``dt`` s: :func:`time_constant`."""
+    """Time constant tau = -dt / ln(alpha), s, of gyro weight ``alpha`` at sample period ``dt`` s: :func:`time_constant`."""
     return time_constant(alpha, dt)
 
 
@@ -852,10 +858,10 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
 
 @_remembered
 def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> None:
-    """Check ``alpha_from_tau(tau, dt) = tau / (tau + dt)`` and ``tau_from_alpha(alpha, dt) = alpha dt / (1 - alpha)``."""
+    """Check ``alpha_from_tau(tau, dt) = exp(-dt / tau)`` and ``tau_from_alpha(alpha, dt) = -dt / ln(alpha)``."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     a_func, t_func = _unwrap(alpha_from_tau), _unwrap(tau_from_alpha)
-    cases = [(0.24, 0.01), (1.0, 0.01), (0.24, 0.005), (0.05, 0.02)]
+    cases = [(0.245, 0.01), (1.0, 0.01), (0.245, 0.005), (0.05, 0.02)]
     if thorough:
         rng = np.random.default_rng(9)
         cases += [(float(rng.uniform(0.01, 5)), float(rng.uniform(0.001, 0.05))) for _ in range(5)]
@@ -863,13 +869,17 @@ def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> N
         case = f"tau = {tau:g} s, dt = {dt:g} s"
         alpha = reference_alpha_from_tau(tau, dt)
         got = _call("alpha_from_tau", case, a_func, tau, dt)
-        _compare("alpha_from_tau", case, got, alpha, [("alpha_swap_tau", dt / (tau + dt)), ("tau_dt", tau / (tau + 1)),
-                                                      ("alpha_approx", 1 - dt / tau)],
+        _compare("alpha_from_tau", case, got, alpha,
+                 [("alpha_swap_tau", 1 - alpha), ("tau_dt", np.exp(-1 / tau)), ("tau_sign", np.exp(dt / tau)),
+                  ("alpha_approx", tau / (tau + dt)), ("alpha_approx", 1 - dt / tau)],
                  atol=1e-12, hint=_fixed_dt_hint(got, reference_alpha_from_tau(tau), dt, 1e-12))
         case = f"alpha = {alpha:.6g}, dt = {dt:g} s"
         got = _call("tau_from_alpha", case, t_func, alpha, dt)
-        _compare("tau_from_alpha", case, got, tau, [("alpha_swap_tau", (1 - alpha) * dt / alpha),
-                                                    ("tau_dt", alpha / (1 - alpha)), ("tau_inverted", dt / (1 - alpha))],
+        _compare("tau_from_alpha", case, got, tau,
+                 [("alpha_swap_tau", -dt / np.log(1 - alpha)), ("tau_dt", -1 / np.log(alpha)),
+                  ("tau_sign", dt / np.log(alpha)), ("tau_log10", -dt / np.log10(alpha)),
+                  ("tau_inverted", -dt * np.log(alpha)), ("tau_inverted", -np.log(alpha) / dt),
+                  ("tau_approx", alpha * dt / (1 - alpha)), ("tau_approx", dt / (1 - alpha))],
                  atol=1e-9, hint=_fixed_dt_hint(got, reference_tau_from_alpha(alpha), dt, 1e-9))
     _passed("alpha_from_tau and tau_from_alpha", 2 * len(cases))
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from .constants import COURSE_DT
+from .estimators.common import time_constant
 
 #: Repairs that ``prepare(dataset, repair=True)`` makes.
 ALL_REPAIRS = frozenset({"dropouts", "scale", "clock", "glitches"})
@@ -44,8 +45,8 @@ OFFSET_STEP = 0.001
 #: leave-one-set-out, alpha is 0.992-0.994 and the held-out mean 1.03 degrees
 #: (``python benchmarks/accuracy.py --sweep --repair``).
 REPAIRED_ALPHA = 0.992
-#: :data:`REPAIRED_ALPHA` as a time constant, s (1.24 s): what the estimators take.
-REPAIRED_TAU = round(REPAIRED_ALPHA * COURSE_DT / (1 - REPAIRED_ALPHA), 6)
+#: :data:`REPAIRED_ALPHA` as a time constant, s (1.245 s): what the estimators take.
+REPAIRED_TAU = round(time_constant(REPAIRED_ALPHA, COURSE_DT), 6)
 #: A Vicon rate this much faster than the gyro's (rad/s) is a glitch, not motion.
 GLITCH_RATE = 5.0
 

@@ -28,7 +28,7 @@ def test_alpha_is_the_100_hz_equivalent_of_tau_and_giving_both_is_an_error():
     by_alpha = complementary(rec.t, rec.gyro, rec.accel, alpha=COURSE_ALPHA, initial=rec.truth[0])
     by_tau = complementary(rec.t, rec.gyro, rec.accel, tau=time_constant(COURSE_ALPHA), initial=rec.truth[0])
     assert metrics.rotation_error(by_alpha, by_tau).max() < 1e-9
-    assert COURSE_TAU == pytest.approx(0.24) and alpha_for(COURSE_TAU) == pytest.approx(COURSE_ALPHA)
+    assert COURSE_TAU == pytest.approx(0.245, abs=1e-3) and alpha_for(COURSE_TAU) == pytest.approx(COURSE_ALPHA)
     with pytest.raises(AlohamoraDataError, match="not both"):
         complementary(rec.t, rec.gyro, rec.accel, tau=0.5, alpha=0.9)
     with pytest.raises(AlohamoraDataError, match="tau"):
@@ -145,3 +145,15 @@ def test_the_learnt_bias_follows_a_bias_that_changes_while_the_body_moves():
         k = np.searchsorted(t, at)   # quarter of the step; the axis along gravity is the hardest to see
         assert np.abs(learnt[k] - true_bias[k]).max() < 0.0075, (at, learnt[k], true_bias[k])
     assert np.all(np.isfinite(learnt))
+
+
+@pytest.mark.parametrize("tau, dt", [(0.245, 0.01), (2.0, 0.001), (0.05, 0.02)])
+def test_alpha_is_the_exact_decay_of_a_first_order_filter_and_tau_its_inverse(tau, dt):
+    """alpha = exp(-dt / tau): after tau seconds (tau / dt steps, the power of alpha) without a gyro signal the estimate has moved
+    1 - 1/e = 63 % of the way to the accelerometer, at any rate; tau / (tau + dt) is only its approximation."""
+    assert 1 - alpha_for(tau, dt) ** (tau / dt) == pytest.approx(1 - np.exp(-1), rel=1e-12)
+    assert time_constant(alpha_for(tau, dt), dt) == pytest.approx(tau, rel=1e-12)
+    assert alpha_for(tau, dt) != pytest.approx(tau / (tau + dt), abs=1e-9)
+    weights = alpha_for(tau, np.array([dt, 2 * dt]))
+    assert weights[1] == pytest.approx(weights[0] ** 2)   # two short steps are one long one
+

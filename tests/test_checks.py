@@ -172,16 +172,23 @@ FACTOR = "one constant factor is off"
      "the array is transposed: return one row per sample, shape (N, 2)", ["(N, 3)"]),
     (lambda: checks.check_complementary_step(lambda h, s, a, al: al * s.inv().apply(h)),
      HINTS["no_accel_term"], [FACTOR, "0.96 times"]),
-    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: dt / (1 - alpha)), HINTS["tau_inverted"], [FACTOR, "1.042"]),
+    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: -dt * np.log(alpha)), HINTS["tau_inverted"], [FACTOR]),
     (_alpha_tau(alpha_from_tau=lambda tau, dt=0.01: 1 - dt / tau), HINTS["alpha_approx"], ["1023 steps, not 1024"]),
-    (_alpha_tau(alpha_from_tau=lambda tau, dt=0.01: tau / (tau + 0.01)),
+    (_alpha_tau(alpha_from_tau=lambda tau, dt=0.01: tau / (tau + dt)), HINTS["alpha_approx"], [FACTOR]),
+    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: alpha * dt / (1 - alpha)), HINTS["tau_approx"], [FACTOR]),
+    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: dt / (1 - alpha)), HINTS["tau_approx"], [FACTOR, "1.042"]),
+    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: dt / np.log(alpha)), HINTS["tau_sign"], [FACTOR]),
+    (_alpha_tau(alpha_from_tau=lambda tau, dt=0.01: np.exp(dt / tau)), HINTS["tau_sign"], [FACTOR]),
+    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: -dt / np.log10(alpha)), HINTS["tau_log10"], [FACTOR]),
+    (_alpha_tau(alpha_from_tau=lambda tau, dt=0.01: np.exp(-0.01 / tau)),
      "fails at dt = 0.005 s, right only at dt = 0.01 s: does your function use dt?", [FACTOR, "0.98 times"]),
-    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: alpha * 0.01 / (1 - alpha)),
+    (_alpha_tau(tau_from_alpha=lambda alpha, dt=0.01: -0.01 / np.log(alpha)),
      "fails at dt = 0.005 s, right only at dt = 0.01 s: does your function use dt?", [FACTOR, "2 times"]),
 ], ids=["gravity sin and cos of roll swapped", "gravity in m/s²", "gravity's radians converted again",
         "gravity upside down: a factor, in the exercise's unit",
         "roll and pitch transposed", "blend without the accelerometer", "tau inverted", "alpha's approximation",
-        "alpha at a fixed dt",
+        "alpha's other approximation", "tau's approximation", "tau's other approximation", "tau's sign",
+        "alpha's sign", "tau with log10", "alpha at a fixed dt",
         "tau at a fixed dt"])
 def test_a_lesson_04_or_05_mistake_gets_its_own_words_not_a_wrong_factor(run, says, not_says):
     with pytest.raises(CheckFailed) as err:
@@ -231,10 +238,10 @@ def test_a_usual_mistake_fails_with_its_hint(mistake):
 
 
 def test_alpha_the_wrong_way_round_in_alpha_from_tau():
-    with pytest.raises(CheckFailed, match=r"wrong way round.*alpha = tau / \(tau \+ dt\)"):
-        checks.check_alpha_tau(lambda tau, dt=0.01: dt / (tau + dt), REFERENCES["tau_from_alpha"])
-    with pytest.raises(CheckFailed, match=r"wrong way round.*tau = alpha \* dt / \(1 - alpha\)"):
-        checks.check_alpha_tau(REFERENCES["alpha_from_tau"], lambda alpha, dt=0.01: (1 - alpha) * dt / alpha)
+    with pytest.raises(CheckFailed, match=r"wrong way round.*alpha = exp\(-dt / tau\)"):
+        checks.check_alpha_tau(lambda tau, dt=0.01: 1 - np.exp(-dt / tau), REFERENCES["tau_from_alpha"])
+    with pytest.raises(CheckFailed, match=r"wrong way round.*tau = -dt / ln\(alpha\)"):
+        checks.check_alpha_tau(REFERENCES["alpha_from_tau"], lambda alpha, dt=0.01: -dt / np.log(1 - alpha))
 
 
 def test_a_stub_is_not_attempted_and_the_fallback_says_so_once(capsys):

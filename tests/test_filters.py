@@ -94,8 +94,9 @@ def test_euler_form_matches_the_rotation_form_for_small_tilts_and_holds_its_limi
 
 
 def test_time_constant_and_alpha_are_inverse():
-    assert filters.time_constant(0.99, 0.01) == pytest.approx(0.99)
-    assert filters.alpha_for(filters.time_constant(0.96)) == pytest.approx(0.96)
+    assert filters.time_constant(0.99, 0.01) == pytest.approx(-0.01 / np.log(0.99))   # 0.995 s, not 0.99
+    assert filters.alpha_for(filters.time_constant(0.96)) == pytest.approx(0.96, abs=1e-12)
+    assert filters.time_constant(0.0) == 0.0 and filters.alpha_for(0.0) == 0.0 and filters.alpha_for(np.inf) == 1.0
     assert filters.time_constant(1.0) == np.inf
     assert 0 < filters.COURSE_ALPHA < 1
 
@@ -128,7 +129,7 @@ def reference_complementary(t, gyro, accel, tau, start, valid=None, fault_tau=fi
     for k in range(1, len(t)):
         step = gyro_only[k - 1].inv() * gyro_only[k]          # the body's turn over the step
         dt = t[k] - t[k - 1]
-        a = tau / (tau + dt) if valid[k] else fault_tau / (fault_tau + dt)   # the step's own gyro weight
+        a = np.exp(-dt / (tau if valid[k] else fault_tau))   # the step's own gyro weight
         norm = np.linalg.norm(accel[k])
         measured = accel[k] / norm if norm > 1e-9 else np.zeros(3)
         off = abs(norm / 9.81 - 1)                                          # the acceleration gate

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import linear_recursion, start_attitude, unit_vectors
+from .common import alpha_for, linear_recursion, start_attitude, unit_vectors
 from .gyro import integrate_gyro
 from .rest import rest_mask
 
@@ -72,7 +72,7 @@ def learn_gyro_bias(t, gyro, accel, *, trust: np.ndarray, initial=None, valid=No
     if valid is not None:
         trust = trust * valid
         rest = rest & valid
-    keep = 1.0 - trust * dt / (lag + dt)   # the learning filter's weight of its past, per step
+    keep = 1.0 - trust * (1.0 - alpha_for(lag, dt))   # the learning filter's weight of its past, per step
     decay = np.exp(-dt / memory)
     start = start_attitude(initial, accel)
     bias = np.zeros_like(gyro)

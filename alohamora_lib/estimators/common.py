@@ -1,4 +1,5 @@
-"""What every estimator shares: unit vectors, the start attitude, coasting, gyro increments.
+"""What every estimator shares: the tau <-> alpha conversion, unit vectors, the start attitude, coasting,
+gyro increments.
 
 Neutral ground: the estimators import from here, never from each other; their input checks are
 :mod:`alohamora_lib.validate`'s ``as_*``.
@@ -8,9 +9,34 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..constants import ACCEL_NEAR_ZERO
+from ..constants import ACCEL_NEAR_ZERO, COURSE_DT
 from ..errors import AlohamoraDataError
 from ..rotations import from_euler_zyx, rotvec_to_quat
+
+
+def time_constant(alpha: float, dt: float = COURSE_DT) -> float:
+    """Time constant tau = -dt / ln(alpha), s, of a per-sample gyro weight ``alpha`` at sample period ``dt`` s.
+
+    The exact inverse of :func:`alpha_for`; ``alpha * dt / (1 - alpha)`` is its first-order approximation."""
+    if alpha >= 1:
+        return np.inf
+    return 0.0 if alpha <= 0 else float(-dt / np.log(alpha))
+
+
+def alpha_for(tau: float, dt=COURSE_DT):
+    """The per-sample gyro weight exp(-dt / tau) of time constant ``tau`` s at sample period ``dt`` s.
+
+    ``dt`` a float or an array (then an array of weights, one per step). The one conversion of the
+    library: after ``tau`` seconds without a gyro signal the estimate has moved 1 - 1/e = 63 % of the
+    way to the accelerometer, at any rate; ``tau / (tau + dt)`` is its first-order approximation."""
+    dt = np.asarray(dt, dtype=float)
+    if np.isinf(tau):
+        weight = np.ones_like(dt)
+    elif tau == 0:
+        weight = (dt <= 0).astype(float)  # no time, no decay; else all accelerometer
+    else:
+        weight = np.exp(-dt / tau)
+    return float(weight) if weight.ndim == 0 else weight
 
 
 def unit_vectors(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -2,13 +2,16 @@
 
 Its one parameter is a **time constant** ``tau`` (s): motion faster than ``tau`` is
 believed from the gyro, slower tilt from gravity. Each step's gyro weight follows from
-that step's own sample period,
+that step's own sample period, exactly as a first-order low-pass of time constant ``tau``
+decays over ``dt_k`` seconds,
 
-.. math:: \\alpha_k = \\frac{\\tau}{\\tau + \\Delta t_k},
+.. math:: \\alpha_k = e^{-\\Delta t_k / \\tau}
+          \\qquad (\\approx \\tau / (\\tau + \\Delta t_k) \\text{ to first order in } \\Delta t_k / \\tau),
 
 so one ``tau`` means the same filter at 50 Hz, 1000 Hz or on irregular timestamps. The
 handout's per-sample ``alpha`` is accepted too, as its equivalent at the course rig's
-100 Hz: ``tau = alpha * 0.01 / (1 - alpha)`` (:func:`time_constant`).
+100 Hz: ``tau = -0.01 / ln(alpha)`` (:func:`time_constant`; the first-order approximation
+``alpha * 0.01 / (1 - alpha)`` is 2 % shorter at alpha = 0.96).
 
 Choosing tau
 ------------
@@ -18,8 +21,8 @@ noise integrated into angle) grow as large as the accelerometer's short-term err
 phone, a flight controller) at any rate: ``tau`` = :data:`DEFAULT_TAU` (2 s) with the gyro
 bias learnt while running (``bias="learn"``, :mod:`~alohamora_lib.estimators.bias`), so that
 a bias cannot build up over the long time constant. The course rig's raw gyro is poor
-(scale 5-9 % off, dropouts): its best ``tau`` is 0.24 s (:data:`COURSE_TAU`), repaired
-1.24 s (``repair.REPAIRED_TAU``), without bias learning; the course pipeline passes those.
+(scale 5-9 % off, dropouts): its best ``tau`` is 0.245 s (:data:`COURSE_TAU`), repaired
+1.245 s (``repair.REPAIRED_TAU``), without bias learning; the course pipeline passes those.
 With ground truth, sweep it: ``benchmarks/accuracy.py --sweep`` for the course sets,
 ``benchmarks/modern_imu.py`` for simulated modern IMUs.
 """
@@ -32,20 +35,11 @@ from ..constants import COURSE_DT, GRAVITY
 from ..errors import AlohamoraDataError
 from ..rotations import UP, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply, quat_rotate
 from ..validate import as_gain, as_inputs, as_weight
-from .common import coast, linear_recursion, start_attitude, tilt_from_gravity, unit_vectors, valid_mask
+from .common import (alpha_for, coast, linear_recursion, start_attitude, tilt_from_gravity, time_constant,
+                     unit_vectors, valid_mask)
 from .gyro import integrate_gyro
 from .bias import learn_gyro_bias
 from .rest import online_gyro_bias
-
-
-def time_constant(alpha: float, dt: float = COURSE_DT) -> float:
-    """Time constant tau = alpha*dt/(1-alpha), s, of a per-sample gyro weight ``alpha`` at sample period ``dt``."""
-    return np.inf if alpha >= 1 else alpha * dt / (1 - alpha)
-
-
-def alpha_for(tau: float, dt: float = COURSE_DT) -> float:
-    """The per-sample gyro weight whose time constant at sample period ``dt`` is ``tau`` s (inverse of :func:`time_constant`)."""
-    return 1.0 if np.isinf(tau) else tau / (tau + dt)
 
 
 #: The handout's gyro weight per sample at the course's 100 Hz, one value for every set.
@@ -91,11 +85,8 @@ def resolve_tau(tau: float | None, alpha: float | None) -> float:
 
 
 def step_weights(t: np.ndarray, tau: float) -> np.ndarray:
-    """``(N,)`` gyro weight of each step, :math:`\\tau / (\\tau + \\Delta t_k)`; the first is 1 (the start is given)."""
-    dt = np.diff(t, prepend=t[0])
-    if np.isinf(tau):
-        return np.ones(t.size)
-    return np.divide(tau, tau + dt, out=np.ones(t.size), where=(tau + dt) > 0)
+    """``(N,)`` gyro weight of each step, :math:`e^{-\\Delta t_k / \\tau}` (:func:`alpha_for`); the first is 1 (the start is given)."""
+    return alpha_for(tau, np.diff(t, prepend=t[0]))
 
 
 def accel_trust(accel: np.ndarray, gate: float | None) -> np.ndarray:
@@ -115,10 +106,10 @@ def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | No
                   fault_tau: float = FAULT_TAU) -> Rotation:
     """Complementary filter on the rotation: gyro for fast motion, gravity for slow tilt.
 
-    The direction of gravity in the body frame, :math:`h_k`, is filtered:
+    The direction of world up (opposite to gravity) in the body frame, :math:`h_k`, is filtered:
 
     .. math:: h_k = \\alpha_k\\,A_k\\,h_{k-1} + (1 - \\alpha_k)\\,\\frac{a_k}{\\lVert a_k\\rVert},
-              \\qquad \\alpha_k = \\frac{\\tau}{\\tau + \\Delta t_k}
+              \\qquad \\alpha_k = e^{-\\Delta t_k / \\tau}
 
     where :math:`A_k` carries :math:`h` along with the gyro's rotation over the step.
     :math:`\\alpha` is the weight of the **gyro path**: tau = inf (alpha = 1) is pure gyro

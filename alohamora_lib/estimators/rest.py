@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..validate import as_inputs
-from .common import linear_recursion
+from .common import alpha_for, linear_recursion
 
 #: Length of the trailing window over which rest is judged, s.
 REST_WINDOW = 0.5
@@ -82,7 +82,7 @@ def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, 
                      accel_std: float = REST_ACCEL_STD) -> np.ndarray:
     r"""``(N, 3)`` rad/s: a causal bias estimate that learns only at rest.
 
-    .. math:: b_j = b_{j-1} + r_j\,\frac{\Delta t_j}{\tau + \Delta t_j}\,(\omega_j - b_{j-1})
+    .. math:: b_j = b_{j-1} + r_j\,(1 - e^{-\Delta t_j / \tau})\,(\omega_j - b_{j-1})
 
     with :math:`r_j` = 1 where sample j is confirmed at rest — quiet (:func:`rest_mask`) both
     in the window ending at j and in the one that follows it, so the first samples of a
@@ -97,7 +97,7 @@ def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, 
     half_step = 0.5 * float(np.median(np.diff(t))) if t.size > 1 else 0.0
     confirmed = quiet & quiet[ahead] & (t[ahead] >= t + window - half_step)  # the next window is recorded
     dt = np.diff(t, prepend=t[0])
-    gain = confirmed * dt / (tau + dt)
+    gain = confirmed * (1.0 - alpha_for(tau, dt))
     start = np.zeros(3) if start is None else np.asarray(start, dtype=float)
     learnt = linear_recursion(1.0 - gain, gain[:, None] * gyro, start)
     back = np.searchsorted(t, t - window, side="right") - 1        # last sample a window before k
