@@ -43,6 +43,7 @@ from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
 from . import a11y
+from .notebook import figure_html
 from .plotting import ANGLES, COLORS, LABELS, break_at_wraps, style
 from .rotplot import HALF_SIZE, CORNERS, draw_box, update_box
 
@@ -111,6 +112,34 @@ class _ExplorerBox(w.VBox):
         bundle = super()._repr_mimebundle_(**kwargs)
         bundle["text/html"] = self.explorer.static_html()
         return bundle
+
+
+class _FigureBox(w.VBox):
+    """A slider and its figure (:func:`slider_figure`); where widgets cannot be shown (a static page), the figure."""
+
+    def _repr_mimebundle_(self, **kwargs):
+        bundle = super()._repr_mimebundle_(**kwargs)
+        bundle["text/html"] = self.children[-1].value
+        return bundle
+
+
+def slider_figure(slider: w.ValueWidget, draw) -> w.VBox:
+    """``slider`` above a figure that ``draw(value) -> (fig, alt)`` redraws whenever the slider moves.
+
+    The figure is an ``<img>`` with ``alt`` in an ``ipywidgets.HTML``, not in an Output widget as
+    ``ipywidgets.interact`` makes: a headless run (``jupyter nbconvert --execute``, nbclient) can wait
+    forever on an Output widget's reply (nbclient issue 312). The box's children: the slider, the HTML.
+    """
+    image = w.HTML(layout=w.Layout(width="100%"))
+
+    def redraw(change=None):
+        fig, alt = draw(slider.value)
+        image.value = figure_html(fig, alt)
+        plt.close(fig)
+
+    slider.observe(redraw, names="value")
+    redraw()
+    return _FigureBox(children=[slider, image])
 
 
 def opening_set(sets: dict) -> int:
