@@ -34,7 +34,7 @@ COARSE_CLOCK_FRACTION = 0.05
 #: Estimators' time with at least this many samples is a recording: a median step past
 #: ``SAMPLE_PERIOD_RANGE`` warns of ms or µs.
 MIN_RECORDING_SAMPLES = 10
-#: At rest the accelerometer reads gravity: its mean magnitude over the rest period must lie
+#: At rest the accelerometer reads 1 g (pointing up): its mean magnitude over the rest period must lie
 #: within this fraction of :data:`GRAVITY` (the course sets read 0.986-1.0 g; the default data 1.0 g).
 REST_GRAVITY_TOLERANCE = 0.25
 #: Median sample period of an IMU or a motion-capture system, s: 20 µs (50 kHz) to 0.5 s (2 Hz).

@@ -24,7 +24,7 @@ from .rotations import body_rates
 def convert_units(dataset: Dataset, bias_samples: int = DEFAULT_BIAS_SAMPLES, scale=None) -> tuple[np.ndarray, ...]:
     """Counts to ``(gyro (N, 3) rad/s, accel (N, 3) m/s², saturated (N,) bool)``; warns about clipped samples.
 
-    Refuses a set too short for its bias and an accelerometer that does not read gravity at rest.
+    Refuses a set too short for its bias and an accelerometer that does not read 1 g at rest.
     """
     source = dataset.paths.get("imu", "IMU")
     n = dataset.vals.shape[1]

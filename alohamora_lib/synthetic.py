@@ -5,7 +5,7 @@ real rig samples it, and passed *backwards* through the unit conversion to raw c
 
 * IMU at ~100 Hz with jittered timestamps; 10-bit counts in row order
   ``[ax, ay, az, wz, wx, wy]``, written as uint16;
-* accelerometer: gravity plus the linear acceleration of the motion, with noise,
+* accelerometer: the linear acceleration of the motion minus gravity (1 g up at rest), with noise,
   inverted through ``a_g = raw * scale + bias`` with the real ``IMUParams`` values;
 * gyro: the body rate through the handout's constant, with a bias near the real
   one, noise, a scale error like the real sensor's and a dropout stretch where all
