@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..constants import COURSE_DT, GRAVITY
+from ..constants import GRAVITY
 from ..errors import AlohamoraDataError
 from ..rotations import UP, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply, quat_rotate
 from ..validate import as_gain, as_inputs, as_weight
