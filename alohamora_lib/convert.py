@@ -8,8 +8,9 @@ The course files store six rows of 10-bit counts in the order
 
 Accelerometer
 -------------
-The handout writes ``a = (raw + b) / s``; with the values in ``IMUParams.mat``
-that gives a magnitude of about 100 000 g at rest. What fits the data is
+The handout writes ``a = (raw + b) / s``, right for ``b`` in counts and ``s`` in counts per g;
+the values in ``IMUParams.mat`` are in g per count and g, and with them it gives a magnitude
+of about 100 000 g at rest. With the stored units, the same line is
 
 .. math:: a_g = \\text{raw}\\cdot s + b \\quad [g], \\qquad a = 9.81\\,a_g \\quad [m/s^2]
 

@@ -122,7 +122,7 @@ def make_report(out, root=None, alpha: float = COURSE_ALPHA, force: bool = False
             if animation:
                 *shown, description = _animation(out / f"set{info.number}-rotplot.mp4", prep, estimates, progress,
                                                  f"complementary filter at alpha = {alpha:g} "
-                                                 f"(tau = {time_constant(alpha):.2g} s)")
+                                                 f"(tau = {time_constant(alpha):.3g} s)")
                 animations.append(tuple(shown))
                 figures.append((shown[0], description))
             if prep.truth is not None:

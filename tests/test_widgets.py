@@ -41,7 +41,7 @@ def test_the_default_alpha_is_on_the_slider_and_tau_moves_with_alpha(explorer):
     assert explorer.alpha_slider.value == COURSE_ALPHA and explorer.alpha_slider.label == f"{COURSE_ALPHA:.3f}"
     assert explorer.tau_slider.value == pytest.approx(time_constant(COURSE_ALPHA, 0.01))
     explorer.alpha_slider.value = 0.99
-    assert explorer.tau_slider.value == pytest.approx(0.99)          # tau = 0.99 * 0.01 / 0.01 s
+    assert explorer.tau_slider.value == pytest.approx(-0.01 / np.log(0.99))   # tau = -dt / ln(alpha), 0.995 s
     explorer.tau_slider.index = explorer.tau_slider.options.index(explorer.tau_slider.options[3])
     assert explorer.alpha_slider.index == 3 and explorer.alpha == explorer.alpha_slider.options[3][1]
     explorer.alpha_slider.value = COURSE_ALPHA

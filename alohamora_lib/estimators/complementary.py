@@ -59,7 +59,7 @@ DEFAULT_TAU = 2.0
 DEFAULT_BIAS = "learn"
 BIAS_MODES = (None, "rest", "learn")
 #: Time constant where the gyro is known to be faulty (``valid`` False). Through a dropout
-#: the gyro says nothing, so gravity must steer tilt quickly: as on raw data, 0.24 s. On the
+#: the gyro says nothing, so gravity must steer tilt quickly: as on raw data, 0.245 s. On the
 #: repaired course sets it lowers the mean tilt error from 1.09 to 1.02 degrees against
 #: keeping the clean-gyro time constant through the dropouts.
 FAULT_TAU = COURSE_TAU

@@ -68,7 +68,7 @@ Leave-one-set-out (tune on five, score the sixth) chose kp = 3.5, 3.5, 4.5, 3.5,
 ki = 0 for held-out sets 1-6 and scored them 1.59, 1.79, 1.43, 1.43, 1.80, 1.51 deg
 (mean 1.59). Tuned on all six: **kp = 4 1/s, ki = 0**, mean tilt error 1.573 deg (with
 kp = 4: ki = 0.01: 1.574, 0.1: 1.582, 0.3: 1.604, 1: 1.651; kp = 2: 1.67, kp = 10: 1.72).
-The time constant 1/kp = 0.25 s is the complementary filter's (alpha = 0.96: 0.24 s), and
+The time constant 1/kp = 0.25 s is the complementary filter's (alpha = 0.96: 0.245 s), and
 with ki = 0 the two are the same first-order filter written two ways: on every course set
 their mean tilt errors agree to 0.01 deg (``python benchmarks/peers.py``).
 

@@ -359,7 +359,7 @@ def path_gains(f, low, high, f_c: float, tau: float, alpha: float):
     ax.loglog(f, np.abs(low), color=COLORS["accel"], label="accelerometer path: low-pass")
     ax.loglog(f, np.abs(high), color=COLORS["gyro"], label="gyro path: high-pass")
     ax.loglog(f, np.abs(low + high), color="k", lw=1, ls=":", label="|low + high|: the complex sum")
-    ax.axvline(f_c, color="0.5", ls="--", lw=1, label=f"1/(2πτ), τ = {tau:.2f} s")
+    ax.axvline(f_c, color="0.5", ls="--", lw=1, label=f"1/(2πτ), τ = {tau:.3f} s")
     ax.set(xlabel="frequency (Hz)", ylabel="gain", ylim=(1e-2, 2), title=f"alpha = {alpha}")
     ax.legend(fontsize=8, loc="lower center")
     ax.grid(alpha=0.3, which="both")
@@ -376,7 +376,7 @@ def tau_sweep(taus, curves: dict, mean_curve, marked_tau: float, marked_label: s
     ax.axvline(marked_tau, color=COLORS["complementary"], lw=2, label=marked_label)
     ax.set_xscale("log")
     ax.set(xlabel="time constant tau (s)", ylabel="mean tilt error (deg)",
-           title="complementary filter: error against its time constant (alpha = tau / (tau + dt))")
+           title="complementary filter: error against its time constant (alpha = exp(-dt / tau))")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1))
     ax.grid(alpha=0.3, which="both")
     return fig

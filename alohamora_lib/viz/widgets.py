@@ -196,7 +196,7 @@ class Explorer:
     ----------
     set_select, alpha_slider, tau_slider, time_slider, play_button : ipywidgets controls
         ``alpha_slider`` takes the values of :data:`ALPHA_GRID`; ``tau_slider`` moves with it
-        (tau = alpha*dt/(1-alpha) at 100 Hz); ``time_slider`` is in seconds from the set's start.
+        (tau = -dt / ln(alpha) at 100 Hz, dt = 0.01 s); ``time_slider`` is in seconds from the set's start.
     readout : ipywidgets.HTML
         One line: alpha, tau and the mean tilt errors of the current setting.
     fig : matplotlib figure (plots and the four boxes)
