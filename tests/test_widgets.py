@@ -178,3 +178,44 @@ def test_a_larger_scale_draws_the_same_figure_bigger_and_the_page_address_gives_
         monkeypatch.setenv("QUERY_STRING", bad)
         with pytest.raises(ValueError, match="page address's scale must be a number from 0.5 to 3.0"):
             scale_from_address()
+
+
+def test_a_slider_figure_redraws_its_image_without_an_output_widget():
+    """Lesson 05's toy: the slider's observer redraws an HTML image (nbclient can stall on Output widgets)."""
+    import ipywidgets as w
+    import matplotlib.pyplot as plt
+    from alohamora_lib.viz.widgets import slider_figure
+
+    matplotlib.use("Agg")
+
+    def draw(value):
+        fig, ax = plt.subplots()
+        ax.plot([0, 1], [0, value])
+        return fig, f"a line rising to {value}"
+
+    open_before = set(plt.get_fignums())
+    slider = w.IntSlider(value=1, min=0, max=5)
+    box = slider_figure(slider, draw)
+    before = box.children[1].value
+    slider.value = 4
+    assert box.children[0] is slider and isinstance(box.children[1], w.HTML)
+    assert 'alt="a line rising to 4"' in box.children[1].value and box.children[1].value != before
+    assert not any(isinstance(c, w.Output) for c in box.children)
+    bundle = box._repr_mimebundle_()
+    assert bundle["text/html"] == box.children[1].value and "rising to 4" in bundle["text/plain"]
+    assert set(plt.get_fignums()) == open_before  # each redraw closes its figure
+
+
+def test_no_lesson_shows_a_widget_through_an_output_widget():
+    """``interact``/``interactive`` and ``widgets.Output`` capture output in an Output widget, on which a headless
+    run (``jupyter nbconvert --execute``) can wait forever (nbclient issue 312)."""
+    import json
+    from pathlib import Path
+
+    found = []
+    for path in sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb")):
+        for i, cell in enumerate(json.loads(path.read_text(encoding="utf-8"))["cells"]):
+            code = "".join(cell["source"]) if cell["cell_type"] == "code" else ""
+            if any(word in code for word in ("interact(", "interactive(", "Output(", "interact_manual(")):
+                found.append(f"{path.name} cell {i}")
+    assert not found, found

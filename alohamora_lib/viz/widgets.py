@@ -117,9 +117,12 @@ class _ExplorerBox(w.VBox):
 class _FigureBox(w.VBox):
     """A slider and its figure (:func:`slider_figure`); where widgets cannot be shown (a static page), the figure."""
 
+    alt = ""  # the text alternative of the figure shown
+
     def _repr_mimebundle_(self, **kwargs):
         bundle = super()._repr_mimebundle_(**kwargs)
         bundle["text/html"] = self.children[-1].value
+        bundle["text/plain"] = f"<Figure: {self.alt}>"
         return bundle
 
 
@@ -130,16 +133,16 @@ def slider_figure(slider: w.ValueWidget, draw) -> w.VBox:
     ``ipywidgets.interact`` makes: a headless run (``jupyter nbconvert --execute``, nbclient) can wait
     forever on an Output widget's reply (nbclient issue 312). The box's children: the slider, the HTML.
     """
-    image = w.HTML(layout=w.Layout(width="100%"))
+    box = _FigureBox(children=[slider, w.HTML(layout=w.Layout(width="100%"))])
 
     def redraw(change=None):
-        fig, alt = draw(slider.value)
-        image.value = figure_html(fig, alt)
+        fig, box.alt = draw(slider.value)
+        box.children[1].value = figure_html(fig, box.alt)
         plt.close(fig)
 
     slider.observe(redraw, names="value")
     redraw()
-    return _FigureBox(children=[slider, image])
+    return box
 
 
 def opening_set(sets: dict) -> int:
