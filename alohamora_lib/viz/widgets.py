@@ -43,6 +43,7 @@ from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
 from . import a11y
+from .notebook import figure_html
 from .plotting import ANGLES, COLORS, LABELS, break_at_wraps, style
 from .rotplot import HALF_SIZE, CORNERS, draw_box, update_box
 
@@ -113,6 +114,37 @@ class _ExplorerBox(w.VBox):
         return bundle
 
 
+class _FigureBox(w.VBox):
+    """A slider and its figure (:func:`slider_figure`); where widgets cannot be shown (a static page), the figure."""
+
+    alt = ""  # the text alternative of the figure shown
+
+    def _repr_mimebundle_(self, **kwargs):
+        bundle = super()._repr_mimebundle_(**kwargs)
+        bundle["text/html"] = self.children[-1].value
+        bundle["text/plain"] = f"<Figure: {self.alt}>"
+        return bundle
+
+
+def slider_figure(slider: w.ValueWidget, draw) -> w.VBox:
+    """``slider`` above a figure that ``draw(value) -> (fig, alt)`` redraws whenever the slider moves.
+
+    The figure is an ``<img>`` with ``alt`` in an ``ipywidgets.HTML``, not in an Output widget as
+    ``ipywidgets.interact`` makes: a headless run (``jupyter nbconvert --execute``, nbclient) can wait
+    forever on an Output widget's reply (nbclient issue 312). The box's children: the slider, the HTML.
+    """
+    box = _FigureBox(children=[slider, w.HTML(layout=w.Layout(width="100%"))])
+
+    def redraw(change=None):
+        fig, box.alt = draw(slider.value)
+        box.children[1].value = figure_html(fig, box.alt)
+        plt.close(fig)
+
+    slider.observe(redraw, names="value")
+    redraw()
+    return box
+
+
 def opening_set(sets: dict) -> int:
     """The set to open on: fewest ±180° wraps of Vicon's roll and yaw, then the smallest max |pitch|.
 
@@ -167,7 +199,7 @@ class Explorer:
     ----------
     set_select, alpha_slider, tau_slider, time_slider, play_button : ipywidgets controls
         ``alpha_slider`` takes the values of :data:`ALPHA_GRID`; ``tau_slider`` moves with it
-        (tau = alpha*dt/(1-alpha) at 100 Hz); ``time_slider`` is in seconds from the set's start.
+        (tau = -dt / ln(alpha) at 100 Hz, dt = 0.01 s); ``time_slider`` is in seconds from the set's start.
     readout : ipywidgets.HTML
         One line: alpha, tau and the mean tilt errors of the current setting.
     fig : matplotlib figure (plots and the four boxes)
