@@ -221,8 +221,6 @@ def test_no_lesson_guide_or_docstring_contradicts_the_conventions():
     assert not found, f"{len(found)} contradictions of lesson 00's conventions:\n" + "\n".join(found)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 26's hint rework rewrites these checks.py phrases (the pitch-sign and "
-                                       "step_forward hints, the 'upside down and nose down' case): then drop this mark")
 def test_no_hint_or_check_case_name_contradicts_the_conventions():
     found = findings(checks=True)
     assert not found, f"{len(found)} contradictions of lesson 00's conventions:\n" + "\n".join(found)
