@@ -84,7 +84,7 @@ def graded(course, tmp_path_factory):
 @pytest.fixture(scope="module")
 def regraded(course, graded, tmp_path_factory):
     """An instructor's copy of the course: a student added, course_id edited, rebuilt, a test's points raised
-    from 3 to 4 in its source/; then the teacher's lesson 01 resubmitted with a last cell that loops, graded
+    from 3 to 4 in its source/; then the teacher's lesson 01 resubmitted with a last answer that loops, graded
     against that course into the same scores.json."""
     from nbgrader.api import Gradebook
 
@@ -103,9 +103,8 @@ def regraded(course, graded, tmp_path_factory):
          ).metadata["nbgrader"]["points"] = 4
     nbformat.write(nb, src)
     again = nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb", as_version=4)
-    loop = nbformat.v4.new_code_cell("while True:\n    pass")
-    del loop["id"]  # the lessons are nbformat 4.4, without cell ids
-    again.cells.append(loop)
+    last = [c for c in again.cells if c.metadata.get("nbgrader", {}).get("grade_id") == "answer-01-3"][0]
+    last.source = "while True:\n    pass"   # the last answer loops (a cell of the student's own would not run)
     resub = tmp_path_factory.mktemp("resubmitted") / "teacher" / f"{lesson}.ipynb"
     resub.parent.mkdir()
     nbformat.write(again, resub)
@@ -412,9 +411,11 @@ def test_a_widget_cells_output_lands_in_the_cell_and_the_worker_never_answers_it
     code = ("import ipywidgets as widgets\n"
             "widgets.interact(lambda a: print('toy', a), a=widgets.IntSlider(3))\n"
             "print('after')")
+    from alohamora_lib.assignments.assemble import Assembly
+
     nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(code)])
-    graded = autograde.run(nb, {}, {}, tmp_path / "w", cell_timeout=60, notebook_timeout=120, memory=None,
-                           data=None)
+    graded = autograde.run(Assembly(notebook=nb, tests={}), {}, {}, tmp_path / "w", cell_timeout=60,
+                           notebook_timeout=120, memory=None, data=None)
     text = "".join(o.get("text", "") for o in graded.notebook.cells[0].outputs if o.get("output_type") == "stream")
     assert "toy 3" in text and "after" in text, graded.notebook.cells[0]
     assert graded.reason == ""

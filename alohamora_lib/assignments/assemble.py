@@ -287,11 +287,17 @@ def _root(node) -> str | None:
 
 
 def needed(assembly: Assembly) -> list[bool]:
-    """For each cell of the assembled notebook, whether grading must run it: the answer, test and locked cells, any
+    """For each cell of the assembled notebook, whether grading must run it: the answer, test and locked cells, the
+    cells that use what the student's answers define (the feedback shows what the student's functions did), any
     cell whose effects cannot be read from its text, and every cell that binds or changes a name such a cell reads
     later (found backwards, cell by cell). The rest only shows (a figure, an animation) and is not run."""
     cells = assembly.notebook.cells
     modules = {n for c in cells if c.cell_type == "code" for n in _imported(c.source)}
+    written = set()  # the names the student's answers bind: a cell that uses them shows what they do
+    for cell in cells:
+        if cell.cell_type == "code" and nbgrader_meta(cell).get("solution"):
+            effects = _effects(cell.source, modules)
+            written |= effects[0] if effects else set()
     keep, wanted = [False] * len(cells), set()
     for k in range(len(cells) - 1, -1, -1):
         cell = cells[k]
@@ -301,7 +307,8 @@ def needed(assembly: Assembly) -> list[bool]:
         meta = nbgrader_meta(cell)
         source = assembly.tests.get(cell.metadata.get(TEST), cell.source) if cell.metadata.get(TEST) else cell.source
         effects = _effects(source, modules)
-        root = effects is None or bool(meta.get("solution") or meta.get("locked") or cell.metadata.get(TEST))
+        root = effects is None or bool(meta.get("solution") or meta.get("locked") or cell.metadata.get(TEST)) or \
+            bool(effects[2] & written)
         if effects is None:
             keep[k] = True
             continue
