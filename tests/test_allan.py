@@ -1,0 +1,89 @@
+"""Allan deviation, the noise terms read from it, tau from a rest recording, and lesson 09's self-checks."""
+import warnings
+
+import numpy as np
+import pytest
+
+from alohamora_lib import AlohamoraDataError, allan, complementary, metrics, selfchecks
+from alohamora_lib.synthetic import CHEAP_IMU, CONSUMER_IMU, GOOD_IMU, simulate_imu
+
+DT = 0.01
+
+
+def test_white_noise_of_known_density_gives_that_density():
+    density = 3e-3                                   # unit/√Hz
+    x = np.random.default_rng(1).normal(0, density / np.sqrt(DT), (60_000, 2))
+    T, adev = allan.allan_deviation(x, DT)
+    assert adev.shape == (T.size, 2)
+    got = allan.noise_terms(T, adev).density
+    assert got == pytest.approx(density, rel=0.03)
+    # and the curve is N / sqrt(T) up to T = 10 s (a sixtieth of the record)
+    short = T < 10
+    assert np.allclose(adev[short].mean(axis=1), density / np.sqrt(T[short]), rtol=0.12)
+
+
+def test_a_random_walk_rises_with_slope_one_half():
+    k = 2e-4                                          # rate random walk, unit/s/√Hz
+    x = np.cumsum(np.random.default_rng(2).normal(0, k * np.sqrt(DT), 100_000))
+    T, adev = allan.allan_deviation(x, DT)
+    long = (T > 10) & (T < 300)
+    slope = np.polyfit(np.log(T[long]), np.log(adev[long]), 1)[0]
+    assert slope == pytest.approx(0.5, abs=0.08)
+    assert np.median(adev[long] / np.sqrt(T[long] / 3)) == pytest.approx(k, rel=0.25)
+
+
+def test_a_constant_offset_is_invisible_and_a_floor_is_read_as_bias_instability():
+    x = 5.0 + np.random.default_rng(3).normal(0, 1e-2, 50_000)
+    T, adev = allan.allan_deviation(x, DT)
+    terms = allan.noise_terms(T, adev)
+    assert terms.density == pytest.approx(1e-2 * np.sqrt(DT), rel=0.05)
+    assert terms.bias_instability == pytest.approx(adev.min() / allan.FLOOR_FACTOR)
+    assert terms.floor_at == T[np.argmin(adev)]
+
+
+def test_the_simulated_sensors_rest_gives_back_their_densities_and_the_kalman_tau():
+    for sensor in (GOOD_IMU, CONSUMER_IMU):
+        t, gyro, accel = allan.simulate_rest(sensor, 100, 120)
+        T, g = allan.allan_deviation(gyro, DT)
+        _, a = allan.allan_deviation(accel, DT)
+        assert allan.noise_terms(T, g).density == pytest.approx(sensor["gyro_noise"], rel=0.05)
+        assert allan.noise_terms(T, a).density == pytest.approx(sensor["accel_noise"], rel=0.05)
+        want = sensor["accel_noise"] / 9.81 / sensor["gyro_noise"]
+        assert allan.tau_from_rest(gyro, accel, DT) == pytest.approx(want, rel=0.25)
+
+
+def test_bad_input_is_named():
+    with pytest.raises(AlohamoraDataError, match="rest recording"):
+        allan.allan_deviation(np.full(5, np.nan), DT)
+    with pytest.raises(AlohamoraDataError, match="sample period"):
+        allan.allan_deviation(np.zeros(100), 0.0)
+    with pytest.raises(AlohamoraDataError, match="longer rest"):
+        allan.crossing([1, 2, 3], [1e-3, 1e-3, 1e-3], [1, 1, 1])
+    with pytest.raises(AlohamoraDataError, match="already worse"):
+        allan.crossing([1, 2, 3], [1, 2, 3], [0.1, 0.1, 0.1])
+
+
+def _sweep(rec, taus):
+    def rmse(tau):
+        est = complementary(rec.t, rec.gyro, rec.accel, tau=float(tau), initial=rec.truth[0])
+        return float(np.sqrt(np.mean(metrics.tilt_error(est, rec.truth) ** 2)))
+    errs = np.array([rmse(x) for x in taus])
+    return errs, rmse
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sensor", [GOOD_IMU, CONSUMER_IMU, selfchecks.MYSTERY_IMU, CHEAP_IMU], ids=["good", "consumer", "mystery", "cheap"])
+def test_the_rest_recipe_is_near_the_swept_best_tau(sensor):
+    """Held in the hand (shaking of 0.3 m/s², bursts gated): tau from 60 s of rest against the sweep on
+    the truth. Measured (benchmarks/allan_tau.py): ratios 0.48-1.53, RMSE at most 1.18 times the best;
+    a stronger shaking (1-1.5 m/s²) pulls the best tau of the noisier gyros up to 3-4 times the recipe's."""
+    _, gyro, accel = allan.simulate_rest(sensor, 100, 60)
+    tau = allan.tau_from_rest(gyro, accel, DT)
+    taus = np.geomspace(0.05, 10, 24)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rec = simulate_imu(100, 60, seed=2011, sensor=sensor, shake=0.3)
+        errs, rmse = _sweep(rec, taus)
+    best = taus[np.argmin(errs)]
+    assert 1 / 2.2 <= tau / best <= 2.0, (tau, best)
+    assert rmse(tau) <= 1.25 * errs.min()
