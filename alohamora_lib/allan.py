@@ -94,7 +94,8 @@ def noise_terms(T, adev) -> NoiseTerms:
     """Read the noise density and the bias instability off an Allan deviation curve.
 
     ``T`` (K,) s and ``adev`` (K,) or (K, k) as :func:`allan_deviation` returns them (axes
-    averaged). The density is the median of :math:`\\sigma(T)\\sqrt{T}` over the cluster
+    averaged). The floor is the curve's first minimum (a bias that wanders slowly, as a sine
+    would, can dip lower again at lengths past its period). The density is the median of :math:`\\sigma(T)\\sqrt{T}` over the cluster
     lengths before the floor where the curve still falls at a slope near -1/2.
     """
     T = np.asarray(T, dtype=float)
@@ -102,12 +103,20 @@ def noise_terms(T, adev) -> NoiseTerms:
     a = a.mean(axis=1) if a.ndim == 2 else a
     if T.shape != a.shape or T.size < 3:
         raise AlohamoraDataError(f"T and adev must be matching curves of 3 points or more, got {T.shape}, {a.shape}")
-    low = int(np.argmin(a))
+    low = _floor(a)
     slope = np.gradient(np.log(a), np.log(T))
     white = (np.arange(T.size) <= low) & (np.abs(slope + 0.5) < 0.15)
     white[0] |= not white.any()
     density = float(np.median(a[white] * np.sqrt(T[white])))
     return NoiseTerms(density, float(a[low] / FLOOR_FACTOR), float(T[low]))
+
+
+def _floor(a: np.ndarray) -> int:
+    """Index of the curve's floor: its first point lower than the next three (else its lowest)."""
+    for i in range(a.size - 3):
+        if a[i] < a[i + 1:i + 4].min():
+            return i
+    return int(np.argmin(a))
 
 
 def kalman_tau(gyro_density: float, accel_density: float) -> float:

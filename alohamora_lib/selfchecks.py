@@ -55,16 +55,19 @@ def check_tau(tau, gyro, accel, dt: float, rel: float = 0.3) -> None:
     if any(_near(tau, e, rel) for e in expected):
         print(f"tau = {tau:.3g} s: passed (the crossing of the two curves is at {expected[0]:.3g} s)")
         return
-    hints = [(0 < tau < 1 and _near(-dt / np.log(tau), expected[1], rel),
-              "this is a per-sample weight alpha, not a time in seconds: turn it into tau"),
-             (_near(tau, expected[1] * GRAVITY, rel),
-              "9.81 times too long: the accelerometer's density is in m/s²/√Hz; its tilt noise, in rad/√Hz, is "
-              "that divided by g"),
-             (_near(tau, expected[1] / GRAVITY, rel), "9.81 times too short: g is on the wrong side"),
-             (_near(tau, 1 / expected[1], rel),
-              "the ratio is upside down: a noisier accelerometer must make the filter trust the gyro longer")]
-    hint = next((h for hit, h in hints if hit), "read the two noise densities again on the plot (slope -1/2 "
-                "lines at T = 1 s) and put them into the relation between the Kalman gain and tau")
+    k = expected[1]
+    as_alpha = -dt / np.log(tau) if 0 < tau < 1 else np.inf    # the tau that tau would mean as an alpha
+    guesses = [  # (how far off, in log ratio; the mistake it would be)
+        (abs(np.log(as_alpha / k)), "this is a per-sample weight alpha, not a time in seconds: turn it into tau"),
+        (abs(np.log(tau / (k * GRAVITY))), "9.81 times too long: the accelerometer's density is in m/s²/√Hz; "
+                                           "its tilt noise, in rad/√Hz, is that divided by g"),
+        (abs(np.log(tau / (k / GRAVITY))), "9.81 times too short: g is on the wrong side"),
+        (abs(np.log(tau * k)), "the ratio is upside down: a noisier accelerometer must make the filter trust the "
+                               "gyro longer")]
+    off, hint = min(guesses) if tau > 0 else (np.inf, "")
+    if off > np.log(1 + rel):
+        hint = ("read the two noise densities again on the plot (slope -1/2 lines at T = 1 s) and put them "
+                "into the relation between the Kalman gain and tau")
     raise Mismatch(f"tau = {tau:.3g} s, expected about {expected[1]:.3g} s (within {rel:.0%}): {hint}")
 
 
@@ -87,8 +90,8 @@ def _step(R, b, w, a, dt, kp, ki, mistake=None):
 MISTAKES = {
     "sign": "the correction turns the estimate away from the measured up: the order of the two vectors in the "
             "cross product is reversed (the error is measured x estimated)",
-    "integral_sign": "the attitude is right but the bias moves the wrong way: the integral term must subtract "
-                     "ki * e * dt, so that a bias that tilts the estimate is learnt, not doubled",
+    "integral_sign": "the attitude is right but the bias moves the wrong way: the integral term must move the "
+                     "bias against the error, so that a bias that tilts the estimate is learnt, not doubled",
     "no_integral": "the bias never changes: the integral term (ki) is missing",
     "raw_accel": "the correction is 9.81 times too strong: the accelerometer sample must be normalised to a "
                  "unit vector before the cross product",
@@ -97,7 +100,8 @@ MISTAKES = {
     "world_up": "the estimated up is in the world frame: the cross product needs world up seen in the body "
                 "frame (the inverse rotation)",
     "left": "the gyro's turn is applied on the wrong side: a body-frame rate multiplies on the right",
-    "no_dt": "the correction is not scaled by the time step: kp * e is a rate, turn by it over dt",
+    "no_dt": "the correction is not scaled by the time step: the gain times the error is a rate, turn by it "
+             "over one step",
 }
 
 #: (attitude, bias rad/s, gyro rad/s, accel m/s², dt s, kp 1/s, ki 1/s²): cases where every mistake shows.

@@ -32,13 +32,24 @@ def test_a_random_walk_rises_with_slope_one_half():
     assert np.median(adev[long] / np.sqrt(T[long] / 3)) == pytest.approx(k, rel=0.25)
 
 
-def test_a_constant_offset_is_invisible_and_a_floor_is_read_as_bias_instability():
-    x = 5.0 + np.random.default_rng(3).normal(0, 1e-2, 50_000)
+def test_a_constant_offset_is_invisible_and_the_floor_is_read_as_bias_instability():
+    n, k = 1e-2 * np.sqrt(DT), 1e-4                  # white noise density, rate random walk
+    rng = np.random.default_rng(3)
+    x = 5.0 + rng.normal(0, 1e-2, 100_000) + np.cumsum(rng.normal(0, k * np.sqrt(DT), 100_000))
     T, adev = allan.allan_deviation(x, DT)
     terms = allan.noise_terms(T, adev)
-    assert terms.density == pytest.approx(1e-2 * np.sqrt(DT), rel=0.05)
-    assert terms.bias_instability == pytest.approx(adev.min() / allan.FLOOR_FACTOR)
-    assert terms.floor_at == T[np.argmin(adev)]
+    assert terms.density == pytest.approx(n, rel=0.05)
+    # sqrt(n²/T + k²T/3) is lowest at T = sqrt(3) n / k, where it is (4/3)^(1/4) sqrt(n k)
+    assert terms.floor_at == pytest.approx(np.sqrt(3) * n / k, rel=0.5)
+    assert terms.bias_instability * allan.FLOOR_FACTOR == pytest.approx((4 / 3) ** 0.25 * np.sqrt(n * k), rel=0.2)
+
+
+def test_the_floor_is_the_first_minimum_not_a_dip_past_a_slow_drifts_period():
+    t, gyro, _ = allan.simulate_rest(GOOD_IMU, 100, 600)
+    T, adev = allan.allan_deviation(gyro, DT)
+    terms = allan.noise_terms(T, adev)
+    assert 0.5 < terms.floor_at < 5, terms          # the global minimum is at the end, past the sine's period
+    assert np.argmin(adev.mean(axis=1)) == T.size - 1
 
 
 def test_the_simulated_sensors_rest_gives_back_their_densities_and_the_kalman_tau():
