@@ -98,3 +98,29 @@ def test_the_rest_recipe_is_near_the_swept_best_tau(sensor):
     best = taus[np.argmin(errs)]
     assert 1 / 2.2 <= tau / best <= 2.0, (tau, best)
     assert rmse(tau) <= 1.25 * errs.min()
+
+
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore")
+def test_the_course_sets_rests_give_the_tau_swept_against_vicon(course_root):
+    """Lesson 09's claim on the course data: the median of the six rests' tau (0.25 s) is within a factor of 2
+    of the best of a sweep of the mean tilt error against Vicon (0.24 s), at most 5 % worse."""
+    from alohamora_lib import find_datasets, load_dataset, prepare, rest_mask
+
+    preps, taus_rest = [], []
+    for info in (d for d in find_datasets(course_root) if d.has_vicon):
+        p = prepare(load_dataset(info.number, course_root))
+        still = rest_mask(p.t, p.gyro, p.accel)
+        n = int(np.argmax(~still[50:]) + 50)
+        taus_rest.append(allan.tau_from_rest(p.gyro[:n], p.accel[:n], float(np.median(np.diff(p.t)))))
+        preps.append(p)
+
+    def mean_tilt(tau):
+        return np.mean([metrics.summarize(complementary(p.t, p.gyro, p.accel, tau=float(tau), bias=None,
+                                                        initial=p.truth[0]), p.truth, p.in_gap)["tilt_mean"]
+                        for p in preps])
+    tau = float(np.median(taus_rest))
+    grid = np.geomspace(0.05, 3, 14)
+    errs = np.array([mean_tilt(x) for x in grid])
+    assert 0.5 <= tau / grid[np.argmin(errs)] <= 2.0
+    assert mean_tilt(tau) <= 1.05 * errs.min()
