@@ -110,7 +110,8 @@ def _student_offset(p, ds, midpoint=True, dropouts=True):
 @pytest.mark.filterwarnings("ignore")
 def test_a_students_clock_offset_passes_and_its_slips_are_named(capsys):
     from alohamora_lib import load_dataset, prepare
-    ds = load_dataset(1)                                # the default data's set 1: a dropout, an offset of 16 ms
+    from paths import DEFAULT_DATA
+    ds = load_dataset(1, DEFAULT_DATA)                  # the default data's set 1: a dropout, an offset of 16 ms
     p = prepare(ds)
     want = selfchecks.library_clock_offset(ds)
     selfchecks.check_clock_offset(_student_offset(p, ds), ds)
