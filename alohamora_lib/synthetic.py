@@ -245,6 +245,36 @@ def _flip_angle(t, centres, widths):
     return 2 * np.pi * np.sum(x * x * x * (10 - 15 * x + 6 * x * x), axis=-1)
 
 
+def sample_times(rate: float, duration: float, jitter: float, noise: np.random.Generator) -> np.ndarray:
+    """``(int(duration * rate),)`` s: a clock at ``rate`` Hz from 0, each tick jittered by ``jitter`` of the period."""
+    n = int(duration * rate)
+    period = 1.0 / rate
+    t = np.arange(n) * period + noise.uniform(-jitter, jitter, n) * period
+    t[0] = 0.0
+    return np.maximum.accumulate(t + np.arange(n) * 1e-12)
+
+
+def sense(t, attitude, bias, lin, sensor: dict, noise: np.random.Generator, rate: float, *, gyro_range: float = np.radians(2000.0),
+          accel_range: float = 16 * GRAVITY) -> tuple[Rotation, np.ndarray, np.ndarray]:
+    """What a MEMS IMU reads of a motion: ``(truth, gyro (N, 3) rad/s, accel (N, 3) m/s²)`` at times ``t`` (N,) s.
+
+    ``attitude(t) -> Rotation`` is the true body-to-world attitude, ``bias`` ``(N, 3)`` the gyro
+    bias, rad/s, ``lin`` ``(N, 3)`` the linear acceleration in the world frame, m/s²; ``sensor``
+    a dict like :data:`GOOD_IMU` (noise as densities at the nominal ``rate``, Hz: the per-sample
+    noise grows with the rate).
+    Readings clip at ``gyro_range`` (rad/s) and ``accel_range`` (m/s²).
+    """
+    truth = attitude(t)
+    h = min(1e-4, 1.0 / rate / 20)
+    body_rate = (attitude(t - h / 2).inv() * attitude(t + h / 2)).as_rotvec() / h
+    gyro = body_rate * (1 + np.asarray(sensor["scale_error"])) + bias
+    gyro += noise.normal(0, sensor["gyro_noise"] * np.sqrt(rate), gyro.shape)
+    gyro = np.clip(gyro, -gyro_range, gyro_range)
+    accel = truth.inv().apply(lin + [0.0, 0.0, GRAVITY])
+    accel += noise.normal(0, sensor["accel_noise"] * np.sqrt(rate), accel.shape)
+    return truth, gyro, np.clip(accel, -accel_range, accel_range)
+
+
 def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEFAULT_SEED, sensor: dict | None = None,
                  gyro_range: float = np.radians(2000.0), accel_range: float = 16 * GRAVITY, flips: int = 3,
                  bursts: int = 8, burst_peak: float = 10 * GRAVITY, shake: float = 0.15 * GRAVITY,
@@ -309,25 +339,13 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
         return from_euler_zyx(ang[..., 0] + _flip_angle(tt, centres, widths), ang[..., 1], ang[..., 2])
 
     noise = np.random.default_rng([seed, int(round(rate * 1000))])   # the sensor's noise: its own per rate
-    n = int(duration * rate)
-    period = 1.0 / rate
-    t = np.arange(n) * period + noise.uniform(-jitter, jitter, n) * period
-    t[0] = 0.0
-    t = np.maximum.accumulate(t + np.arange(n) * 1e-12)
-    truth = attitude(t)
-    h = min(1e-4, period / 20)
-    body_rate = (attitude(t - h / 2).inv() * attitude(t + h / 2)).as_rotvec() / h
+    t = sample_times(rate, duration, jitter, noise)
     bias = bias0 + sensor["bias_drift"] * np.sin(2 * np.pi * drift_f * t[:, None])
-    gyro = body_rate * (1 + np.asarray(sensor["scale_error"])) + bias
-    gyro += noise.normal(0, sensor["gyro_noise"] * np.sqrt(rate), gyro.shape)
-    gyro = np.clip(gyro, -gyro_range, gyro_range)
     lin = moving(t)[:, None] * np.sum(s_amp * np.sin(2 * np.pi * s_freq * t[:, None, None]
                                                                          + s_phase), axis=-1)
     for c, w, d in zip(b_at, b_len, b_dir):
         x = (t - c) / w
         lin += moving(c) * np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
-    accel = truth.inv().apply(lin + [0.0, 0.0, GRAVITY])
-    accel += noise.normal(0, sensor["accel_noise"] * np.sqrt(rate), accel.shape)
-    accel = np.clip(accel, -accel_range, accel_range)
+    truth, gyro, accel = sense(t, attitude, bias, lin, sensor, noise, rate, gyro_range=gyro_range, accel_range=accel_range)
     return Prepared(number=None, t=t, timestamps=t, gyro=gyro, accel=accel, truth=truth,
                     source=f"simulated IMU, {rate:g} Hz, seed {seed}")

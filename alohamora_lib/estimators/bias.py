@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import linear_recursion, start_attitude, unit_vectors
+from .common import linear_recursion, skew, start_attitude, unit_vectors
 from .gyro import integrate_gyro
 from .rest import rest_mask
 
@@ -44,14 +44,6 @@ LAG = 1.0
 def _skew_rows(u: np.ndarray) -> np.ndarray:
     """``(N, 9)``: the entries of :math:`I - u u^T` for unit ``u`` ``(N, 3)``."""
     return (np.eye(3)[None] - u[:, :, None] * u[:, None, :]).reshape(len(u), 9)
-
-
-def _skew(v: np.ndarray) -> np.ndarray:
-    """``(N, 3, 3)``: the cross-product matrices of ``v`` ``(N, 3)``, ``_skew(v)[k] @ x == v[k] x x``."""
-    out = np.zeros((len(v), 3, 3))
-    out[:, 0, 1], out[:, 0, 2], out[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
-    out[:, 1, 0], out[:, 2, 0], out[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
-    return out
 
 
 def learn_gyro_bias(t, gyro, accel, *, trust: np.ndarray, initial=None, valid=None, memory: float = BIAS_MEMORY,
@@ -82,7 +74,7 @@ def learn_gyro_bias(t, gyro, accel, *, trust: np.ndarray, initial=None, valid=No
         up = rot.apply(measured)                                  # gravity's direction in the gyro's world
         moved = np.diff(up, axis=0, prepend=up[:1])
         innovation = linear_recursion(keep, keep[:, None] * moved, np.zeros(3))   # measured minus filtered up
-        drift = -_skew(up) @ rot.as_matrix() * dt[:, None, None]   # how a body-frame bias moves it, per step
+        drift = -skew(up) @ rot.as_matrix() * dt[:, None, None]   # how a body-frame bias moves it, per step
         regressor = linear_recursion(keep, keep[:, None] * drift.reshape(n, 9), np.zeros(9)).reshape(n, 3, 3)
         rt = np.transpose(regressor, (0, 2, 1))
         normal = (trust * dt)[:, None, None] * (rt @ regressor) + at_rest[:, None, None] * np.eye(3)

@@ -21,6 +21,14 @@ def unit_vectors(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return unit, ok
 
 
+def skew(v: np.ndarray) -> np.ndarray:
+    """``(N, 3, 3)``: the cross-product matrices of ``v`` ``(N, 3)``, ``skew(v)[k] @ x == v[k] x x``."""
+    out = np.zeros((len(v), 3, 3))
+    out[:, 0, 1], out[:, 0, 2], out[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    out[:, 1, 0], out[:, 2, 0], out[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+    return out
+
+
 def tilt_from_gravity(accel, yaw=0.0) -> Rotation:
     """Roll and pitch from the direction of ``accel`` ``(N, 3)`` (any unit), with the given ``yaw`` (rad).
 
@@ -68,11 +76,18 @@ def coast(gyro: np.ndarray, valid) -> np.ndarray:
     return gyro if valid is None else np.where(valid[:, None], gyro, 0.0)
 
 
-def increments(t: np.ndarray, gyro: np.ndarray) -> np.ndarray:
-    """``(N, 4)`` quaternions: identity, then the body rotation over each step (trapezoidal rate)."""
-    dt = np.diff(t)
-    mean_rate = 0.5 * (gyro[1:] + gyro[:-1])
-    return np.vstack([[0.0, 0.0, 0.0, 1.0], rotvec_to_quat(mean_rate * dt[:, None])])
+def increments(t: np.ndarray, gyro: np.ndarray, *, coning: bool = False) -> np.ndarray:
+    """``(N, 4)`` quaternions: identity, then the body rotation over each step (trapezoidal rate).
+
+    With ``coning``, the rotation vector of a step gains the second-order term of a rate that
+    turns within the step, :math:`\tfrac{1}{12}\,\omega_{k-1}\times\omega_k\,\Delta t_k^2` (Bortz):
+    exact to third order for a rate linear in time, where the plain mean is exact only to second.
+    """
+    dt = np.diff(t)[:, None]
+    rotvec = 0.5 * (gyro[1:] + gyro[:-1]) * dt
+    if coning:
+        rotvec += np.cross(gyro[:-1], gyro[1:]) * dt ** 2 / 12.0
+    return np.vstack([[0.0, 0.0, 0.0, 1.0], rotvec_to_quat(rotvec)])
 
 
 def linear_recursion(a: np.ndarray, b: np.ndarray, start) -> np.ndarray:
