@@ -26,7 +26,7 @@ from .constants import GRAVITY
 from .errors import AlohamoraDataError
 from .prepared import Prepared
 from .rotations import from_euler_zyx
-from .synthetic import GOOD_IMU, _envelope, sample_times, sense, simulate_imu
+from .synthetic import GOOD_IMU, smooth_step, sample_times, sense, simulate_imu
 
 #: Rest at the start of every recording, s.
 START_REST = 2.0
@@ -132,14 +132,14 @@ def simulate_family(family: str, rate: float = 100.0, duration: float = 60.0, *,
     drift_f = rng.uniform(0.005, 0.02, 3)
 
     def attitude(tt):
-        return from_euler_zyx(*(_envelope(tt, START_REST, ramp=1.0)[:, None] * angles(tt)).T)
+        return from_euler_zyx(*(smooth_step(tt, START_REST, ramp=1.0)[:, None] * angles(tt)).T)
 
     noise = np.random.default_rng([seed, int(round(rate * 1000)), 7])
     t = sample_times(rate, duration, 0.01, noise)
     bias = bias0 + sensor["bias_drift"] * np.sin(2 * np.pi * drift_f * t[:, None])
     if step is not None:
         bias = bias + np.where(t[:, None] >= START_REST + 0.5 * (duration - START_REST), step, 0.0)
-    moving = _envelope(t, START_REST, ramp=1.0)[:, None]
+    moving = smooth_step(t, START_REST, ramp=1.0)[:, None]
     linear = moving * (lin(t) + (_vibration(rng, t, rate) if family == "vibration" else 0.0))
     truth, gyro, accel = sense(t, attitude, bias, linear, sensor, noise, rate)
     return Prepared(number=None, t=t, timestamps=t, gyro=gyro, accel=accel, truth=truth,

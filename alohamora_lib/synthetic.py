@@ -60,7 +60,8 @@ class Session:
     clock_offset: float = 0.0     # Vicon clock minus IMU clock, s
 
 
-def _envelope(t, start, ramp=1.5):
+def smooth_step(t, start, ramp=1.5):
+    """0 before ``start`` (s), 1 after ``start + ramp``, a smooth cubic between (the same shape as ``t``)."""
     x = np.clip((t - start) / ramp, 0.0, 1.0)
     return x * x * (3 - 2 * x)
 
@@ -75,13 +76,13 @@ def _trajectory(rng, rest):
 
     def angles(t):
         t = np.asarray(t, float)[..., None]
-        env = _envelope(t, rest)
+        env = smooth_step(t, rest)
         return env[..., 0, None] * np.sum(amp * (np.sin(2 * np.pi * freq * t[..., None] + phase)
                                                  - np.sin(phase)), axis=-1)
 
     def position(t):
         t = np.asarray(t, float)[..., None]
-        env = _envelope(t, rest)
+        env = smooth_step(t, rest)
         return env * np.sum(pamp * np.sin(2 * np.pi * pfreq * t[..., None]), axis=-1)
 
     def attitude(t):
@@ -326,9 +327,9 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
 
     def moving(tt):
         """1 while the board moves, 0 while it rests (the start and the pauses), smooth between."""
-        env = _envelope(tt, rest, ramp=2.0)
+        env = smooth_step(tt, rest, ramp=2.0)
         for c in rests:
-            env = env * (1.0 - _envelope(tt, c - pause / 2 - 1.0, ramp=1.0) * (1.0 - _envelope(tt, c + pause / 2,
+            env = env * (1.0 - smooth_step(tt, c - pause / 2 - 1.0, ramp=1.0) * (1.0 - smooth_step(tt, c + pause / 2,
                                                                                                 ramp=1.0)))
         return env
 

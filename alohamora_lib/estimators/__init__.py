@@ -17,11 +17,12 @@ from .complementary import (COURSE_ALPHA, COURSE_TAU, DEFAULT_BIAS, DEFAULT_GATE
 from .gyro import integrate_gyro, integrate_gyro_euler
 from .madgwick import COURSE_BETA, DEFAULT_BETA, madgwick
 from .mahony import COURSE_KI, COURSE_KP, DEFAULT_KI, DEFAULT_KP, mahony
-from .registry import ESTIMATORS, METHODS, Estimator, estimator
+from .inertial import COURSE_INERTIAL, DEFAULT_INERTIAL, InertialParams, inertial
+from .registry import DEFAULT_ESTIMATOR, ESTIMATORS, METHODS, Estimator, estimator
 from .rest import gyro_bias_at_rest, online_gyro_bias, rest_mask
 from .tilt import accel_tilt
 
-__all__ = ["COURSE_ALPHA", "COURSE_BETA", "COURSE_KI", "COURSE_KP", "COURSE_TAU", "DEFAULT_BETA", "DEFAULT_BIAS", "DEFAULT_GATE", "DEFAULT_KI", "DEFAULT_KP",
+__all__ = ["COURSE_INERTIAL", "DEFAULT_ESTIMATOR", "DEFAULT_INERTIAL", "InertialParams", "inertial", "COURSE_ALPHA", "COURSE_BETA", "COURSE_KI", "COURSE_KP", "COURSE_TAU", "DEFAULT_BETA", "DEFAULT_BIAS", "DEFAULT_GATE", "DEFAULT_KI", "DEFAULT_KP",
            "DEFAULT_TAU", "ESTIMATORS", "Estimator", "FAULT_TAU", "METHODS", "accel_tilt", "alpha_for", "complementary",
            "complementary_euler", "complementary_from_gyro", "estimator", "gyro_bias_at_rest", "integrate_gyro",
            "integrate_gyro_euler", "learn_gyro_bias",

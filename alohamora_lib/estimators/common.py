@@ -77,7 +77,7 @@ def coast(gyro: np.ndarray, valid) -> np.ndarray:
 
 
 def increments(t: np.ndarray, gyro: np.ndarray, *, coning: bool = False) -> np.ndarray:
-    """``(N, 4)`` quaternions: identity, then the body rotation over each step (trapezoidal rate).
+    r"""``(N, 4)`` quaternions: identity, then the body rotation over each step (trapezoidal rate).
 
     With ``coning``, the rotation vector of a step gains the second-order term of a rate that
     turns within the step, :math:`\tfrac{1}{12}\,\omega_{k-1}\times\omega_k\,\Delta t_k^2` (Bortz):

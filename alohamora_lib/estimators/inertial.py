@@ -28,7 +28,7 @@ taken out of :math:`I` (``exp(-\phi_k)``, :math:`\dot\phi = q\,\delta b`) before
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from scipy.signal import butter, lfilter, lfilter_zi
@@ -41,70 +41,111 @@ from .common import coast, increments, skew, start_attitude, unit_vectors
 from .rest import REST_ACCEL_STD, REST_BIAS_TAU, REST_GYRO_MEAN, REST_GYRO_STD, REST_WINDOW, online_gyro_bias, rest_mask
 
 
+def _tunable(default, unit: str, doc: str):
+    return field(default=default, metadata={"unit": unit, "doc": doc})
+
+
 @dataclass(frozen=True)
 class InertialParams:
-    """Every tunable of :func:`inertial`, with its unit; change one with :meth:`replace`."""
+    """Every tunable of :func:`inertial`, each with its unit (``fields`` metadata); :meth:`replace` changes one.
 
-    tau_acc: float = 3.0            #: s, time constant of the accelerometer's low-pass in the inertial frame
-    bias_at_rest: bool = True       #: learn the gyro bias where the IMU rests
-    bias_in_motion: bool = True     #: learn the gyro bias in motion, from the drift of gravity in the frame
-    bias_memory: float = 60.0       #: s, memory of the in-motion bias estimate
-    bias_prior: float = 0.5         #: s of evidence that the in-motion bias is zero, before any
-    bias_clip: float = 0.035        #: rad/s, largest in-motion bias correction (2 deg/s)
-    scale_clip: float = 0.05        #: largest in-motion gyro scale correction, a fraction
-    bias_solve_every: float = 0.05  #: s, how often the in-motion bias is solved for (held between)
-    rest_weight: float = 20.0       #: weight of a second at rest (bias known) against a second of motion
-    rest_window: float = REST_WINDOW        #: s, window over which rest is judged
-    rest_gyro_std: float = REST_GYRO_STD    #: rad/s, largest gyro standard deviation at rest
-    rest_gyro_mean: float = REST_GYRO_MEAN  #: rad/s, largest mean gyro rate at rest
-    rest_accel_std: float = REST_ACCEL_STD  #: m/s², largest accelerometer standard deviation at rest
-    rest_bias_tau: float = REST_BIAS_TAU    #: s, time constant of the bias estimate at rest
+    :meth:`as_dict` / :meth:`from_dict` carry it through JSON (the ``.npz`` ``settings``),
+    :meth:`describe` / :meth:`parse` through one printed line (``name=value unit, ...``).
+    """
+
+    tau_acc: float = _tunable(3.0, "s", "time constant of the accelerometer's low-pass in the inertial frame")
+    bias_at_rest: bool = _tunable(True, "", "learn the gyro bias where the IMU rests")
+    bias_in_motion: bool = _tunable(True, "", "learn gyro bias and scale in motion, from gravity's drift")
+    bias_memory: float = _tunable(3.0, "s", "memory of the in-motion bias and scale estimate")
+    bias_prior: float = _tunable(0.1, "s", "evidence, before any, that the in-motion bias is zero")
+    bias_clip: float = _tunable(0.035, "rad/s", "largest in-motion bias correction (2 deg/s)")
+    scale_clip: float = _tunable(0.05, "", "largest in-motion gyro scale correction, a fraction")
+    bias_solve_every: float = _tunable(0.1, "s", "how often the in-motion estimate is solved for")
+    rest_weight: float = _tunable(5.0, "", "weight of a second at rest (bias known) against one in motion")
+    rest_window: float = _tunable(REST_WINDOW, "s", "window over which rest is judged")
+    rest_gyro_std: float = _tunable(REST_GYRO_STD, "rad/s", "largest gyro standard deviation at rest")
+    rest_gyro_mean: float = _tunable(REST_GYRO_MEAN, "rad/s", "largest mean gyro rate at rest")
+    rest_accel_std: float = _tunable(REST_ACCEL_STD, "m/s²", "largest accelerometer standard deviation at rest")
+    rest_bias_tau: float = _tunable(REST_BIAS_TAU, "s", "time constant of the bias estimate at rest")
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
+        for f in fields(self):
             value = getattr(self, f.name)
-            if f.type in (bool, "bool"):
+            if isinstance(f.default, bool):
                 if not isinstance(value, (bool, np.bool_)):
                     raise AlohamoraDataError(f"InertialParams.{f.name} must be True or False, got {value!r}")
             elif (isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer))
                   or not np.isfinite(value) or value <= 0):
-                raise AlohamoraDataError(f"InertialParams.{f.name} must be a number > 0, got {value!r}")
+                raise AlohamoraDataError(f"InertialParams.{f.name} ({f.metadata['doc']}, {f.metadata['unit'] or 'no unit'}) "
+                                         f"must be a number > 0, got {value!r}")
 
     def replace(self, **changes) -> InertialParams:
         """A copy with ``changes`` (names of the fields) applied; an unknown name is an error."""
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
+        unknown = sorted(set(changes) - set(self.names()))
         if unknown:
-            raise AlohamoraDataError(f"InertialParams has no {sorted(unknown)}; its fields: {self.names()}")
+            raise AlohamoraDataError(f"InertialParams has no {', '.join(unknown)}; its fields: {', '.join(self.names())}")
         return dataclasses.replace(self, **changes)
 
     def as_dict(self) -> dict:
-        """``{name: value}`` of plain Python numbers and bools (JSON-ready)."""
-        return {k: (bool(v) if isinstance(v, (bool, np.bool_)) else float(v)) for k, v in dataclasses.asdict(self).items()}
+        """``{name: value}`` of plain Python floats and bools (JSON-ready)."""
+        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
 
     @classmethod
     def from_dict(cls, values: dict) -> InertialParams:
         """The inverse of :meth:`as_dict`: missing names keep their defaults, unknown ones are an error."""
         return cls().replace(**values)
 
+    def describe(self) -> str:
+        """One line, ``tau_acc=3 s, bias_at_rest=True, ...``: every field, its value and unit (:meth:`parse` reads it)."""
+        return ", ".join(f"{f.name}={_plain(getattr(self, f.name))!r}" + (f" {f.metadata['unit']}" if f.metadata["unit"]
+                                                                          else "") for f in fields(self))
+
+    @classmethod
+    def parse(cls, text: str) -> InertialParams:
+        """The parameters a :meth:`describe` line (or any ``name=value`` list, units optional) names."""
+        values = {}
+        for item in filter(None, (part.strip() for part in text.split(","))):
+            name, sep, value = item.partition("=")
+            if not sep:
+                raise AlohamoraDataError(f"{item!r}: expected name=value (one of {', '.join(cls.names())})")
+            word = value.split()[0] if value.split() else ""
+            values[name.strip()] = {"True": True, "False": False}.get(word) if word in ("True", "False") else _number(name, word)
+        return cls.from_dict(values)
+
     @classmethod
     def names(cls) -> list[str]:
-        return [f.name for f in dataclasses.fields(cls)]
+        """The fields' names, in order."""
+        return [f.name for f in fields(cls)]
+
+
+def _plain(value):
+    return bool(value) if isinstance(value, (bool, np.bool_)) else float(value)
+
+
+def _number(name: str, word: str) -> float:
+    try:
+        return float(word)
+    except ValueError:
+        raise AlohamoraDataError(f"InertialParams: {name.strip()}={word!r} is not a number") from None
 
 
 #: The defaults for any calibrated MEMS IMU at any rate.
 DEFAULT_INERTIAL = InertialParams()
+#: The course rig's: its gyro's scale is 5-9 % off (``scale_clip``) and it drops out.
+COURSE_INERTIAL = DEFAULT_INERTIAL.replace(scale_clip=0.12)
 
 
 def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = None) -> np.ndarray:
-    """``(N, D)``: ``x`` ``(N, D)`` through a 2nd-order Butterworth low-pass of time constant ``tau`` s at period ``dt`` s.
+    r"""``(N, D)``: ``x`` ``(N, D)`` through a 2nd-order Butterworth low-pass of time constant ``tau`` s at period ``dt`` s.
 
-    Cutoff :math:`\\sqrt2/(2\\pi\\tau)` Hz (VQF's choice: its step response settles like a first-order
+    Cutoff :math:`\sqrt2/(2\pi\tau)` Hz (VQF's choice: its step response settles like a first-order
     filter of time constant ``tau``). Causal, starting in steady state at ``start`` (default ``x[0]``).
     """
     cutoff = np.sqrt(2.0) / (2.0 * np.pi * tau)
     b, a = butter(2, min(cutoff * 2.0 * dt, 0.99), btype="low")
-    zi = lfilter_zi(b, a)[:, None] * (x[0] if start is None else start)[None, :]
-    return lfilter(b, a, x, axis=0, zi=zi)[0]
+    rows = np.ascontiguousarray(x.T)                                    # filter along contiguous rows: fast
+    zi = lfilter_zi(b, a)[None, :] * (rows[:, 0] if start is None else start)[:, None]
+    return lfilter(b, a, rows, axis=1, zi=zi)[0].T
 
 
 def _rest_options(p: InertialParams) -> dict:
@@ -119,35 +160,46 @@ def _strapdown(t, gyro, start) -> np.ndarray:
     return cumulative_product(steps)
 
 
-def gyro_error(t, gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarray:
-    """``(N, 3)`` rad/s, body frame: the causal least-squares gyro error from the drift of ``gravity``.
+def _matrices(q: np.ndarray) -> np.ndarray:
+    """``(N, 3, 3)`` rotation matrices of ``(N, 4)`` unit scalar-last quaternions."""
+    x, y, z, w = q.T
+    return np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
+                     2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                     2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=1).reshape(-1, 3, 3)
+
+
+def gyro_error(gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarray:
+    r"""``(N, 3)`` rad/s, body frame: the causal least-squares gyro error from the drift of ``gravity``.
 
     The error is a bias and a scale error per axis, :math:`e_k = \delta b + \omega_k \circ s`;
     ``gyro`` ``(N, 3)`` rad/s, ``q`` ``(N, 4)`` body to the gyro's frame, ``gravity`` ``(N, 3)`` the
-    low-passed accelerometer in that frame, ``rest`` ``(N,)`` bool where the bias is known (pulled to zero).
+    low-passed accelerometer in that frame, ``rest`` ``(N,)`` bool where the bias is known (pulled to
+    zero). Learnt on blocks of ``bias_solve_every`` s (their means), each block's answer used after it.
     """
-    n = t.size
-    g, _ = unit_vectors(gravity)
-    rate = np.diff(g, axis=0, prepend=g[:1]) / dt                       # (N, 3) 1/s
-    basis = quat_rotate(np.repeat(q, 3, axis=0), np.tile(np.eye(3), (n, 1))).reshape(n, 3, 3)
-    turn = -skew(g) @ np.transpose(basis, (0, 2, 1))                    # d g / dt = turn @ e
-    regressor = np.concatenate([turn, turn * gyro[:, None, :]], axis=2)  # (N, 3, 6): [bias, scale]
-    regressor = lowpass(regressor.reshape(n, 18), p.tau_acc, dt).reshape(n, 3, 6)
+    n = len(gyro)
+    m = max(1, int(round(p.bias_solve_every / dt)))
+    nb = n // m
+    if nb < 2:
+        return np.zeros_like(gyro)
+    rot = _matrices(q[:nb * m])
+    blocks = np.concatenate([rot, rot * gyro[:nb * m, None, :]], axis=2).reshape(nb, m, 18).mean(axis=1)
+    g, _ = unit_vectors(gravity[m - 1:nb * m:m])                        # at each block's end
+    rate = np.diff(g, axis=0, prepend=g[:1]) / (m * dt)                 # (nb, 3) 1/s
+    regressor = -skew(g) @ blocks.reshape(nb, 3, 6)                     # d g / dt = regressor @ [bias, scale]
+    regressor = lowpass(regressor.reshape(nb, 18), p.tau_acc, m * dt).reshape(nb, 3, 6)
     rt = np.transpose(regressor, (0, 2, 1))
-    moving = ~rest
-    at_rest = np.diag([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-    normal = (rt @ regressor) * moving[:, None, None] + rest[:, None, None] * at_rest
+    still = rest[:nb * m].reshape(nb, m).all(axis=1)
+    moving = ~still
+    normal = (rt @ regressor) * moving[:, None, None] + still[:, None, None] * np.diag([1.0] * 3 + [0.0] * 3)
     target = (rt @ rate[:, :, None])[:, :, 0] * moving[:, None]
-    weight = np.where(rest, p.rest_weight, 1.0) * dt
-    keep = np.exp(-dt / p.bias_memory)
-    sums = lfilter([1.0], [1.0, -keep], weight[:, None] * np.hstack([normal.reshape(n, 36), target]), axis=0)
-    every = max(1, int(round(p.bias_solve_every / dt)))
-    at = np.arange(0, n, every)
-    solved = np.linalg.solve(sums[at, :36].reshape(-1, 6, 6) + p.bias_prior * np.eye(6), sums[at, 36:, None])[:, :, 0]
-    solved[:, :3] *= np.minimum(1.0, p.bias_clip / np.maximum(np.linalg.norm(solved[:, :3], axis=1), 1e-12))[:, None]
-    solved[:, 3:] = np.clip(solved[:, 3:], -p.scale_clip, p.scale_clip)
-    last = (np.arange(n) - 1) // every                                  # the last solution before sample k
-    x = np.where(last[:, None] >= 0, solved[np.maximum(last, 0)], 0.0)
+    weight = np.where(still, p.rest_weight, 1.0) * m * dt
+    keep = np.exp(-m * dt / p.bias_memory)
+    sums = lfilter([1.0], [1.0, -keep], (weight[:, None] * np.hstack([normal.reshape(nb, 36), target])).T, axis=1).T
+    x = np.linalg.solve(sums[:, :36].reshape(nb, 6, 6) + p.bias_prior * np.eye(6), sums[:, 36:, None])[:, :, 0]
+    x[:, :3] *= np.minimum(1.0, p.bias_clip / np.maximum(np.linalg.norm(x[:, :3], axis=1), 1e-12))[:, None]
+    x[:, 3:] = np.clip(x[:, 3:], -p.scale_clip, p.scale_clip)
+    last = np.minimum(np.arange(n) // m - 1, nb - 1)                    # the last block that ended before k
+    x = np.where(last[:, None] >= 0, x[np.maximum(last, 0)], 0.0)
     return x[:, :3] + gyro * x[:, 3:]
 
 
@@ -176,16 +228,17 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
         raise AlohamoraDataError(f"params must be an InertialParams, got {type(params).__name__}")
     gyro = coast(gyro, valid)
     dt = float((t[-1] - t[0]) / (t.size - 1)) if t.size > 1 else 1.0
+    rest = rest_mask(t, gyro, accel, **_rest_options(params))
     if params.bias_at_rest:
-        gyro = gyro - online_gyro_bias(t, gyro, accel, tau=params.rest_bias_tau, **_rest_options(params))
+        gyro = gyro - online_gyro_bias(t, gyro, accel, tau=params.rest_bias_tau, quiet=rest, warm=True,
+                                     **_rest_options(params))
     q = _strapdown(t, gyro, start_attitude(initial, accel))
     a_frame = quat_rotate(q, accel)
     start = UP * np.linalg.norm(accel[0])            # the start attitude is taken as right: gravity is up
     gravity = lowpass(a_frame, params.tau_acc, dt, start)
-    if params.bias_in_motion and t.size > 1:
-        rest = rest_mask(t, gyro, accel, **_rest_options(params))
-        delta = gyro_error(t, gyro, q, gravity, rest, params, dt)
-        phi = np.cumsum(quat_rotate(q, delta) * np.diff(t, prepend=t[0])[:, None], axis=0)
+    if params.bias_in_motion:
+        error = gyro_error(gyro, q, gravity, rest, params, dt)
+        phi = np.cumsum(quat_rotate(q, error) * np.diff(t, prepend=t[0])[:, None], axis=0)
         undo = rotvec_to_quat(-phi)
         q = quat_multiply(undo, q)
         gravity = lowpass(quat_rotate(undo, a_frame), params.tau_acc, dt, start)

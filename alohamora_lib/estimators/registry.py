@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from .complementary import complementary, complementary_euler
 from .gyro import integrate_gyro, integrate_gyro_euler
+from .inertial import COURSE_INERTIAL, inertial
 from .madgwick import COURSE_BETA, madgwick
 from .mahony import COURSE_KI, COURSE_KP, mahony
 from .tilt import accel_tilt
@@ -53,7 +54,12 @@ ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
               time_constant=True),
     Estimator("gyro_euler", "naive Euler-rate integration", "#82958e", (0, (3, 1, 1, 1)), "*",
               integrate_gyro_euler),
+    Estimator("inertial", "inertial-frame low-pass (VQF's idea)", "#7d1100", (0, (4, 1, 1, 1)), "h", inertial,
+              course={"params": COURSE_INERTIAL}),
 )}
+
+#: The estimator for any recording that is not a course set: what ``estimate --recording`` names as its answer.
+DEFAULT_ESTIMATOR = "inertial"
 
 #: The three methods of the assignment, in the order they are taught.
 METHODS = ("gyro", "accel", "complementary")

@@ -26,23 +26,27 @@ REST_BIAS_TAU = 1.0
 
 
 def _trailing_stats(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per sample: the mean and standard deviation of ``x`` ``(N, D)`` over ``(t_k - window, t_k]``, and the count."""
+    """Per sample: the mean and standard deviation of ``x`` ``(D, N)`` over ``(t_k - window, t_k]``, each
+    ``(D, N)``, and the count ``(N,)``. Rows are the channels: every pass runs along contiguous memory."""
     first = np.searchsorted(t, t - window, side="right")
-    x = x - x[0]  # sums of squares stay small: the variance does not drown in them
-    sums = np.zeros((t.size + 1, 2 * x.shape[1]))
-    np.cumsum(np.hstack([x, x * x]), axis=0, out=sums[1:])
+    x = x - x[:, :1]  # sums of squares stay small: the variance does not drown in them
+    d = x.shape[0]
+    sums = np.zeros((2 * d, t.size + 1))
+    np.cumsum(np.vstack([x, x * x]), axis=1, out=sums[:, 1:])
     n = (np.arange(1, t.size + 1) - first).astype(float)
-    window_sums = (sums[1:] - sums[first]) / n[:, None]
-    mean, square = np.hsplit(window_sums, 2)
+    window_sums = (sums[:, 1:] - sums[:, first]) / n
+    mean, square = window_sums[:d], window_sums[d:]
     return mean, np.sqrt(np.maximum(square - mean ** 2, 0.0)), n
 
 
 def _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std) -> np.ndarray:
     """:func:`rest_mask` on checked arrays."""
-    mean, std, n = _trailing_stats(t, np.hstack([gyro, accel]), window)
+    mean, std, n = _trailing_stats(t, np.vstack([gyro.T, accel.T]), window)
     offset = gyro[0]  # _trailing_stats measured the gyro from its first sample: add it back to the mean
-    return ((std[:, :3].max(axis=1) < gyro_std) & (np.abs(mean[:, :3] + offset).max(axis=1) < gyro_mean)
-            & (std[:, 3:].max(axis=1) < accel_std) & (n >= 5))
+    quiet = n >= 5
+    for axis in range(3):
+        quiet &= (std[axis] < gyro_std) & (np.abs(mean[axis] + offset[axis]) < gyro_mean) & (std[3 + axis] < accel_std)
+    return quiet
 
 
 def rest_mask(t, gyro, accel, *, window: float = REST_WINDOW, gyro_std: float = REST_GYRO_STD,
@@ -79,7 +83,8 @@ def gyro_bias_at_rest(t, gyro, accel, **rest) -> np.ndarray | None:
 
 def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, window: float = REST_WINDOW,
                      gyro_std: float = REST_GYRO_STD, gyro_mean: float = REST_GYRO_MEAN,
-                     accel_std: float = REST_ACCEL_STD) -> np.ndarray:
+                     accel_std: float = REST_ACCEL_STD, quiet: np.ndarray | None = None,
+                     warm: bool = False) -> np.ndarray:
     r"""``(N, 3)`` rad/s: a causal bias estimate that learns only at rest.
 
     .. math:: b_j = b_{j-1} + r_j\,\frac{\Delta t_j}{\tau + \Delta t_j}\,(\omega_j - b_{j-1})
@@ -89,15 +94,22 @@ def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, 
     motion are never learnt as bias — else 0: an exponential average of the resting gyro,
     held while the body moves. Sample k uses the estimate of the last sample at least
     ``window`` s before it (the one that could be confirmed by then): causal, a window
-    late. ``start`` is the bias before the first sample (zero by default).
+    late. ``start`` is the bias before the first sample (zero by default). ``quiet``: the
+    :func:`rest_mask` of these arrays with these thresholds, if the caller has it already.
+    ``warm``: the gain is at least :math:`1/c_j`, :math:`c_j` the samples confirmed so far, so the
+    estimate starts as the plain mean of the first rest (not an exponential average from ``start``,
+    which after a rest of :math:`\tau` s holds only 63 % of the bias).
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
-    quiet = _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
+    if quiet is None:
+        quiet = _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
     ahead = np.searchsorted(t, t + window, side="right") - 1       # last sample within a window after j
     half_step = 0.5 * float(np.median(np.diff(t))) if t.size > 1 else 0.0
     confirmed = quiet & quiet[ahead] & (t[ahead] >= t + window - half_step)  # the next window is recorded
     dt = np.diff(t, prepend=t[0])
     gain = confirmed * dt / (tau + dt)
+    if warm:
+        gain = np.maximum(gain, confirmed / np.maximum(np.cumsum(confirmed), 1))
     start = np.zeros(3) if start is None else np.asarray(start, dtype=float)
     learnt = linear_recursion(1.0 - gain, gain[:, None] * gyro, start)
     back = np.searchsorted(t, t - window, side="right") - 1        # last sample a window before k
