@@ -22,6 +22,7 @@ BIAS_WORDS = {"learn": "learnt while running (in motion and at rest)", "rest": "
 def _estimate(args) -> None:
     from .data import load_dataset, resolve_root
     from .files import validate_output_file, validate_output_place, write_atomic
+    from .estimators import COURSE_INERTIAL, DEFAULT_ESTIMATOR, DEFAULT_INERTIAL, InertialParams
     from .pipeline import filter_settings, run_estimators
     from .preparation import prepare
 
@@ -43,7 +44,12 @@ def _estimate(args) -> None:
     say(f"complementary filter: tau {settings['tau']:g} s, gyro bias: {BIAS_WORDS[settings['bias']]}, acceleration "
         f"gate {settings['gate']:g} g" + (" (the course rig's tuning; --tau, --bias to choose)" if prep.number is not None
                                          else " (the defaults for any IMU; --tau, --bias to choose)"))
+    inertial = InertialParams.parse(args.inertial or "", COURSE_INERTIAL if prep.number is not None else DEFAULT_INERTIAL)
+    say(f"{DEFAULT_ESTIMATOR} ({'the course rig' if prep.number is not None else 'the estimator for any IMU'}; "
+        f"--inertial NAME=VALUE,... to choose): {inertial.describe()}")
+    params[DEFAULT_ESTIMATOR] = {"params": inertial}
     estimates = run_estimators(prep, "all", alpha=alpha, tau=args.tau, params=params)
+    settings[DEFAULT_ESTIMATOR] = inertial.as_dict()
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()},
               "settings": np.array(json.dumps(settings))}
     if prep.truth is not None:
@@ -153,6 +159,9 @@ def build_parser() -> argparse.ArgumentParser:
     est.add_argument("--bias", choices=["learn", "rest", "none"], default=None,
                      help="the gyro bias: learnt while running (the default for a --recording), learnt at rest "
                           "only, or none (the default for a --set: its bias is taken at the start)")
+    est.add_argument("--inertial", metavar="NAME=VALUE,...", default=None,
+                     help="the inertial-frame estimator's parameters to change, e.g. 'tau_acc=2,bias_memory=5' "
+                          "(every name, value and unit is printed when it runs)")
     est.add_argument("--repair", action="store_true",
                      help="repair the inputs first: gyro dropouts, gyro scale, clock offset, Vicon glitches")
     est.add_argument("--force", action="store_true", help="overwrite an existing output file")

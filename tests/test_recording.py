@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import COURSE_TAU, ESTIMATORS, GRAVITY, Prepared, metrics
+from alohamora_lib import COURSE_TAU, DEFAULT_INERTIAL, ESTIMATORS, GRAVITY, Prepared, metrics
 from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
 from alohamora_lib.recording import load_recording, resample, write_recording
 from alohamora_lib.rotations import up_in_body
@@ -404,7 +404,8 @@ def test_cli_estimate_recording_end_to_end(tmp_path, session, cli):
     out = np.load(tmp_path / "est.npz")
     assert sorted(out.files) == sorted([*ESTIMATORS, "settings", "t", "truth"])
     # any recording gets the defaults for a modern IMU, said in one line and stored
-    assert json.loads(str(out["settings"])) == {"tau": 2.0, "bias": "learn", "gate": 0.3}
+    assert json.loads(str(out["settings"])) == {"tau": 2.0, "bias": "learn", "gate": 0.3,
+                                                "inertial": DEFAULT_INERTIAL.as_dict()}
     assert np.allclose(out["t"], session["t"]) and out["complementary"].shape == (600, 4)
     assert np.allclose(out["truth"], session["truth"].as_quat())
     est = Rotation.from_quat(out["complementary"])

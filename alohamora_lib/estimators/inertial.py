@@ -101,8 +101,9 @@ class InertialParams:
                                                                           else "") for f in fields(self))
 
     @classmethod
-    def parse(cls, text: str) -> InertialParams:
-        """The parameters a :meth:`describe` line (or any ``name=value`` list, units optional) names."""
+    def parse(cls, text: str, base: InertialParams | None = None) -> InertialParams:
+        """``base`` (default: the defaults) with what a :meth:`describe` line (or any ``name=value`` list,
+        units optional) names."""
         values = {}
         for item in filter(None, (part.strip() for part in text.split(","))):
             name, sep, value = item.partition("=")
@@ -110,7 +111,7 @@ class InertialParams:
                 raise AlohamoraDataError(f"{item!r}: expected name=value (one of {', '.join(cls.names())})")
             word = value.split()[0] if value.split() else ""
             values[name.strip()] = {"True": True, "False": False}.get(word) if word in ("True", "False") else _number(name, word)
-        return cls.from_dict(values)
+        return (base or cls()).replace(**values)
 
     @classmethod
     def names(cls) -> list[str]:
