@@ -1,17 +1,18 @@
-"""Defaults on a modern IMU: the library's estimators called with nothing but the arrays, beside the peers'.
+"""Defaults on a modern IMU, motion family by motion family: ours beside vqf's and imufusion's, in one process.
 
-    python benchmarks/modern_imu.py [--duration 180] [--seeds 2] [--quick]
+    python benchmarks/modern_imu.py [--duration 60] [--seeds 2] [--quick] [--classic]
 
-Recordings from :func:`alohamora_lib.synthetic.simulate_imu`, minutes long, at 100, 286 and
-1000 Hz, for two sensors: ``GOOD_IMU`` (a calibrated modern MEMS IMU) and ``CONSUMER_IMU`` (7
-times its noise and bias instability); each with rests between the motion, roll flips near
-2000 deg/s, bursts of linear acceleration up to 10 g, the hand's shaking and a bias that
-drifts. Compared in one process, none of them given the start attitude: ours at its defaults
-(``complementary(t, gyro, accel)``), vqf's defaults (``vqf.VQF``, online), imufusion's defaults
-(``imufusion.Ahrs``, gain 0.5, its start-up and acceleration rejection), and ours at the best
-``tau`` of a sweep against the truth (the same other defaults). The figure is the inclination
-RMSE: the RMS of the angle between the estimated and the true direction of gravity, deg.
-Needs ``pip install -r benchmarks/requirements.txt`` for the peers.
+Recordings from :func:`alohamora_lib.families.simulate_family`, one line per motion family
+(a) ``translation``: a hand carrying the sensor, 1-3 g at 0.5-3 Hz, no rest; (b) ``rotation``:
+5-30 rad/s, no rest; (c) ``walking``: steps of 1-3 g at 1.5-3 Hz with the arm's swing; (d)
+``vibration``: 20-200 Hz of 0.5-2 g; (e) ``bias_step``: the gyro bias jumps in mid-motion;
+(f) ``rests``: the rotation with flips, bursts and rests of ``simulate_imu`` — at 100, 286
+and 1000 Hz, for ``GOOD_IMU`` and ``CONSUMER_IMU``. None of the methods is given the start
+attitude. Methods: ours at its defaults (``inertial(t, gyro, accel)``, the estimator for any
+IMU), vqf's defaults (``vqf.VQF``, online, C++ batch), imufusion's defaults (``imufusion.Ahrs``)
+and, for reference, our classic complementary filter at its defaults. The figure is the
+inclination RMSE, deg (the RMS angle between the estimated and the true gravity direction),
+the mean over the seeds. Needs ``pip install -r benchmarks/requirements.txt`` for the peers.
 """
 from __future__ import annotations
 
@@ -23,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from alohamora_lib import complementary, madgwick, mahony, metrics
+from alohamora_lib import complementary, inertial, madgwick, mahony, metrics
+from alohamora_lib.families import FAMILIES, simulate_family
 from alohamora_lib.synthetic import CONSUMER_IMU, GOOD_IMU, simulate_imu
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -32,7 +34,7 @@ from peers import from_wxyz  # noqa: E402
 G = 9.81
 SENSORS = {"good": GOOD_IMU, "consumer": CONSUMER_IMU}
 RATES = (100, 286, 1000)
-TAUS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0)
+LETTERS = dict(zip(FAMILIES, "abcdef"))
 
 
 def rmse(est, truth) -> float:
@@ -62,6 +64,49 @@ def imufusion_defaults(rec):
     return from_wxyz(out)
 
 
+METHODS = {"ours": lambda r: inertial(r.t, r.gyro, r.accel), "vqf": vqf_defaults, "imufusion": imufusion_defaults,
+           "ours classic": lambda r: complementary(r.t, r.gyro, r.accel)}
+
+
+def measure(duration, seeds, rates, families=FAMILIES):
+    """``{(sensor, family, rate): {method: mean RMSE}}`` and ``{method: seconds}``, printing each line as it comes."""
+    rows, timing = {}, dict.fromkeys(METHODS, 0.0)
+    print(f"{'sensor':<9}{'family':<15}{'Hz':>5}" + "".join(f"{m:>13}" for m in METHODS) + f"{'ours/vqf':>10}")
+    for sensor, spec in SENSORS.items():
+        for family in families:
+            for rate in rates:
+                scores = {m: [] for m in METHODS}
+                for seed in seeds:
+                    rec = simulate_family(family, rate, duration, seed=seed, sensor=spec)
+                    for method, run in METHODS.items():
+                        start = time.perf_counter()
+                        scores[method].append(rmse(run(rec), rec.truth))
+                        timing[method] += time.perf_counter() - start
+                row = rows[sensor, family, rate] = {m: float(np.mean(v)) for m, v in scores.items()}
+                print(f"{sensor:<9}{LETTERS[family] + ') ' + family:<15}{rate:>5}"
+                      + "".join(f"{row[m]:>13.3f}" for m in METHODS) + f"{row['ours'] / row['vqf']:>10.2f}", flush=True)
+    return rows, timing
+
+
+def summary(rows, rates) -> None:
+    """The targets: per family ours <= 1.1 x vqf, the mean <= vqf, the same answer at every rate."""
+    mean = {m: float(np.mean([r[m] for r in rows.values()])) for m in METHODS}
+    print("\nMean inclination RMSE over every family, sensor and rate, deg: "
+          + ", ".join(f"{m} {v:.3f}" for m, v in mean.items())
+          + f"\nours / vqf: {mean['ours'] / mean['vqf']:.2f} (target <= 1.0, moonshot <= 0.8)")
+    worst = max(rows, key=lambda k: rows[k]["ours"] / rows[k]["vqf"])
+    print(f"largest ours / vqf of a line: {rows[worst]['ours'] / rows[worst]['vqf']:.2f} ({' '.join(map(str, worst))} "
+          "Hz; target <= 1.1)")
+    bad = [k for k, r in rows.items() if r["ours"] > 2.0 and r["vqf"] < 1.0]
+    print(f"lines worse than 2 deg where vqf stays under 1 deg: {len(bad)} {bad if bad else ''}")
+    if len(rates) > 1:
+        spread = max(abs(rows[s, f, r]["ours"] / rows[s, f, rates[0]]["ours"] - 1) for s, f, r in rows)
+        print(f"largest change of ours from its {rates[0]} Hz figure, any line: {100 * spread:.0f} % (target <= 10 %)")
+
+
+TAUS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0)
+
+
 def recordings(duration: float, seeds, rates=RATES, sensors=SENSORS):
     for sensor, spec in sensors.items():
         for rate in rates:
@@ -72,14 +117,9 @@ def recordings(duration: float, seeds, rates=RATES, sensors=SENSORS):
                 yield f"{sensor} {rate} Hz seed {seed}", sensor, rate, rec
 
 
-def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--duration", type=float, default=180.0, help="length of each recording, s (default 180)")
-    parser.add_argument("--seeds", type=int, default=2, help="motions per sensor and rate (default 2)")
-    parser.add_argument("--quick", action="store_true", help="30 s, one seed, 100 Hz only (a smoke test)")
-    args = parser.parse_args(argv)
-    duration, seeds, rates = (30.0, [2011], (100,)) if args.quick else (args.duration, range(2011, 2011 + args.seeds),
-                                                                         RATES)
+def classic(duration: float, seeds, rates) -> None:
+    """The earlier benchmark (``--classic``): the classic filter's defaults and a sweep of its ``tau``, on
+    ``simulate_imu``'s recordings with rests (``--duration 180 --seeds 2`` gives the README's older table)."""
     rows, timing = [], {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -114,6 +154,27 @@ def main(argv=None) -> None:
     per_rate = {rate: np.mean([r["ours defaults"] for r in rows if r["rate"] == rate]) for rate in rates}
     print("ours defaults by rate: " + ", ".join(f"{k} Hz {v:.3f}" for k, v in per_rate.items())
           + f" (largest / 100 Hz: {max(per_rate.values()) / per_rate[rates[0]]:.2f}, target <= 1.10)")
+    print("wall time, s, all recordings: " + ", ".join(f"{k} {v:.1f}" for k, v in timing.items()))
+
+
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=60.0, help="length of each recording, s (default 60)")
+    parser.add_argument("--seeds", type=int, default=2, help="recordings per family, sensor and rate (default 2)")
+    parser.add_argument("--quick", action="store_true", help="20 s, one seed, 100 Hz only (a smoke test)")
+    parser.add_argument("--classic", action="store_true",
+                        help="the earlier benchmark instead: the classic filter's defaults and its tau sweep")
+    args = parser.parse_args(argv)
+    duration, seeds, rates = (20.0, [1], (100,)) if args.quick else (args.duration, range(1, 1 + args.seeds), RATES)
+    if args.classic:
+        return classic(180.0 if args.duration == 60.0 and not args.quick else duration,
+                       [2011] if args.quick else range(2011, 2011 + args.seeds), rates)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rows, timing = measure(duration, seeds, rates)
+    summary(rows, rates)
     print("wall time, s, all recordings: " + ", ".join(f"{k} {v:.1f}" for k, v in timing.items()))
 
 

@@ -156,7 +156,7 @@ def _rest_options(p: InertialParams) -> dict:
 
 def _strapdown(t, gyro, start) -> np.ndarray:
     """``(N, 4)`` quaternions body to the gyro's frame, from ``start`` (Rotation)."""
-    steps = increments(t, gyro, coning=True)
+    steps = increments(t, gyro, third_order=True)
     steps[0] = start.as_quat()
     return cumulative_product(steps)
 
@@ -205,7 +205,7 @@ def gyro_error(gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarr
 
 
 def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
-             params: InertialParams = DEFAULT_INERTIAL) -> Rotation:
+             params: InertialParams = DEFAULT_INERTIAL, rate: float | None = None) -> Rotation:
     """Attitude from the accelerometer low-passed in the gyro's almost-inertial frame (see the module).
 
     Parameters
@@ -219,6 +219,9 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
         False where the gyro is known to be wrong: its rate is taken as zero there.
     params : InertialParams
         The tunables (:data:`DEFAULT_INERTIAL`).
+    rate : float, Hz, optional
+        The nominal sample rate the filters are designed for; by default the recording's mean
+        (in real time, pass it: then sample k depends on samples up to k only).
 
     Returns
     -------
@@ -228,7 +231,9 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
     if not isinstance(params, InertialParams):
         raise AlohamoraDataError(f"params must be an InertialParams, got {type(params).__name__}")
     gyro = coast(gyro, valid)
-    dt = float((t[-1] - t[0]) / (t.size - 1)) if t.size > 1 else 1.0
+    if rate is not None and not (np.isfinite(rate) and rate > 0):
+        raise AlohamoraDataError(f"rate is the nominal sample rate in Hz and must be > 0, got {rate}")
+    dt = 1.0 / rate if rate is not None else float((t[-1] - t[0]) / (t.size - 1)) if t.size > 1 else 1.0
     rest = rest_mask(t, gyro, accel, **_rest_options(params))
     if params.bias_at_rest:
         gyro = gyro - online_gyro_bias(t, gyro, accel, tau=params.rest_bias_tau, quiet=rest, warm=True,
