@@ -50,8 +50,8 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, GRAVITY as G, complementary, madgwick,
-                           mahony, metrics)
+from alohamora_lib import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, GRAVITY as G, complementary, inertial,
+                           madgwick, mahony, metrics)
 from alohamora_lib.repair import REPAIRED_ALPHA
 from alohamora_lib.pipeline import initial_attitude
 import common
@@ -114,6 +114,11 @@ def ours_complementary_offline(prep, start):
 def ours_complementary_rest_bias(prep, start):
     return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], initial=start, valid=prep.gyro_valid,
                          bias="rest")
+
+
+def ours_inertial(prep, start):
+    """The inertial-frame estimator at its defaults (for any IMU): what ``estimate --recording`` names first."""
+    return inertial(prep.t, prep.gyro, prep.accel, initial=start, valid=prep.gyro_valid)
 
 
 def ours_madgwick(prep, start):
@@ -199,6 +204,7 @@ METHODS = {
     "ours complementary defaults": (None, ours_complementary_defaults),
     "ours complementary offline": (None, ours_complementary_offline),
     "ours compl. rest bias": (None, ours_complementary_rest_bias),
+    "ours inertial": (None, ours_inertial),
     "ours madgwick": (None, ours_madgwick),
     "ours mahony": (None, ours_mahony),
     "ahrs Madgwick": ("ahrs", ahrs_madgwick),

@@ -68,12 +68,16 @@ def main():
             fn(rec, start)  # warm-up (imports, caches)
             medians[name] = 1e3 * float(np.median([cpu_seconds(fn, rec, start) for _ in range(args.runs)]))
         print(f"{name:<{width}}{medians[name]:>8.1f}{1e3 * medians[name] / n:>11.2f}")
-    if "imufusion Ahrs" in methods:  # the peer to keep up with: a compiled filter, its attitude read at every step
-        peer = methods["imufusion Ahrs"]
-        for name in ("ours complementary", "ours complementary defaults"):
-            ours = methods[name]
-            ratios = [cpu_seconds(ours, rec, start) / cpu_seconds(peer, rec, start) for _ in range(args.runs)]
-            print(f"{name} / imufusion Ahrs: {np.median(ratios):.2f} (median of {args.runs} back-to-back pairs)")
+    # the peers to keep up with: imufusion (compiled, its attitude read at every step) for the classic filter,
+    # vqf's C++ batch for the default estimator (targets: <= 0.9 and <= 3)
+    for peer, names in (("imufusion Ahrs", ("ours complementary", "ours complementary defaults")),
+                        ("vqf online", ("ours inertial",))):
+        if peer not in methods:
+            continue
+        for name in names:
+            ratios = [cpu_seconds(methods[name], rec, start) / cpu_seconds(methods[peer], rec, start)
+                      for _ in range(args.runs)]
+            print(f"{name} / {peer}: {np.median(ratios):.2f} (median of {args.runs} back-to-back pairs)")
 
 
 def cpu_seconds(fn, rec, start) -> float:

@@ -132,21 +132,40 @@ def _number(name: str, word: str) -> float:
 
 #: The defaults for any calibrated MEMS IMU at any rate.
 DEFAULT_INERTIAL = InertialParams()
-#: The course rig's: its gyro's scale is 5-9 % off (``scale_clip``) and it drops out.
-COURSE_INERTIAL = DEFAULT_INERTIAL.replace(scale_clip=0.12)
+#: The course rig's: its gyro's scale is 5-9 % off (``scale_clip``) and drops out, so gravity must steer
+#: sooner. Mean tilt error on the six training sets, raw / repaired, deg: ``tau_acc`` 3 s 3.70 / 1.48,
+#: 1 s 1.78 / 1.24, 0.5 s 1.56 / 1.34; 0.6 s with ``bias_memory`` 10 s **1.51** / 1.28 (the classic
+#: filter at ``COURSE_ALPHA``: 1.57 / 1.01 at ``REPAIRED_ALPHA``).
+COURSE_INERTIAL = DEFAULT_INERTIAL.replace(tau_acc=0.6, bias_memory=10.0, scale_clip=0.12)
 
 
-def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = None) -> np.ndarray:
+def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = None, *, head: int = 0) -> np.ndarray:
     r"""``(N, D)``: ``x`` ``(N, D)`` through a 2nd-order Butterworth low-pass of time constant ``tau`` s at period ``dt`` s.
 
-    Cutoff :math:`\sqrt2/(2\pi\tau)` Hz (VQF's choice: its step response settles like a first-order
-    filter of time constant ``tau``). Causal, starting in steady state at ``start`` (default ``x[0]``).
+    Cutoff :math:`\sqrt2/(2\pi	au)` Hz (VQF's choice: its step response settles like a first-order
+    filter of time constant ``tau``). Causal, starting in steady state at ``start`` (default ``x[0]``);
+    or, over the first ``head`` samples, the running mean of ``x``, then the filter started in steady
+    state at that mean (a start that does not rest on one noisy sample, as VQF's).
     """
     cutoff = np.sqrt(2.0) / (2.0 * np.pi * tau)
     b, a = butter(2, min(cutoff * 2.0 * dt, 0.99), btype="low")
     rows = np.ascontiguousarray(x.T)                                    # filter along contiguous rows: fast
-    zi = lfilter_zi(b, a)[None, :] * (rows[:, 0] if start is None else start)[:, None]
-    return lfilter(b, a, rows, axis=1, zi=zi)[0].T
+    head = min(len(x), head)
+    out = np.empty_like(rows)
+    if head:
+        out[:, :head] = np.cumsum(rows[:, :head], axis=1) / np.arange(1, head + 1)
+        start = out[:, head - 1]
+    level = rows[:, 0] if start is None else start
+    if head < len(x):
+        out[:, head:] = lfilter(b, a, rows[:, head:], axis=1, zi=lfilter_zi(b, a)[None, :] * level[:, None])[0]
+    return out.T
+
+
+def _first_rest(rest: np.ndarray, most: int) -> int:
+    """How many samples the recording rests at its start (the detector's first few, still judging, count), at most ``most``."""
+    moving = np.flatnonzero(~rest[:most])
+    moving = moving[moving >= 5] if moving.size else moving                # the window's first samples say nothing
+    return int(moving[0]) if moving.size else min(most, rest.size)
 
 
 def _rest_options(p: InertialParams) -> dict:
@@ -161,12 +180,18 @@ def _strapdown(t, gyro, start) -> np.ndarray:
     return cumulative_product(steps)
 
 
-def _matrices(q: np.ndarray) -> np.ndarray:
-    """``(N, 3, 3)`` rotation matrices of ``(N, 4)`` unit scalar-last quaternions."""
-    x, y, z, w = q.T
-    return np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-                     2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                     2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=1).reshape(-1, 3, 3)
+def _turn_blocks(q: np.ndarray, gyro: np.ndarray, m: int) -> np.ndarray:
+    r"""``(nb, 3, 6)``: per block of ``m`` samples the means of :math:`R_k` and :math:`R_k\,\mathrm{diag}(\omega_k)`
+    side by side, :math:`R_k` the matrix of quaternion ``q[k]`` (body to frame); channels as rows: fast."""
+    x, y, z, w = np.ascontiguousarray(q.T)
+    r = (1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
+         2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+         2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y))
+    rates = np.ascontiguousarray(gyro.T)
+    rows = [r[3 * i + j] for i in range(3) for j in range(3)] + [r[3 * i + j] * rates[j] for i in range(3) for j in range(3)]
+    means = np.stack(rows).reshape(18, -1, m).mean(axis=2)              # (18, nb)
+    order = [k for i in range(3) for k in (*range(3 * i, 3 * i + 3), *range(9 + 3 * i, 12 + 3 * i))]
+    return means[order].T.reshape(-1, 3, 6)
 
 
 def gyro_error(gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarray:
@@ -182,11 +207,9 @@ def gyro_error(gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarr
     nb = n // m
     if nb < 2:
         return np.zeros_like(gyro)
-    rot = _matrices(q[:nb * m])
-    blocks = np.concatenate([rot, rot * gyro[:nb * m, None, :]], axis=2).reshape(nb, m, 18).mean(axis=1)
     g, _ = unit_vectors(gravity[m - 1:nb * m:m])                        # at each block's end
     rate = np.diff(g, axis=0, prepend=g[:1]) / (m * dt)                 # (nb, 3) 1/s
-    regressor = -skew(g) @ blocks.reshape(nb, 3, 6)                     # d g / dt = regressor @ [bias, scale]
+    regressor = -skew(g) @ _turn_blocks(q[:nb * m], gyro[:nb * m], m)    # d g / dt = regressor @ [bias, scale]
     regressor = lowpass(regressor.reshape(nb, 18), p.tau_acc, m * dt).reshape(nb, 3, 6)
     rt = np.transpose(regressor, (0, 2, 1))
     still = rest[:nb * m].reshape(nb, m).all(axis=1)
@@ -241,13 +264,14 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
     q = _strapdown(t, gyro, start_attitude(initial, accel))
     a_frame = quat_rotate(q, accel)
     start = UP * np.linalg.norm(accel[0])            # the start attitude is taken as right: gravity is up
-    gravity = lowpass(a_frame, params.tau_acc, dt, start)
+    head = 0 if initial is not None else _first_rest(rest, int(round(params.tau_acc / dt)))
+    gravity = lowpass(a_frame, params.tau_acc, dt, start, head=head)
     if params.bias_in_motion:
         error = gyro_error(gyro, q, gravity, rest, params, dt)
         phi = np.cumsum(quat_rotate(q, error) * np.diff(t, prepend=t[0])[:, None], axis=0)
         undo = rotvec_to_quat(-phi)
         q = quat_multiply(undo, q)
-        gravity = lowpass(quat_rotate(undo, a_frame), params.tau_acc, dt, start)
+        gravity = lowpass(quat_rotate(undo, a_frame), params.tau_acc, dt, start, head=head)
     g, ok = unit_vectors(gravity)
     g[~ok] = UP
     return Rotation.from_quat(quat_multiply(minimal_rotation_quat(g, np.broadcast_to(UP, g.shape)), q))
