@@ -138,7 +138,8 @@ def simulate_family(family: str, rate: float = 100.0, duration: float = 60.0, *,
     t = sample_times(rate, duration, 0.01, noise)
     bias = bias0 + sensor["bias_drift"] * np.sin(2 * np.pi * drift_f * t[:, None])
     if step is not None:
-        bias = bias + np.where(t[:, None] >= START_REST + 0.5 * (duration - START_REST), step, 0.0)
+        middle = (START_REST + duration) / 2                            # the step: half-way through the motion
+        bias = bias + np.where(t[:, None] >= middle, step, 0.0)
     moving = smooth_step(t, START_REST, ramp=1.0)[:, None]
     linear = moving * (lin(t) + (_vibration(rng, t, rate) if family == "vibration" else 0.0))
     truth, gyro, accel = sense(t, attitude, bias, linear, sensor, noise, rate)

@@ -9,7 +9,8 @@ with ``time.process_time`` (this process's CPU time: other work on a shared mach
 disturbs it less than wall time) around one full call, after one warm-up call, and the
 median of ``--runs`` calls is printed with the time per sample, and the complementary filter's time
 as a fraction of imufusion's (x-io's compiled AHRS, its quaternion read at every sample),
-the median ratio of ``--runs`` back-to-back pairs. Missing peers print
+the median ratio of ``--runs`` back-to-back pairs; the inertial-frame estimator's (the default for any
+IMU) as a fraction of vqf's, with its conversion to our ``Rotation`` and without (the C++ batch alone). Missing peers print
 ``peer not installed: pip install NAME`` and are skipped (see ``benchmarks/peers.py``).
 """
 from __future__ import annotations
@@ -58,6 +59,8 @@ def main():
     start = tilt_from_gravity(rec.accel[:1])[0]
     methods = {"ours integrate_gyro": lambda p, s: integrate_gyro(p.t, p.gyro, initial=s)}
     methods.update(available(METHODS))
+    if "vqf online" in methods:  # the C++ batch call alone: no conversion to a Rotation, no heading alignment
+        methods["vqf C++ batch only"] = vqf_batch_only
     print(f"set {number}: {n} samples, median of {args.runs} runs")
     width = max(map(len, methods)) + 2
     print(f"{'method':<{width}}{'ms':>8}{'us/sample':>11}")
@@ -71,13 +74,20 @@ def main():
     # the peers to keep up with: imufusion (compiled, its attitude read at every step) for the classic filter,
     # vqf's C++ batch for the default estimator (targets: <= 0.9 and <= 3)
     for peer, names in (("imufusion Ahrs", ("ours complementary", "ours complementary defaults")),
-                        ("vqf online", ("ours inertial",))):
+                        ("vqf online", ("ours inertial",)), ("vqf C++ batch only", ("ours inertial",))):
         if peer not in methods:
             continue
         for name in names:
             ratios = [cpu_seconds(methods[name], rec, start) / cpu_seconds(methods[peer], rec, start)
                       for _ in range(args.runs)]
             print(f"{name} / {peer}: {np.median(ratios):.2f} (median of {args.runs} back-to-back pairs)")
+
+
+def vqf_batch_only(rec, start):
+    """``vqf.VQF(...).updateBatch`` alone: the peer's compiled time, its quaternions left as they come."""
+    import vqf
+    return vqf.VQF(float(np.mean(np.diff(rec.t)))).updateBatch(np.ascontiguousarray(rec.gyro),
+                                                             np.ascontiguousarray(rec.accel))
 
 
 def cpu_seconds(fn, rec, start) -> float:
