@@ -29,12 +29,13 @@ def _trailing_stats(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.nda
     """Per sample: the mean and standard deviation of ``x`` ``(D, N)`` over ``(t_k - window, t_k]``, each
     ``(D, N)``, and the count ``(N,)``. Rows are the channels: every pass runs along contiguous memory."""
     first = np.searchsorted(t, t - window, side="right")
-    x = x - x[:, :1]  # sums of squares stay small: the variance does not drown in them
     d = x.shape[0]
     sums = np.zeros((2 * d, t.size + 1))
-    np.cumsum(np.vstack([x, x * x]), axis=1, out=sums[:, 1:])
+    np.subtract(x, x[:, :1], out=sums[:d, 1:])  # sums of squares stay small: the variance does not drown in them
+    np.multiply(sums[:d, 1:], sums[:d, 1:], out=sums[d:, 1:])
+    sums.cumsum(axis=1, out=sums)                 # in place: a fresh array of this size costs more than the sum
     n = (np.arange(1, t.size + 1) - first).astype(float)
-    window_sums = (sums[:, 1:] - sums[:, first]) / n
+    window_sums = (sums[:, 1:] - np.take(sums, first, axis=1)) / n
     mean, square = window_sums[:d], window_sums[d:]
     return mean, np.sqrt(np.maximum(square - mean ** 2, 0.0)), n
 
