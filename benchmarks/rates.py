@@ -8,7 +8,7 @@ acceleration up to 10 g, a drifting bias); the noise is a density, so faster sam
 means noisier samples, as in a real sensor. Every filter starts from the true attitude.
 Columns: mean tilt error (deg) of the filter at this cheap sensor's own time constant
 (``tau = COURSE_TAU`` = 0.24 s at every rate, the gyro bias as given: the defaults, 2 s with
-the bias learnt, are for a calibrated IMU, ``benchmarks/modern_imu.py``),
+the bias learnt, are for a calibrated IMU, ``benchmarks/modern_imu.py --classic``),
 of the old per-sample weight (alpha = 0.96 at every rate: tau = 0.96 dt / 0.04, which is
 the default only at 100 Hz), of the default without its acceleration gate, of gyro
 integration and of accelerometer tilt. Then: which tau is best for the cheap and for a

@@ -122,7 +122,7 @@ def test_the_simulated_motion_is_the_same_at_every_rate():
 @pytest.mark.parametrize("rate", [50, 1000])
 def test_the_defaults_on_a_modern_imu_beat_gyro_alone_and_accelerometer_alone(sensor, rate):
     """``complementary(t, gyro, accel)`` and nothing else, on a calibrated modern IMU with rests, 10 g pushes and
-    a drifting bias: better than either sensor alone, and near the best time constant (``benchmarks/modern_imu.py``)."""
+    a drifting bias: better than either sensor alone, and near the best time constant (``benchmarks/modern_imu.py --classic``)."""
     spec = {"good": GOOD_IMU, "consumer": CONSUMER_IMU}[sensor]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

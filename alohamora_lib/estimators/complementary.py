@@ -21,7 +21,7 @@ a bias cannot build up over the long time constant. The course rig's raw gyro is
 (scale 5-9 % off, dropouts): its best ``tau`` is 0.24 s (:data:`COURSE_TAU`), repaired
 1.24 s (``repair.REPAIRED_TAU``), without bias learning; the course pipeline passes those.
 With ground truth, sweep it: ``benchmarks/accuracy.py --sweep`` for the course sets,
-``benchmarks/modern_imu.py`` for simulated modern IMUs.
+``benchmarks/modern_imu.py --classic`` for simulated modern IMUs.
 """
 from __future__ import annotations
 
@@ -59,7 +59,7 @@ COURSE_ALPHA = 0.96
 COURSE_TAU = round(time_constant(COURSE_ALPHA), 6)
 #: The default time constant, s, for any calibrated modern IMU at any rate (with
 #: ``bias="learn"``): the best of a sweep over simulated modern IMUs at 100-1000 Hz
-#: (``python benchmarks/modern_imu.py`` prints the sweep).
+#: (``python benchmarks/modern_imu.py --classic`` prints the sweep).
 DEFAULT_TAU = 2.0
 #: How the gyro bias is handled by default: learnt while running (:mod:`.bias`).
 DEFAULT_BIAS = "learn"

@@ -73,7 +73,7 @@ chatters within about :math:`2\\beta\\,\\Delta t` rad of the accelerometer's til
 The gains
 ---------
 :data:`DEFAULT_BETA` = 0.04 rad/s, for a calibrated modern IMU at any rate, is the best of
-beta = 0.01 ... 0.175 on simulated modern IMUs (``benchmarks/modern_imu.py``'s recordings:
+beta = 0.01 ... 0.175 on simulated modern IMUs (``benchmarks/modern_imu.py --classic``'s recordings:
 inclination RMSE 0.61 deg on the good sensor, 1.11 on the consumer one; 0.175: 1.83, 1.83),
 close to Madgwick's own 0.041. :data:`COURSE_BETA`, the course rig's, was chosen by ``python benchmarks/tuning.py`` on the six course
 training sets (start = Vicon's first attitude; score = mean tilt error against Vicon,

@@ -58,7 +58,7 @@ The gains
 ---------
 The defaults, :data:`DEFAULT_KP` = 0.5 1/s and :data:`DEFAULT_KI` = 0.05 1/s², for a
 calibrated modern IMU at any rate, are the best of kp = 0.25 ... 4 and ki = 0 ... 0.05 on
-simulated modern IMUs (``benchmarks/modern_imu.py``'s recordings: inclination RMSE 0.53 deg
+simulated modern IMUs (``benchmarks/modern_imu.py --classic``'s recordings: inclination RMSE 0.53 deg
 on the good sensor, 0.90 on the consumer one; kp = 4, ki = 0: 1.98, 1.99): a long time
 constant, with the integral term learning the bias. :data:`COURSE_KP` and :data:`COURSE_KI`,
 the course rig's, were chosen by ``python benchmarks/tuning.py`` on
