@@ -35,7 +35,7 @@ LESSONS = ("01-raw-to-physical", "02-aligning-vicon", "03-gyro-integration", "04
 #: The other notebooks (start page, primer, results, beyond, own IMU, explorer): released together, ungraded,
 #: as the assignment :data:`NOTES`, so that every link between the lessons opens in the release too.
 UNGRADED = ("00-start-here", "00a-rotations-primer", "06-results-all-sets", "07-beyond", "08-your-own-imu",
-            "09-choosing-tau", "explorer-dashboard")
+            "09-choosing-tau", "10-hand-held-motion", "explorer-dashboard")
 NOTES = "lessons"
 MARKER = ".alohamora-assignments"
 #: Seconds a single cell may run before nbgrader stops it (a loop), and a whole notebook.
