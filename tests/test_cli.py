@@ -20,7 +20,8 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     assert sorted(result.files) == ["accel", "complementary", "complementary_euler", "complementary_offline", "gyro",
                                     "gyro_euler", "madgwick", "mahony", "settings", "t", "vicon"]
     # the filter's settings, stored: the course rig's time constant at the alpha given, its bias as given
-    assert json.loads(str(result["settings"])) == {"tau": pytest.approx(0.09), "bias": "none", "gate": 0.3}
+    assert json.loads(str(result["settings"])) == {"tau": pytest.approx(-0.01 / np.log(0.9)), "bias": "none",
+                                                   "gate": 0.3}   # tau = -dt / ln(alpha) = 0.0949 s
     n = result["t"].size
     assert all(result[k].shape == (n, 4) for k in ("accel", "complementary", "gyro", "madgwick", "mahony", "vicon"))
     assert result["t"][0] > 1e9  # the file's own timestamps
