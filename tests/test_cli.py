@@ -20,10 +20,12 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     result = np.load(out)
     assert sorted(result.files) == ["accel", "complementary", "complementary_euler", "complementary_offline", "gyro",
                                     "gyro_euler", "inertial", "madgwick", "mahony", "settings", "t", "vicon"]
-    # the filters' settings, stored: the course rig's time constant at the alpha given, its bias as given, and the
-    # inertial-frame estimator's course parameters, which read back as the very instance
+    # the filters' settings, stored: the course rig's time constant at the alpha given (tau = -dt / ln(alpha) =
+    # 0.0949 s), its bias as given, and the inertial-frame estimator's course parameters, which read back as the
+    # very instance
     settings = json.loads(str(result["settings"]))
-    assert settings == {"tau": pytest.approx(0.09), "bias": "none", "gate": 0.3, "inertial": COURSE_INERTIAL.as_dict()}
+    assert settings == {"tau": pytest.approx(-0.01 / np.log(0.9)), "bias": "none", "gate": 0.3,
+                        "inertial": COURSE_INERTIAL.as_dict()}
     assert InertialParams.from_dict(settings["inertial"]) == COURSE_INERTIAL
     n = result["t"].size
     assert all(result[k].shape == (n, 4) for k in ("accel", "complementary", "gyro", "madgwick", "mahony", "vicon"))
