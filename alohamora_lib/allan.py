@@ -27,6 +27,9 @@ import numpy as np
 from .constants import GRAVITY
 from .errors import AlohamoraDataError
 
+#: The log-log slope of an Allan deviation curve where white noise rules it, and how far the curve may stray
+#: from it where it is read as white noise.
+WHITE_NOISE_SLOPE, WHITE_SLOPE = -0.5, 0.15
 #: The Allan floor of a bias instability B is 0.664 B (IEEE Std 952, flicker noise).
 FLOOR_FACTOR = 0.664
 
@@ -105,7 +108,7 @@ def noise_terms(T, adev) -> NoiseTerms:
         raise AlohamoraDataError(f"T and adev must be matching curves of 3 points or more, got {T.shape}, {a.shape}")
     low = _floor(a)
     slope = np.gradient(np.log(a), np.log(T))
-    white = (np.arange(T.size) <= low) & (np.abs(slope + 0.5) < 0.15)
+    white = (np.arange(T.size) <= low) & (np.abs(slope - WHITE_NOISE_SLOPE) < WHITE_SLOPE)
     white[0] |= not white.any()
     density = float(np.median(a[white] * np.sqrt(T[white])))
     return NoiseTerms(density, float(a[low] / FLOOR_FACTOR), float(T[low]))

@@ -23,7 +23,7 @@ def values(limit) -> list[float]:
 #: The values a literal could repeat unnoticed, with their type: not small whole numbers (0, 1, 2 are everywhere).
 DISTINCT = {(type(v), v) for limit in LIMITS.values() for v in values(limit) if v != round(v) or abs(v) >= 10}
 #: Not the data's path: the students' self-checks, grading, display, the static site.
-ELSEWHERE = ("checks.py", "site.py", "assignments", "viz")
+ELSEWHERE = ("checks.py", "selfchecks.py", "site.py", "assignments", "viz")
 
 
 def modules():
