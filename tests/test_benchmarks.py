@@ -16,6 +16,7 @@ from paths import DEFAULT_DATA, REPO
     ("speed.py", ["--runs", "1"], "ours complementary"),
     ("tuning.py", [], "beta"),
     ("grading.py", ["--lessons", "01-raw-to-physical", "--jobs", "2", "--no-own"], "; 0 stopped by a time limit"),
+    ("lessons.py", ["--only", "00-"], "00-start-here"),
 ])
 def test_benchmark_scripts_run_in_a_quick_mode(script, args, expect):
     proc = subprocess.run([sys.executable, str(REPO / "benchmarks" / script), "--data", str(DEFAULT_DATA), *args],
