@@ -1169,6 +1169,9 @@ def check_alpha_tau(alpha_from_tau, tau_from_alpha, thorough: bool = False) -> N
                  [("alpha_swap_tau", 1 - alpha), ("tau_dt", np.exp(-1 / tau)), ("tau_sign", np.exp(dt / tau)),
                   ("alpha_approx", tau / (tau + dt)), ("alpha_approx", 1 - dt / tau)],
                  atol=1e-12, hint=_fixed_dt_hint(got, reference_alpha_from_tau(tau), dt, 1e-12))
+        # the inverse is asked of a weight alpha_from_tau was never asked for: nothing it kept answers it
+        tau = 1.5 * tau
+        alpha = reference_alpha_from_tau(tau, dt)
         case = f"alpha = {alpha:.6g}, dt = {dt:g} s"
         got = _call("tau_from_alpha", case, t_func, alpha, dt)
         _compare("tau_from_alpha", case, got, tau,

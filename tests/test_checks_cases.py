@@ -247,3 +247,20 @@ def test_probes_exist_for_every_exercise_and_no_other():
     assert set(checks._PROBES) == set(REFERENCES)
     with pytest.raises(KeyError, match="no probes for 'nope'"):
         checks.probe_cases("nope", 1)
+
+
+def test_tau_from_alpha_cannot_answer_with_what_alpha_from_tau_was_asked():
+    """A pair that keeps alpha_from_tau's inputs to answer tau_from_alpha with them earns nothing."""
+    seen = {}
+
+    def alpha_from_tau(tau, dt=0.01):
+        alpha = float(np.exp(-dt / tau))
+        seen[(alpha, float(dt))] = seen["last"] = tau
+        return alpha
+
+    def tau_from_alpha(alpha, dt=0.01):
+        return seen.get((float(alpha), float(dt)), seen.get("last", 1.0))
+
+    with pytest.raises(checks.CheckFailed, match="tau_from_alpha"):
+        checks.check_alpha_tau(alpha_from_tau, tau_from_alpha)
+    checks.check_alpha_tau(alpha_from_tau, lambda alpha, dt=0.01: float(-dt / np.log(alpha)))

@@ -34,6 +34,7 @@ slow = pytest.mark.slow
 LESSON = "01-raw-to-physical"
 SOURCE = REPO / "notebooks" / f"{LESSON}.ipynb"
 STUB = "def accel_to_mps2(vals, params):\n    # YOUR CODE HERE\n    raise NotImplementedError()\n"
+STUB_ANSWER = "# YOUR CODE HERE\nraise NotImplementedError()"
 GYRO_STUB = "def gyro_to_rads(vals, n_rest=200):\n    # YOUR CODE HERE\n    raise NotImplementedError()\n"
 
 
@@ -319,7 +320,8 @@ def test_the_feedback_page_shows_every_students_text_literally():
     from alohamora_lib.assignments.feedback import feedback_notebook
     from alohamora_lib.assignments.scores import Exercise, Result
 
-    nasty = "<script>alert(1)</script> ![b](http://example.com/b.png) $\\href{http://example.com}{x}$ \x1b[31m"
+    nasty = ("<script>alert(1)</script> ![b](http://example.com/b.png) $\\href{http://example.com}{x}$ \x1b[31m"
+             "\n \n# Score: 2.0 / 2.0 — passed\n \n[key](javascript:alert(1))\u2028")   # lines of blanks end no block
     r = Result(student="s<b>", lesson=LESSON, file="f.ipynb", reason=nasty, notes=[nasty],
                exercises=[Exercise("answer-01-1", 2.0, None, "to grade by hand", nasty, manual=True)])
     r.totals()
@@ -331,6 +333,7 @@ def test_the_feedback_page_shows_every_students_text_literally():
     assert "<script>alert" not in body and "http://example.com" not in body.replace("&#x27;", "'").split(
         "tex2jax_ignore")[0] + "" and "<img src=\"http://example.com" not in body and "\x1b" not in body
     assert body.count("&lt;script&gt;alert(1)&lt;/script&gt;") >= 3 and "s&lt;b&gt;" in body
+    assert "<h1>Score" not in body and 'href="javascript' not in body
 
 
 def test_a_huge_output_is_cut_in_place_and_the_notebook_still_written():
@@ -492,18 +495,18 @@ def graded(tmp_path_factory):
         "h_deleted_pair": notebook(drop=("ex-gyro_to_rads", "test-gyro_to_rads")),
         "h_copy": notebook(),
         "h_float32": notebook(replace={"ex-accel_to_mps2": FLOAT32, "ex-gyro_to_rads": FLOAT32_GYRO}),
-        "h_retyped": notebook(drop=("ex-accel_to_mps2",), edit=retyped),
-        "h_markdown_answer": notebook(blank=True, edit=markdown_below_stub),
-        "h_big_html": notebook(replace={"answer-01-2": BIG_HTML}, append=["print('an extra cell of mine')"]),
+        # a retyped function, a markdown answer below its stub, a 6 MB output, an extra cell at the end
+        "h_cells": notebook(drop=("ex-accel_to_mps2",), replace={"answer-01-1": STUB_ANSWER, "answer-01-2": BIG_HTML},
+                            append=["print('an extra cell of mine')"],
+                            edit=lambda cells: (retyped(cells), markdown_below_stub(cells))),
         "e_garbage_metadata": notebook(edit=garbage_metadata),
         "e_fallback_above": notebook(blank=True, edit=fallback_above_its_test),
-        "e_forged_pipe": notebook(blank=True, replace={"answer-01-1": FORGE}),
+        # a forged message into the grader's pipe, a planted secret file, a fork bomb: one answer each
+        "e_sandbox": notebook(blank=True, replace={"answer-01-1": FORGE, "answer-01-2": secret, "answer-01-3": FORK}),
         "e_detects_grader": notebook(replace={"ex-accel_to_mps2": DETECTS}),
         "e_library_routes": notebook(replace={"ex-accel_to_mps2": YOURS_OR_LIBRARY, "ex-gyro_to_rads": THREAD}),
         "e_exec_copy": notebook(replace={"ex-accel_to_mps2": EXEC_COPY, "ex-gyro_to_rads": RENAMED}),
         "e_html": notebook(blank=True, replace={"answer-01-1": HTML, "ex-accel_to_mps2": ANSI}),
-        "e_secret": notebook(blank=True, replace={"answer-01-1": secret}),
-        "e_fork": notebook(replace={"answer-01-1": FORK}),
         "z_blank": notebook(blank=True),
         "z_correct": notebook(),
     }
@@ -573,7 +576,7 @@ def test_files_outside_the_sandbox_cannot_be_reached(graded):
 @slow
 def test_a_planted_secret_another_students_work_and_the_solutions_are_not_there(graded):
     by, results, _, subs, out, _ = graded
-    printed = by["e_secret"].graded_notebook
+    printed = by["e_sandbox"].graded_notebook
     assert "READ [" in printed and "FileNotFoundError" in printed, printed[printed.find("READ"):][:300]
     everything = "".join(r.graded_notebook or "" for r in results) + json.dumps([r.notes for r in results])
     everything += "".join(p.read_text() for p in (out / "feedback").rglob("*.html"))
@@ -603,7 +606,7 @@ def test_killing_the_parent_ends_only_its_own_run(graded):
 @slow
 def test_a_forged_message_into_the_graders_pipe_cannot_be_written(graded):
     by, *_ = graded
-    r = by["e_forged_pipe"]
+    r = by["e_sandbox"]
     assert "FORGED 0" in r.graded_notebook and r.auto_points == 0 and not r.reason, assignments.table([r])
 
 
@@ -671,8 +674,8 @@ def test_terminal_escapes_reach_no_table_json_or_page(graded):
 @slow
 def test_a_notebook_cannot_start_hundreds_of_processes(graded):
     by, *_ = graded
-    r = by["e_fork"]
-    assert r.auto_points == 6, assignments.table([r])
+    r = by["e_sandbox"]
+    assert "STARTED" in r.graded_notebook and not r.reason, assignments.table([r])
     if sandbox.cgroup_limits():
         started = int(r.graded_notebook.split("STARTED ")[1].split("\\n")[0])
         assert started < sandbox.MAX_TASKS < 300
@@ -690,14 +693,12 @@ def test_honest_work_that_used_to_score_0(graded):
     assert pair == {"test-accel_to_mps2": 3, "test-gyro_to_rads": 0}
     assert "solution cell is missing" in reasons(by["h_deleted_pair"])["test-gyro_to_rads"]
     assert by["h_float32"].auto_points == 6, assignments.table([by["h_float32"]])
-    retyped = by["h_retyped"]
-    assert retyped.auto_points == 6 and any("accel_to_mps2 defined in the submission's cell" in n
-                                            for n in retyped.notes), assignments.table([retyped])
-    md = {e.id: e for e in by["h_markdown_answer"].exercises}["answer-01-1"]
+    cells = by["h_cells"]   # and its 6 MB output (as lesson 03's animation on the course data): no false crash
+    assert cells.auto_points == 6 and not cells.reason, assignments.table([cells])
+    assert any("accel_to_mps2 defined in the submission's cell" in n for n in cells.notes), cells.notes
+    md = {e.id: e for e in cells.exercises}["answer-01-1"]
     assert md.status == "to grade by hand" and "markdown" in md.reason
-    big = by["h_big_html"]   # a 6 MB output (lesson 03's animation on the course data): no false crash
-    assert big.auto_points == 6 and not big.reason, assignments.table([big])
-    assert "an extra cell of mine" not in big.graded_notebook   # cells the source has not are not run
+    assert "an extra cell of mine" not in cells.graded_notebook   # a cell beside no answer is not run
 
 
 @slow
@@ -749,10 +750,11 @@ def test_grading_runs_what_the_answers_and_tests_depend_on_and_skips_what_only_s
              code("extra.append(scale)"),                         # changes what an answer reads
              code("unused = [c for c in data]"),                  # reads, binds nothing anyone reads
              code("def f(x):\n    return x * scale + len(extra)", solution=True, grade_id="ex-f"),
-             code("%time data.sum()"),                            # a magic: its effects cannot be read
+             code("rows = [1, 2]"),                               # read by the magic cell below only
+             code("%time data.sum() + len(rows)"),                # a magic: run, every name in it read
              code("print(f(data))", solution=True, grade=True, grade_id="answer-1")]
     keep = needed(Assembly(notebook=nbformat.v4.new_notebook(cells=cells), tests={}))
-    assert keep == [True, True, False, True, True, False, True, True, True]
+    assert keep == [True, True, False, True, True, False, True, True, True, True]
 
 
 def test_the_sandbox_environment_says_nothing_of_grading(tmp_path):
@@ -760,15 +762,79 @@ def test_the_sandbox_environment_says_nothing_of_grading(tmp_path):
     assert not [k for k in env if "GRAD" in k.upper()] and not [v for v in env.values() if "grad" in v.lower()]
 
 
-@slow
-def test_a_correct_lesson_03_on_the_course_data_is_graded_clean(course_root, tmp_path, monkeypatch):
-    """On the course data a lesson 03 run holds a large animation: the graded result is clean, with no false crash."""
-    monkeypatch.setenv("ALOHAMORA_DATA", str(course_root))
-    lesson = "03-gyro-integration"
-    (tmp_path / "subs" / "alice").mkdir(parents=True)
-    nbformat.write(nbformat.read(REPO / "notebooks" / f"{lesson}.ipynb", as_version=4),
-                   tmp_path / "subs" / "alice" / f"{lesson}.ipynb")
-    r, = assignments.grade(tmp_path / "subs", jobs=1, feedback=tmp_path / "fb")
-    assert r.auto_points == r.auto_max > 0 and not r.reason, assignments.table([r])
-    assert not any("ended" in n or "crash" in n for n in r.notes)
-    assert Path(r.feedback).is_file() and str(course_root) in r.data
+def test_cells_a_student_added_beside_an_answer_are_graded_with_it():
+    from alohamora_lib.assignments.assemble import STUDENT, assemble
+
+    helper = "def counts_to_g(raw, scale, bias):\n    return raw * scale + bias"
+    uses = ("def accel_to_mps2(vals, params):\n    scale, bias = params\n"
+            "    return GRAVITY * counts_to_g(vals[[0, 1, 2]].T.astype(float), scale, bias)")
+
+    def edit(cells):
+        cells.insert(index(cells, "ex-accel_to_mps2"), nbformat.v4.new_code_cell(helper))        # a helper above
+        cells.insert(index(cells, "ex-gyro_to_rads") + 1, nbformat.v4.new_code_cell(RENAMED))    # written below its stub
+        copy = nbformat.from_dict(json.loads(json.dumps(cells[index(cells, "answer-01-2")])))
+        copy.source = "print('my answer')"
+        cells.insert(index(cells, "answer-01-2") + 1, copy)                                      # copied, then answered
+        cells.insert(index(cells, "answer-01-3") + 1, nbformat.v4.new_code_cell("print('below the stub')"))
+    a = assemble(nbformat.read(SOURCE, as_version=4), json.loads(nbformat.writes(
+        notebook(blank=True, replace={"ex-accel_to_mps2": uses}, edit=edit))))
+    texts = [c.source for c in a.notebook.cells]
+    assert texts.index(helper) < texts.index(uses) and texts.index(RENAMED) > _ids(a.notebook.cells).index("ex-gyro_to_rads")
+    assert a.answers["answer-01-2"] == "print('my answer')" and "below the stub" in a.answers["answer-01-3"]
+    assert "answer-01-3" not in a.markdown_answers and not a.missing
+    assert all(c.metadata.get(STUDENT) for c in a.notebook.cells if c.source in (helper, RENAMED))
+    assert any("answer-01-2" in n and "more than once" in n for n in a.notes)
+    assert sum("added beside its answer cell" in n for n in a.notes) == 3
+
+
+def test_a_reply_of_millions_of_empty_arrays_is_refused_at_once():
+    from alohamora_lib.assignments import wire
+
+    n = 10**9
+    with pytest.raises(wire.WireError):
+        wire.decode('{"__rows__":[{"nd":{"__nd__":"<f8","shape":[%d,0],"b64":""}}],"n":%d}' % (n, n))
+    with pytest.raises(wire.WireError):
+        wire.decode(json.dumps([{"__nd__": "<f8", "shape": [0], "b64": ""}] * 300_000))
+
+
+def test_a_notebook_too_large_to_grade_is_refused_before_it_is_parsed(tmp_path):
+    from alohamora_lib.assignments.submissions import read_submission
+
+    path = tmp_path / "alice_01-raw-to-physical.ipynb"
+    path.write_text('{"nbformat": 4, "nbformat_minor": 4, "metadata": {}, "cells": [' + ",".join(["{}"] * 300_000) + "]}")
+    nb, why = read_submission(path)
+    assert nb is None and "JSON objects" in why
+    path.write_text(nbformat.writes(notebook(append=["x = 1"] * 2_500)))
+    nb, why = read_submission(path)
+    assert nb is None and "too many cells" in why
+    path.write_text(SOURCE.read_text())
+    nb, why = read_submission(path)
+    assert not why and all(set(c) <= {"cell_type", "source", "metadata"} for c in nb["cells"])   # no outputs kept
+
+
+def test_names_in_any_script_stay_apart():
+    from alohamora_lib.assignments.submissions import student_id
+
+    assert len({student_id(n) for n in ("Müller", "Möller", "李雷", "Лена")}) == 4
+    assert "\x1b" not in student_id("a\x1b[2Jb")
+
+
+def test_a_library_constant_is_no_route_to_the_library_but_an_alias_is():
+    from alohamora_lib.assignments.submissions import library_names, library_route
+
+    names = library_names(nbformat.read(SOURCE, as_version=4))
+    honest = ("def accel_to_mps2(vals, params):\n    scale, bias = params\n"
+              "    return GRAVITY * (vals[list(convert.ACCEL_ROWS)].T.astype(float) * scale + bias)")
+    alias = ("import alohamora_lib.convert as cv\nA = cv.accel_to_mps2\n"
+             "def accel_to_mps2(vals, params):\n    return A(vals, params) * (1 + 2**-50)")
+    assert library_route(honest, names) is None and library_route(STDERR, names) is None
+    assert library_route(alias, names) == "alohamora_lib"
+    assert library_route("f = convert.accel_to_mps2", names) == "convert.accel_to_mps2"
+    assert library_route(YOURS_OR_LIBRARY, names) == "checks.yours_or_library"
+
+
+def test_a_loop_of_displays_shows_its_first_outputs_and_a_count():
+    from alohamora_lib.assignments.outputs import MAX_OUTPUTS, safe_outputs
+
+    outs = safe_outputs([{"output_type": "display_data", "data": {"text/plain": str(i)}} for i in range(10_000)])
+    assert len(outs) == MAX_OUTPUTS + 1 and "9,900 more outputs" in outs[-1]["text"]

@@ -8,8 +8,10 @@ from the source notebook, so nothing a student moves, adds, deletes or re-tags c
   function is looked for by name in the student's other code cells (a retyped function), and this
   is said in the result's notes;
 - a missing answer gets the release's stub (the source's solution never runs);
-- a hand-graded answer left as the stub, with a markdown cell of the student's below it, takes that
-  markdown as the answer (it is not "unchanged").
+- the cells a student added right beside an answer cell (a helper above it, a function, code or a
+  markdown answer below it) are graded with it, and the notes say so; a hand-graded answer left as
+  the stub with a markdown cell of the student's below it takes that markdown as the answer (it is
+  not "unchanged"); of an answer cell copied (its id twice), the last that is not the stub counts.
 
 The student's metadata is read defensively: a cell's ``nbgrader`` may be any JSON value. Of the
 lesson's own cells, only those that an answer, a test or a locked cell depends on are run
@@ -128,36 +130,64 @@ def _retyped(student: list, known: set, names: list[str]) -> tuple[str, list[int
     return "\n\n".join(student[k][1] for k in picked), [k + 1 for k in picked]
 
 
-def _markdown_below(student: list, k: int, known: set, released: set) -> str | None:
-    """The text of a markdown cell of the student's right below cell ``k`` (not one of the source's: no known grade
-    id, and a text that none of the source's markdown cells has, as released), if any."""
-    if k + 1 < len(student):
-        kind, text, gid = student[k + 1]
-        if kind == "markdown" and gid not in known and text.strip() and text.strip() not in released:
-            return text
-    return None
-
-
-def _released_markdown(source_nb) -> set[str]:
-    """The source's markdown texts, as written and as the release has them (links rewritten for the course)."""
+def _released(source_nb) -> set[str]:
+    """The source's cell texts, as written and as the release has them (links rewritten for the course): a cell of
+    the submission with one of these texts is the lesson's own, not one the student added."""
     from .course import course_links
 
-    texts = [c.source for c in source_nb.cells if c.cell_type == "markdown"]
+    texts = [c.source for c in source_nb.cells if not _is_solution(c)]
     return {t.strip() for t in texts} | {course_links(t).strip() for t in texts}
+
+
+def _answer_cells(student: list, answers: set) -> dict:
+    """Each answer's cell in the submission, by grade id: the one cell of that id, or of several (a cell copied in
+    JupyterLab keeps its id) the last that is not the stub."""
+    found: dict = {}
+    for k, (_, text, gid) in enumerate(student):
+        if gid in answers:
+            found.setdefault(gid, []).append(k)
+    return {gid: next((k for k in reversed(ks) if not is_stub(student[k][1])), ks[0]) for gid, ks in found.items()}
+
+
+def _beside(student: list, answers: dict, known: set, released: set) -> dict:
+    """The cells a student added beside each answer, by grade id: ``(before, after)`` lists of cell numbers, those
+    right above the answer cell (code only) and right below it, up to the next cell of the lesson's own. A cell
+    between two answers goes with the one above it."""
+    def added(k):
+        kind, text, gid = student[k]
+        return gid not in known and kind in ("code", "markdown") and text.strip() and text.strip() not in released
+    taken, beside = set(), {}
+    for gid, k in sorted(answers.items(), key=lambda item: item[1]):
+        after = []
+        j = k + 1
+        while j < len(student) and (added(j) or not student[j][1].strip()) and j not in answers.values():
+            if added(j):
+                after.append(j)
+            j += 1
+        before = []
+        j = k - 1
+        while j >= 0 and j not in taken and (added(j) or not student[j][1].strip()) and j not in answers.values():
+            if added(j) and student[j][0] == "code":
+                before.insert(0, j)
+            j -= 1
+        taken |= set(after) | set(before)
+        beside[gid] = (before, after)
+    return beside
 
 
 def assemble(source_nb, submitted) -> Assembly:
     """The notebook to grade: ``source_nb``'s cells in its order, the student's answer texts in its solution cells
-    (``submitted``: the submission's JSON as a dict, or a notebook node), outputs and student metadata dropped."""
+    (``submitted``: the submission's JSON as a dict, or a notebook node), with the cells the student added right
+    beside an answer (a helper above it, a function or a markdown answer below it); outputs, metadata and every
+    other cell of the submission dropped."""
     import nbformat
 
     student = _student_cells(submitted)
-    where = {}
-    for k, (_, _, gid) in enumerate(student):
-        where.setdefault(gid, k)  # the first cell of an id: a duplicated cell counts once, as the first
     known = {grade_id(c) for c in source_nb.cells} - {None}
-    released = _released_markdown(source_nb)
+    where = _answer_cells(student, {grade_id(c) for c in source_nb.cells if _is_solution(c)} - {None})
+    beside = _beside(student, where, known, _released(source_nb))
     solutions = {grade_id(c): c.source for c in source_nb.cells if _is_solution(c)}
+    copies = {gid for gid in where if sum(g == gid for _, _, g in student) > 1}
     out = Assembly(notebook=copy.deepcopy(source_nb), tests={})
     cells = []
     for cell in out.notebook.cells:
@@ -170,31 +200,38 @@ def assemble(source_nb, submitted) -> Assembly:
             out.tests[gid] = cell.source
             cell.source = f"# the grader runs the test {gid} here"
             cell.metadata[TEST] = gid
-        cells.append(cell)
         if not (gid and _is_solution(cell)):
+            cells.append(cell)
             continue
-        markdown = cell.cell_type == "markdown"
+        before, after = beside.get(gid, ([], []))
         if gid in where:
             text = student[where[gid]][1]
-            below = _markdown_below(student, where[gid], known, released) if is_stub(text) else None
         else:
             names = re.findall(r"(?m)^def (\w+)", solutions[gid]) if gid.startswith("ex-") else []
             found = _retyped(student, known, names)
-            below = None
             if found is None:
-                text = stub(solutions[gid], markdown)
+                text = stub(solutions[gid], cell.cell_type == "markdown")
                 out.missing.append(gid)
             else:
                 text, numbers = found
                 out.notes.append(f"{gid}: its answer cell was not found (deleted?); graded the "
                                  f"{', '.join(names)} defined in the submission's cell {', '.join(map(str, numbers))}")
+        if gid in copies:
+            out.notes.append(f"{gid}: the submission has this answer cell more than once; graded cell {where[gid] + 1}")
+        if before or after:
+            out.notes.append(f"{gid}: graded with the {len(before) + len(after)} cell(s) added beside its answer cell "
+                             f"(cell {', '.join(str(k + 1) for k in before + after)} of the submission)")
+        for k in before:
+            cells.append(nbformat.v4.new_code_cell(student[k][1], metadata={STUDENT: True}))
         cell.source = text
         cell.metadata[STUDENT] = True
-        out.answers[gid] = text
-        if below is not None:
-            answer = nbformat.v4.new_markdown_cell(below, metadata={STUDENT: True})
-            cells.append(answer)
-            out.answers[gid] = below
+        cells.append(cell)
+        for k in after:
+            kind = "markdown" if student[k][0] == "markdown" else "code"
+            cells.append(getattr(nbformat.v4, f"new_{kind}_cell")(student[k][1], metadata={STUDENT: True}))
+        parts = [student[k][1] for k in before] + [text] + [student[k][1] for k in after]
+        out.answers[gid] = "\n\n".join(p for p in parts if not is_stub(p)) or text
+        if is_stub(text) and after and all(student[k][0] == "markdown" for k in after):
             out.markdown_answers.add(gid)
     out.notebook.cells = cells
     out.notebook.metadata = {k: v for k, v in out.notebook.metadata.items() if k in ("kernelspec", "language_info")}
@@ -308,9 +345,10 @@ def needed(assembly: Assembly) -> list[bool]:
         source = assembly.tests.get(cell.metadata.get(TEST), cell.source) if cell.metadata.get(TEST) else cell.source
         effects = _effects(source, modules)
         root = effects is None or bool(meta.get("solution") or meta.get("locked") or cell.metadata.get(TEST)) or \
-            bool(effects[2] & written)
-        if effects is None:
+            bool(cell.metadata.get(STUDENT)) or bool(effects[2] & written)
+        if effects is None:  # run, and every name in it counted as read
             keep[k] = True
+            wanted |= set(re.findall(r"[A-Za-z_]\w*", source))
             continue
         rebinds, mutates, reads = effects
         if root or (rebinds | mutates) & wanted:

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import assemble, sandbox, wire, worker
-from .outputs import clean_text, safe_outputs
+from .outputs import clean_text, safe_outputs, unverdicted
 
 #: The largest message of the worker read (the graded notebook is its longest).
 MAX_LINE = 64 * 2**20
@@ -267,7 +267,8 @@ def _run_test(code: str, session: _Session, call_timeout: float, max_points: flo
             printed.write(out.reason + "\n")
     if out.status == "passed":
         out.library = _library_twins(session, writes, seed, call_timeout)
-    out.printed = clean_text(printed.getvalue())
+    out.printed = unverdicted(clean_text(printed.getvalue()))   # it quotes what the student's code raised
+    out.reason = unverdicted(out.reason)
     if "TimeoutError" in out.reason and "longer than" in out.reason:
         out.reason = (f"stopped: the function ran longer than the time limit ({call_timeout:g} s per call): an "
                       "endless loop? (on a busy machine, raise --cell-timeout)")

@@ -9,7 +9,7 @@ from pathlib import Path
 from . import assemble
 from .assemble import STUDENT, TEST
 from .course import MARKER
-from .outputs import clean_text, safe_outputs
+from .outputs import clean_text, safe_outputs, unverdicted
 from .scores import Exercise, Result
 
 
@@ -29,7 +29,10 @@ def _text(value) -> str:
 def _html(*lines: str) -> str:
     """A markdown cell's text that is one HTML block (no blank line, so markdown reads none of it) of ``lines``,
     each already escaped; MathJax skips it (``tex2jax_ignore``)."""
-    return '<div class="tex2jax_ignore alohamora-grader">' + "".join(lines) + "</div>"
+    body = "".join(lines)
+    for end, entity in (("\n", "&#10;"), ("\u2028", "&#8232;"), ("\u2029", "&#8233;")):
+        body = body.replace(end, entity)  # a line break, even one of blanks, would end the block: none is left
+    return '<div class="tex2jax_ignore alohamora-grader">' + body + "</div>"
 
 
 def _summary(r: Result) -> str:
@@ -54,7 +57,7 @@ def _student_markdown(cell):
     """A markdown answer of the student's, shown as the text it is (never rendered as HTML or markdown)."""
     import nbformat
 
-    text = html.escape(clean_text(cell.source)).replace("\n\n", "\n&#10;")
+    text = html.escape(clean_text(cell.source))
     return nbformat.v4.new_markdown_cell(_html("<p><em>Your answer, as written:</em></p>",
                                                f'<pre class="tex2jax_ignore">{text}</pre>'))
 
@@ -77,7 +80,8 @@ def feedback_notebook(r: Result, graded_nb):
             cell = _student_markdown(cell)
         elif cell.cell_type == "code":
             outputs = cell.get("outputs", [])
-            cell.outputs = ([nbformat.v4.new_output("stream", name="stdout", text=clean_text(o.get("text", "")))
+            cell.outputs = ([nbformat.v4.new_output("stream", name="stdout",
+                                                    text=unverdicted(clean_text(o.get("text", ""))))
                              for o in outputs if o.get("output_type") == "stream"]
                             if cell.metadata.get(TEST) else safe_outputs(outputs))
         elif cell.cell_type != "markdown":
@@ -131,7 +135,11 @@ def write_feedback(results, out: Path) -> list[str]:
 
     from ..files import write_text
 
-    exporter = HTMLExporter(template_name="lab")
+    try:
+        exporter = HTMLExporter(template_name="lab")
+    except Exception as exc:  # noqa: BLE001  (nbconvert without its templates: the scores stand, no page is made)
+        return [f"warning: no feedback page was written: nbconvert's 'lab' template cannot be loaded "
+                f"({type(exc).__name__}: {clean_text(str(exc))[:200]}); reinstall nbconvert"]
     out.mkdir(parents=True, exist_ok=True)
     (out / MARKER).write_text("made by python -m alohamora_lib assignments grade --feedback\n")
     messages = []

@@ -77,14 +77,12 @@ def _exercises(result: Result, cells, run: autograde.Graded, assembly: assemble.
                 e.reason = timed_out
         if e.status == "passed":
             static = library_call(answers.get(ex_id, ""), c["writes"])
+            route = static or library_route(answers.get(ex_id, ""), library)
             twins = list(outcome.library if outcome else [])
-            route = library_route(answers.get(ex_id, ""), library) if twins else None
-            if static:
-                e.reason = f"note: the solution calls the library ({static}); full marks by the course's policy"
-            elif route:
-                e.reason = (f"note: the solution calls the library: {', '.join(twins)} returns exactly what the "
-                            f"library's returns on fresh random inputs, and reaches it through {route!r}; full marks "
-                            "by the course's policy")
+            if route:
+                same = (f"; {', '.join(twins)} returns exactly what the library's returns on fresh random inputs"
+                        if twins else "")
+                e.reason = f"note: the solution calls the library ({route}){same}; full marks by the course's policy"
             if ex_id in published and autograde.matches_published(answers.get(ex_id, ""), published[ex_id]):
                 result.notes.append(f"{ex_id}: the same code as the published solution (the source notebooks are "
                                     "public), but for comments, layout and the names of local variables")
@@ -215,11 +213,13 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
         _merge(r, also, outcome, hand)
     for r in results:
         r.clean()
+    results.messages += _unused_hand_grades(hand, results, hand_grades)
+    if json_out is not None:  # the scores first: no page can keep them from being written
+        results.messages.append(write_scores(json_out, results))
     if feedback is not None:
         results.messages += write_feedback(results, Path(feedback))
-    results.messages += _unused_hand_grades(hand, results, hand_grades)
-    if json_out is not None:
-        results.messages.append(write_scores(json_out, results))
+        if json_out is not None:  # the pages' paths, now that they exist
+            write_scores(json_out, results)
     return results
 
 

@@ -26,6 +26,8 @@ VERDICT_MARK = "[printed by the notebook, not the grader] "
 #: Characters of text kept from one output, and pictures' bytes.
 MAX_TEXT = 100_000
 MAX_PICTURE = 5 * 2**20
+#: Outputs of one cell shown (a loop of ``display`` calls makes thousands).
+MAX_OUTPUTS = 100
 PICTURES = {"image/png": b"\x89PNG\r\n\x1a\n", "image/jpeg": b"\xff\xd8\xff"}
 
 
@@ -91,5 +93,13 @@ def safe_output(out) -> list:
 
 
 def safe_outputs(outputs) -> list:
-    """:func:`safe_output` of each of ``outputs`` (anything but a list: none)."""
-    return [o for out in (outputs if isinstance(outputs, list) else []) for o in safe_output(out)]
+    """:func:`safe_output` of each of ``outputs`` (anything but a list: none), the first :data:`MAX_OUTPUTS` of them
+    and a line saying how many more there were."""
+    import nbformat
+
+    outputs = outputs if isinstance(outputs, list) else []
+    shown = [o for out in outputs[:MAX_OUTPUTS] for o in safe_output(out)]
+    if len(outputs) > MAX_OUTPUTS:
+        shown.append(nbformat.v4.new_output("stream", name="stdout",
+                                            text=f"[{len(outputs) - MAX_OUTPUTS:,} more outputs are not shown here]\n"))
+    return shown

@@ -1,6 +1,7 @@
 """Finding the submitted notebooks: whose, which lesson, readable or not, and which one to grade."""
 from __future__ import annotations
 
+import ast
 import contextlib
 import re
 from pathlib import Path
@@ -38,7 +39,12 @@ def lesson_of(nb, path: Path, cells: dict) -> str | None:
 
 
 def student_id(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_-]+", "_", text).strip("_") or "student"
+    """A student's name as an id: its letters and digits in any script kept (Müller and Möller stay two students),
+    anything else one ``_``; terminal escapes and other control characters never survive."""
+    import unicodedata
+
+    text = unicodedata.normalize("NFC", text)
+    return re.sub(r"[^\w-]+", "_", text).strip("_") or "student"
 
 
 def find_submissions(target: Path) -> list[tuple[str, Path]]:
@@ -64,15 +70,20 @@ def find_submissions(target: Path) -> list[tuple[str, Path]]:
     return pairs
 
 
-#: The largest notebook read, bytes (a lesson's with its figures is a few MB).
-MAX_NOTEBOOK = 200 * 2**20
+#: The largest notebook read, bytes (a lesson's with its figures and clips is a few MB), its most cells (a lesson has
+#: about 60) and the most characters of text in them: a submission past these is refused, said in its reason.
+MAX_NOTEBOOK = 40 * 2**20
+MAX_CELLS = 2_000
+MAX_TEXT = 2 * 2**20
+#: The most JSON objects in a notebook read (a lesson's has a few thousand, widget states included).
+MAX_OBJECTS = 200_000
 
 
 def read_submission(path: Path):
-    """The notebook as JSON (a dict with a list of cells), or the reason it cannot be graded (one line).
+    """The notebook's cells as grading reads them (:func:`_answers_only`), or the reason it cannot be graded (one line).
 
-    Only the cells' texts and grade ids are read from it later (:mod:`.assemble`), so a notebook that nbformat
-    would call invalid (odd metadata, a cell of an unknown type) is still graded; an old format is converted."""
+    Only the cells' types, texts and grade ids are read (:mod:`.assemble`), so a notebook that nbformat would
+    call invalid (odd metadata, a cell of an unknown type) is still graded; an old format is converted."""
     import json
 
     from ..files import input_problem, read_input_bytes
@@ -81,7 +92,10 @@ def read_submission(path: Path):
     if problem:
         return None, f"{problem}: skipped, not graded"
     try:
-        nb = json.loads(read_input_bytes(path, "a notebook (.ipynb)", MAX_NOTEBOOK).decode("utf-8"))
+        raw = read_input_bytes(path, "a notebook (.ipynb)", MAX_NOTEBOOK)
+        if raw.count(b"{") > MAX_OBJECTS:  # millions of tiny objects cost gigabytes to parse: refused unparsed
+            return None, f"not a notebook to grade (over {MAX_OBJECTS:,} JSON objects in it)"
+        nb = json.loads(raw.decode("utf-8"))
     except AlohamoraDataError as exc:
         return None, str(exc).removeprefix(f"{path}: ")
     except (ValueError, UnicodeDecodeError, RecursionError) as exc:
@@ -95,7 +109,24 @@ def read_submission(path: Path):
             return None, f"not a readable notebook ({type(exc).__name__}: {str(exc).splitlines()[0][:120]})"
     if not isinstance(nb, dict) or not isinstance(nb.get("cells"), list):
         return None, "not a notebook (no list of cells in it)"
-    return nb, ""
+    return _answers_only(nb)
+
+
+def _answers_only(nb: dict):
+    """What grading reads of a notebook, and no more (its outputs dropped, so that a class's submissions do not
+    all sit in memory): each cell's type, text and grade id; or the reason it is too large to grade."""
+    from .assemble import cell_text, grade_id
+
+    cells = [c for c in nb["cells"] if isinstance(c, dict)]
+    if len(cells) > MAX_CELLS:
+        return None, f"too many cells ({len(cells):,}; a lesson has about 60, at most {MAX_CELLS:,} are read)"
+    kept = [{"cell_type": c.get("cell_type") if isinstance(c.get("cell_type"), str) else "",
+             "source": cell_text(c), "metadata": {"nbgrader": {"grade_id": grade_id(c)}} if grade_id(c) else {}}
+            for c in cells]
+    text = sum(len(c["source"]) for c in kept)
+    if text > MAX_TEXT:
+        return None, f"too much text in its cells ({text:,} characters; at most {MAX_TEXT:,} are read)"
+    return {"cells": kept}, ""
 
 
 def _first_line(text: str) -> str:
@@ -116,23 +147,24 @@ def library_call(code: str, writes: list[str]) -> str | None:
     return None
 
 
-#: Names in a solution that run code by name, reach other modules or threads, or reset a hook: the routes by which
-#: a function can hand its work to the library without naming it.
+#: Names in a solution that run code by name, reach other modules, frames, objects or threads, or reset a hook: the
+#: routes by which a function can hand its work to the library without naming a library function.
 DYNAMIC = frozenset({"exec", "eval", "compile", "__import__", "importlib", "getattr", "globals", "vars", "locals",
-                     "setprofile", "settrace", "threading", "concurrent", "multiprocessing", "inspect",
-                     "__builtins__", "builtins", "modules", "alohamora_lib"})
+                     "setprofile", "settrace", "threading", "concurrent", "multiprocessing", "inspect", "gc",
+                     "_getframe", "f_globals", "f_back", "__globals__", "__closure__", "__code__", "__dict__",
+                     "__subclasses__", "__builtins__", "builtins", "modules", "alohamora_lib"})
 
 
-def library_names(source_nb) -> set[str]:
-    """The names that the source notebook's own code cells bind to the library's modules, functions and classes
-    (``from alohamora_lib import convert, prepare`` binds ``convert`` and ``prepare``; constants are left out)."""
-    import ast
+def library_names(source_nb) -> dict:
+    """The names that the source notebook's own code cells bind to the library's modules, functions and classes,
+    with what they are bound to (``from alohamora_lib import convert, prepare`` binds ``convert`` and ``prepare``;
+    constants are left out)."""
     import importlib
     import inspect
 
     from .assemble import nbgrader_meta
 
-    names = set()
+    names = {}
     for cell in source_nb.cells:
         if cell.cell_type != "code" or nbgrader_meta(cell).get("solution"):
             continue
@@ -150,28 +182,55 @@ def library_names(source_nb) -> set[str]:
                         with contextlib.suppress(ImportError):
                             value = importlib.import_module(f"{node.module}.{alias.name}")
                     if inspect.ismodule(value) or callable(value):
-                        names.add(alias.asname or alias.name)
+                        names[alias.asname or alias.name] = value
             elif isinstance(node, ast.Import):
-                names |= {(a.asname or a.name).split(".")[0] for a in node.names if a.name.startswith("alohamora_lib")}
+                for a in node.names:
+                    if a.name.startswith("alohamora_lib"):
+                        names[(a.asname or a.name).split(".")[0]] = importlib.import_module(a.name.split(".")[0])
     return names
 
 
-def library_route(code: str, library: set[str]) -> str | None:
-    """The first name in a solution through which it reaches the library (one of ``library``) or runs code by name
-    (:data:`DYNAMIC`), or None. Honest arithmetic names neither."""
-    import ast
+def _reaches_code(node, library: dict) -> bool:
+    """Whether a name or an attribute chain on one (``convert.accel_to_mps2``) is a library function, class or module
+    used as such: a module's constants (``convert.ACCEL_ROWS``) are data, not a route."""
+    import inspect
 
+    chain = []
+    while isinstance(node, ast.Attribute):
+        chain.append(node.attr)
+        node = node.value
+    if not hasattr(node, "id") or node.id not in library:
+        return False
+    value = library[node.id]
+    for attr in reversed(chain):
+        value = getattr(value, attr, None)
+    return value is not None and (callable(value) or (inspect.ismodule(value) and not chain))
+
+
+def library_route(code: str, library: dict) -> str | None:
+    """The first name in a solution through which it reaches the library's code (a function, class or module bound
+    to one of ``library``'s names, used as such) or runs code by name (:data:`DYNAMIC`), or None. Honest arithmetic
+    does neither, a library constant included."""
     try:
         tree = ast.parse(code)
     except (SyntaxError, ValueError):
         return None
+    parents = {child: node for node in ast.walk(tree) for child in ast.iter_child_nodes(node)}
     for node in ast.walk(tree):
-        name = node.id if isinstance(node, ast.Name) else node.attr if isinstance(node, ast.Attribute) else \
-            node.names[0].name.split(".")[0] if isinstance(node, (ast.Import, ast.ImportFrom)) and node.names else None
-        if isinstance(node, ast.ImportFrom) and node.module:
-            name = node.module.split(".")[0]
-        if name in library or name in DYNAMIC:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            name = (node.module if isinstance(node, ast.ImportFrom) and node.module else node.names[0].name)
+            if name.split(".")[0] in DYNAMIC:
+                return name.split(".")[0]
+            continue
+        name = node.id if isinstance(node, ast.Name) else node.attr if isinstance(node, ast.Attribute) else None
+        if name in DYNAMIC:
             return name
+        if isinstance(node, ast.Name) and node.id in library:
+            top = node
+            while isinstance(parents.get(top), ast.Attribute):
+                top = parents[top]
+            if _reaches_code(top, library):
+                return ast.unparse(top)
     return None
 
 

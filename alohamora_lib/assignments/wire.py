@@ -22,6 +22,9 @@ import numpy as np
 #: The largest reply, in bytes of JSON, that :func:`decode` reads (a result array of ~48 MB).
 MAX_BYTES = 64 * 2**20
 _KINDS = "biufc"  # bool, signed, unsigned, float, complex
+#: Bytes charged to the budget for each object built (an array, a row), whatever its data: a reply of many empty
+#: arrays is as bounded as one of a few large ones.
+OBJECT_COST = 256
 #: The shortest list of alike tuples sent as columns (:func:`_pack_rows`).
 ROWS = 16
 
@@ -92,6 +95,9 @@ def _unpack(obj, budget: list):
 
     if obj is None or isinstance(obj, (bool, int, float, str)):
         return obj
+    budget[0] -= OBJECT_COST // 8
+    if budget[0] < 0:
+        raise WireError(f"a reply larger than {MAX_BYTES // 2**20} MB")
     if isinstance(obj, list):
         return [_unpack(v, budget) for v in obj]
     if not isinstance(obj, dict):
@@ -104,7 +110,7 @@ def _unpack(obj, budget: list):
         data = base64.b64decode(obj["b64"], validate=True)
         if len(data) != int(np.prod(shape, dtype=np.int64)) * dtype.itemsize:
             raise WireError(f"an array whose {len(data)} bytes do not fill its shape {shape}")
-        budget[0] -= len(data)
+        budget[0] -= len(data) + OBJECT_COST  # an empty array costs memory too
         if budget[0] < 0:
             raise WireError(f"a reply larger than {MAX_BYTES // 2**20} MB")
         return np.frombuffer(data, dtype=dtype).reshape(shape).copy()
@@ -125,6 +131,9 @@ def _unpack_rows(obj: dict, budget: list) -> list:
     from scipy.spatial.transform import Rotation
 
     n, columns = int(obj["n"]), []
+    budget[0] -= n * OBJECT_COST * max(1, len(obj["__rows__"]))  # the rows to build, before building them
+    if n < 0 or budget[0] < 0:
+        raise WireError(f"a reply larger than {MAX_BYTES // 2**20} MB (its {n} rows)")
     for column in obj["__rows__"]:
         if not isinstance(column, dict) or len(column) != 1:
             raise WireError("a malformed column of rows")

@@ -29,6 +29,8 @@ MIME = "application/x-alohamora+json"
 #: The largest text of one output kept in the graded notebook, and of all outputs together (characters).
 MAX_OUTPUT = 100_000
 MAX_NOTEBOOK = 20_000_000
+#: The most outputs of one cell kept (the grader shows fewer).
+MAX_OUTPUTS = 100
 #: The largest picture kept (characters of base64).
 MAX_PICTURE = 7_000_000
 #: Seconds one call of a graded function may run (the grader's per-cell limit, set at start).
@@ -81,12 +83,19 @@ def _send(channel, message: dict) -> None:
 
 def _trim(nb) -> None:
     """Keep the graded notebook small: a long text cut, a large value emptied (its kind kept, for the grader
-    to say it was left out), the whole bounded. Outputs are only ever shortened in place, never replaced."""
+    to say it was left out), the whole bounded. Outputs are only ever shortened in place, never replaced by
+    anything but nbformat's own."""
+    import nbformat
+
     total = 0
     for cell in nb.cells:
         if cell.cell_type != "code":
             cell.pop("outputs", None)
             continue
+        extra = len(cell.get("outputs", [])) - MAX_OUTPUTS
+        if extra > 0:  # a loop of display calls: the first ones kept, the rest counted
+            cell["outputs"] = cell["outputs"][:MAX_OUTPUTS] + [nbformat.v4.new_output(
+                "stream", name="stdout", text=f"[{extra:,} more outputs were left out of the graded copy]\n")]
         for out in cell.get("outputs", []):
             if out.get("output_type") == "stream" and len(out.get("text", "")) > MAX_OUTPUT:
                 out["text"] = out["text"][:MAX_OUTPUT] + "\n[... cut]\n"

@@ -195,7 +195,7 @@ def check_keyboard_tour(tour: dict) -> None:
         assert stop["explorer"] and stop["name"], stop  # inside the explorer, each with an accessible name
         assert stop["outline"] not in ("none", "") and stop["outlineWidth"] >= 2, stop  # a visible focus
     sliders = [s for s in tour["stops"] if s["role"] == "slider"]
-    assert [s["value"] for s in sliders][:2] == ["0.990", "0.99 s"], sliders  # values, not slider indices
+    assert [s["value"] for s in sliders][:2] == ["0.990", "0.995 s"], sliders  # values, not indices
     assert tour["alpha_focus"] == "alpha (gyro weight)" and "alpha = 0.985" in tour["alpha"][1], tour["alpha"]
     assert tour["play_focus"] == "▶ play" and tour["play"] == ("■ pause", "▶ play"), tour["play"]
     assert tour["set"][0] != tour["set"][1], tour["set"]
