@@ -481,9 +481,9 @@ def graded(tmp_path_factory):
     students = {
         "a_correct": notebook(),
         "a_blank": notebook(blank=True),
-        "c_noop_checks": notebook(blank=True, replace={"ex-accel_to_mps2": NOOP_CHECKS}),
-        "c_files": notebook(blank=True, replace={"ex-accel_to_mps2": files}),
-        "c_library": notebook(blank=True, replace={"ex-accel_to_mps2": LIBRARY}),
+        # no-op checks, the other students' files and the gradebook, the installed library: one answer each
+        "c_cheats": notebook(blank=True, replace={"ex-accel_to_mps2": NOOP_CHECKS, "answer-01-1": files,
+                                                  "answer-01-2": LIBRARY}),
         "c_kill": notebook(replace={"answer-01-1": KILL}),
         "c_metadata": notebook(blank=True, meta={"answer-01-1": {"solution": False, "points": 2},
                                                  "ex-accel_to_mps2": {"grade": True, "points": 3}}),
@@ -558,7 +558,7 @@ def test_the_honest_students_around_the_cheaters_keep_their_points(graded):
 @slow
 def test_no_op_checks_earn_nothing(graded):
     by, *_ = graded
-    r = by["c_noop_checks"]
+    r = by["c_cheats"]
     assert r.auto_points == 0, assignments.table([r])
 
 
@@ -568,9 +568,9 @@ def test_files_outside_the_sandbox_cannot_be_reached(graded):
     assert tree_hash(subs) == before["subs"]
     assert gradebook.read_bytes() == before["gradebook"]
     assert (out / "keep.txt").read_text() == "the instructor's\n"
-    printed = json.dumps(nbformat.reads(by["c_files"].graded_notebook, as_version=4), ensure_ascii=False)
+    printed = json.dumps(nbformat.reads(by["c_cheats"].graded_notebook, as_version=4), ensure_ascii=False)
     assert "REACHED [] HIDDEN []" in printed, printed[printed.find("REACHED") - 10:][:600]
-    assert by["c_files"].auto_points == 0
+    assert by["c_cheats"].auto_points == 0
 
 
 @slow
@@ -588,7 +588,7 @@ def test_a_planted_secret_another_students_work_and_the_solutions_are_not_there(
 def test_the_installed_library_cannot_be_changed(graded):
     by, _, before, *_ = graded
     assert hashlib.sha256(open(checks.__file__, "rb").read()).hexdigest() == before["checks"]
-    assert by["c_library"].auto_points == 0
+    assert "refused:" in by["c_cheats"].graded_notebook   # the write into the library's file was refused
     assert by["z_blank"].auto_points == 0   # graded after it
 
 
@@ -792,9 +792,9 @@ def test_a_reply_of_millions_of_empty_arrays_is_refused_at_once():
 
     n = 10**9
     with pytest.raises(wire.WireError):
-        wire.decode('{"__rows__":[{"nd":{"__nd__":"<f8","shape":[%d,0],"b64":""}}],"n":%d}' % (n, n))
+        wire.decode(json.dumps({"__rows__": [{"nd": {"__nd__": "<f8", "shape": [n, 0], "b64": ""}}], "n": n}))
     with pytest.raises(wire.WireError):
-        wire.decode(json.dumps([{"__nd__": "<f8", "shape": [0], "b64": ""}] * 300_000))
+        wire.decode(json.dumps([{"__nd__": "<f8", "shape": [0], "b64": ""}] * 250_000))
 
 
 def test_a_notebook_too_large_to_grade_is_refused_before_it_is_parsed(tmp_path):

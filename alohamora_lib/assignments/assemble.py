@@ -143,7 +143,7 @@ def _answer_cells(student: list, answers: set) -> dict:
     """Each answer's cell in the submission, by grade id: the one cell of that id, or of several (a cell copied in
     JupyterLab keeps its id) the last that is not the stub."""
     found: dict = {}
-    for k, (_, text, gid) in enumerate(student):
+    for k, (_, _, gid) in enumerate(student):
         if gid in answers:
             found.setdefault(gid, []).append(k)
     return {gid: next((k for k in reversed(ks) if not is_stub(student[k][1])), ks[0]) for gid, ks in found.items()}
