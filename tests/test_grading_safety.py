@@ -838,3 +838,14 @@ def test_a_loop_of_displays_shows_its_first_outputs_and_a_count():
 
     outs = safe_outputs([{"output_type": "display_data", "data": {"text/plain": str(i)}} for i in range(10_000)])
     assert len(outs) == MAX_OUTPUTS + 1 and "9,900 more outputs" in outs[-1]["text"]
+
+
+@needs_bwrap
+def test_what_a_notebook_writes_stays_in_its_sandbox_and_is_bounded(tmp_path, monkeypatch):
+    monkeypatch.setattr(sandbox, "WORK_BYTES", 32 * 2**20)
+    code = ("import errno\nwritten = 0\ntry:\n    with open('big', 'wb') as f:\n        for _ in range(64):\n"
+            "            f.write(b'x' * 2**20)\n            f.flush()\n            written += 1\n"
+            "except OSError as exc:\n    print('refused', errno.errorcode[exc.errno])\nprint('MB', written)")
+    proc = _in_sandbox(tmp_path, code)
+    assert "refused ENOSPC" in proc.stdout and int(proc.stdout.split("MB")[-1]) < 33, proc.stdout + proc.stderr
+    assert not (tmp_path / "work" / "big").exists()   # nothing reached the machine's disk

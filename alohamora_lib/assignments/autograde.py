@@ -307,7 +307,7 @@ def run(assembly: assemble.Assembly, points: dict, writes: dict, workdir: Path, 
 
     sandbox.prepare_workdir(workdir)
     nbformat.write(assembly.notebook, workdir / "run.ipynb")
-    argv = [sys.executable, "-I", worker.__file__, str(workdir), str(int(cell_timeout))]
+    argv = [sys.executable, "-I", worker.__file__, str(workdir), str(int(cell_timeout)), sandbox.seed(workdir)]
     env = sandbox.environment(workdir, {"ALOHAMORA_DATA": str(data)} if data else None)
     outcomes, notes, reason, ran, died = {}, [], "", None, None
     with sandbox.Limits(memory) as limits:

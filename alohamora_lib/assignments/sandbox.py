@@ -4,8 +4,8 @@ With `bubblewrap <https://github.com/containers/bubblewrap>`_ (``apt-get install
 the sandbox of Flatpak), the process starts in an empty file system that shows only what it needs,
 read-only: the system's programs and libraries (``/usr``, ``/lib*``, ``/bin``, ``/sbin`` and the few
 files of ``/etc`` that programs read), the Python interpreter and its environment, the installed
-library and the data folder, wherever these live (``/tmp`` included). Its own work folder is the only
-writable place; nothing else of the machine (home folders, the submissions, the course folder, the
+library and the data folder, wherever these live (``/tmp`` included). Its own work folder, a tmpfs of
+:data:`WORK_BYTES` that nothing leaves, is the only writable place; nothing else of the machine (home folders, the submissions, the course folder, the
 outputs, another student's files) is there at all. It has no network (a loopback of its own), its own
 process table, runs as an unprivileged user and dies with the grader. A control group (where the
 grader may make one: as root, cgroup v1 or v2) caps the notebook's processes and its memory as a
@@ -43,6 +43,9 @@ ETC = ("/etc/ld.so.cache", "/etc/ld.so.conf", "/etc/ld.so.conf.d", "/etc/localti
        "/etc/alternatives", "/etc/nsswitch.conf", "/etc/mime.types")
 #: Tasks (processes and threads) and, by default, bytes of memory one notebook may use as a whole.
 MAX_TASKS = 256
+#: Bytes the notebook may write in its work folder (a tmpfs), and where the grader's files for it are shown.
+WORK_BYTES = 512 * 2**20
+SEED = "/run/alohamora"
 
 
 @functools.lru_cache(maxsize=1)
@@ -107,7 +110,8 @@ def _bind(path: Path, flag: str = "--ro-bind") -> list[str]:
 
 
 def command(argv: list[str], workdir: Path, readable=()) -> list[str]:
-    """``argv`` wrapped to run isolated with ``workdir`` its only writable folder.
+    """``argv`` wrapped to run isolated with ``workdir`` its only writable folder: a tmpfs of :data:`WORK_BYTES`
+    at that path, the grader's files for it read-only at :data:`SEED`.
 
     Shown read-only: the system, the interpreter, the library and ``readable`` (the data); nothing else.
     """
@@ -120,8 +124,16 @@ def command(argv: list[str], workdir: Path, readable=()) -> list[str]:
         args += _bind(Path(name))
     for path in [*visible(), *(Path(p).resolve() for p in readable)]:
         args += _bind(path)
-    args += ["--bind", str(workdir), str(workdir), "--chdir", str(workdir), "--"]
+    # the work folder: a tmpfs of WORK_BYTES at the same path (so nothing the notebook writes reaches the
+    # machine's disk, and it counts as the notebook's memory), the grader's files for it shown read-only at SEED
+    args += ["--ro-bind", str(workdir), SEED, "--size", str(WORK_BYTES), "--tmpfs", str(workdir),
+             "--chdir", str(workdir), "--"]
     return args + list(argv)
+
+
+def seed(workdir: Path) -> str:
+    """Where the sandboxed process finds the files the grader put in ``workdir`` (:data:`SEED` in bubblewrap)."""
+    return SEED if _bwrap() else str(workdir)
 
 
 def check_start(workdir: Path) -> None:

@@ -1,8 +1,9 @@
 """The part of grading that runs inside the sandbox, beside the student's kernel: it decides nothing.
 
-``python -I worker.py WORKDIR CELL_TIMEOUT`` (run by its path, so that it does not import the library and its
-NumPy and SciPy: a second of CPU per notebook the kernel pays anyway) runs ``WORKDIR/run.ipynb`` cell by
-cell in a fresh kernel (the notebook :mod:`alohamora_lib.assignments.assemble` made: the instructor's source
+``python -I worker.py WORKDIR CELL_TIMEOUT [SEED]`` (run by its path, so that it does not import the library
+and its NumPy and SciPy: a second of CPU per notebook the kernel pays anyway) runs ``SEED/run.ipynb`` (the
+grader's read-only copy; ``SEED`` defaults to ``WORKDIR``) cell by cell in a fresh kernel working in ``WORKDIR``
+(the notebook :mod:`alohamora_lib.assignments.assemble` made: the instructor's source
 notebook with the student's answers in it). At each test cell it stops and tells the grader, which
 runs the instructor's test in its own process and calls the student's functions through this
 worker: each call's arguments and result cross as :mod:`alohamora_lib.assignments.wire` JSON. Nothing the
@@ -152,13 +153,18 @@ def main(argv: list[str]) -> int:
 
     global CALL_TIMEOUT
     workdir, cell_timeout = argv[0], int(argv[1])
+    seed = argv[2] if len(argv) > 2 else workdir  # the grader's files: read-only beside the (empty) work folder
     CALL_TIMEOUT = cell_timeout
     _private()
+    if seed != workdir and os.path.isdir(os.path.join(seed, ".matplotlib")):
+        import shutil
+
+        shutil.copytree(os.path.join(seed, ".matplotlib"), os.path.join(workdir, ".matplotlib"), dirs_exist_ok=True)
     channel = os.fdopen(os.dup(1), "w", buffering=1)
     requests = sys.stdin
     devnull = os.open(os.devnull, os.O_RDWR)
     os.dup2(devnull, 1)  # nothing but the protocol reaches the grader on this channel
-    nb = nbformat.read(os.path.join(workdir, "run.ipynb"), as_version=4)
+    nb = nbformat.read(os.path.join(seed, "run.ipynb"), as_version=4)
     client = NotebookClient(nb, timeout=cell_timeout, kernel_name="python3", allow_errors=True,
                             interrupt_on_timeout=True, iopub_timeout=60, record_timing=False, shutdown_kernel="immediate",
                             resources={"metadata": {"path": workdir}})
