@@ -138,7 +138,11 @@ def seed(workdir: Path) -> str:
 
 def check_start(workdir: Path) -> None:
     """Start the interpreter in a sandbox once and import what a graded notebook needs; a sandbox that cannot
-    stops the grading here, before any notebook, with one line saying what to fix (never a student's 0)."""
+    stops the grading here, before any notebook, with one line saying what to fix (never a student's 0). Once it
+    started, it is not tried again in this process for the same view."""
+    view = tuple(visible())
+    if view in _STARTED:
+        return
     prepare_workdir(workdir)
     probe = [sys.executable, "-I", "-c", "import ipykernel, nbclient, numpy, alohamora_lib"]
     try:
@@ -152,6 +156,11 @@ def check_start(workdir: Path) -> None:
             f"the grading sandbox cannot start Python or import the library ({said}); nothing was graded. "
             f"It shows {', '.join(map(str, visible()))}: install the library and Jupyter into this interpreter's "
             "environment (pip install 'alohamora_lib[classroom]'), or run without bubblewrap to see the cause")
+    _STARTED.add(view)
+
+
+#: The sandbox views (:func:`visible`) in which Python started in this process.
+_STARTED: set = set()
 
 
 # --- limits ----------------------------------------------------------------------------------------------
