@@ -1,10 +1,10 @@
-"""Regenerate the generated parts of README.md: the accuracy table and its figure.
+"""Regenerate the accuracy tables of docs/benchmarks.md and the README's figure.
 
-    python tools/update_readme.py --data PATH/TO/course-data
+    python tools/update_accuracy.py --data PATH/TO/course-data
 
 Runs ``python -m alohamora_lib report`` on the course data and splices its
-``errors.md`` between the README's ``<!-- accuracy -->`` markers; copies one
-set's Euler figure to ``docs/img/``.
+``errors.md`` between the ``<!-- accuracy -->`` markers of ``docs/benchmarks.md``;
+copies one set's Euler figure to ``docs/img/`` (the README shows it).
 """
 import argparse
 import shutil
@@ -15,7 +15,7 @@ from alohamora_lib.report import make_report
 from markers import splice
 
 REPO = Path(__file__).resolve().parent.parent
-README = REPO / "README.md"
+BENCHMARKS = REPO / "docs" / "benchmarks.md"
 FIGURE_SET = 4
 
 
@@ -27,8 +27,8 @@ def main():
         make_report(tmp, args.data, animation=False, progress=False)
         table = (Path(tmp) / "errors.md").read_text()
         shutil.copy(Path(tmp) / f"set{FIGURE_SET}-euler.png", REPO / "docs" / "img" / "course-set4-euler.png")
-    README.write_text(splice(README.read_text(), "accuracy", table, "README.md"))
-    print("README.md accuracy table and docs/img/course-set4-euler.png updated")
+    BENCHMARKS.write_text(splice(BENCHMARKS.read_text(), "accuracy", table, "docs/benchmarks.md"))
+    print("docs/benchmarks.md accuracy tables and docs/img/course-set4-euler.png updated")
 
 
 if __name__ == "__main__":
