@@ -17,8 +17,9 @@ from .estimators import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, COURSE
                          FAULT_TAU, METHODS, accel_tilt, alpha_for, complementary, complementary_euler,
                          complementary_from_gyro, gyro_bias_at_rest, integrate_gyro, integrate_gyro_euler, madgwick,
                          mahony, online_gyro_bias, rest_mask, tilt_from_gravity, time_constant)
-from .estimators import COURSE_INERTIAL, DEFAULT_ESTIMATOR, DEFAULT_INERTIAL, InertialParams, inertial
-from .pipeline import euler_degrees, initial_attitude, run_estimators, score
+from .estimators import (COURSE_PARAMS, DEFAULT_ESTIMATOR, DEFAULT_PARAMS, EstimatorParams, complementary_offline,
+                         inertial)
+from .pipeline import euler_degrees, initial_attitude, params_for, run_estimators, score
 from .preparation import prepare
 from .prepared import Prepared
 from .recording import load_recording, write_recording
@@ -32,7 +33,8 @@ __all__ = ["AlohamoraDataError", "COURSE_RATE", "COURSE_ALPHA", "COURSE_BETA", "
            "METHODS", "Prepared", "REPAIRED_ALPHA", "REPAIRED_TAU", "accel_tilt", "alpha_for", "complementary",
            "complementary_euler", "complementary_from_gyro", "euler_degrees", "find_datasets", "gyro_bias_at_rest",
            "initial_attitude", "integrate_gyro", "integrate_gyro_euler", "load_dataset", "load_recording", "madgwick",
-           "mahony", "metrics", "online_gyro_bias", "prepare", "resolve_root", "rest_mask", "run_estimators", "score",
+           "mahony", "metrics", "online_gyro_bias", "prepare", "resolve_root", "rest_mask", "params_for", "run_estimators", "score",
            "tilt_from_gravity", "time_constant", "align_vectors_minimal", "dropout_mask", "euler_zyx", "from_euler_zyx",
            "gyro_dropouts", "up_in_body", "vicon_body_rate", "write_recording",
-           "COURSE_INERTIAL", "DEFAULT_ESTIMATOR", "DEFAULT_INERTIAL", "InertialParams", "inertial"]
+           "COURSE_PARAMS", "DEFAULT_ESTIMATOR", "DEFAULT_PARAMS", "EstimatorParams", "complementary_offline",
+           "inertial"]

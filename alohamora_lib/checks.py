@@ -31,7 +31,7 @@ import weakref
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from . import (COURSE_TAU, GRAVITY, align, alpha_for, complementary, convert, find_datasets, integrate_gyro,
+from . import (COURSE_PARAMS, COURSE_TAU, GRAVITY, align, alpha_for, complementary, convert, find_datasets, integrate_gyro,
                load_dataset, prepare, resolve_root, tilt_from_gravity, time_constant)
 from .rotations import euler_zyx, from_euler_zyx, up_in_body
 
@@ -1144,7 +1144,7 @@ def check_complementary_step(complementary_step, thorough: bool = False) -> None
         steps = [(turns[k - 1], accel[k], alpha_for(COURSE_TAU, t[k] - t[k - 1])) for k in range(1, n)]
         h = up_in_body(p.truth[0])[0]
         ups = [h] + [x / np.linalg.norm(x) for x in _iterate(name, case, func, h, steps)]
-        expected = up_in_body(complementary(t, gyro, accel, tau=COURSE_TAU, bias=None, gate=None,
+        expected = up_in_body(complementary(t, gyro, accel, params=COURSE_PARAMS.replace(gate=None),
                                                    initial=p.truth[0]))
         _compare(name, case, np.array(ups), expected, atol=TOLERANCES["complementary_loop"],
                  hint=HINTS["loop"])

@@ -11,19 +11,13 @@ import numpy as np
 from tqdm import tqdm
 
 from .errors import AlohamoraDataError, DataRootWarning, printable
-from .estimators import COURSE_ALPHA, COURSE_TAU, DEFAULT_TAU
+from .estimators import BIAS_MODES, COURSE_ALPHA, COURSE_TAU, DEFAULT_TAU
 from .repair import REPAIRED_ALPHA
-
-#: What ``estimate`` says of each bias mode.
-BIAS_WORDS = {"learn": "learnt while running (in motion and at rest)", "rest": "learnt at rest only",
-              "none": "as given"}
-
 
 def _estimate(args) -> None:
     from .data import load_dataset, resolve_root
     from .files import validate_output_file, validate_output_place, write_atomic
-    from .estimators import COURSE_INERTIAL, DEFAULT_ESTIMATOR, DEFAULT_INERTIAL, InertialParams
-    from .pipeline import filter_settings, run_estimators
+    from .pipeline import params_for, run_estimators
     from .preparation import prepare
 
     out = Path(args.out)
@@ -31,31 +25,36 @@ def _estimate(args) -> None:
     if args.recording is not None:
         recording = Path(args.recording).expanduser()
         validate_output_place(out, inputs=[recording], roots=[recording] if recording.is_dir() else [])
-        prep, alpha, truth_key = _recording(args), args.alpha, "truth"
+        prep, truth_key = _recording(args), "truth"
     else:
         validate_output_place(out, roots=[resolve_root(args.data, report=False).path])
         prep = prepare(load_dataset(args.set, args.data), repair=args.repair)
-        alpha = args.alpha if args.alpha is not None else (REPAIRED_ALPHA if args.repair else COURSE_ALPHA)
         truth_key = "vicon"
-    alpha = None if args.tau is not None else alpha
-    bias = False if args.bias is None else (None if args.bias == "none" else args.bias)
-    params = {} if bias is False else {name: {"bias": bias} for name in ("complementary", "complementary_offline")}
-    settings = filter_settings(prep, tau=args.tau, alpha=alpha, bias=bias)
-    say(f"complementary filter: tau {settings['tau']:g} s, gyro bias: {BIAS_WORDS[settings['bias']]}, acceleration "
-        f"gate {settings['gate']:g} g" + (" (the course rig's tuning; --tau, --bias to choose)" if prep.number is not None
-                                         else " (the defaults for any IMU; --tau, --bias to choose)"))
-    inertial = InertialParams.parse(args.inertial or "", COURSE_INERTIAL if prep.number is not None else DEFAULT_INERTIAL)
-    say(f"{DEFAULT_ESTIMATOR} ({'the course rig' if prep.number is not None else 'the estimator for any IMU'}; "
-        f"--inertial NAME=VALUE,... to choose): {inertial.describe()}")
-    params[DEFAULT_ESTIMATOR] = {"params": inertial}
-    estimates = run_estimators(prep, "all", alpha=alpha, tau=args.tau, params=params)
-    settings[DEFAULT_ESTIMATOR] = inertial.as_dict()
+    params = _chosen_params(args, params_for(prep))
+    whose = "the course rig's" if prep.number is not None else "the defaults for any IMU"
+    say(f"settings ({whose}; --params NAME=VALUE,... to change): {params.describe()}")
+    estimates = run_estimators(prep, "all", params=params)
     arrays = {"t": prep.timestamps, **{k: v.as_quat() for k, v in estimates.items()},
-              "settings": np.array(json.dumps(settings))}
+              "settings": np.array(json.dumps(params.as_dict()))}
     if prep.truth is not None:
         arrays[truth_key] = prep.truth.as_quat()
     write_atomic(out, lambda fh: np.savez(fh, **arrays), exclusive=not args.force)
     say(f"wrote {out}: {len(prep)} samples, keys {sorted(arrays)}")
+
+
+def _chosen_params(args, base):
+    """``base`` with what the flags change: ``--repair``'s alpha, then ``--alpha``/``--tau``/``--bias``, then
+    ``--params``."""
+    from .estimators import EstimatorParams
+
+    params = base.with_alpha(REPAIRED_ALPHA) if args.repair else base
+    if args.alpha is not None:
+        params = params.with_alpha(args.alpha)
+    if args.tau is not None:
+        params = params.replace(tau=args.tau)
+    if args.bias is not None:
+        params = params.replace(bias=args.bias)
+    return EstimatorParams.parse(args.params or "", params)
 
 
 def _recording(args):
@@ -156,12 +155,12 @@ def build_parser() -> argparse.ArgumentParser:
     weight.add_argument("--tau", type=_tau, default=None,
                         help=f"time constant, s, the same filter at any rate (default: {DEFAULT_TAU} s for a "
                              f"--recording, the rig's {COURSE_TAU} s for a --set)")
-    est.add_argument("--bias", choices=["learn", "rest", "none"], default=None,
+    est.add_argument("--bias", choices=list(BIAS_MODES), default=None,
                      help="the gyro bias: learnt while running (the default for a --recording), learnt at rest "
                           "only, or none (the default for a --set: its bias is taken at the start)")
-    est.add_argument("--inertial", metavar="NAME=VALUE,...", default=None,
-                     help="the inertial-frame estimator's parameters to change, e.g. 'tau_acc=2,bias_memory=5' "
-                          "(every name, value and unit is printed when it runs)")
+    est.add_argument("--params", metavar="NAME=VALUE,...", default=None,
+                     help="any estimator's parameters to change, e.g. 'tau_acc=2,bias_memory=5,gate=None' "
+                          "(every name, value and unit is printed when it runs, and stored in the .npz)")
     est.add_argument("--repair", action="store_true",
                      help="repair the inputs first: gyro dropouts, gyro scale, clock offset, Vicon glitches")
     est.add_argument("--force", action="store_true", help="overwrite an existing output file")

@@ -14,7 +14,7 @@ from .align import MAX_GAP
 from .data import find_datasets, load_dataset, resolve_root
 from .errors import AlohamoraDataError
 from .files import claimed_folder, write_atomic, write_text
-from .estimators import COURSE_ALPHA, ESTIMATORS, METHODS, time_constant
+from .estimators import COURSE_ALPHA, COURSE_PARAMS, ESTIMATORS, METHODS
 from .pipeline import euler_degrees, run_estimators, score
 from .preparation import prepare
 
@@ -114,15 +114,16 @@ def make_report(out, root=None, alpha: float = COURSE_ALPHA, force: bool = False
             raise AlohamoraDataError(f"no set(s) {unknown} in {base}; available sets: {[d.number for d in infos]}")
         infos = [d for d in infos if d.number in numbers]
     results, not_scored, animations, figures = {}, {}, [], []
+    params = COURSE_PARAMS.with_alpha(alpha)
     with claimed_folder(out, MARKER, "report", force):
         for info in tqdm(infos, desc="sets", unit="set", disable=not progress):
             prep = prepare(load_dataset(info.number, base))
-            estimates = run_estimators(prep, alpha=alpha)
+            estimates = run_estimators(prep, params=params)
             figures.append(_euler_figure(out / f"set{info.number}-euler.png", info.number, prep, estimates, alpha))
             if animation:
                 *shown, description = _animation(out / f"set{info.number}-rotplot.mp4", prep, estimates, progress,
                                                  f"complementary filter at alpha = {alpha:g} "
-                                                 f"(tau = {time_constant(alpha):.3g} s)")
+                                                 f"(tau = {params.tau:.3g} s)")
                 animations.append(tuple(shown))
                 figures.append((shown[0], description))
             if prep.truth is not None:
@@ -132,7 +133,7 @@ def make_report(out, root=None, alpha: float = COURSE_ALPHA, force: bool = False
                     continue
                 results[info.number] = {"samples": len(prep), "repairs": prep.repairs,
                                         "errors": score(prep, estimates)}
-        summary = {"alpha": alpha, "data": str(base), "sets": results,
+        summary = {"alpha": alpha, "settings": params.as_dict(), "data": str(base), "sets": results,
                    "not_scored": {str(n): why for n, why in not_scored.items()}}
         write_text(out / "errors.json", json.dumps(summary, indent=2))
         write_text(out / "errors.md", markdown_table(results, alpha, not_scored, animations))

@@ -16,6 +16,7 @@ from scipy.spatial.transform import Rotation
 from . import allan
 from .constants import GRAVITY
 from .estimators.mahony import mahony
+from .estimators.params import DEFAULT_PARAMS
 
 UP = np.array([0.0, 0.0, 1.0])
 #: A sensor the exercise does not describe: a mid-range MEMS IMU (rad/s/√Hz, m/s²/√Hz, rad/s).
@@ -120,8 +121,8 @@ CASES = {
 
 def reference_step(R, b, w, a, dt, kp, ki):
     """The library's step: :func:`~alohamora_lib.mahony` on two samples (gyro constant over the step)."""
-    rots, bias = mahony([0.0, dt], np.vstack([w, w]), np.vstack([a, a]), kp=kp, ki=ki, initial=R, bias0=b,
-                        return_bias=True)
+    rots, bias = mahony([0.0, dt], np.vstack([w, w]), np.vstack([a, a]), params=DEFAULT_PARAMS.replace(kp=kp, ki=ki),
+                        initial=R, bias0=b, return_bias=True)
     return rots[1], bias[1]
 
 

@@ -15,7 +15,7 @@ import argparse
 
 import numpy as np
 
-from alohamora_lib import COURSE_ALPHA, ESTIMATORS, metrics
+from alohamora_lib import COURSE_ALPHA, COURSE_PARAMS, ESTIMATORS, metrics
 from alohamora_lib.estimators import complementary_from_gyro, integrate_gyro, time_constant
 from alohamora_lib.pipeline import initial_attitude, run_estimators
 from alohamora_lib.repair import REPAIRED_ALPHA, fit_gyro_scale
@@ -28,7 +28,7 @@ NAMES = tuple(n for n in ESTIMATORS if n != "gyro_euler")
 
 
 def estimates(prep, alpha):
-    return run_estimators(prep, NAMES, alpha=alpha)
+    return run_estimators(prep, NAMES, params=COURSE_PARAMS.with_alpha(alpha))
 
 
 def table(sets, alpha, title):
@@ -48,7 +48,8 @@ def sweep(sets, title):
     print(f"\n{title}: mean tilt error of the complementary filter (deg) against alpha")
     print(f"{'alpha':>6} {'tau s':>6} " + " ".join(f"{'set ' + str(p.number):>7}" for p in sets) + "    mean")
     gyro = {p.number: integrate_gyro(p.t, p.gyro, initial=initial_attitude(p), valid=p.gyro_valid) for p in sets}
-    errors = np.array([[metrics.tilt_error(complementary_from_gyro(p.t, gyro[p.number], p.accel, tau=time_constant(a),
+    errors = np.array([[metrics.tilt_error(complementary_from_gyro(p.t, gyro[p.number], p.accel,
+                                                                   params=COURSE_PARAMS.with_alpha(a),
                                                                    valid=p.gyro_valid),
                                            p.truth, p.in_gap).mean() for p in sets] for a in SWEEP])
     for a, errs in zip(SWEEP, errors):

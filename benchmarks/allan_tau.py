@@ -15,7 +15,7 @@ import warnings
 
 import numpy as np
 
-from alohamora_lib import allan, complementary, metrics
+from alohamora_lib import DEFAULT_PARAMS, allan, complementary, metrics
 from alohamora_lib.selfchecks import MYSTERY_IMU
 from alohamora_lib.synthetic import CHEAP_IMU, CONSUMER_IMU, GOOD_IMU, simulate_imu
 
@@ -25,7 +25,7 @@ TAUS = np.geomspace(0.05, 10, 24)
 
 
 def rmse(rec, tau: float) -> float:
-    est = complementary(rec.t, rec.gyro, rec.accel, tau=float(tau), initial=rec.truth[0])
+    est = complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(tau=float(tau)), initial=rec.truth[0])
     return float(np.sqrt(np.mean(metrics.tilt_error(est, rec.truth) ** 2)))
 
 

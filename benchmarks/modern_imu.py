@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from alohamora_lib import complementary, inertial, madgwick, mahony, metrics
+from alohamora_lib import DEFAULT_PARAMS, complementary, inertial, madgwick, mahony, metrics
 from alohamora_lib.families import FAMILIES, simulate_family
 from alohamora_lib.synthetic import CONSUMER_IMU, GOOD_IMU, simulate_imu
 
@@ -138,7 +138,8 @@ def classic(duration: float, seeds, rates) -> None:
                 start = time.perf_counter()
                 row[method] = rmse(run(rec), rec.truth)
                 timing[method] = timing.get(method, 0.0) + time.perf_counter() - start
-            sweep = {tau: rmse(complementary(rec.t, rec.gyro, rec.accel, tau=tau), rec.truth) for tau in TAUS}
+            sweep = {tau: rmse(complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(tau=tau)), rec.truth)
+                     for tau in TAUS}
             best = min(sweep, key=sweep.get)
             row["ours best tau"], row["best tau"] = sweep[best], best
             rows.append(row)

@@ -50,7 +50,7 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, GRAVITY as G, complementary, inertial,
+from alohamora_lib import (COURSE_ALPHA, COURSE_PARAMS, GRAVITY as G, complementary, complementary_offline, inertial,
                            madgwick, mahony, metrics)
 from alohamora_lib.repair import REPAIRED_ALPHA
 from alohamora_lib.pipeline import initial_attitude
@@ -96,9 +96,13 @@ def _need(package: str):
 ALPHA = {"value": COURSE_ALPHA}  # REPAIRED_ALPHA with --repair
 
 
+def course_params():
+    """The course rig's parameters at this run's alpha."""
+    return COURSE_PARAMS.with_alpha(ALPHA["value"])
+
+
 def ours_complementary(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], bias=None, initial=start,
-                         valid=prep.gyro_valid)
+    return complementary(prep.t, prep.gyro, prep.accel, params=course_params(), initial=start, valid=prep.gyro_valid)
 
 
 def ours_complementary_defaults(prep, start):
@@ -107,13 +111,13 @@ def ours_complementary_defaults(prep, start):
 
 
 def ours_complementary_offline(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], bias=None, initial=start,
-                         valid=prep.gyro_valid, offline=True)
+    return complementary_offline(prep.t, prep.gyro, prep.accel, params=course_params(), initial=start,
+                                 valid=prep.gyro_valid)
 
 
 def ours_complementary_rest_bias(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], initial=start, valid=prep.gyro_valid,
-                         bias="rest")
+    return complementary(prep.t, prep.gyro, prep.accel, params=course_params().replace(bias="rest"), initial=start,
+                         valid=prep.gyro_valid)
 
 
 def ours_inertial(prep, start):
@@ -122,11 +126,11 @@ def ours_inertial(prep, start):
 
 
 def ours_madgwick(prep, start):
-    return madgwick(prep.t, prep.gyro, prep.accel, beta=COURSE_BETA, initial=start)
+    return madgwick(prep.t, prep.gyro, prep.accel, params=COURSE_PARAMS, initial=start)
 
 
 def ours_mahony(prep, start):
-    return mahony(prep.t, prep.gyro, prep.accel, kp=COURSE_KP, ki=COURSE_KI, initial=start)
+    return mahony(prep.t, prep.gyro, prep.accel, params=COURSE_PARAMS, initial=start)
 
 
 # --- peers -----------------------------------------------------------------------------------

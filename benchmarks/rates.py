@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from alohamora_lib import COURSE_TAU, accel_tilt, complementary, integrate_gyro, metrics, time_constant
+from alohamora_lib import COURSE_PARAMS, COURSE_TAU, accel_tilt, complementary, integrate_gyro, metrics
 from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
 
 RATES = (50, 100, 200, 400, 1000)
@@ -33,12 +33,12 @@ def tilt(est, rec) -> float:
 def methods(rec):
     start = rec.truth[0]
     dt = float(np.median(np.diff(rec.t)))
-    cheap = {"tau": COURSE_TAU, "bias": None}
+    cheap = COURSE_PARAMS  # the cheap sensor's own time constant, COURSE_TAU, the bias as given
     return {
-        "tau default": complementary(rec.t, rec.gyro, rec.accel, initial=start, **cheap),
-        "alpha 0.96/sample": complementary(rec.t, rec.gyro, rec.accel, tau=time_constant(0.96, dt), bias=None,
+        "tau default": complementary(rec.t, rec.gyro, rec.accel, params=cheap, initial=start),
+        "alpha 0.96/sample": complementary(rec.t, rec.gyro, rec.accel, params=cheap.with_alpha(0.96, dt),
                                            initial=start),
-        "no gate": complementary(rec.t, rec.gyro, rec.accel, initial=start, gate=None, **cheap),
+        "no gate": complementary(rec.t, rec.gyro, rec.accel, params=cheap.replace(gate=None), initial=start),
         "gyro": integrate_gyro(rec.t, rec.gyro, initial=start),
         "accel": accel_tilt(rec.t, rec.gyro, rec.accel, initial=start),
     }
@@ -75,7 +75,8 @@ def main():
         warnings.simplefilter("ignore")
         for label, sensor in (("cheap", None), ("good", GOOD_IMU)):
             recs = [simulate_imu(100, args.duration, seed=s, sensor=sensor) for s in seeds]
-            errs = [np.mean([tilt(complementary(r.t, r.gyro, r.accel, tau=tau, bias=None, initial=r.truth[0]), r)
+            errs = [np.mean([tilt(complementary(r.t, r.gyro, r.accel, params=COURSE_PARAMS.replace(tau=tau),
+                                                   initial=r.truth[0]), r)
                              for r in recs])
                     for tau in TAUS]
             print(f"{label:>10}" + "".join(f"{e:>8.3f}" for e in errs) + f"{TAUS[int(np.argmin(errs))]:>8g}")

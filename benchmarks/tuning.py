@@ -17,7 +17,7 @@ import itertools
 
 import numpy as np
 
-from alohamora_lib import COURSE_BETA, COURSE_KI, COURSE_KP, madgwick, mahony
+from alohamora_lib import COURSE_BETA, COURSE_KI, COURSE_KP, DEFAULT_PARAMS, madgwick, mahony
 from alohamora_lib.pipeline import initial_attitude
 from common import leave_one_out, mean_tilt, training_sets
 
@@ -61,12 +61,14 @@ def main():
     starts = {p.number: initial_attitude(p) for p in sets}
 
     betas = [(b,) for b in BETAS]
-    e_beta = error_table(sets, betas, lambda p, b: madgwick(p.t, p.gyro, p.accel, beta=b, initial=starts[p.number]))
+    e_beta = error_table(sets, betas, lambda p, b: madgwick(p.t, p.gyro, p.accel, params=DEFAULT_PARAMS.replace(beta=b),
+                                                                initial=starts[p.number]))
     sweep_table("Madgwick beta (rad/s)", sets, betas, e_beta, lambda p: f"beta={p[0]:g}")
     report("Madgwick", sets, betas, e_beta, lambda p: f"beta={p[0]:g}", (COURSE_BETA,))
 
     gains = list(itertools.product(KPS, KIS))
-    e_gain = error_table(sets, gains, lambda p, kp, ki: mahony(p.t, p.gyro, p.accel, kp=kp, ki=ki, initial=starts[p.number]))
+    e_gain = error_table(sets, gains, lambda p, kp, ki: mahony(p.t, p.gyro, p.accel, params=DEFAULT_PARAMS.replace(kp=kp, ki=ki),
+                                                                         initial=starts[p.number]))
     fmt = lambda p: f"kp={p[0]:g} ki={p[1]:g}"  # noqa: E731
     shown = [i for i, g in enumerate(gains) if args.full or g[1] == 0.0 or g[0] == COURSE_KP]
     sweep_table("Mahony (kp 1/s, ki 1/s²): ki = 0 column and kp = default row", sets,

@@ -346,7 +346,7 @@ def _(tmp):
 @case("estimators", "alpha = 1.5", "error")
 def _(tmp):
     t, g, a = session()
-    return lambda: filters.complementary(t, g, a, alpha=1.5)
+    return lambda: filters.complementary(t, g, a, params=filters.DEFAULT_PARAMS.with_alpha(1.5))
 
 
 @case("estimators", "time that does not increase", "error")

@@ -4,7 +4,7 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import AlohamoraDataError, allan, complementary, metrics, selfchecks
+from alohamora_lib import COURSE_PARAMS, DEFAULT_PARAMS, AlohamoraDataError, allan, complementary, metrics, selfchecks
 from alohamora_lib.synthetic import CHEAP_IMU, CONSUMER_IMU, GOOD_IMU, simulate_imu
 
 DT = 0.01
@@ -76,7 +76,8 @@ def test_bad_input_is_named():
 
 def _sweep(rec, taus):
     def rmse(tau):
-        est = complementary(rec.t, rec.gyro, rec.accel, tau=float(tau), initial=rec.truth[0])
+        est = complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(tau=float(tau)),
+                            initial=rec.truth[0])
         return float(np.sqrt(np.mean(metrics.tilt_error(est, rec.truth) ** 2)))
     errs = np.array([rmse(x) for x in taus])
     return errs, rmse
@@ -116,7 +117,7 @@ def test_the_course_sets_rests_give_the_tau_swept_against_vicon(course_root):
         preps.append(p)
 
     def mean_tilt(tau):
-        return np.mean([metrics.summarize(complementary(p.t, p.gyro, p.accel, tau=float(tau), bias=None,
+        return np.mean([metrics.summarize(complementary(p.t, p.gyro, p.accel, params=COURSE_PARAMS.replace(tau=float(tau)),
                                                         initial=p.truth[0]), p.truth, p.in_gap)["tilt_mean"]
                         for p in preps])
     tau = float(np.median(taus_rest))

@@ -4,7 +4,7 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import (COURSE_ALPHA, COURSE_TAU, ESTIMATORS, AlohamoraDataError, accel_tilt, alpha_for, complementary,
+from alohamora_lib import (COURSE_ALPHA, COURSE_PARAMS, COURSE_TAU, DEFAULT_PARAMS, ESTIMATORS, AlohamoraDataError, accel_tilt, alpha_for, complementary,
                            integrate_gyro,
                            metrics, rest_mask, online_gyro_bias, gyro_bias_at_rest, time_constant)
 from alohamora_lib.errors import ImplausibleDataWarning
@@ -23,16 +23,16 @@ def test_the_linear_recursion_equals_its_loop_for_any_weights():
     assert np.allclose(linear_recursion(a, b, start), expected)
 
 
-def test_alpha_is_the_100_hz_equivalent_of_tau_and_giving_both_is_an_error():
+def test_alpha_is_the_100_hz_equivalent_of_tau_and_a_negative_tau_is_an_error():
     rec = simulate_imu(100, 8, seed=1)
-    by_alpha = complementary(rec.t, rec.gyro, rec.accel, alpha=COURSE_ALPHA, initial=rec.truth[0])
-    by_tau = complementary(rec.t, rec.gyro, rec.accel, tau=time_constant(COURSE_ALPHA), initial=rec.truth[0])
+    by_alpha = complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.with_alpha(COURSE_ALPHA),
+                             initial=rec.truth[0])
+    by_tau = complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(tau=time_constant(COURSE_ALPHA)),
+                           initial=rec.truth[0])
     assert metrics.rotation_error(by_alpha, by_tau).max() < 1e-9
     assert COURSE_TAU == pytest.approx(0.245, abs=1e-3) and alpha_for(COURSE_TAU) == pytest.approx(COURSE_ALPHA)
-    with pytest.raises(AlohamoraDataError, match="not both"):
-        complementary(rec.t, rec.gyro, rec.accel, tau=0.5, alpha=0.9)
     with pytest.raises(AlohamoraDataError, match="tau"):
-        complementary(rec.t, rec.gyro, rec.accel, tau=-1.0)
+        DEFAULT_PARAMS.replace(tau=-1.0)
 
 
 def test_one_tau_means_the_same_filter_at_every_rate_where_one_alpha_does_not():
@@ -44,7 +44,8 @@ def test_one_tau_means_the_same_filter_at_every_rate_where_one_alpha_does_not():
         dt = float(np.median(np.diff(rec.t)))
         errors[rate] = [metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], **kw),
                                            rec.truth).mean()
-                        for kw in ({"tau": COURSE_TAU}, {"tau": time_constant(COURSE_ALPHA, dt)})]
+                        for kw in ({"params": DEFAULT_PARAMS.replace(tau=COURSE_TAU)},
+                                   {"params": DEFAULT_PARAMS.with_alpha(COURSE_ALPHA, dt)})]
     assert errors[400][0] == pytest.approx(errors[50][0], rel=0.1)
     assert errors[50][1] > 1.05 * errors[50][0] and errors[400][1] > 1.05 * errors[400][0]
 
@@ -77,9 +78,9 @@ def test_time_in_ms_or_accel_in_g_warns_in_every_estimator_that_takes_them(name,
 
 def test_the_acceleration_gate_keeps_a_10_g_burst_from_tilting_the_estimate():
     rec = simulate_imu(200, 30, seed=6, bursts=12, shake=0.0)
-    cheap = {"tau": COURSE_TAU, "bias": None}  # the cheap sensor's own tuning
-    gated = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], **cheap)
-    open_ = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], gate=None, **cheap)
+    cheap = COURSE_PARAMS  # the cheap sensor's own tuning: tau 0.245 s, the bias as given
+    gated = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], params=cheap)
+    open_ = complementary(rec.t, rec.gyro, rec.accel, initial=rec.truth[0], params=cheap.replace(gate=None))
     assert metrics.tilt_error(gated, rec.truth).max() < 0.5 * metrics.tilt_error(open_, rec.truth).max()
 
 
@@ -105,7 +106,8 @@ def test_the_best_tau_is_short_for_a_cheap_gyro_and_seconds_for_a_good_one():
     def best(sensor):
         rec = simulate_imu(100, 40, seed=7, sensor=sensor)
         taus = (0.12, 0.24, 0.5, 1.0, 2.0, 4.0)
-        errs = [metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, tau=x, initial=rec.truth[0]),
+        errs = [metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(tau=x),
+                                                             initial=rec.truth[0]),
                                    rec.truth).mean() for x in taus]
         return taus[int(np.argmin(errs))]
     assert best(None) <= 0.5 and best(GOOD_IMU) >= 1.0
@@ -130,7 +132,8 @@ def test_the_defaults_on_a_modern_imu_beat_gyro_alone_and_accelerometer_alone(se
         default = metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel), rec.truth).mean()
         gyro = metrics.tilt_error(integrate_gyro(rec.t, rec.gyro, initial=rec.truth[0]), rec.truth).mean()
         accel = metrics.tilt_error(accel_tilt(rec.t, rec.gyro, rec.accel), rec.truth).mean()
-        unlearnt = metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, bias=None), rec.truth).mean()
+        unlearnt = metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(bias="none")),
+                                       rec.truth).mean()
     assert default < 0.5 * gyro and default < 0.8 * accel, (default, gyro, accel)
     assert default < 0.6 * unlearnt, (default, unlearnt)   # learning the 1.1 deg/s bias is what makes tau 2 s work
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import COURSE_INERTIAL, DEFAULT_INERTIAL, InertialParams
+from alohamora_lib import COURSE_PARAMS, DEFAULT_PARAMS, EstimatorParams
 from alohamora_lib.cli import main
 
 
@@ -20,13 +20,10 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     result = np.load(out)
     assert sorted(result.files) == ["accel", "complementary", "complementary_euler", "complementary_offline", "gyro",
                                     "gyro_euler", "inertial", "madgwick", "mahony", "settings", "t", "vicon"]
-    # the filters' settings, stored: the course rig's time constant at the alpha given (tau = -dt / ln(alpha) =
-    # 0.0949 s), its bias as given, and the inertial-frame estimator's course parameters, which read back as the
-    # very instance
-    settings = json.loads(str(result["settings"]))
-    assert settings == {"tau": pytest.approx(-0.01 / np.log(0.9)), "bias": "none", "gate": 0.3,
-                        "inertial": COURSE_INERTIAL.as_dict()}
-    assert InertialParams.from_dict(settings["inertial"]) == COURSE_INERTIAL
+    # what ran, stored: the course rig's parameters with the time constant of the alpha given (tau = -dt / ln(alpha)
+    # = 0.0949 s), which read back as that very instance
+    settings = EstimatorParams.from_dict(json.loads(str(result["settings"])))
+    assert settings == COURSE_PARAMS.replace(tau=-0.01 / np.log(0.9)) and settings.bias == "none"
     n = result["t"].size
     assert all(result[k].shape == (n, 4) for k in ("accel", "complementary", "gyro", "madgwick", "mahony", "vicon"))
     assert result["t"][0] > 1e9  # the file's own timestamps
@@ -34,28 +31,37 @@ def test_estimate_writes_quaternions_of_every_method(tmp_path, default_root):
     assert Rotation.from_quat(result["vicon"][:1]).magnitude()[0] < np.pi
 
 
-def test_estimate_inertial_parameters_round_trip_through_the_printed_line_and_the_npz(tmp_path, default_root, capsys):
+def test_estimate_parameters_round_trip_through_the_printed_line_and_the_npz(tmp_path, default_root, capsys):
     out = tmp_path / "set3.npz"
-    assert main(["estimate", "--data", str(default_root), "--set", "3", "--out", str(out),
-                 "--inertial", "tau_acc=2, bias_in_motion=False"]) == 0
-    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("inertial ("))
-    chosen = COURSE_INERTIAL.replace(tau_acc=2.0, bias_in_motion=False)
-    assert InertialParams.parse(line.split("): ", 1)[1]) == chosen     # what ran, said in one line
-    assert InertialParams.from_dict(json.loads(str(np.load(out)["settings"]))["inertial"]) == chosen
+    assert main(["estimate", "--data", str(default_root), "--set", "3", "--out", str(out), "--tau", "0.5",
+                 "--bias", "rest", "--params", "tau_acc=2, bias_in_motion=False, gate=None, beta=0.1"]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("settings ("))
+    chosen = COURSE_PARAMS.replace(tau=0.5, bias="rest", tau_acc=2.0, bias_in_motion=False, gate=None, beta=0.1)
+    assert EstimatorParams.parse(line.split("): ", 1)[1]) == chosen     # what ran, said in one line
+    assert EstimatorParams.from_dict(json.loads(str(np.load(out)["settings"]))) == chosen   # and stored
     assert main(["estimate", "--data", str(default_root), "--set", "3", "--out", str(out), "--force",
-                 "--inertial", "tau=2"]) == 2
-    assert "InertialParams has no tau; its fields: tau_acc," in capsys.readouterr().err
+                 "--params", "alpha=0.9"]) == 2
+    assert "EstimatorParams has no alpha; its fields: tau, gate," in capsys.readouterr().err
 
 
-def test_inertial_parameters_refuse_what_is_not_a_tunable_or_not_a_value():
-    assert DEFAULT_INERTIAL.replace(tau_acc=1.5).tau_acc == 1.5 and DEFAULT_INERTIAL.tau_acc == 3.0   # frozen
+def test_parameters_refuse_what_is_not_a_tunable_or_not_a_value():
+    assert DEFAULT_PARAMS.replace(tau_acc=1.5).tau_acc == 1.5 and DEFAULT_PARAMS.tau_acc == 3.0   # frozen
     with pytest.raises(Exception, match="must be a number > 0"):
-        DEFAULT_INERTIAL.replace(bias_memory=-1.0)
+        DEFAULT_PARAMS.replace(bias_memory=-1.0)
     with pytest.raises(Exception, match="must be True or False"):
-        DEFAULT_INERTIAL.replace(bias_at_rest=1)
+        DEFAULT_PARAMS.replace(bias_at_rest=1)
+    with pytest.raises(Exception, match="must be one of 'learn', 'rest', 'none', got None"):
+        DEFAULT_PARAMS.replace(bias=None)        # "no bias" is spelled one way
+    with pytest.raises(Exception, match=r"tau \(time constant.*must be a number >= 0 \(inf allowed\)"):
+        DEFAULT_PARAMS.replace(tau=-1.0)
     with pytest.raises(Exception, match="'x' is not a number"):
-        InertialParams.parse("tau_acc=x s")
-    assert InertialParams.parse(DEFAULT_INERTIAL.describe()) == DEFAULT_INERTIAL
+        EstimatorParams.parse("tau_acc=x s")
+    with pytest.raises(Exception, match="alpha is the gyro weight and must lie in"):
+        DEFAULT_PARAMS.with_alpha(1.5)
+    assert DEFAULT_PARAMS.with_alpha(0.96).tau == pytest.approx(-0.01 / np.log(0.96))
+    for p in (DEFAULT_PARAMS, COURSE_PARAMS, DEFAULT_PARAMS.replace(tau=np.inf, gate=None)):
+        assert EstimatorParams.parse(p.describe()) == p
+        assert EstimatorParams.from_dict(json.loads(json.dumps(p.as_dict()))) == p
 
 
 @pytest.mark.slow  # a whole set animated, 6-16 s

@@ -4,7 +4,7 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import COURSE_ALPHA, DataRepairWarning, data, metrics, prepare
+from alohamora_lib import COURSE_ALPHA, COURSE_PARAMS, DataRepairWarning, data, metrics, prepare
 from alohamora_lib.pipeline import run_estimators
 
 TRAINING = [1, 2, 3, 4, 5, 6]
@@ -39,7 +39,7 @@ def test_set_6_has_129_nan_vicon_frames_dropped_loudly(course_root):
 def test_complementary_beats_gyro_and_accel_on_every_training_set(prepared, number):
     prep = prepared[number]
     errors = {m: metrics.tilt_error(e, prep.truth, prep.in_gap).mean()
-              for m, e in run_estimators(prep, alpha=COURSE_ALPHA).items()}
+              for m, e in run_estimators(prep, params=COURSE_PARAMS.with_alpha(COURSE_ALPHA)).items()}
     assert errors["complementary"] < min(errors["gyro"], errors["accel"]), errors
     assert errors["complementary"] < 2.0, errors
 
@@ -61,7 +61,7 @@ def repaired(course_root):
 
 def test_with_repairs_the_complementary_filter_reaches_1_1_degrees(repaired):
     from alohamora_lib.repair import REPAIRED_ALPHA
-    tilt = [metrics.tilt_error(run_estimators(p, alpha=REPAIRED_ALPHA)["complementary"], p.truth, p.in_gap).mean()
+    tilt = [metrics.tilt_error(run_estimators(p, params=COURSE_PARAMS.with_alpha(REPAIRED_ALPHA))["complementary"], p.truth, p.in_gap).mean()
             for p in repaired.values()]
     assert np.mean(tilt) <= 1.10, tilt
 
@@ -72,7 +72,7 @@ def test_repairs_halve_the_rotation_error_on_the_sets_with_dropouts(prepared, re
     before = metrics.rotation_error(run_estimators(prepared[number])["complementary"], prepared[number].truth,
                                     prepared[number].in_gap).mean()
     p = repaired[number]
-    after = metrics.rotation_error(run_estimators(p, alpha=REPAIRED_ALPHA)["complementary"], p.truth, p.in_gap).mean()
+    after = metrics.rotation_error(run_estimators(p, params=COURSE_PARAMS.with_alpha(REPAIRED_ALPHA))["complementary"], p.truth, p.in_gap).mean()
     assert after < 0.5 * before, (before, after)
     assert p.repairs["gyro_dropout"] > 100
 

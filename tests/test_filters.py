@@ -8,6 +8,9 @@ from alohamora_lib.errors import AlohamoraDataError
 from motion import jittered_time, moving_session
 from alohamora_lib.rotations import euler_zyx, from_euler_zyx, up_in_body
 
+DEFAULT = filters.DEFAULT_PARAMS
+NO_BIAS = DEFAULT.replace(bias="none")  # the gyro as given
+
 
 @settings(max_examples=25, deadline=None)
 @given(st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3))
@@ -48,9 +51,9 @@ def test_alpha_one_is_gyro_integration_and_alpha_zero_is_accel_tilt():
     rng = np.random.default_rng(3)
     noisy_accel = accel + rng.normal(0, 0.5, accel.shape)
     biased_gyro = gyro + 0.02
-    one = filters.complementary(t, biased_gyro, noisy_accel, alpha=1.0, bias=None, initial=truth[0])
+    one = filters.complementary(t, biased_gyro, noisy_accel, params=NO_BIAS.with_alpha(1.0), initial=truth[0])
     assert metrics.rotation_error(one, filters.integrate_gyro(t, biased_gyro, initial=truth[0])).max() < 1e-9
-    zero = filters.complementary(t, biased_gyro, noisy_accel, alpha=0.0, initial=truth[0])
+    zero = filters.complementary(t, biased_gyro, noisy_accel, params=DEFAULT.with_alpha(0.0), initial=truth[0])
     assert metrics.tilt_error(zero[1:], filters.tilt_from_gravity(noisy_accel[1:])).max() < 1e-6
     assert metrics.rotation_error(zero[:1], truth[:1])[0] < 1e-9  # the given start
 
@@ -87,9 +90,9 @@ def test_a_zero_accel_sample_skips_the_correction_instead_of_dividing_by_zero():
 
 def test_euler_form_matches_the_rotation_form_for_small_tilts_and_holds_its_limits():
     t, gyro, accel, truth = moving_session()
-    small = filters.complementary_euler(t, gyro * 0.05, accel, alpha=0.0)
+    small = filters.complementary_euler(t, gyro * 0.05, accel, params=DEFAULT.with_alpha(0.0))
     assert metrics.tilt_error(small, filters.tilt_from_gravity(accel)).max() < 1e-6
-    gyro_only = filters.complementary_euler(t, gyro, accel, alpha=1.0, initial=truth[0])
+    gyro_only = filters.complementary_euler(t, gyro, accel, params=DEFAULT.with_alpha(1.0), initial=truth[0])
     assert metrics.rotation_error(gyro_only, filters.integrate_gyro_euler(t, gyro, initial=truth[0])).max() < 1e-6
 
 
@@ -105,7 +108,7 @@ def test_time_constant_and_alpha_are_inverse():
 def test_alpha_outside_the_unit_interval_is_refused(alpha):
     t, gyro, accel, _ = moving_session(50)
     with pytest.raises(AlohamoraDataError, match="alpha"):
-        filters.complementary(t, gyro, accel, alpha=alpha)
+        filters.complementary(t, gyro, accel, params=DEFAULT.with_alpha(alpha))
 
 
 def test_mismatched_inputs_are_refused():
@@ -151,7 +154,7 @@ def test_the_vectorised_filter_equals_the_reference_loop():
     valid[300:380] = False
     for kwargs in ({}, {"valid": valid}):
         loop = reference_complementary(t, gyro, accel, filters.time_constant(0.97), truth[0], **kwargs)
-        fast = filters.complementary(t, gyro, accel, alpha=0.97, bias=None, initial=truth[0], **kwargs)
+        fast = filters.complementary(t, gyro, accel, params=NO_BIAS.with_alpha(0.97), initial=truth[0], **kwargs)
         assert metrics.rotation_error(loop, fast).max() < 1e-6
 
 
@@ -163,8 +166,8 @@ def test_invalid_gyro_samples_are_coasted_through():
     stuck[100:200] = 0.5  # a false rate where the gyro froze
     held = filters.integrate_gyro(t, stuck, initial=truth[0], valid=valid)[100:200]
     assert np.degrees((held[:-1].inv() * held[1:]).magnitude()).max() < 1e-9
-    coasted = filters.complementary(t, stuck, accel, alpha=0.99, bias=None, initial=truth[0], valid=valid)
-    fooled = filters.complementary(t, stuck, accel, alpha=0.99, bias=None, initial=truth[0])
+    coasted = filters.complementary(t, stuck, accel, params=NO_BIAS.with_alpha(0.99), initial=truth[0], valid=valid)
+    fooled = filters.complementary(t, stuck, accel, params=NO_BIAS.with_alpha(0.99), initial=truth[0])
     assert metrics.tilt_error(coasted, truth).mean() < metrics.tilt_error(fooled, truth).mean()
 
 
@@ -173,6 +176,8 @@ def test_the_offline_filter_is_closer_to_the_truth_than_the_causal_one():
     rng = np.random.default_rng(5)
     gyro = gyro + [0.02, -0.02, 0.0]
     accel = accel + rng.normal(0, 1.0, accel.shape)
-    causal = metrics.tilt_error(filters.complementary(t, gyro, accel, alpha=0.98, initial=truth[0]), truth).mean()
-    offline = metrics.tilt_error(filters.complementary(t, gyro, accel, alpha=0.98, initial=truth[0], offline=True), truth).mean()
+    causal = metrics.tilt_error(filters.complementary(t, gyro, accel, params=DEFAULT.with_alpha(0.98), initial=truth[0]),
+                                    truth).mean()
+    offline = metrics.tilt_error(filters.complementary_offline(t, gyro, accel, params=DEFAULT.with_alpha(0.98),
+                                                               initial=truth[0]), truth).mean()
     assert offline < causal

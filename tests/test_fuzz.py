@@ -115,8 +115,9 @@ finite_or_not = st.one_of(st.floats(-50, 50), special)
 def test_random_estimator_inputs(inputs):
     t, gyro, accel, alpha = inputs
     t = np.sort(t)
-    for estimate in (lambda: filters.complementary(t, gyro, accel, alpha=alpha),
-                     lambda: filters.complementary_euler(t, gyro, accel, alpha=alpha),
+    for estimate in (lambda: filters.complementary(t, gyro, accel, params=filters.DEFAULT_PARAMS.with_alpha(alpha)),
+                     lambda: filters.complementary_euler(t, gyro, accel,
+                                                         params=filters.DEFAULT_PARAMS.with_alpha(alpha)),
                      lambda: filters.integrate_gyro(t, gyro),
                      lambda: filters.tilt_from_gravity(accel)):
         result = valid_or_our_error(estimate)

@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from alohamora_lib import (DEFAULT_ESTIMATOR, DEFAULT_INERTIAL, ESTIMATORS, AlohamoraDataError, InertialParams,
+from alohamora_lib import (DEFAULT_ESTIMATOR, DEFAULT_PARAMS, ESTIMATORS, AlohamoraDataError, EstimatorParams,
                            complementary, inertial, metrics, rest_mask)
 from alohamora_lib.estimators.inertial import lowpass
 from alohamora_lib.families import FAMILIES, simulate_family
@@ -33,13 +33,13 @@ def test_a_bias_step_in_motion_is_learnt():
     rec = simulate_family("bias_step", 100, 40, seed=3, sensor={**GOOD_IMU, "gyro_bias": 0.012})  # +0.03 rad/s at 21 s
     late = rec.t > 31
     learnt = metrics.tilt_error(inertial(rec.t, rec.gyro, rec.accel), rec.truth)[late].mean()
-    held = metrics.tilt_error(inertial(rec.t, rec.gyro, rec.accel, params=DEFAULT_INERTIAL.replace(
+    held = metrics.tilt_error(inertial(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(
         bias_in_motion=False)), rec.truth)[late].mean()
     assert learnt < 0.65 * held and learnt < 1.3, (learnt, held)
 
 
 def test_rest_is_found_on_a_rest_and_not_on_a_slow_turn():
-    p = DEFAULT_INERTIAL
+    p = DEFAULT_PARAMS
     t = np.arange(400) * 0.01
     rng = np.random.default_rng(0)
     accel = np.tile([0.0, 0.0, 9.81], (400, 1)) + rng.normal(0, 0.03, (400, 3))
@@ -73,13 +73,13 @@ def test_every_family_simulates_and_is_estimated(family):
 
 
 def test_the_parameters_round_trip_through_json_and_a_printed_line():
-    chosen = DEFAULT_INERTIAL.replace(tau_acc=2.5, bias_at_rest=False)
-    assert InertialParams.from_dict(json.loads(json.dumps(chosen.as_dict()))) == chosen
-    assert InertialParams.parse(chosen.describe()) == chosen
+    chosen = DEFAULT_PARAMS.replace(tau_acc=2.5, bias_at_rest=False)
+    assert EstimatorParams.from_dict(json.loads(json.dumps(chosen.as_dict()))) == chosen
+    assert EstimatorParams.parse(chosen.describe()) == chosen
     assert "tau_acc=2.5 s" in chosen.describe() and "rest_accel_std=0.15 m/s²" in chosen.describe()
-    with pytest.raises(AlohamoraDataError, match="InertialParams has no gate"):
-        InertialParams.from_dict({"gate": 0.3})
-    with pytest.raises(AlohamoraDataError, match="params must be an InertialParams"):
+    with pytest.raises(AlohamoraDataError, match="EstimatorParams has no tau_gyro"):
+        EstimatorParams.from_dict({"tau_gyro": 0.3})
+    with pytest.raises(AlohamoraDataError, match="params must be an EstimatorParams"):
         inertial(np.arange(10) * 0.01, np.zeros((10, 3)), np.tile([0, 0, 9.81], (10, 1)), params={"tau_acc": 3})
 
 

@@ -7,10 +7,11 @@ from scipy.spatial.transform import Rotation
 
 from alohamora_lib import data, estimators as filters, metrics, prepare
 from alohamora_lib.errors import AlohamoraDataError
-from alohamora_lib.estimators.madgwick import COURSE_BETA, madgwick
-from alohamora_lib.estimators.mahony import COURSE_KI, COURSE_KP, mahony
+from alohamora_lib.estimators import COURSE_BETA, COURSE_KI, COURSE_KP, madgwick, mahony
 from motion import jittered_time, moving_session as tumbling
 from alohamora_lib.rotations import from_euler_zyx, up_in_body
+
+P = filters.DEFAULT_PARAMS
 
 G = 9.81
 
@@ -20,11 +21,11 @@ def constant(rot: Rotation, n: int) -> Rotation:
 
 
 def run_madgwick(t, gyro, accel, initial=None, **kw):
-    return madgwick(t, gyro, accel, beta=kw.get("beta", COURSE_BETA), initial=initial)
+    return madgwick(t, gyro, accel, params=P.replace(beta=kw.get("beta", COURSE_BETA)), initial=initial)
 
 
 def run_mahony(t, gyro, accel, initial=None, **kw):
-    return mahony(t, gyro, accel, kp=kw.get("kp", COURSE_KP), ki=kw.get("ki", COURSE_KI), initial=initial)
+    return mahony(t, gyro, accel, params=P.replace(kp=kw.get("kp", COURSE_KP), ki=kw.get("ki", COURSE_KI)), initial=initial)
 
 
 FILTERS = {"madgwick": run_madgwick, "mahony": run_mahony}
@@ -40,7 +41,8 @@ def test_zero_gain_equals_gyro_integration_at_a_constant_rate(rate):
     start = Rotation.from_euler("xyz", [0.3, -0.2, 1.0])
     ref = filters.integrate_gyro(t, gyro, initial=start)
     exact = start * Rotation.from_rotvec(np.outer(t, rate))
-    for est in (madgwick(t, gyro, accel, beta=0.0, initial=start), mahony(t, gyro, accel, kp=0.0, ki=0.0, initial=start)):
+    for est in (madgwick(t, gyro, accel, params=P.replace(beta=0.0), initial=start),
+                mahony(t, gyro, accel, params=P.replace(kp=0.0, ki=0.0), initial=start)):
         assert len(est) == t.size
         assert metrics.rotation_error(est, ref).max() < 1e-8
         assert metrics.rotation_error(est, exact).max() < 1e-6
@@ -105,7 +107,7 @@ def test_mahony_learns_a_constant_gyro_bias_on_a_level_static_rig():
     t = np.arange(12000) * 0.01  # 120 s at 100 Hz
     bias = np.array([0.02, -0.015, 0.01])  # rad/s; z lies along gravity and cannot be seen
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
-    est, learnt = mahony(t, np.tile(bias, (t.size, 1)), accel, kp=1.0, ki=0.3, initial=Rotation.identity(),
+    est, learnt = mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=1.0, ki=0.3), initial=Rotation.identity(),
                          return_bias=True)
     assert learnt.shape == (t.size, 3)
     assert np.allclose(learnt[0], 0.0)
@@ -119,7 +121,7 @@ def test_mahony_learns_the_bias_perpendicular_to_gravity_on_a_tilted_rig():
     truth = from_euler_zyx(0.7, -0.4, 0.0)
     up = up_in_body(truth)[0]
     bias = np.array([0.01, 0.02, -0.015])
-    est, learnt = mahony(t, np.tile(bias, (t.size, 1)), np.tile(G * up, (t.size, 1)), kp=1.0, ki=0.3,
+    est, learnt = mahony(t, np.tile(bias, (t.size, 1)), np.tile(G * up, (t.size, 1)), params=P.replace(kp=1.0, ki=0.3),
                          initial=truth, return_bias=True)
     across = bias - up * (bias @ up)  # the observable part
     assert np.abs(learnt[-1] - across).max() < 1e-4
@@ -132,11 +134,11 @@ def test_without_the_integral_term_a_bias_leaves_a_steady_tilt_offset():
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
     level = constant(Rotation.identity(), t.size)
     kp = 1.0
-    p_only = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp=kp, ki=0.0, initial=Rotation.identity()), level)
+    p_only = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=kp, ki=0.0), initial=Rotation.identity()), level)
     # steady state of the P loop: sin(offset before the correction) = |b| / kp, and the
     # correction then removes b dt of it (the gyro's drift over one step)
     assert p_only[-1] == pytest.approx(np.degrees(np.arcsin(0.02 / kp) - 0.02 * 0.01), rel=1e-6)
-    pi = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp=kp, ki=0.3, initial=Rotation.identity()), level)
+    pi = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=kp, ki=0.3), initial=Rotation.identity()), level)
     assert pi[-1] < 1e-3
 
 
@@ -145,7 +147,7 @@ def test_mahony_starts_from_a_given_bias():
     bias = np.array([0.1, -0.2, 0.3])
     gyro = np.tile(bias, (t.size, 1))
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
-    est = mahony(t, gyro, accel, kp=0.0, ki=0.0, initial=Rotation.identity(), bias0=bias)
+    est = mahony(t, gyro, accel, params=P.replace(kp=0.0, ki=0.0), initial=Rotation.identity(), bias0=bias)
     assert metrics.rotation_error(est, constant(Rotation.identity(), t.size)).max() < 1e-9
 
 
@@ -182,11 +184,11 @@ def test_bad_inputs_raise_a_data_error(name, case):
 def test_bad_gains_raise_a_data_error(gain):
     t, gyro, accel = _good()
     with pytest.raises(AlohamoraDataError, match="beta"):
-        madgwick(t, gyro, accel, beta=gain)
+        madgwick(t, gyro, accel, params=P.replace(beta=gain))
     with pytest.raises(AlohamoraDataError, match="kp"):
-        mahony(t, gyro, accel, kp=gain)
+        mahony(t, gyro, accel, params=P.replace(kp=gain))
     with pytest.raises(AlohamoraDataError, match="ki"):
-        mahony(t, gyro, accel, ki=gain)
+        mahony(t, gyro, accel, params=P.replace(ki=gain))
 
 
 def test_a_bad_initial_bias_raises_a_data_error():
@@ -215,8 +217,8 @@ def test_both_beat_gyro_integration_on_the_default_data(default_root):
         start = prep.truth[0]
         tilt = {name: metrics.tilt_error(est, prep.truth, prep.in_gap).mean() for name, est in {
             "gyro": filters.integrate_gyro(prep.t, prep.gyro, initial=start),
-            "madgwick": madgwick(prep.t, prep.gyro, prep.accel, beta=COURSE_BETA, initial=start),
-            "mahony": mahony(prep.t, prep.gyro, prep.accel, kp=COURSE_KP, ki=COURSE_KI, initial=start),
+            "madgwick": madgwick(prep.t, prep.gyro, prep.accel, params=P.replace(beta=COURSE_BETA), initial=start),
+            "mahony": mahony(prep.t, prep.gyro, prep.accel, params=P.replace(kp=COURSE_KP, ki=COURSE_KI), initial=start),
         }.items()}   # the default data is the course rig's: its gains
         assert tilt["madgwick"] < 0.5 * tilt["gyro"], (n, tilt)
         assert tilt["mahony"] < 0.5 * tilt["gyro"], (n, tilt)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import COURSE_TAU, DEFAULT_INERTIAL, ESTIMATORS, GRAVITY, Prepared, metrics
+from alohamora_lib import COURSE_PARAMS, DEFAULT_PARAMS, ESTIMATORS, GRAVITY, Prepared, metrics
 from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
 from alohamora_lib.recording import load_recording, resample, write_recording
 from alohamora_lib.rotations import up_in_body
@@ -368,7 +368,7 @@ def test_a_400hz_2000dps_csv_runs_through_every_estimator_with_defaults(fast_csv
         for name, est in ESTIMATORS.items():
             out = est.run(prep.t, prep.gyro, prep.accel, initial=start)   # the defaults run, finite
             assert len(out) == len(prep) and np.all(np.isfinite(out.as_quat())), name
-            cheap = dict(est.course, **({"tau": COURSE_TAU} if est.time_constant else {}))
+            cheap = {"params": COURSE_PARAMS} if est.tuned else {}
             tilt[name] = metrics.tilt_error(est.run(prep.t, prep.gyro, prep.accel, initial=start, **cheap),
                                             prep.truth).mean()
     # this cheap gyro (scale 4-9 % off, as the course rig's) at the course rig's tuning: the fusing filters hold
@@ -404,8 +404,7 @@ def test_cli_estimate_recording_end_to_end(tmp_path, session, cli):
     out = np.load(tmp_path / "est.npz")
     assert sorted(out.files) == sorted([*ESTIMATORS, "settings", "t", "truth"])
     # any recording gets the defaults for a modern IMU, said in one line and stored
-    assert json.loads(str(out["settings"])) == {"tau": 2.0, "bias": "learn", "gate": 0.3,
-                                                "inertial": DEFAULT_INERTIAL.as_dict()}
+    assert json.loads(str(out["settings"])) == DEFAULT_PARAMS.as_dict()
     assert np.allclose(out["t"], session["t"]) and out["complementary"].shape == (600, 4)
     assert np.allclose(out["truth"], session["truth"].as_quat())
     est = Rotation.from_quat(out["complementary"])

@@ -86,7 +86,7 @@ def sizes_table() -> str:
 
 def answers_table(root) -> str:
     """The numbers a correct solution of each graded exercise gives on every set of ``root``."""
-    from alohamora_lib import COURSE_TAU, complementary, find_datasets, load_dataset, metrics, prepare
+    from alohamora_lib import COURSE_PARAMS, complementary, find_datasets, load_dataset, metrics, prepare
     from alohamora_lib.checks import REFERENCES as R
     from alohamora_lib.rotations import from_euler_zyx
 
@@ -110,7 +110,7 @@ def answers_table(root) -> str:
             tilt_g = metrics.tilt_error(gyro, p.truth, p.in_gap)
             roll, pitch = R["roll_pitch"](p.accel).T
             acc = metrics.tilt_error(from_euler_zyx(roll, pitch, 0.0), p.truth, p.in_gap).mean()
-            comp = complementary(p.t, p.gyro, p.accel, tau=COURSE_TAU, bias=None, gate=None, initial=p.truth[0])
+            comp = complementary(p.t, p.gyro, p.accel, params=COURSE_PARAMS.replace(gate=None), initial=p.truth[0])
             comp_err = metrics.tilt_error(comp, p.truth, p.in_gap).mean()
             cols += [f"{kept} / {d.imu_ts.size}", str(int(p.in_gap.sum())), f"{tilt_g.mean():.2f} / {tilt_g[-1]:.2f}",
                      f"{acc:.2f}", f"{comp_err:.2f}"]

@@ -10,8 +10,10 @@ decays over ``dt_k`` seconds,
 
 so one ``tau`` means the same filter at 50 Hz, 1000 Hz or on irregular timestamps. The
 handout's per-sample ``alpha`` is accepted too, as its equivalent at the course rig's
-100 Hz: ``tau = -0.01 / ln(alpha)`` (:func:`time_constant`; the first-order approximation
-``alpha * 0.01 / (1 - alpha)`` is 2 % shorter at alpha = 0.96).
+100 Hz: ``params.with_alpha(alpha)`` sets ``tau = -0.01 / ln(alpha)`` (:func:`time_constant`;
+the first-order approximation ``alpha * 0.01 / (1 - alpha)`` is 2 % shorter at alpha = 0.96).
+Every tunable is a field of :class:`~.params.EstimatorParams` (``tau``, ``gate``, ``bias``,
+``fault_tau``), passed as ``params=``.
 
 Choosing tau
 ------------
@@ -20,9 +22,10 @@ noise integrated into angle) grow as large as the accelerometer's short-term err
 (linear acceleration, vibration). The defaults serve a calibrated modern MEMS IMU (a
 phone, a flight controller) at any rate: ``tau`` = :data:`DEFAULT_TAU` (2 s) with the gyro
 bias learnt while running (``bias="learn"``, :mod:`~alohamora_lib.estimators.bias`), so that
-a bias cannot build up over the long time constant. The course rig's raw gyro is poor
-(scale 5-9 % off, dropouts): its best ``tau`` is 0.245 s (:data:`COURSE_TAU`), repaired
-1.245 s (``repair.REPAIRED_TAU``), without bias learning; the course pipeline passes those.
+a bias cannot build up over the long time constant (:data:`~.params.DEFAULT_PARAMS`). The
+course rig's raw gyro is poor (scale 5-9 % off, dropouts): its best ``tau`` is 0.245 s
+(:data:`~.params.COURSE_TAU`), repaired 1.245 s (``repair.REPAIRED_TAU``), without bias
+learning (:data:`~.params.COURSE_PARAMS`); the course pipeline passes those.
 With ground truth, sweep it: ``benchmarks/accuracy.py --sweep`` for the course sets,
 ``benchmarks/modern_imu.py --classic`` for simulated modern IMUs.
 """
@@ -32,56 +35,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..constants import GRAVITY
-from ..errors import AlohamoraDataError
 from ..rotations import UP, euler_zyx, from_euler_zyx, minimal_rotation_quat, quat_multiply, quat_rotate
-from ..validate import as_gain, as_inputs, as_weight
-from .common import (alpha_for, coast, linear_recursion, start_attitude, tilt_from_gravity, time_constant,
-                     unit_vectors, valid_mask)
+from ..validate import as_inputs
+from .common import alpha_for, coast, linear_recursion, start_attitude, tilt_from_gravity, unit_vectors, valid_mask
 from .gyro import integrate_gyro
 from .bias import learn_gyro_bias
+from .params import DEFAULT_PARAMS, EstimatorParams, as_params
 from .rest import online_gyro_bias
-
-
-#: The handout's gyro weight per sample at the course's 100 Hz, one value for every set.
-#:
-#: Chosen on the six course training sets: the mean tilt error against Vicon over
-#: alpha = 0.90 ... 0.97 is 1.72, 1.67, 1.64, 1.61, 1.59, **1.57**, 1.59 degrees
-#: (``python benchmarks/accuracy.py --sweep``); chosen leave-one-set-out it is 0.955-0.965.
-COURSE_ALPHA = 0.96
-#: The course rig's time constant, s: :data:`COURSE_ALPHA` at 100 Hz. Short, because the
-#: rig's raw gyro is poor; the course pipeline passes it (with ``bias=None``).
-COURSE_TAU = round(time_constant(COURSE_ALPHA), 6)
-#: The default time constant, s, for any calibrated modern IMU at any rate (with
-#: ``bias="learn"``): the best of a sweep over simulated modern IMUs at 100-1000 Hz
-#: (``python benchmarks/modern_imu.py --classic`` prints the sweep).
-DEFAULT_TAU = 2.0
-#: How the gyro bias is handled by default: learnt while running (:mod:`.bias`).
-DEFAULT_BIAS = "learn"
-BIAS_MODES = (None, "rest", "learn")
-#: Time constant where the gyro is known to be faulty (``valid`` False). Through a dropout
-#: the gyro says nothing, so gravity must steer tilt quickly: as on raw data, 0.245 s. On the
-#: repaired course sets it lowers the mean tilt error from 1.09 to 1.02 degrees against
-#: keeping the clean-gyro time constant through the dropouts.
-FAULT_TAU = COURSE_TAU
-#: Acceleration gate, as a fraction of g: the accelerometer is fully trusted while its
-#: magnitude is within ``gate * g`` of g, not at all beyond ``2 * gate * g``, linearly between
-#: (the correction's weight). A burst of linear acceleration then cannot tilt the estimate.
-#: On the course sets (hand-held, under 1.5 g) it changes the mean tilt error by < 0.005 deg
-#: (gate None, 1, 0.5, 0.3: 1.573, 1.573, 1.573, 1.572; 0.2: 1.577; 0.1: 1.645).
-DEFAULT_GATE = 0.3
-
-
-def resolve_tau(tau: float | None, alpha: float | None) -> float:
-    """The time constant meant by ``tau`` (s) or the handout's ``alpha`` (100 Hz); giving both is an error."""
-    if tau is not None and alpha is not None:
-        raise AlohamoraDataError(f"give tau (s) or alpha (the gyro weight at 100 Hz), not both: tau={tau}, alpha={alpha}")
-    if alpha is not None:
-        return time_constant(as_weight("alpha", alpha))
-    if tau is None:
-        return DEFAULT_TAU
-    if not isinstance(tau, (int, float, np.floating, np.integer)) or np.isnan(tau) or tau < 0:
-        raise AlohamoraDataError(f"tau is a time constant in s and must be >= 0, got {tau}")
-    return float(tau)
 
 
 def step_weights(t: np.ndarray, tau: float) -> np.ndarray:
@@ -90,20 +50,17 @@ def step_weights(t: np.ndarray, tau: float) -> np.ndarray:
 
 
 def accel_trust(accel: np.ndarray, gate: float | None) -> np.ndarray:
-    """``(N,)`` in [0, 1]: how far to trust each accelerometer sample, by how far ``|a|`` is from g (see :data:`DEFAULT_GATE`)."""
+    """``(N,)`` in [0, 1]: how far to trust each accelerometer sample, by how far ``|a|`` is from g (see :data:`~.params.DEFAULT_GATE`)."""
     if gate is None:
         return np.ones(len(accel))
-    gate = as_gain("gate", gate, "fractions of g")
     off = np.abs(np.linalg.norm(accel, axis=1) / GRAVITY - 1.0)
     if gate == 0:
         return (off == 0).astype(float)
     return np.clip(2.0 - off / gate, 0.0, 1.0)
 
 
-def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | None = None,
-                  initial: Rotation | None = None, valid=None, offline: bool = False,
-                  gate: float | None = DEFAULT_GATE, bias: str | None = DEFAULT_BIAS,
-                  fault_tau: float = FAULT_TAU) -> Rotation:
+def complementary(t, gyro, accel, *, params: EstimatorParams = DEFAULT_PARAMS, initial: Rotation | None = None,
+                  valid=None) -> Rotation:
     """Complementary filter on the rotation: gyro for fast motion, gravity for slow tilt.
 
     The direction of world up (opposite to gravity) in the body frame, :math:`h_k`, is filtered:
@@ -126,56 +83,55 @@ def complementary(t, gyro, accel, *, tau: float | None = None, alpha: float | No
     t : (N,) array, s
     gyro : (N, 3) array, rad/s, body frame
     accel : (N, 3) array, m/s², body frame (points up at rest)
-    tau : float, s
-        Time constant (default :data:`DEFAULT_TAU`, for a modern IMU; the course rig's is
-        :data:`COURSE_TAU`); see the module's "Choosing tau".
-    alpha : float in [0, 1]
-        Instead of ``tau``: the handout's gyro weight per sample, meant at 100 Hz.
+    params : EstimatorParams
+        Reads ``tau`` (s; see the module's "Choosing tau"; ``params.with_alpha(alpha)`` for the
+        handout's alpha), ``gate`` (fraction of g, :func:`accel_trust`; None trusts every sample;
+        a zero reading, free fall, never contributes), ``bias`` and ``fault_tau`` (s, the time
+        constant through gyro faults). ``bias="learn"`` (the default): the gyro bias is learnt
+        while running, in motion from the corrections gravity asks for and at rest from the gyro
+        itself (:func:`~alohamora_lib.estimators.bias.learn_gyro_bias`), and subtracted;
+        ``"rest"``: learnt only where the IMU rests (:func:`~.rest.online_gyro_bias`); ``"none"``:
+        the gyro as given (the course sets, whose bias is taken at the start).
     initial : Rotation, optional
         Attitude at ``t[0]``; by default the accelerometer tilt of the first sample, yaw 0.
     valid : (N,) bool array, optional
         False where the gyro is known to be wrong: the filter holds its attitude there and
         coasts on the accelerometer with time constant ``fault_tau``.
-    offline : bool
-        Run the same recursion backwards too and average: zero phase, no lag, but it needs
-        the whole record (for analysing a recording afterwards, not for flying).
-    gate : float or None
-        Acceleration gate (fraction of g, :func:`accel_trust`); None trusts every sample.
-        A zero accelerometer reading (free fall) never contributes.
-    bias : "learn", "rest" or None
-        ``"learn"`` (the default): the gyro bias is learnt while running, in motion from the
-        corrections gravity asks for and at rest from the gyro itself
-        (:func:`~alohamora_lib.estimators.bias.learn_gyro_bias`), and subtracted. ``"rest"``:
-        learnt only where the IMU rests (:func:`~alohamora_lib.estimators.rest.online_gyro_bias`).
-        None: the gyro as given (the course sets, whose bias is taken at the start).
-    fault_tau : float, s
-        Time constant through gyro faults.
 
     Returns
     -------
     Rotation of length N, body to world.
     """
+    return _complementary(t, gyro, accel, params, initial, valid, offline=False)
+
+
+def complementary_offline(t, gyro, accel, *, params: EstimatorParams = DEFAULT_PARAMS,
+                          initial: Rotation | None = None, valid=None) -> Rotation:
+    """:func:`complementary` run backwards too and averaged: zero phase, no lag, but it needs the whole
+    record (for analysing a recording afterwards, not for flying)."""
+    return _complementary(t, gyro, accel, params, initial, valid, offline=True)
+
+
+def _complementary(t, gyro, accel, params, initial, valid, *, offline: bool) -> Rotation:
     t, gyro, accel = as_inputs(t, gyro, accel)
-    tau = resolve_tau(tau, alpha)
-    if bias not in BIAS_MODES:
-        raise AlohamoraDataError(f"bias must be 'learn', 'rest' or None, got {bias!r}")
-    if bias == "rest":
+    params = as_params(params)
+    if params.bias == "rest":
         gyro = gyro - online_gyro_bias(t, gyro, accel)
-    elif bias == "learn":
-        gyro = gyro - learn_gyro_bias(t, gyro, accel, trust=accel_trust(accel, gate), initial=initial,
+    elif params.bias == "learn":
+        gyro = gyro - learn_gyro_bias(t, gyro, accel, trust=accel_trust(accel, params.gate), initial=initial,
                                       valid=valid_mask(valid, t.size))
     gyro_only = integrate_gyro(t, gyro, initial=start_attitude(initial, accel), valid=valid)
-    return complementary_from_gyro(t, gyro_only, accel, tau=tau, offline=offline, valid=valid, gate=gate,
-                                   fault_tau=fault_tau)
+    return complementary_from_gyro(t, gyro_only, accel, params=params, offline=offline, valid=valid)
 
 
-def complementary_from_gyro(t, gyro_only: Rotation, accel: np.ndarray, *, tau: float = DEFAULT_TAU,
-                            offline: bool = False, valid=None, gate: float | None = DEFAULT_GATE,
-                            fault_tau: float = FAULT_TAU) -> Rotation:
-    """:func:`complementary` given the gyro-integrated attitude ``(N,)``: lets a caller reuse it across time constants."""
+def complementary_from_gyro(t, gyro_only: Rotation, accel: np.ndarray, *, params: EstimatorParams = DEFAULT_PARAMS,
+                            offline: bool = False, valid=None) -> Rotation:
+    """:func:`complementary` given the gyro-integrated attitude ``(N,)`` (``params.bias`` is not read: the
+    gyro is as integrated): lets a caller reuse it across time constants."""
     t = np.asarray(t, dtype=float)
+    params = as_params(params)
     measured, ok = unit_vectors(np.asarray(accel, dtype=float))
-    gain, trust, step_gain = _gains(t, accel, tau, gate, valid, fault_tau)
+    gain, trust, step_gain = _gains(t, accel, params, valid)
     q = gyro_only.as_quat()
     u_world = quat_rotate(q, measured)
     # h_world_k = (1 - g_k) h_world_(k-1) + g_k u_k, from the initial attitude's up (UP)
@@ -191,21 +147,21 @@ def complementary_from_gyro(t, gyro_only: Rotation, accel: np.ndarray, *, tau: f
     return Rotation.from_quat(quat_multiply(q, minimal_rotation_quat(h_body, gyro_up)))
 
 
-def _gains(t, accel, tau, gate, valid, fault_tau) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _gains(t, accel, params: EstimatorParams, valid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(gain, trust, step_gain)``, each ``(N,)``: the accelerometer's weight per step, its gate's
     part, and its time constant's part (``1 - alpha_k``, ``fault_tau`` where the gyro is faulty)."""
     _, ok = unit_vectors(np.asarray(accel, dtype=float))
-    step_gain = 1.0 - step_weights(t, tau)  # 1 - alpha_k, from the step's own dt
+    step_gain = 1.0 - step_weights(t, params.tau)  # 1 - alpha_k, from the step's own dt
     valid = valid_mask(valid, t.size)
     if valid is not None:
-        step_gain[~valid] = 1.0 - step_weights(t, resolve_tau(fault_tau, None))[~valid]
-    trust = accel_trust(accel, gate) * ok
+        step_gain[~valid] = 1.0 - step_weights(t, params.fault_tau)[~valid]
+    trust = accel_trust(accel, params.gate) * ok
     gain = step_gain * trust
     gain[0] = 0.0  # the start attitude is given: the first correction comes with the second sample
     return gain, trust, step_gain
 
 
-def complementary_euler(t, gyro, accel, *, tau: float | None = None, alpha: float | None = None,
+def complementary_euler(t, gyro, accel, *, params: EstimatorParams = DEFAULT_PARAMS,
                         initial: Rotation | None = None, valid=None) -> Rotation:
     """The seed's per-axis form: each Euler angle filtered on its own.
 
@@ -213,12 +169,12 @@ def complementary_euler(t, gyro, accel, *, tau: float | None = None, alpha: floa
               \\quad \\theta_k \\text{ likewise with } \\omega_y, \\quad \\psi_k = \\psi_{k-1} + \\omega_z\\Delta t
 
     It treats body rates as Euler-angle rates and ignores that roll wraps at ±180°,
-    so it fails under large, combined rotations; kept as the lessons' foil. Where
-    ``valid`` is False the rates are taken as zero.
+    so it fails under large, combined rotations; kept as the lessons' foil. Reads ``params.tau``
+    only. Where ``valid`` is False the rates are taken as zero.
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
     gyro = coast(gyro, valid)
-    weight = step_weights(t, resolve_tau(tau, alpha))
+    weight = step_weights(t, as_params(params).tau)
     start = euler_zyx(start_attitude(initial, accel))[0]
     tilt = euler_zyx(tilt_from_gravity(accel))
     dt = np.diff(t, prepend=t[0])

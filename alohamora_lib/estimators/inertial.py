@@ -27,9 +27,6 @@ taken out of :math:`I` (``exp(-\phi_k)``, :math:`\dot\phi = q\,\delta b`) before
 """
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field, fields
-
 import numpy as np
 from scipy.signal import butter, lfilter, lfilter_zi
 from scipy.spatial.transform import Rotation
@@ -38,105 +35,8 @@ from ..errors import AlohamoraDataError
 from ..rotations import UP, cumulative_product, minimal_rotation_quat, quat_multiply, quat_rotate, rotvec_to_quat
 from ..validate import as_inputs
 from .common import alpha_for, coast, increments, skew, start_attitude, unit_vectors
-from .rest import REST_ACCEL_STD, REST_BIAS_TAU, REST_GYRO_MEAN, REST_GYRO_STD, REST_WINDOW, online_gyro_bias, rest_mask
-
-
-def _tunable(default, unit: str, doc: str):
-    return field(default=default, metadata={"unit": unit, "doc": doc})
-
-
-@dataclass(frozen=True)
-class InertialParams:
-    """Every tunable of :func:`inertial`, each with its unit (``fields`` metadata); :meth:`replace` changes one.
-
-    :meth:`as_dict` / :meth:`from_dict` carry it through JSON (the ``.npz`` ``settings``),
-    :meth:`describe` / :meth:`parse` through one printed line (``name=value unit, ...``).
-    """
-
-    tau_acc: float = _tunable(3.0, "s", "time constant of the accelerometer's low-pass in the inertial frame")
-    bias_at_rest: bool = _tunable(True, "", "learn the gyro bias where the IMU rests")
-    bias_in_motion: bool = _tunable(True, "", "learn gyro bias and scale in motion, from gravity's drift")
-    bias_memory: float = _tunable(3.0, "s", "memory of the in-motion bias and scale estimate")
-    bias_prior: float = _tunable(0.1, "s", "evidence, before any, that the in-motion bias is zero")
-    bias_clip: float = _tunable(0.035, "rad/s", "largest in-motion bias correction (2 deg/s)")
-    scale_clip: float = _tunable(0.05, "", "largest in-motion gyro scale correction, a fraction")
-    bias_solve_every: float = _tunable(0.1, "s", "how often the in-motion estimate is solved for")
-    rest_weight: float = _tunable(5.0, "", "weight of a second at rest (bias known) against one in motion")
-    rest_window: float = _tunable(REST_WINDOW, "s", "window over which rest is judged")
-    rest_gyro_std: float = _tunable(REST_GYRO_STD, "rad/s", "largest gyro standard deviation at rest")
-    rest_gyro_mean: float = _tunable(REST_GYRO_MEAN, "rad/s", "largest mean gyro rate at rest")
-    rest_accel_std: float = _tunable(REST_ACCEL_STD, "m/s²", "largest accelerometer standard deviation at rest")
-    rest_bias_tau: float = _tunable(REST_BIAS_TAU, "s", "time constant of the bias estimate at rest")
-
-    def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(f.default, bool):
-                if not isinstance(value, (bool, np.bool_)):
-                    raise AlohamoraDataError(f"InertialParams.{f.name} must be True or False, got {value!r}")
-            elif (isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer))
-                  or not np.isfinite(value) or value <= 0):
-                raise AlohamoraDataError(f"InertialParams.{f.name} ({f.metadata['doc']}, {f.metadata['unit'] or 'no unit'}) "
-                                         f"must be a number > 0, got {value!r}")
-
-    def replace(self, **changes) -> InertialParams:
-        """A copy with ``changes`` (names of the fields) applied; an unknown name is an error."""
-        unknown = sorted(set(changes) - set(self.names()))
-        if unknown:
-            raise AlohamoraDataError(f"InertialParams has no {', '.join(unknown)}; its fields: {', '.join(self.names())}")
-        return dataclasses.replace(self, **changes)
-
-    def as_dict(self) -> dict:
-        """``{name: value}`` of plain Python floats and bools (JSON-ready)."""
-        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
-
-    @classmethod
-    def from_dict(cls, values: dict) -> InertialParams:
-        """The inverse of :meth:`as_dict`: missing names keep their defaults, unknown ones are an error."""
-        return cls().replace(**values)
-
-    def describe(self) -> str:
-        """One line, ``tau_acc=3 s, bias_at_rest=True, ...``: every field, its value and unit (:meth:`parse` reads it)."""
-        return ", ".join(f"{f.name}={_plain(getattr(self, f.name))!r}" + (f" {f.metadata['unit']}" if f.metadata["unit"]
-                                                                          else "") for f in fields(self))
-
-    @classmethod
-    def parse(cls, text: str, base: InertialParams | None = None) -> InertialParams:
-        """``base`` (default: the defaults) with what a :meth:`describe` line (or any ``name=value`` list,
-        units optional) names."""
-        values = {}
-        for item in filter(None, (part.strip() for part in text.split(","))):
-            name, sep, value = item.partition("=")
-            if not sep:
-                raise AlohamoraDataError(f"{item!r}: expected name=value (one of {', '.join(cls.names())})")
-            word = value.split()[0] if value.split() else ""
-            values[name.strip()] = {"True": True, "False": False}.get(word) if word in ("True", "False") else _number(name, word)
-        return (base or cls()).replace(**values)
-
-    @classmethod
-    def names(cls) -> list[str]:
-        """The fields' names, in order."""
-        return [f.name for f in fields(cls)]
-
-
-def _plain(value):
-    return bool(value) if isinstance(value, (bool, np.bool_)) else float(value)
-
-
-def _number(name: str, word: str) -> float:
-    try:
-        return float(word)
-    except ValueError:
-        raise AlohamoraDataError(f"InertialParams: {name.strip()}={word!r} is not a number") from None
-
-
-#: The defaults for any calibrated MEMS IMU at any rate.
-DEFAULT_INERTIAL = InertialParams()
-#: The course rig's: its gyro's scale is 5-9 % off (``scale_clip``) and drops out, so gravity must steer
-#: sooner. Mean tilt error on the six training sets, raw / repaired, deg: ``tau_acc`` 3 s 3.70 / 1.48,
-#: 1 s 1.78 / 1.24, 0.5 s 1.56 / 1.34; 0.6 s with ``bias_memory`` 10 s **1.51** / 1.28 (the classic
-#: filter at ``COURSE_ALPHA``: 1.57 / 1.01 at ``REPAIRED_ALPHA``).
-COURSE_INERTIAL = DEFAULT_INERTIAL.replace(tau_acc=0.6, bias_memory=10.0, scale_clip=0.12)
+from .params import DEFAULT_PARAMS, EstimatorParams, as_params
+from .rest import online_gyro_bias, rest_mask
 
 
 def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = None, *, head: int = 0) -> np.ndarray:
@@ -168,7 +68,7 @@ def _first_rest(rest: np.ndarray, most: int) -> int:
     return int(moving[0]) if moving.size else min(most, rest.size)
 
 
-def _rest_options(p: InertialParams) -> dict:
+def _rest_options(p: EstimatorParams) -> dict:
     return {"window": p.rest_window, "gyro_std": p.rest_gyro_std, "gyro_mean": p.rest_gyro_mean,
             "accel_std": p.rest_accel_std}
 
@@ -194,7 +94,7 @@ def _turn_blocks(q: np.ndarray, gyro: np.ndarray, m: int) -> np.ndarray:
     return means[order].T.reshape(-1, 3, 6)
 
 
-def gyro_error(gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarray:
+def gyro_error(gyro, q, gravity, rest, p: EstimatorParams, dt: float) -> np.ndarray:
     r"""``(N, 3)`` rad/s, body frame: the causal least-squares gyro error from the drift of ``gravity``.
 
     The error is a bias and a scale error per axis, :math:`e_k = \delta b + \omega_k \circ s`;
@@ -228,7 +128,7 @@ def gyro_error(gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarr
 
 
 def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
-             params: InertialParams = DEFAULT_INERTIAL, rate: float | None = None) -> Rotation:
+             params: EstimatorParams = DEFAULT_PARAMS, rate: float | None = None) -> Rotation:
     """Attitude from the accelerometer low-passed in the gyro's almost-inertial frame (see the module).
 
     Parameters
@@ -240,8 +140,8 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
         Attitude at ``t[0]``; by default the accelerometer tilt of the first sample, yaw 0.
     valid : (N,) bool array, optional
         False where the gyro is known to be wrong: its rate is taken as zero there.
-    params : InertialParams
-        The tunables (:data:`DEFAULT_INERTIAL`).
+    params : EstimatorParams
+        The tunables (:data:`~.params.DEFAULT_PARAMS`); reads ``tau_acc``, the ``bias_*`` and ``rest_*`` fields.
     rate : float, Hz, optional
         The nominal sample rate the filters are designed for; by default the recording's mean
         (in real time, pass it: then sample k depends on samples up to k only).
@@ -251,8 +151,7 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
     Rotation of length N, body to world.
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
-    if not isinstance(params, InertialParams):
-        raise AlohamoraDataError(f"params must be an InertialParams, got {type(params).__name__}")
+    params = as_params(params)
     gyro = coast(gyro, valid)
     if rate is not None and not (np.isfinite(rate) and rate > 0):
         raise AlohamoraDataError(f"rate is the nominal sample rate in Hz and must be > 0, got {rate}")

@@ -93,18 +93,12 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..rotations import quat_normalised, quat_product
-from ..validate import as_gain, as_inputs
+from ..validate import as_inputs
 from .common import coast, increments, start_attitude, unit_vectors
+from .params import DEFAULT_PARAMS, EstimatorParams, as_params
 
-#: Gain of the gravity step on the course rig, rad/s: the rate at which the accelerometer may turn
-#: the estimate. Tuned on the six course training sets (see the module docstring and
-#: ``benchmarks/tuning.py``): mean tilt error 1.66 deg; leave-one-set-out chose 0.15-0.2.
-COURSE_BETA = 0.175
-#: The default gain, rad/s, for a calibrated modern IMU (see the module docstring).
-DEFAULT_BETA = 0.04
-
-
-def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | None = None, valid=None) -> Rotation:
+def madgwick(t, gyro, accel, *, params: EstimatorParams = DEFAULT_PARAMS, initial: Rotation | None = None,
+             valid=None) -> Rotation:
     """Madgwick's gradient-descent filter: gyro prediction, one fixed-length gravity step per sample.
 
     .. math:: \\dot q = \\tfrac12\\, q \\otimes (0, \\omega) - \\beta\\,\\nabla f / \\lVert \\nabla f \\rVert,
@@ -117,8 +111,8 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
     t, gyro, accel, initial, valid
         As every estimator takes them (:mod:`alohamora_lib.estimators`). Only the direction of
         ``accel`` is used; a zero sample skips the correction.
-    beta : float >= 0, rad/s
-        Gravity gain, per second (each step moves at most ``beta * dt`` along the gradient,
+    params : EstimatorParams
+        Reads ``beta`` (>= 0, rad/s): the gravity gain, per second (each step moves at most ``beta * dt`` along the gradient,
         so the same beta means the same filter at any rate); 0 is pure gyro integration.
 
     Returns
@@ -128,10 +122,10 @@ def madgwick(t, gyro, accel, *, beta: float = DEFAULT_BETA, initial: Rotation | 
     Raises
     ------
     AlohamoraDataError
-        For inputs an estimator refuses, or a ``beta`` that is negative or not finite.
+        For inputs an estimator refuses, or ``params`` that are not an EstimatorParams.
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
-    beta = as_gain("beta", beta, "rad/s")
+    beta = as_params(params).beta
     start = start_attitude(initial, accel).as_quat()
     steps = increments(t, coast(gyro, valid))           # (N, 4) scalar-last exp(w_bar dt / 2), vectorised
     unit, ok = unit_vectors(accel)

@@ -87,19 +87,9 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import AlohamoraDataError
 from ..rotations import quat_normalised, quat_product
-from ..validate import as_gain, as_inputs
+from ..validate import as_inputs
 from .common import coast, start_attitude, unit_vectors
-
-#: Proportional gain on the course rig, 1/s (time constant 1/kp = 0.25 s). Tuned by
-#: leave-one-set-out on the six course training sets; see the module docstring.
-COURSE_KP = 4.0
-#: Integral gain on the course rig, 1/s² (gyro-bias learning). Zero is best on the course data,
-#: whose bias is removed at start-up; see the module docstring for the numbers.
-COURSE_KI = 0.0
-#: The default gains for a calibrated modern IMU: 1/s and 1/s² (see the module docstring).
-DEFAULT_KP = 0.5
-DEFAULT_KI = 0.05
-
+from .params import DEFAULT_PARAMS, EstimatorParams, as_params
 
 def _turn(q, rx, ry, rz):
     """``q (x) exp(r / 2)`` for scalar-last ``q = (x, y, z, w)`` and a body rotation vector ``r``, rad."""
@@ -113,7 +103,7 @@ def _turn(q, rx, ry, rz):
     return quat_product(q, (s * rx, s * ry, s * rz, c))
 
 
-def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, initial: Rotation | None = None,
+def mahony(t, gyro, accel, *, params: EstimatorParams = DEFAULT_PARAMS, initial: Rotation | None = None,
            valid=None, bias0: np.ndarray | None = None, return_bias: bool = False):
     """Mahony's explicit complementary filter (with gyro-bias estimation when ``ki`` > 0; off by default).
 
@@ -127,10 +117,10 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
     t, gyro, accel, initial, valid
         The estimators' common inputs (:mod:`alohamora_lib.estimators`); a zero ``accel`` sample
         (only its direction is used) skips the correction and the bias update.
-    kp : float >= 0, 1/s
-        Proportional gain; 0 (with ``ki = 0``) is pure gyro integration.
-    ki : float >= 0, 1/s²
-        Integral gain of the bias estimate; 0 holds the bias at its start value.
+    params : EstimatorParams
+        Reads ``kp`` (>= 0, 1/s), the proportional gain (0, with ``ki = 0``, is pure gyro
+        integration), and ``ki`` (>= 0, 1/s²), the integral gain of the bias estimate (0 holds
+        the bias at its start value).
     bias0 : (3,) array, rad/s, optional
         Gyro bias estimate at ``t[0]`` (body frame); zero by default.
     return_bias : bool
@@ -146,13 +136,13 @@ def mahony(t, gyro, accel, *, kp: float = DEFAULT_KP, ki: float = DEFAULT_KI, in
     Raises
     ------
     AlohamoraDataError
-        For inputs an estimator refuses, a gain that is negative or not finite, or a ``bias0``
+        For inputs an estimator refuses, ``params`` that are not an EstimatorParams, or a ``bias0``
         that is not a finite ``(3,)`` array.
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
     gyro = coast(gyro, valid)
-    kp = as_gain("kp", kp, "1/s")
-    ki = as_gain("ki", ki, "1/s²")
+    params = as_params(params)
+    kp, ki = params.kp, params.ki
     b0 = np.zeros(3) if bias0 is None else np.asarray(bias0, dtype=float)
     if b0.shape != (3,) or not np.all(np.isfinite(b0)):
         raise AlohamoraDataError(f"bias0 must be a finite (3,) array in rad/s, got {b0!r}")

@@ -6,26 +6,24 @@ add an estimator here and it appears everywhere.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import partial
 from collections.abc import Callable
 
 from scipy.spatial.transform import Rotation
 
-from .complementary import complementary, complementary_euler
+from .complementary import complementary, complementary_euler, complementary_offline
 from .gyro import integrate_gyro, integrate_gyro_euler
-from .inertial import COURSE_INERTIAL, inertial
-from .madgwick import COURSE_BETA, madgwick
-from .mahony import COURSE_KI, COURSE_KP, mahony
+from .inertial import inertial
+from .madgwick import madgwick
+from .mahony import mahony
 from .tilt import accel_tilt
 
 
 @dataclass(frozen=True)
 class Estimator:
-    """One estimator: ``run(t, gyro, accel, *, initial=None, valid=None, **params) -> Rotation``.
+    """One estimator: ``run(t, gyro, accel, *, initial=None, valid=None[, params]) -> Rotation``.
 
-    ``time_constant`` says whether it takes ``tau=``/``alpha=``; ``course`` holds the course
-    rig's own parameters, which the pipeline passes on course sets (its time constant is
-    ``COURSE_TAU``); ``realtime`` is False for a filter that needs the whole record.
+    ``tuned`` says whether it has tunables (then it takes ``params=``, an
+    :class:`~.params.EstimatorParams`); ``realtime`` is False for a filter that needs the whole record.
     """
 
     name: str
@@ -34,28 +32,22 @@ class Estimator:
     linestyle: object
     marker: str
     run: Callable[..., Rotation] = field(repr=False)
-    time_constant: bool = False
+    tuned: bool = True
     realtime: bool = True
-    course: dict = field(default_factory=dict)
 
 
 ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
-    Estimator("gyro", "gyro integration", "#0044d1", "--", "s", integrate_gyro),
-    Estimator("accel", "accelerometer tilt", "#ad9300", ":", "^", accel_tilt),
-    Estimator("complementary", "complementary filter", "#00864f", "-", "o", complementary, time_constant=True,
-              course={"bias": None}),
-    Estimator("madgwick", "Madgwick filter", "#ca5cb0", "-.", "D", madgwick, course={"beta": COURSE_BETA}),
-    Estimator("mahony", "Mahony filter", "#4893fb", (0, (5, 1, 1, 1, 1, 1)), "v", mahony,
-              course={"kp": COURSE_KP, "ki": COURSE_KI}),
+    Estimator("gyro", "gyro integration", "#0044d1", "--", "s", integrate_gyro, tuned=False),
+    Estimator("accel", "accelerometer tilt", "#ad9300", ":", "^", accel_tilt, tuned=False),
+    Estimator("complementary", "complementary filter", "#00864f", "-", "o", complementary),
+    Estimator("madgwick", "Madgwick filter", "#ca5cb0", "-.", "D", madgwick),
+    Estimator("mahony", "Mahony filter", "#4893fb", (0, (5, 1, 1, 1, 1, 1)), "v", mahony),
     Estimator("complementary_offline", "complementary, offline (zero-phase)", "#b24700", (0, (1, 1)), "P",
-              partial(complementary, offline=True), time_constant=True, realtime=False,
-              course={"bias": None}),
-    Estimator("complementary_euler", "complementary (Euler form)", "#7b3478", (0, (6, 2)), "X", complementary_euler,
-              time_constant=True),
+              complementary_offline, realtime=False),
+    Estimator("complementary_euler", "complementary (Euler form)", "#7b3478", (0, (6, 2)), "X", complementary_euler),
     Estimator("gyro_euler", "naive Euler-rate integration", "#82958e", (0, (3, 1, 1, 1)), "*",
-              integrate_gyro_euler),
-    Estimator("inertial", "inertial-frame low-pass (VQF's idea)", "#7d1100", (0, (4, 1, 1, 1)), "h", inertial,
-              course={"params": COURSE_INERTIAL}),
+              integrate_gyro_euler, tuned=False),
+    Estimator("inertial", "inertial-frame low-pass (VQF's idea)", "#7d1100", (0, (4, 1, 1, 1)), "h", inertial),
 )}
 
 #: The estimator for any recording that is not a course set: what ``estimate --recording`` names as its answer.

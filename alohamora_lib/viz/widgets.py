@@ -39,7 +39,7 @@ from ..constants import COURSE_DT
 from ..data import find_datasets, load_dataset
 from ..prepared import Prepared
 from ..errors import DataRepairWarning
-from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
+from ..estimators import COURSE_ALPHA, COURSE_PARAMS, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
 from . import a11y
@@ -92,8 +92,9 @@ def _load(number, root) -> _SetCache:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DataRepairWarning)  # counted in prep.repairs, shown in the readout
         prep = prepare(load_dataset(number, root))
-    est = run_estimators(prep, alpha=COURSE_ALPHA)
-    curve = np.array([np.nanmean(_tilt_series(complementary_from_gyro(prep.t, est["gyro"], prep.accel, tau=tau),
+    est = run_estimators(prep, params=COURSE_PARAMS)
+    curve = np.array([np.nanmean(_tilt_series(complementary_from_gyro(prep.t, est["gyro"], prep.accel,
+                                                                             params=COURSE_PARAMS.replace(tau=tau)),
                                               prep)) for tau in TAU_GRID])
     est = {k: est[k] for k in ESTIMATES}
     est["vicon"] = prep.truth
@@ -522,7 +523,7 @@ class Explorer:
         cache = self.current
         prep = cache.prep
         tau = time_constant(alpha, DT)
-        comp = complementary_from_gyro(prep.t, cache.estimates["gyro"], prep.accel, tau=tau)
+        comp = complementary_from_gyro(prep.t, cache.estimates["gyro"], prep.accel, params=COURSE_PARAMS.replace(tau=tau))
         cache.estimates["complementary"] = comp
         cache.euler["complementary"] = euler_degrees(comp)
         cache.tilt["complementary"] = _tilt_series(comp, prep)
