@@ -95,18 +95,30 @@ def quat_rotate(q: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.ndarr
     :math:`v' = v + 2w\,(u \times v) + 2\,u \times (u \times v)`, with :math:`u` the vector part.
     The same as ``Rotation.from_quat(q).apply(v)``, without building Rotation objects.
     """
-    u = -q[:, :3] if inverse else q[:, :3]
-    uv = np.cross(u, v)
-    return v + 2.0 * (q[:, 3:4] * uv + np.cross(u, uv))
+    x, y, z, w = q.T                     # component by component: several times faster than np.cross
+    if inverse:
+        x, y, z = -x, -y, -z
+    vx, vy, vz = v.T
+    cx, cy, cz = y * vz - z * vy, z * vx - x * vz, x * vy - y * vx      # u x v
+    out = np.empty(np.broadcast_shapes(q[:, :3].shape, v.shape))
+    out[:, 0] = vx + 2.0 * (w * cx + y * cz - z * cy)
+    out[:, 1] = vy + 2.0 * (w * cy + z * cx - x * cz)
+    out[:, 2] = vz + 2.0 * (w * cz + x * cy - y * cx)
+    return out
 
 
 def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     """``(N, 4)`` scalar-last quaternions of ``(N, 3)`` rotation vectors (rad), exact for small angles too."""
-    angle = np.linalg.norm(rotvec, axis=1)
+    x, y, z = np.asarray(rotvec, dtype=float).T
+    angle = np.sqrt(x * x + y * y + z * z)
     half = 0.5 * angle
-    # sin(half)/angle, with its limit 1/2 - angle^2/48 near zero
-    scale = np.where(angle > 1e-6, np.sin(half) / np.where(angle > 1e-6, angle, 1.0), 0.5 - angle ** 2 / 48.0)
-    return np.column_stack([rotvec * scale[:, None], np.cos(half)])
+    small = angle <= 1e-6
+    scale = np.sin(half) / np.where(small, 1.0, angle)
+    if small.any():  # sin(half)/angle, with its limit 1/2 - angle^2/48 near zero
+        scale = np.where(small, 0.5 - angle ** 2 / 48.0, scale)
+    out = np.empty((angle.size, 4))
+    out[:, 0], out[:, 1], out[:, 2], out[:, 3] = x * scale, y * scale, z * scale, np.cos(half)
+    return out
 
 
 def _scan_last_axis(c: np.ndarray) -> np.ndarray:

@@ -27,16 +27,19 @@ taken out of :math:`I` (``exp(-\phi_k)``, :math:`\dot\phi = q\,\delta b`) before
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.signal import butter, lfilter, lfilter_zi
 from scipy.spatial.transform import Rotation
 
+from ..constants import ACCEL_NEAR_ZERO
 from ..errors import AlohamoraDataError
-from ..rotations import UP, cumulative_product, minimal_rotation_quat, quat_multiply, quat_rotate, rotvec_to_quat
+from ..rotations import UP, cumulative_product, quat_multiply, quat_rotate, rotvec_to_quat
 from ..validate import as_inputs
 from .common import alpha_for, coast, increments, skew, start_attitude, unit_vectors
 from .params import DEFAULT_PARAMS, EstimatorParams, as_params
-from .rest import online_gyro_bias, rest_mask
+from .rest import quiet_mask, rest_bias
 
 
 def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = None, *, head: int = 0) -> np.ndarray:
@@ -47,8 +50,7 @@ def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = Non
     or, over the first ``head`` samples, the running mean of ``x``, then the filter started in steady
     state at that mean (a start that does not rest on one noisy sample, as VQF's).
     """
-    cutoff = np.sqrt(2.0) / (2.0 * np.pi * tau)
-    b, a = butter(2, min(cutoff * 2.0 * dt, 0.99), btype="low")
+    b, a, zi = _butterworth(float(tau), float(dt))
     rows = np.ascontiguousarray(x.T)                                    # filter along contiguous rows: fast
     head = min(len(x), head)
     out = np.empty_like(rows)
@@ -57,8 +59,33 @@ def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = Non
         start = out[:, head - 1]
     level = rows[:, 0] if start is None else start
     if head < len(x):
-        out[:, head:] = lfilter(b, a, rows[:, head:], axis=1, zi=lfilter_zi(b, a)[None, :] * level[:, None])[0]
+        out[:, head:] = lfilter(b, a, rows[:, head:], axis=1, zi=zi[None, :] * level[:, None])[0]
     return out.T
+
+
+@functools.lru_cache(maxsize=64)
+def _butterworth(tau: float, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(b, a, zi)`` of :func:`lowpass`'s filter: designed once per time constant and period."""
+    cutoff = np.sqrt(2.0) / (2.0 * np.pi * tau)
+    b, a = butter(2, min(cutoff * 2.0 * dt, 0.99), btype="low")
+    return b, a, lfilter_zi(b, a)
+
+
+def _levelled(gravity: np.ndarray, q: np.ndarray) -> Rotation:
+    r"""``c_k q_k`` for every k, :math:`c_k` the smallest rotation that turns ``gravity`` ``(N, 3)`` (any length)
+    up, ``q`` ``(N, 4)``: :math:`c = (g \times e_z,\ 1 + g \cdot e_z)` unnormalised, for unit :math:`g`
+    (``Rotation.from_quat`` normalises the product). A zero ``gravity`` leaves ``q`` as it is; one pointing
+    down is turned half a turn about x."""
+    norm = np.linalg.norm(gravity, axis=1)
+    ok = norm > ACCEL_NEAR_ZERO
+    gx, gy, gz = np.where(ok, gravity.T / np.where(ok, norm, 1.0), UP[:, None])
+    cx, cy, cw = gy, -gx, 1.0 + gz
+    down = cw < 1e-12
+    if down.any():
+        cx, cw = np.where(down, 1.0, cx), np.where(down, 0.0, cw)
+    qx, qy, qz, qw = q.T
+    return Rotation.from_quat(np.column_stack([cw * qx + cx * qw + cy * qz, cw * qy - cx * qz + cy * qw,
+                                               cw * qz + cx * qy - cy * qx, cw * qw - cx * qx - cy * qy]))
 
 
 def _first_rest(rest: np.ndarray, most: int) -> int:
@@ -122,8 +149,8 @@ def gyro_error(gyro, q, gravity, rest, p: EstimatorParams, dt: float) -> np.ndar
     x = np.linalg.solve(sums[:, :36].reshape(nb, 6, 6) + p.bias_prior * np.eye(6), sums[:, 36:, None])[:, :, 0]
     x[:, :3] *= np.minimum(1.0, p.bias_clip / np.maximum(np.linalg.norm(x[:, :3], axis=1), 1e-12))[:, None]
     x[:, 3:] = np.clip(x[:, 3:], -p.scale_clip, p.scale_clip)
-    last = np.minimum(np.arange(n) // m - 1, nb - 1)                    # the last block that ended before k
-    x = np.where(last[:, None] >= 0, x[np.maximum(last, 0)], 0.0)
+    # sample k uses the last block that ended before it (none for the first block; the tail, the last block)
+    x = np.repeat(np.vstack([np.zeros((1, 6)), x]), m, axis=0)[:n]
     return x[:, :3] + gyro * x[:, 3:]
 
 
@@ -156,10 +183,10 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
     if rate is not None and not (np.isfinite(rate) and rate > 0):
         raise AlohamoraDataError(f"rate is the nominal sample rate in Hz and must be > 0, got {rate}")
     dt = 1.0 / rate if rate is not None else float((t[-1] - t[0]) / (t.size - 1)) if t.size > 1 else 1.0
-    rest = rest_mask(t, gyro, accel, **_rest_options(params))
+    rest = quiet_mask(t, gyro, accel, params.rest_window, params.rest_gyro_std, params.rest_gyro_mean,
+                      params.rest_accel_std)
     if params.bias_at_rest:
-        gyro = gyro - online_gyro_bias(t, gyro, accel, tau=params.rest_bias_tau, quiet=rest, warm=True,
-                                     **_rest_options(params))
+        gyro = gyro - rest_bias(t, gyro, rest, tau=params.rest_bias_tau, window=params.rest_window, warm=True)
     q = _strapdown(t, gyro, start_attitude(initial, accel))
     a_frame = quat_rotate(q, accel)
     start = UP * np.linalg.norm(accel[0])            # the start attitude is taken as right: gravity is up
@@ -171,6 +198,4 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
         undo = rotvec_to_quat(-phi)
         q = quat_multiply(undo, q)
         gravity = lowpass(quat_rotate(undo, a_frame), params.tau_acc, dt, start, head=head)
-    g, ok = unit_vectors(gravity)
-    g[~ok] = UP
-    return Rotation.from_quat(quat_multiply(minimal_rotation_quat(g, np.broadcast_to(UP, g.shape)), q))
+    return _levelled(gravity, q)

@@ -40,8 +40,8 @@ def _trailing_stats(t: np.ndarray, x: np.ndarray, window: float) -> tuple[np.nda
     return mean, np.sqrt(np.maximum(square - mean ** 2, 0.0)), n
 
 
-def _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std) -> np.ndarray:
-    """:func:`rest_mask` on checked arrays."""
+def quiet_mask(t, gyro, accel, window, gyro_std, gyro_mean, accel_std) -> np.ndarray:
+    """:func:`rest_mask` on checked arrays (no input checks, for an estimator that has made them)."""
     mean, std, n = _trailing_stats(t, np.vstack([gyro.T, accel.T]), window)
     offset = gyro[0]  # _trailing_stats measured the gyro from its first sample: add it back to the mean
     quiet = n >= 5
@@ -70,7 +70,7 @@ def rest_mask(t, gyro, accel, *, window: float = REST_WINDOW, gyro_std: float = 
     (True, False)
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
-    return _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
+    return quiet_mask(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
 
 
 def gyro_bias_at_rest(t, gyro, accel, **rest) -> np.ndarray | None:
@@ -103,15 +103,24 @@ def online_gyro_bias(t, gyro, accel, *, tau: float = REST_BIAS_TAU, start=None, 
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
     if quiet is None:
-        quiet = _quiet(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
+        quiet = quiet_mask(t, gyro, accel, window, gyro_std, gyro_mean, accel_std)
+    return rest_bias(t, gyro, quiet, tau=tau, window=window, start=start, warm=warm)
+
+
+def rest_bias(t: np.ndarray, gyro: np.ndarray, quiet: np.ndarray, *, tau: float, window: float, start=None,
+              warm: bool = False) -> np.ndarray:
+    """:func:`online_gyro_bias` on checked arrays, given their ``quiet`` ``(N,)`` mask: no input checks (for an
+    estimator that has made them)."""
     ahead = np.searchsorted(t, t + window, side="right") - 1       # last sample within a window after j
     half_step = 0.5 * float(np.median(np.diff(t))) if t.size > 1 else 0.0
     confirmed = quiet & quiet[ahead] & (t[ahead] >= t + window - half_step)  # the next window is recorded
-    dt = np.diff(t, prepend=t[0])
-    gain = confirmed * (1.0 - alpha_for(tau, dt))
-    if warm:
-        gain = np.maximum(gain, confirmed / np.maximum(np.cumsum(confirmed), 1))
     start = np.zeros(3) if start is None else np.asarray(start, dtype=float)
-    learnt = linear_recursion(1.0 - gain, gain[:, None] * gyro, start)
+    at = np.flatnonzero(confirmed)                                 # the estimate moves only at these samples
+    dt = np.diff(t, prepend=t[0])[at]
+    gain = 1.0 - alpha_for(tau, dt)
+    if warm:
+        gain = np.maximum(gain, 1.0 / np.arange(1, at.size + 1))
+    learnt = np.vstack([start, linear_recursion(1.0 - gain, gain[:, None] * gyro[at], start)])  # row c: after c of them
     back = np.searchsorted(t, t - window, side="right") - 1        # last sample a window before k
-    return np.where(back[:, None] >= 0, learnt[np.maximum(back, 0)], start)
+    count = np.cumsum(confirmed)
+    return learnt[np.where(back >= 0, count[np.maximum(back, 0)], 0)]
