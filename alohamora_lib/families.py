@@ -113,20 +113,23 @@ def _vibration(rng, t, rate):
 
 
 def simulate_family(family: str, rate: float = 100.0, duration: float = 60.0, *, seed: int = 0,
-                    sensor: dict | None = None) -> Prepared:
+                    sensor: dict | None = None, same_noise: bool = False) -> Prepared:
     """One recording of motion ``family`` (one of :data:`FAMILIES`) at ``rate`` Hz, ``duration`` s.
 
     Returns a :class:`~alohamora_lib.prepared.Prepared`: ``t`` (N,) s, ``gyro`` (N, 3) rad/s,
-    ``accel`` (N, 3) m/s², ``truth`` the true attitude, ``source`` naming the family.
+    ``accel`` (N, 3) m/s², ``truth`` the true attitude, ``source`` naming the family. The motion is the
+    same at every rate; with ``same_noise`` the sensor's noise is too (``synthetic.white_noise``).
     """
     sensor = {**GOOD_IMU, **(sensor or {})}
     if not (np.isfinite(rate) and rate > 0 and duration > START_REST):
         raise AlohamoraDataError(f"rate must be > 0 Hz and duration > {START_REST} s, got {rate}, {duration}")
     if family == "rests":
-        rec = simulate_imu(rate, duration, seed=seed, sensor=sensor, flips=8, pauses=5, stops=True)
+        rec = simulate_imu(rate, duration, seed=seed, sensor=sensor, flips=8, pauses=5, stops=True,
+                           same_noise=same_noise)
         rec.source = f"motion family rests, {rate:g} Hz, seed {seed}"
         return rec
-    rng = np.random.default_rng([seed, FAMILIES.index(family) if family in FAMILIES else 99])
+    index = FAMILIES.index(family) if family in FAMILIES else 99
+    rng = np.random.default_rng([seed, index])
     angles, lin, step = _motion(family, rng, sensor)
     bias0 = rng.normal(0, sensor["gyro_bias"], 3)
     drift_f = rng.uniform(0.005, 0.02, 3)
@@ -142,6 +145,7 @@ def simulate_family(family: str, rate: float = 100.0, duration: float = 60.0, *,
         bias = bias + np.where(t[:, None] >= middle, step, 0.0)
     moving = smooth_step(t, START_REST, ramp=1.0)[:, None]
     linear = moving * (lin(t) + (_vibration(rng, t, rate) if family == "vibration" else 0.0))
-    truth, gyro, accel = sense(t, attitude, bias, linear, sensor, noise, rate)
+    truth, gyro, accel = sense(t, attitude, bias, linear, sensor, noise, rate,
+                               same_noise=np.random.default_rng([seed, index, 11]) if same_noise else None)
     return Prepared(number=None, t=t, timestamps=t, gyro=gyro, accel=accel, truth=truth,
                     source=f"motion family {family}, {rate:g} Hz, seed {seed}")

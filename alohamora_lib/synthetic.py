@@ -255,31 +255,57 @@ def sample_times(rate: float, duration: float, jitter: float, noise: np.random.G
     return np.maximum.accumulate(t + np.arange(n) * 1e-12)
 
 
+#: Step of the fine grid on which :func:`white_noise` draws the one noise that every rate samples, s.
+NOISE_STEP = 2e-4
+
+
+def white_noise(t: np.ndarray, rate: float, density: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """``(N, D)`` white noise of ``density`` ``(D,)`` (unit/√Hz) at times ``t`` ``(N,)`` s sampled at ``rate`` Hz:
+    each sample the mean over its period of one white noise drawn on a grid of :data:`NOISE_STEP` s from ``rng``.
+
+    Its standard deviation is ``density * sqrt(rate)``, as a sensor's; and the same ``rng`` gives the
+    same noise, averaged over other periods, at every rate (a Wiener path's increments over each period).
+    """
+    density = np.asarray(density, dtype=float)
+    half = 0.5 / rate
+    grid = np.arange(t[0] - half - NOISE_STEP, t[-1] + half + 2 * NOISE_STEP, NOISE_STEP)
+    path = np.vstack([np.zeros((1, density.size)),
+                      np.cumsum(rng.normal(0.0, np.sqrt(NOISE_STEP), (grid.size - 1, density.size)), axis=0)])
+    at = np.column_stack([np.interp(t + half, grid, w) - np.interp(t - half, grid, w) for w in path.T])
+    return at * rate * density
+
+
 def sense(t, attitude, bias, lin, sensor: dict, noise: np.random.Generator, rate: float, *, gyro_range: float = np.radians(2000.0),
-          accel_range: float = 16 * GRAVITY) -> tuple[Rotation, np.ndarray, np.ndarray]:
+          accel_range: float = 16 * GRAVITY, same_noise: np.random.Generator | None = None) -> tuple[Rotation, np.ndarray, np.ndarray]:
     """What a MEMS IMU reads of a motion: ``(truth, gyro (N, 3) rad/s, accel (N, 3) m/s²)`` at times ``t`` (N,) s.
 
     ``attitude(t) -> Rotation`` is the true body-to-world attitude, ``bias`` ``(N, 3)`` the gyro
     bias, rad/s, ``lin`` ``(N, 3)`` the linear acceleration in the world frame, m/s²; ``sensor``
     a dict like :data:`GOOD_IMU` (noise as densities at the nominal ``rate``, Hz: the per-sample
-    noise grows with the rate).
+    noise grows with the rate), drawn from ``noise`` or, given ``same_noise`` (a generator that does
+    not depend on the rate), by :func:`white_noise`: the same noise at every rate.
     Readings clip at ``gyro_range`` (rad/s) and ``accel_range`` (m/s²).
     """
     truth = attitude(t)
     h = min(1e-4, 1.0 / rate / 20)
     body_rate = (attitude(t - h / 2).inv() * attitude(t + h / 2)).as_rotvec() / h
     gyro = body_rate * (1 + np.asarray(sensor["scale_error"])) + bias
-    gyro += noise.normal(0, sensor["gyro_noise"] * np.sqrt(rate), gyro.shape)
-    gyro = np.clip(gyro, -gyro_range, gyro_range)
     accel = truth.inv().apply(lin + [0.0, 0.0, GRAVITY])
-    accel += noise.normal(0, sensor["accel_noise"] * np.sqrt(rate), accel.shape)
+    if same_noise is None:
+        gyro += noise.normal(0, sensor["gyro_noise"] * np.sqrt(rate), gyro.shape)
+        accel += noise.normal(0, sensor["accel_noise"] * np.sqrt(rate), accel.shape)
+    else:
+        both = white_noise(t, rate, [sensor["gyro_noise"]] * 3 + [sensor["accel_noise"]] * 3, same_noise)
+        gyro, accel = gyro + both[:, :3], accel + both[:, 3:]
+    gyro = np.clip(gyro, -gyro_range, gyro_range)
     return truth, gyro, np.clip(accel, -accel_range, accel_range)
 
 
 def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEFAULT_SEED, sensor: dict | None = None,
                  gyro_range: float = np.radians(2000.0), accel_range: float = 16 * GRAVITY, flips: int = 3,
                  bursts: int = 8, burst_peak: float = 10 * GRAVITY, shake: float = 0.15 * GRAVITY,
-                 jitter: float = 0.01, pauses: int = 0, pause: float = 4.0, stops: bool = False) -> Prepared:
+                 jitter: float = 0.01, pauses: int = 0, pause: float = 4.0, stops: bool = False,
+                 same_noise: bool = False) -> Prepared:
     """A recording of any MEMS IMU at any rate: the same motion for the same ``seed``, whatever ``rate``.
 
     The motion: a rest of 3 s, then tumbling (roll ±40°, pitch ±30°, yaw ±120°, 0.1-1.5 Hz),
@@ -294,7 +320,9 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     that drifts slowly, a gyro scale error, and clipping at ``gyro_range`` (rad/s) and
     ``accel_range`` (m/s²). Timestamps jitter by ``jitter`` of the period. ``pauses``
     rests of ``pause`` s each (the board put down: no motion, no linear acceleration, no
-    flip) are spread evenly over the motion, as in a recording that starts and stops.
+    flip) are spread evenly over the motion, as in a recording that starts and stops. With
+    ``same_noise`` the sensor's white noise is the same at every rate too (:func:`white_noise`),
+    so that what changes with the rate is the sampling alone.
 
     Returns
     -------
@@ -347,6 +375,7 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     for c, w, d in zip(b_at, b_len, b_dir):
         x = (t - c) / w
         lin += moving(c) * np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
-    truth, gyro, accel = sense(t, attitude, bias, lin, sensor, noise, rate, gyro_range=gyro_range, accel_range=accel_range)
+    truth, gyro, accel = sense(t, attitude, bias, lin, sensor, noise, rate, gyro_range=gyro_range, accel_range=accel_range,
+                               same_noise=np.random.default_rng([seed, 11]) if same_noise else None)
     return Prepared(number=None, t=t, timestamps=t, gyro=gyro, accel=accel, truth=truth,
                     source=f"simulated IMU, {rate:g} Hz, seed {seed}")

@@ -7,8 +7,9 @@ Recordings from :func:`alohamora_lib.families.simulate_family`, one line per mot
 5-30 rad/s, no rest; (c) ``walking``: steps of 1-3 g at 1.5-3 Hz with the arm's swing; (d)
 ``vibration``: 20-200 Hz of 0.5-2 g; (e) ``bias_step``: the gyro bias jumps in mid-motion;
 (f) ``rests``: the rotation with flips, bursts and rests of ``simulate_imu`` — at 100, 286
-and 1000 Hz, for ``GOOD_IMU`` and ``CONSUMER_IMU``. None of the methods is given the start
-attitude. Methods: ours at its defaults (``inertial(t, gyro, accel)``, the estimator for any
+and 1000 Hz, for ``GOOD_IMU`` and ``CONSUMER_IMU``, the same motion and the same sensor noise at
+every rate (``same_noise``: with a noise drawn per rate, a line moves by up to 12 % between rates on
+two seeds by the draw alone). None of the methods is given the start attitude. Methods: ours at its defaults (``inertial(t, gyro, accel)``, the estimator for any
 IMU), vqf's defaults (``vqf.VQF``, online, C++ batch), imufusion's defaults (``imufusion.Ahrs``)
 and, for reference, our classic complementary filter at its defaults. The figure is the
 inclination RMSE, deg (the RMS angle between the estimated and the true gravity direction),
@@ -77,7 +78,7 @@ def measure(duration, seeds, rates, families=FAMILIES):
             for rate in rates:
                 scores = {m: [] for m in METHODS}
                 for seed in seeds:
-                    rec = simulate_family(family, rate, duration, seed=seed, sensor=spec)
+                    rec = simulate_family(family, rate, duration, seed=seed, sensor=spec, same_noise=True)
                     for method, run in METHODS.items():
                         start = time.perf_counter()
                         scores[method].append(rmse(run(rec), rec.truth))
@@ -107,7 +108,7 @@ def summary(rows, rates) -> None:
         change = {k: rows[k]["ours"] / rows[k[0], k[1], rates[0]]["ours"] - 1 for k in rows}
         worst = max(change, key=lambda k: abs(change[k]))
         print(f"largest change of a line from its {rates[0]} Hz figure: {100 * change[worst]:+.0f} % "
-              f"({' '.join(map(str, worst))} Hz; the noise is each rate's own draw)")
+              f"({' '.join(map(str, worst))} Hz; target within 10 %)")
 
 
 TAUS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0)

@@ -125,6 +125,12 @@ def ours_inertial(prep, start):
     return inertial(prep.t, prep.gyro, prep.accel, initial=start, valid=prep.gyro_valid)
 
 
+def ours_inertial_own_start(prep, start):
+    """The same, started as vqf is (from the first accelerometer sample, not Vicon's attitude), its heading
+    then aligned to the start as vqf's: the like-for-like comparison with vqf at its defaults."""
+    return align_heading(inertial(prep.t, prep.gyro, prep.accel, valid=prep.gyro_valid), start)
+
+
 def ours_madgwick(prep, start):
     return madgwick(prep.t, prep.gyro, prep.accel, params=COURSE_PARAMS, initial=start)
 
@@ -209,6 +215,7 @@ METHODS = {
     "ours complementary offline": (None, ours_complementary_offline),
     "ours compl. rest bias": (None, ours_complementary_rest_bias),
     "ours inertial": (None, ours_inertial),
+    "ours inertial, own start": (None, ours_inertial_own_start),
     "ours madgwick": (None, ours_madgwick),
     "ours mahony": (None, ours_mahony),
     "ahrs Madgwick": ("ahrs", ahrs_madgwick),

@@ -10,7 +10,7 @@ from alohamora_lib import (COURSE_ALPHA, COURSE_PARAMS, COURSE_TAU, DEFAULT_PARA
 from alohamora_lib.errors import ImplausibleDataWarning
 from alohamora_lib.estimators import learn_gyro_bias
 from alohamora_lib.estimators.common import linear_recursion
-from alohamora_lib.synthetic import CONSUMER_IMU, GOOD_IMU, simulate_imu
+from alohamora_lib.synthetic import CONSUMER_IMU, GOOD_IMU, simulate_imu, white_noise
 
 
 def test_the_linear_recursion_equals_its_loop_for_any_weights():
@@ -118,6 +118,19 @@ def test_the_simulated_motion_is_the_same_at_every_rate():
     k = np.searchsorted(fast.t, slow.t).clip(0, len(fast) - 1)
     close = np.abs(fast.t[k] - slow.t) < 2e-4
     assert close.mean() > 0.1 and metrics.rotation_error(slow.truth[close], fast.truth[k[close]]).max() < 1.0
+
+
+def test_the_same_noise_at_every_rate_is_a_sensor_s_noise_averaged_over_each_period():
+    """``white_noise`` from one generator: at 100 and 1000 Hz the std of a density, and the 1000 Hz noise
+    averaged over each 100 Hz period is the 100 Hz noise (so a rate changes the sampling alone)."""
+    density = np.array([7e-4, 3e-3])
+    slow_t, fast_t = np.arange(2000) * 0.01 + 0.005, np.arange(20000) * 0.001 + 0.0005
+    slow = white_noise(slow_t, 100.0, density, np.random.default_rng(5))
+    fast = white_noise(fast_t, 1000.0, density, np.random.default_rng(5))
+    assert np.allclose(slow.std(axis=0) / density, 10.0, rtol=0.06)
+    assert np.allclose(fast.std(axis=0) / density, np.sqrt(1000.0), rtol=0.03)
+    averaged = fast.reshape(2000, 10, 2).mean(axis=1)
+    assert all(np.corrcoef(averaged[:, i], slow[:, i])[0, 1] > 0.95 for i in range(2))
 
 
 @pytest.mark.parametrize("sensor", ["good", "consumer"])
