@@ -1,6 +1,6 @@
 """Defaults on a modern IMU, motion family by motion family: ours beside vqf's and imufusion's, in one process.
 
-    python benchmarks/modern_imu.py [--duration 60] [--seeds 2] [--quick] [--classic]
+    python benchmarks/modern_imu.py [--duration 60] [--seeds 2] [--quick] [--learning] [--classic]
 
 Recordings from :func:`alohamora_lib.families.simulate_family`, one line per motion family
 (a) ``translation``: a hand carrying the sensor, 1-3 g at 0.5-3 Hz, no rest; (b) ``rotation``:
@@ -111,6 +111,27 @@ def summary(rows, rates) -> None:
               f"({' '.join(map(str, worst))} Hz; target within 10 %)")
 
 
+#: ``--learning``: the inertial-frame estimator with parts of its bias learning off.
+LEARNING = {"everything on": {}, "no learning in motion": {"bias_in_motion": False},
+            "no learning at rest": {"bias_at_rest": False},
+            "neither": {"bias_in_motion": False, "bias_at_rest": False}}
+
+
+def learning(duration: float, seeds, rate: float = 100) -> None:
+    """What the bias learning does, family by family (``--learning``): ours with parts of it off, at ``rate`` Hz
+    on the same recordings; good then consumer sensor, families a-f."""
+    print(f"inclination RMSE (deg) at {rate:g} Hz, good then consumer sensor, families a-f; mean")
+    for name, change in LEARNING.items():
+        params = DEFAULT_PARAMS.replace(**change)
+        line = [np.mean([rmse(inertial(r.t, r.gyro, r.accel, params=params), r.truth)
+                         for r in (simulate_family(f, rate, duration, seed=s, sensor=spec, same_noise=True)
+                                   for s in seeds)])
+                for spec in SENSORS.values() for f in FAMILIES]
+        half = len(FAMILIES)
+        print(f"{name:<22}" + " ".join(f"{v:.2f}" for v in line[:half]) + " | "
+              + " ".join(f"{v:.2f}" for v in line[half:]) + f"   {np.mean(line):.3f}", flush=True)
+
+
 TAUS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0)
 
 
@@ -172,10 +193,16 @@ def main(argv=None) -> None:
     parser.add_argument("--duration", type=float, default=60.0, help="length of each recording, s (default 60)")
     parser.add_argument("--seeds", type=int, default=2, help="recordings per family, sensor and rate (default 2)")
     parser.add_argument("--quick", action="store_true", help="20 s, one seed, 100 Hz only (a smoke test)")
+    parser.add_argument("--learning", action="store_true",
+                        help="instead: what the bias learning does, family by family (parts of it off, 100 Hz)")
     parser.add_argument("--classic", action="store_true",
                         help="the earlier benchmark instead: the classic filter's defaults and its tau sweep")
     args = parser.parse_args(argv)
     duration, seeds, rates = (20.0, [1], (100,)) if args.quick else (args.duration, range(1, 1 + args.seeds), RATES)
+    if args.learning:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return learning(duration, seeds)
     if args.classic:
         return classic(180.0 if args.duration == 60.0 and not args.quick else duration,
                        [2011] if args.quick else range(2011, 2011 + args.seeds), rates)
