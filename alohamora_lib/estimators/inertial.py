@@ -111,14 +111,13 @@ def _turn_blocks(q: np.ndarray, gyro: np.ndarray, m: int) -> np.ndarray:
     r"""``(nb, 3, 6)``: per block of ``m`` samples the means of :math:`R_k` and :math:`R_k\,\mathrm{diag}(\omega_k)`
     side by side, :math:`R_k` the matrix of quaternion ``q[k]`` (body to frame); channels as rows: fast."""
     x, y, z, w = np.ascontiguousarray(q.T)
-    r = (1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-         2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-         2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y))
-    rates = np.ascontiguousarray(gyro.T)
-    rows = [r[3 * i + j] for i in range(3) for j in range(3)] + [r[3 * i + j] * rates[j] for i in range(3) for j in range(3)]
-    means = np.stack(rows).reshape(18, -1, m).mean(axis=2)              # (18, nb)
-    order = [k for i in range(3) for k in (*range(3 * i, 3 * i + 3), *range(9 + 3 * i, 12 + 3 * i))]
-    return means[order].T.reshape(-1, 3, 6)
+    xx, yy, zz, xy, xz, yz, xw, yw, zw = x * x, y * y, z * z, x * y, x * z, y * z, x * w, y * w, z * w
+    rows = np.empty((3, 6, x.size))                                       # [R | R diag(w)], row by row
+    rows[0, 0], rows[0, 1], rows[0, 2] = 1 - 2 * (yy + zz), 2 * (xy - zw), 2 * (xz + yw)
+    rows[1, 0], rows[1, 1], rows[1, 2] = 2 * (xy + zw), 1 - 2 * (xx + zz), 2 * (yz - xw)
+    rows[2, 0], rows[2, 1], rows[2, 2] = 2 * (xz - yw), 2 * (yz + xw), 1 - 2 * (xx + yy)
+    np.multiply(rows[:, :3], np.ascontiguousarray(gyro.T)[None], out=rows[:, 3:])
+    return rows.reshape(18, -1, m).mean(axis=2).T.reshape(-1, 3, 6)
 
 
 def gyro_error(gyro, q, gravity, rest, p: EstimatorParams, dt: float) -> np.ndarray:
