@@ -114,12 +114,17 @@ def increments(t: np.ndarray, gyro: np.ndarray, *, third_order: bool = False) ->
     (Bortz; the first step is trapezoidal): at 100 Hz and 20 rad/s, 0.1° of drift in 30 s where
     the plain trapezoid drifts 10°.
     """
-    dt = np.diff(t)[:, None]
-    rotvec = 0.5 * (gyro[1:] + gyro[:-1]) * dt
-    if third_order and len(gyro) > 2:
-        rotvec[1:] = (5.0 * gyro[2:] + 8.0 * gyro[1:-1] - gyro[:-2]) * dt[1:] / 12.0
-        rotvec += np.cross(gyro[:-1], gyro[1:]) * dt ** 2 / 12.0
-    return np.vstack([[0.0, 0.0, 0.0, 1.0], rotvec_to_quat(rotvec)])
+    dt = np.diff(t)
+    w = np.ascontiguousarray(np.asarray(gyro, dtype=float).T)          # (3, N): each pass on contiguous rows
+    rotvec = 0.5 * (w[:, 1:] + w[:, :-1]) * dt
+    if third_order and w.shape[1] > 2:
+        rotvec[:, 1:] = (5.0 * w[:, 2:] + 8.0 * w[:, 1:-1] - w[:, :-2]) * (dt[1:] / 12.0)
+        (ax, ay, az), (bx, by, bz) = w[:, :-1], w[:, 1:]                 # w_(k-1) x w_k
+        rotvec += np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx]) * (dt ** 2 / 12.0)
+    out = np.empty((w.shape[1], 4))
+    out[0] = (0.0, 0.0, 0.0, 1.0)
+    out[1:] = rotvec_to_quat(rotvec.T)
+    return out
 
 
 def linear_recursion(a: np.ndarray, b: np.ndarray, start) -> np.ndarray:
