@@ -1,14 +1,15 @@
 """Defaults on a modern IMU, motion family by motion family: ours beside vqf's and imufusion's, in one process.
 
-    python benchmarks/modern_imu.py [--duration 60] [--seeds 2] [--quick] [--classic]
+    python benchmarks/modern_imu.py [--duration 60] [--seeds 2] [--quick] [--learning] [--classic]
 
 Recordings from :func:`alohamora_lib.families.simulate_family`, one line per motion family
 (a) ``translation``: a hand carrying the sensor, 1-3 g at 0.5-3 Hz, no rest; (b) ``rotation``:
 5-30 rad/s, no rest; (c) ``walking``: steps of 1-3 g at 1.5-3 Hz with the arm's swing; (d)
 ``vibration``: 20-200 Hz of 0.5-2 g; (e) ``bias_step``: the gyro bias jumps in mid-motion;
 (f) ``rests``: the rotation with flips, bursts and rests of ``simulate_imu`` — at 100, 286
-and 1000 Hz, for ``GOOD_IMU`` and ``CONSUMER_IMU``. None of the methods is given the start
-attitude. Methods: ours at its defaults (``inertial(t, gyro, accel)``, the estimator for any
+and 1000 Hz, for ``GOOD_IMU`` and ``CONSUMER_IMU``, the same motion and the same sensor noise at
+every rate (``same_noise``: with a noise drawn per rate, a line moves by up to 12 % between rates on
+two seeds by the draw alone). None of the methods is given the start attitude. Methods: ours at its defaults (``inertial(t, gyro, accel)``, the estimator for any
 IMU), vqf's defaults (``vqf.VQF``, online, C++ batch), imufusion's defaults (``imufusion.Ahrs``)
 and, for reference, our classic complementary filter at its defaults. The figure is the
 inclination RMSE, deg (the RMS angle between the estimated and the true gravity direction),
@@ -24,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from alohamora_lib import complementary, inertial, madgwick, mahony, metrics
+from alohamora_lib import DEFAULT_PARAMS, complementary, inertial, madgwick, mahony, metrics
 from alohamora_lib.families import FAMILIES, simulate_family
 from alohamora_lib.synthetic import CONSUMER_IMU, GOOD_IMU, simulate_imu
 
@@ -77,7 +78,7 @@ def measure(duration, seeds, rates, families=FAMILIES):
             for rate in rates:
                 scores = {m: [] for m in METHODS}
                 for seed in seeds:
-                    rec = simulate_family(family, rate, duration, seed=seed, sensor=spec)
+                    rec = simulate_family(family, rate, duration, seed=seed, sensor=spec, same_noise=True)
                     for method, run in METHODS.items():
                         start = time.perf_counter()
                         scores[method].append(rmse(run(rec), rec.truth))
@@ -107,7 +108,28 @@ def summary(rows, rates) -> None:
         change = {k: rows[k]["ours"] / rows[k[0], k[1], rates[0]]["ours"] - 1 for k in rows}
         worst = max(change, key=lambda k: abs(change[k]))
         print(f"largest change of a line from its {rates[0]} Hz figure: {100 * change[worst]:+.0f} % "
-              f"({' '.join(map(str, worst))} Hz; the noise is each rate's own draw)")
+              f"({' '.join(map(str, worst))} Hz; target within 10 %)")
+
+
+#: ``--learning``: the inertial-frame estimator with parts of its bias learning off.
+LEARNING = {"everything on": {}, "no learning in motion": {"bias_in_motion": False},
+            "no learning at rest": {"bias_at_rest": False},
+            "neither": {"bias_in_motion": False, "bias_at_rest": False}}
+
+
+def learning(duration: float, seeds, rate: float = 100) -> None:
+    """What the bias learning does, family by family (``--learning``): ours with parts of it off, at ``rate`` Hz
+    on the same recordings; good then consumer sensor, families a-f."""
+    print(f"inclination RMSE (deg) at {rate:g} Hz, good then consumer sensor, families a-f; mean")
+    for name, change in LEARNING.items():
+        params = DEFAULT_PARAMS.replace(**change)
+        line = [np.mean([rmse(inertial(r.t, r.gyro, r.accel, params=params), r.truth)
+                         for r in (simulate_family(f, rate, duration, seed=s, sensor=spec, same_noise=True)
+                                   for s in seeds)])
+                for spec in SENSORS.values() for f in FAMILIES]
+        half = len(FAMILIES)
+        print(f"{name:<22}" + " ".join(f"{v:.2f}" for v in line[:half]) + " | "
+              + " ".join(f"{v:.2f}" for v in line[half:]) + f"   {np.mean(line):.3f}", flush=True)
 
 
 TAUS = (0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0)
@@ -138,7 +160,8 @@ def classic(duration: float, seeds, rates) -> None:
                 start = time.perf_counter()
                 row[method] = rmse(run(rec), rec.truth)
                 timing[method] = timing.get(method, 0.0) + time.perf_counter() - start
-            sweep = {tau: rmse(complementary(rec.t, rec.gyro, rec.accel, tau=tau), rec.truth) for tau in TAUS}
+            sweep = {tau: rmse(complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(tau=tau)), rec.truth)
+                     for tau in TAUS}
             best = min(sweep, key=sweep.get)
             row["ours best tau"], row["best tau"] = sweep[best], best
             rows.append(row)
@@ -170,10 +193,16 @@ def main(argv=None) -> None:
     parser.add_argument("--duration", type=float, default=60.0, help="length of each recording, s (default 60)")
     parser.add_argument("--seeds", type=int, default=2, help="recordings per family, sensor and rate (default 2)")
     parser.add_argument("--quick", action="store_true", help="20 s, one seed, 100 Hz only (a smoke test)")
+    parser.add_argument("--learning", action="store_true",
+                        help="instead: what the bias learning does, family by family (parts of it off, 100 Hz)")
     parser.add_argument("--classic", action="store_true",
                         help="the earlier benchmark instead: the classic filter's defaults and its tau sweep")
     args = parser.parse_args(argv)
     duration, seeds, rates = (20.0, [1], (100,)) if args.quick else (args.duration, range(1, 1 + args.seeds), RATES)
+    if args.learning:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return learning(duration, seeds)
     if args.classic:
         return classic(180.0 if args.duration == 60.0 and not args.quick else duration,
                        [2011] if args.quick else range(2011, 2011 + args.seeds), rates)

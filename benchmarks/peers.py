@@ -50,7 +50,7 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, GRAVITY as G, complementary, inertial,
+from alohamora_lib import (COURSE_ALPHA, COURSE_PARAMS, GRAVITY as G, complementary, complementary_offline, inertial,
                            madgwick, mahony, metrics)
 from alohamora_lib.repair import REPAIRED_ALPHA
 from alohamora_lib.pipeline import initial_attitude
@@ -96,9 +96,13 @@ def _need(package: str):
 ALPHA = {"value": COURSE_ALPHA}  # REPAIRED_ALPHA with --repair
 
 
+def course_params():
+    """The course rig's parameters at this run's alpha."""
+    return COURSE_PARAMS.with_alpha(ALPHA["value"])
+
+
 def ours_complementary(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], bias=None, initial=start,
-                         valid=prep.gyro_valid)
+    return complementary(prep.t, prep.gyro, prep.accel, params=course_params(), initial=start, valid=prep.gyro_valid)
 
 
 def ours_complementary_defaults(prep, start):
@@ -107,13 +111,13 @@ def ours_complementary_defaults(prep, start):
 
 
 def ours_complementary_offline(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], bias=None, initial=start,
-                         valid=prep.gyro_valid, offline=True)
+    return complementary_offline(prep.t, prep.gyro, prep.accel, params=course_params(), initial=start,
+                                 valid=prep.gyro_valid)
 
 
 def ours_complementary_rest_bias(prep, start):
-    return complementary(prep.t, prep.gyro, prep.accel, alpha=ALPHA["value"], initial=start, valid=prep.gyro_valid,
-                         bias="rest")
+    return complementary(prep.t, prep.gyro, prep.accel, params=course_params().replace(bias="rest"), initial=start,
+                         valid=prep.gyro_valid)
 
 
 def ours_inertial(prep, start):
@@ -121,12 +125,18 @@ def ours_inertial(prep, start):
     return inertial(prep.t, prep.gyro, prep.accel, initial=start, valid=prep.gyro_valid)
 
 
+def ours_inertial_own_start(prep, start):
+    """The same, started as vqf is (from the first accelerometer sample, not Vicon's attitude), its heading
+    then aligned to the start as vqf's: the like-for-like comparison with vqf at its defaults."""
+    return align_heading(inertial(prep.t, prep.gyro, prep.accel, valid=prep.gyro_valid), start)
+
+
 def ours_madgwick(prep, start):
-    return madgwick(prep.t, prep.gyro, prep.accel, beta=COURSE_BETA, initial=start)
+    return madgwick(prep.t, prep.gyro, prep.accel, params=COURSE_PARAMS, initial=start)
 
 
 def ours_mahony(prep, start):
-    return mahony(prep.t, prep.gyro, prep.accel, kp=COURSE_KP, ki=COURSE_KI, initial=start)
+    return mahony(prep.t, prep.gyro, prep.accel, params=COURSE_PARAMS, initial=start)
 
 
 # --- peers -----------------------------------------------------------------------------------
@@ -205,6 +215,7 @@ METHODS = {
     "ours complementary offline": (None, ours_complementary_offline),
     "ours compl. rest bias": (None, ours_complementary_rest_bias),
     "ours inertial": (None, ours_inertial),
+    "ours inertial, own start": (None, ours_inertial_own_start),
     "ours madgwick": (None, ours_madgwick),
     "ours mahony": (None, ours_mahony),
     "ahrs Madgwick": ("ahrs", ahrs_madgwick),

@@ -27,116 +27,19 @@ taken out of :math:`I` (``exp(-\phi_k)``, :math:`\dot\phi = q\,\delta b`) before
 """
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field, fields
+import functools
 
 import numpy as np
 from scipy.signal import butter, lfilter, lfilter_zi
 from scipy.spatial.transform import Rotation
 
+from ..constants import ACCEL_NEAR_ZERO
 from ..errors import AlohamoraDataError
-from ..rotations import UP, cumulative_product, minimal_rotation_quat, quat_multiply, quat_rotate, rotvec_to_quat
+from ..rotations import UP, cumulative_product, quat_multiply, quat_rotate, rotvec_to_quat
 from ..validate import as_inputs
 from .common import alpha_for, coast, increments, skew, start_attitude, unit_vectors
-from .rest import REST_ACCEL_STD, REST_BIAS_TAU, REST_GYRO_MEAN, REST_GYRO_STD, REST_WINDOW, online_gyro_bias, rest_mask
-
-
-def _tunable(default, unit: str, doc: str):
-    return field(default=default, metadata={"unit": unit, "doc": doc})
-
-
-@dataclass(frozen=True)
-class InertialParams:
-    """Every tunable of :func:`inertial`, each with its unit (``fields`` metadata); :meth:`replace` changes one.
-
-    :meth:`as_dict` / :meth:`from_dict` carry it through JSON (the ``.npz`` ``settings``),
-    :meth:`describe` / :meth:`parse` through one printed line (``name=value unit, ...``).
-    """
-
-    tau_acc: float = _tunable(3.0, "s", "time constant of the accelerometer's low-pass in the inertial frame")
-    bias_at_rest: bool = _tunable(True, "", "learn the gyro bias where the IMU rests")
-    bias_in_motion: bool = _tunable(True, "", "learn gyro bias and scale in motion, from gravity's drift")
-    bias_memory: float = _tunable(3.0, "s", "memory of the in-motion bias and scale estimate")
-    bias_prior: float = _tunable(0.1, "s", "evidence, before any, that the in-motion bias is zero")
-    bias_clip: float = _tunable(0.035, "rad/s", "largest in-motion bias correction (2 deg/s)")
-    scale_clip: float = _tunable(0.05, "", "largest in-motion gyro scale correction, a fraction")
-    bias_solve_every: float = _tunable(0.1, "s", "how often the in-motion estimate is solved for")
-    rest_weight: float = _tunable(5.0, "", "weight of a second at rest (bias known) against one in motion")
-    rest_window: float = _tunable(REST_WINDOW, "s", "window over which rest is judged")
-    rest_gyro_std: float = _tunable(REST_GYRO_STD, "rad/s", "largest gyro standard deviation at rest")
-    rest_gyro_mean: float = _tunable(REST_GYRO_MEAN, "rad/s", "largest mean gyro rate at rest")
-    rest_accel_std: float = _tunable(REST_ACCEL_STD, "m/s²", "largest accelerometer standard deviation at rest")
-    rest_bias_tau: float = _tunable(REST_BIAS_TAU, "s", "time constant of the bias estimate at rest")
-
-    def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(f.default, bool):
-                if not isinstance(value, (bool, np.bool_)):
-                    raise AlohamoraDataError(f"InertialParams.{f.name} must be True or False, got {value!r}")
-            elif (isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer))
-                  or not np.isfinite(value) or value <= 0):
-                raise AlohamoraDataError(f"InertialParams.{f.name} ({f.metadata['doc']}, {f.metadata['unit'] or 'no unit'}) "
-                                         f"must be a number > 0, got {value!r}")
-
-    def replace(self, **changes) -> InertialParams:
-        """A copy with ``changes`` (names of the fields) applied; an unknown name is an error."""
-        unknown = sorted(set(changes) - set(self.names()))
-        if unknown:
-            raise AlohamoraDataError(f"InertialParams has no {', '.join(unknown)}; its fields: {', '.join(self.names())}")
-        return dataclasses.replace(self, **changes)
-
-    def as_dict(self) -> dict:
-        """``{name: value}`` of plain Python floats and bools (JSON-ready)."""
-        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
-
-    @classmethod
-    def from_dict(cls, values: dict) -> InertialParams:
-        """The inverse of :meth:`as_dict`: missing names keep their defaults, unknown ones are an error."""
-        return cls().replace(**values)
-
-    def describe(self) -> str:
-        """One line, ``tau_acc=3 s, bias_at_rest=True, ...``: every field, its value and unit (:meth:`parse` reads it)."""
-        return ", ".join(f"{f.name}={_plain(getattr(self, f.name))!r}" + (f" {f.metadata['unit']}" if f.metadata["unit"]
-                                                                          else "") for f in fields(self))
-
-    @classmethod
-    def parse(cls, text: str, base: InertialParams | None = None) -> InertialParams:
-        """``base`` (default: the defaults) with what a :meth:`describe` line (or any ``name=value`` list,
-        units optional) names."""
-        values = {}
-        for item in filter(None, (part.strip() for part in text.split(","))):
-            name, sep, value = item.partition("=")
-            if not sep:
-                raise AlohamoraDataError(f"{item!r}: expected name=value (one of {', '.join(cls.names())})")
-            word = value.split()[0] if value.split() else ""
-            values[name.strip()] = {"True": True, "False": False}.get(word) if word in ("True", "False") else _number(name, word)
-        return (base or cls()).replace(**values)
-
-    @classmethod
-    def names(cls) -> list[str]:
-        """The fields' names, in order."""
-        return [f.name for f in fields(cls)]
-
-
-def _plain(value):
-    return bool(value) if isinstance(value, (bool, np.bool_)) else float(value)
-
-
-def _number(name: str, word: str) -> float:
-    try:
-        return float(word)
-    except ValueError:
-        raise AlohamoraDataError(f"InertialParams: {name.strip()}={word!r} is not a number") from None
-
-
-#: The defaults for any calibrated MEMS IMU at any rate.
-DEFAULT_INERTIAL = InertialParams()
-#: The course rig's: its gyro's scale is 5-9 % off (``scale_clip``) and drops out, so gravity must steer
-#: sooner. Mean tilt error on the six training sets, raw / repaired, deg: ``tau_acc`` 3 s 3.70 / 1.48,
-#: 1 s 1.78 / 1.24, 0.5 s 1.56 / 1.34; 0.6 s with ``bias_memory`` 10 s **1.51** / 1.28 (the classic
-#: filter at ``COURSE_ALPHA``: 1.57 / 1.01 at ``REPAIRED_ALPHA``).
-COURSE_INERTIAL = DEFAULT_INERTIAL.replace(tau_acc=0.6, bias_memory=10.0, scale_clip=0.12)
+from .params import DEFAULT_PARAMS, EstimatorParams, as_params
+from .rest import quiet_mask, rest_bias
 
 
 def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = None, *, head: int = 0) -> np.ndarray:
@@ -147,8 +50,7 @@ def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = Non
     or, over the first ``head`` samples, the running mean of ``x``, then the filter started in steady
     state at that mean (a start that does not rest on one noisy sample, as VQF's).
     """
-    cutoff = np.sqrt(2.0) / (2.0 * np.pi * tau)
-    b, a = butter(2, min(cutoff * 2.0 * dt, 0.99), btype="low")
+    b, a, zi = _butterworth(float(tau), float(dt))
     rows = np.ascontiguousarray(x.T)                                    # filter along contiguous rows: fast
     head = min(len(x), head)
     out = np.empty_like(rows)
@@ -157,8 +59,33 @@ def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = Non
         start = out[:, head - 1]
     level = rows[:, 0] if start is None else start
     if head < len(x):
-        out[:, head:] = lfilter(b, a, rows[:, head:], axis=1, zi=lfilter_zi(b, a)[None, :] * level[:, None])[0]
+        out[:, head:] = lfilter(b, a, rows[:, head:], axis=1, zi=zi[None, :] * level[:, None])[0]
     return out.T
+
+
+@functools.lru_cache(maxsize=64)
+def _butterworth(tau: float, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(b, a, zi)`` of :func:`lowpass`'s filter: designed once per time constant and period."""
+    cutoff = np.sqrt(2.0) / (2.0 * np.pi * tau)
+    b, a = butter(2, min(cutoff * 2.0 * dt, 0.99), btype="low")
+    return b, a, lfilter_zi(b, a)
+
+
+def _levelled(gravity: np.ndarray, q: np.ndarray) -> Rotation:
+    r"""``c_k q_k`` for every k, :math:`c_k` the smallest rotation that turns ``gravity`` ``(N, 3)`` (any length)
+    up, ``q`` ``(N, 4)``: :math:`c = (g \times e_z,\ 1 + g \cdot e_z)` unnormalised, for unit :math:`g`
+    (``Rotation.from_quat`` normalises the product). A zero ``gravity`` leaves ``q`` as it is; one pointing
+    down is turned half a turn about x."""
+    norm = np.linalg.norm(gravity, axis=1)
+    ok = norm > ACCEL_NEAR_ZERO
+    gx, gy, gz = np.where(ok, gravity.T / np.where(ok, norm, 1.0), UP[:, None])
+    cx, cy, cw = gy, -gx, 1.0 + gz
+    down = cw < 1e-12
+    if down.any():
+        cx, cw = np.where(down, 1.0, cx), np.where(down, 0.0, cw)
+    qx, qy, qz, qw = q.T
+    return Rotation.from_quat(np.column_stack([cw * qx + cx * qw + cy * qz, cw * qy - cx * qz + cy * qw,
+                                               cw * qz + cx * qy - cy * qx, cw * qw - cx * qx - cy * qy]))
 
 
 def _first_rest(rest: np.ndarray, most: int) -> int:
@@ -168,7 +95,7 @@ def _first_rest(rest: np.ndarray, most: int) -> int:
     return int(moving[0]) if moving.size else min(most, rest.size)
 
 
-def _rest_options(p: InertialParams) -> dict:
+def _rest_options(p: EstimatorParams) -> dict:
     return {"window": p.rest_window, "gyro_std": p.rest_gyro_std, "gyro_mean": p.rest_gyro_mean,
             "accel_std": p.rest_accel_std}
 
@@ -184,17 +111,16 @@ def _turn_blocks(q: np.ndarray, gyro: np.ndarray, m: int) -> np.ndarray:
     r"""``(nb, 3, 6)``: per block of ``m`` samples the means of :math:`R_k` and :math:`R_k\,\mathrm{diag}(\omega_k)`
     side by side, :math:`R_k` the matrix of quaternion ``q[k]`` (body to frame); channels as rows: fast."""
     x, y, z, w = np.ascontiguousarray(q.T)
-    r = (1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-         2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-         2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y))
-    rates = np.ascontiguousarray(gyro.T)
-    rows = [r[3 * i + j] for i in range(3) for j in range(3)] + [r[3 * i + j] * rates[j] for i in range(3) for j in range(3)]
-    means = np.stack(rows).reshape(18, -1, m).mean(axis=2)              # (18, nb)
-    order = [k for i in range(3) for k in (*range(3 * i, 3 * i + 3), *range(9 + 3 * i, 12 + 3 * i))]
-    return means[order].T.reshape(-1, 3, 6)
+    xx, yy, zz, xy, xz, yz, xw, yw, zw = x * x, y * y, z * z, x * y, x * z, y * z, x * w, y * w, z * w
+    rows = np.empty((3, 6, x.size))                                       # [R | R diag(w)], row by row
+    rows[0, 0], rows[0, 1], rows[0, 2] = 1 - 2 * (yy + zz), 2 * (xy - zw), 2 * (xz + yw)
+    rows[1, 0], rows[1, 1], rows[1, 2] = 2 * (xy + zw), 1 - 2 * (xx + zz), 2 * (yz - xw)
+    rows[2, 0], rows[2, 1], rows[2, 2] = 2 * (xz - yw), 2 * (yz + xw), 1 - 2 * (xx + yy)
+    np.multiply(rows[:, :3], np.ascontiguousarray(gyro.T)[None], out=rows[:, 3:])
+    return rows.reshape(18, -1, m).mean(axis=2).T.reshape(-1, 3, 6)
 
 
-def gyro_error(gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarray:
+def gyro_error(gyro, q, gravity, rest, p: EstimatorParams, dt: float) -> np.ndarray:
     r"""``(N, 3)`` rad/s, body frame: the causal least-squares gyro error from the drift of ``gravity``.
 
     The error is a bias and a scale error per axis, :math:`e_k = \delta b + \omega_k \circ s`;
@@ -222,13 +148,13 @@ def gyro_error(gyro, q, gravity, rest, p: InertialParams, dt: float) -> np.ndarr
     x = np.linalg.solve(sums[:, :36].reshape(nb, 6, 6) + p.bias_prior * np.eye(6), sums[:, 36:, None])[:, :, 0]
     x[:, :3] *= np.minimum(1.0, p.bias_clip / np.maximum(np.linalg.norm(x[:, :3], axis=1), 1e-12))[:, None]
     x[:, 3:] = np.clip(x[:, 3:], -p.scale_clip, p.scale_clip)
-    last = np.minimum(np.arange(n) // m - 1, nb - 1)                    # the last block that ended before k
-    x = np.where(last[:, None] >= 0, x[np.maximum(last, 0)], 0.0)
+    # sample k uses the last block that ended before it (none for the first block; the tail, the last block)
+    x = np.repeat(np.vstack([np.zeros((1, 6)), x]), m, axis=0)[:n]
     return x[:, :3] + gyro * x[:, 3:]
 
 
 def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
-             params: InertialParams = DEFAULT_INERTIAL, rate: float | None = None) -> Rotation:
+             params: EstimatorParams = DEFAULT_PARAMS, rate: float | None = None) -> Rotation:
     """Attitude from the accelerometer low-passed in the gyro's almost-inertial frame (see the module).
 
     Parameters
@@ -240,8 +166,8 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
         Attitude at ``t[0]``; by default the accelerometer tilt of the first sample, yaw 0.
     valid : (N,) bool array, optional
         False where the gyro is known to be wrong: its rate is taken as zero there.
-    params : InertialParams
-        The tunables (:data:`DEFAULT_INERTIAL`).
+    params : EstimatorParams
+        The tunables (:data:`~.params.DEFAULT_PARAMS`); reads ``tau_acc``, the ``bias_*`` and ``rest_*`` fields.
     rate : float, Hz, optional
         The nominal sample rate the filters are designed for; by default the recording's mean
         (in real time, pass it: then sample k depends on samples up to k only).
@@ -251,16 +177,15 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
     Rotation of length N, body to world.
     """
     t, gyro, accel = as_inputs(t, gyro, accel)
-    if not isinstance(params, InertialParams):
-        raise AlohamoraDataError(f"params must be an InertialParams, got {type(params).__name__}")
+    params = as_params(params)
     gyro = coast(gyro, valid)
     if rate is not None and not (np.isfinite(rate) and rate > 0):
         raise AlohamoraDataError(f"rate is the nominal sample rate in Hz and must be > 0, got {rate}")
     dt = 1.0 / rate if rate is not None else float((t[-1] - t[0]) / (t.size - 1)) if t.size > 1 else 1.0
-    rest = rest_mask(t, gyro, accel, **_rest_options(params))
+    rest = quiet_mask(t, gyro, accel, params.rest_window, params.rest_gyro_std, params.rest_gyro_mean,
+                      params.rest_accel_std)
     if params.bias_at_rest:
-        gyro = gyro - online_gyro_bias(t, gyro, accel, tau=params.rest_bias_tau, quiet=rest, warm=True,
-                                     **_rest_options(params))
+        gyro = gyro - rest_bias(t, gyro, rest, tau=params.rest_bias_tau, window=params.rest_window, warm=True)
     q = _strapdown(t, gyro, start_attitude(initial, accel))
     a_frame = quat_rotate(q, accel)
     start = UP * np.linalg.norm(accel[0])            # the start attitude is taken as right: gravity is up
@@ -272,6 +197,4 @@ def inertial(t, gyro, accel, *, initial: Rotation | None = None, valid=None,
         undo = rotvec_to_quat(-phi)
         q = quat_multiply(undo, q)
         gravity = lowpass(quat_rotate(undo, a_frame), params.tau_acc, dt, start, head=head)
-    g, ok = unit_vectors(gravity)
-    g[~ok] = UP
-    return Rotation.from_quat(quat_multiply(minimal_rotation_quat(g, np.broadcast_to(UP, g.shape)), q))
+    return _levelled(gravity, q)
