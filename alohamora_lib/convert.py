@@ -34,8 +34,6 @@ from .validate import as_counts, as_imu_params
 
 #: Gyro sensitivity of the handout, rad/s per count: 3.3 V over the 10-bit range, 0.3 of a degree per mV.
 GYRO_RAD_PER_COUNT = 3300.0 / ADC_FULL_SCALE * np.pi / 180.0 * 0.3
-#: Largest rate the course rig's gyro can report, rad/s: the whole 10-bit range (a fact about these counts).
-GYRO_RANGE = ADC_FULL_SCALE * GYRO_RAD_PER_COUNT
 #: Rows of the raw ``vals`` array holding ``[ax, ay, az]``.
 ACCEL_ROWS = (0, 1, 2)
 #: Rows of the raw ``vals`` array holding ``[wx, wy, wz]`` (the file stores wz first).

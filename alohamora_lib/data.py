@@ -164,11 +164,6 @@ def _listing(folder: Path, limit: int = 8) -> list[str]:
         raise AlohamoraDataError(f"{folder}: cannot list the folder ({exc.strerror or exc})") from None
 
 
-def _file_problem(path: Path) -> str | None:
-    """Why ``path`` is not a readable regular file, or None."""
-    return input_problem(path)
-
-
 def _layout_problem(path: Path) -> str | None:
     """Why ``path`` is not a data folder in the course layout, or None if it is one."""
     link = _link_problem(path)
@@ -274,7 +269,7 @@ def _data_files(folder: Path, kind: str) -> dict[int, Path]:
                     f"{path}: a .mat file in {kind}/ not named {_EXPECTED[kind]}; rename it (e.g. "
                     f"{_EXPECTED[kind].replace('N', '1')}) or move it out of the data folder")
             continue
-        problem = _file_problem(path)
+        problem = input_problem(path)
         if problem is not None:
             raise AlohamoraDataError(f"{path}: {problem}; expected a MATLAB file")
         n = int(m.group(1))
@@ -289,7 +284,7 @@ def _data_files(folder: Path, kind: str) -> dict[int, Path]:
 def read_mat(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     """Read the named arrays of a MATLAB file; raise :class:`AlohamoraDataError` naming the file."""
     path = Path(path)
-    problem = _file_problem(path)
+    problem = input_problem(path)
     if problem == "does not exist":
         siblings = _listing(path.parent, limit=20) if path.parent.is_dir() else []
         raise AlohamoraDataError(f"{path}: file not found; its folder holds {siblings or 'nothing'}")

@@ -129,10 +129,6 @@ def _answers_only(nb: dict):
     return {"cells": kept}, ""
 
 
-def _first_line(text: str) -> str:
-    return next((line.strip() for line in text.splitlines() if line.strip()), "")
-
-
 def library_call(code: str, writes: list[str]) -> str | None:
     """What in a solution cell calls the library's version of the functions it should write, or None."""
     code = "\n".join(line.split("#")[0] for line in code.splitlines())

@@ -41,11 +41,6 @@ PASSES = 2
 LAG = 1.0
 
 
-def _skew_rows(u: np.ndarray) -> np.ndarray:
-    """``(N, 9)``: the entries of :math:`I - u u^T` for unit ``u`` ``(N, 3)``."""
-    return (np.eye(3)[None] - u[:, :, None] * u[:, None, :]).reshape(len(u), 9)
-
-
 def learn_gyro_bias(t, gyro, accel, *, trust: np.ndarray, initial=None, valid=None, memory: float = BIAS_MEMORY,
                     passes: int = PASSES, lag: float = LAG) -> np.ndarray:
     """``(N, 3)`` rad/s: the causal bias estimate of each sample (see the module).

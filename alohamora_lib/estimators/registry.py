@@ -25,7 +25,7 @@ class Estimator:
 
     ``time_constant`` says whether it takes ``tau=``/``alpha=``; ``course`` holds the course
     rig's own parameters, which the pipeline passes on course sets (its time constant is
-    ``COURSE_TAU``); ``realtime`` is False for a filter that needs the whole record.
+    ``COURSE_TAU``).
     """
 
     name: str
@@ -35,7 +35,6 @@ class Estimator:
     marker: str
     run: Callable[..., Rotation] = field(repr=False)
     time_constant: bool = False
-    realtime: bool = True
     course: dict = field(default_factory=dict)
 
 
@@ -48,7 +47,7 @@ ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
     Estimator("mahony", "Mahony filter", "#4893fb", (0, (5, 1, 1, 1, 1, 1)), "v", mahony,
               course={"kp": COURSE_KP, "ki": COURSE_KI}),
     Estimator("complementary_offline", "complementary, offline (zero-phase)", "#b24700", (0, (1, 1)), "P",
-              partial(complementary, offline=True), time_constant=True, realtime=False,
+              partial(complementary, offline=True), time_constant=True,
               course={"bias": None}),
     Estimator("complementary_euler", "complementary (Euler form)", "#7b3478", (0, (6, 2)), "X", complementary_euler,
               time_constant=True),
