@@ -2,6 +2,7 @@
 import inspect
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -207,7 +208,7 @@ def test_a_lesson_04_or_05_mistake_gets_its_own_words_not_a_wrong_factor(run, sa
     ([-0.5, 0.2], [0.5, -0.2], -1.0),
 ])
 def test_a_constant_factor_is_named_only_when_it_explains_every_entry(got, expected, factor):
-    found = checks._constant_factor(np.array(got), np.array(expected))
+    found = checks.constant_factor(np.array(got), np.array(expected))
     assert found == pytest.approx(factor) if factor is not None else found is None
 
 
@@ -332,5 +333,5 @@ def test_the_fallback_gives_no_sign_of_grading(capsys, monkeypatch):
     monkeypatch.setenv("ALOHAMORA_GRADING", "1")  # what the grader's sandbox used to set
     checks.yours_or_library(accel_to_mps2)
     assert capsys.readouterr().out == at_home and "has not been checked yet" in at_home
-    source = inspect.getsource(checks)
-    assert "GRADING" not in source and "os.environ" not in source
+    source = "".join(p.read_text() for p in Path(checks.__file__).parent.glob("*.py"))
+    assert "yours_or_library" in source and "GRADING" not in source and "os.environ" not in source

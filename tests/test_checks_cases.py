@@ -132,7 +132,7 @@ def test_roll_is_compared_on_the_circle_not_copied_where_it_is_pi():
 
     checks.check_roll_pitch(other_side)
     expected = np.array([[np.pi, 0.1], [0.2, 0.3]])
-    assert np.allclose(checks._on_the_circle(np.array([[-np.pi, 0.1], [np.pi, 0.3]]), expected),
+    assert np.allclose(checks.on_the_circle(np.array([[-np.pi, 0.1], [np.pi, 0.3]]), expected),
                        [[np.pi, 0.1], [np.pi, 0.3]])  # only the same angle is rewritten
 
 
@@ -177,7 +177,7 @@ def _random_cases(exercise: str) -> str:
 
 @pytest.fixture
 def no_data(monkeypatch):
-    monkeypatch.setattr(checks, "_loaded", lambda root, every: ((), ()))
+    monkeypatch.setattr(checks.inputs, "loaded", lambda root, every: ((), ()))
 
 
 @pytest.mark.parametrize("exercise", sorted(SYNTHETIC))
@@ -244,7 +244,7 @@ def test_probes_are_valid_small_and_seeded(name):
 
 
 def test_probes_exist_for_every_exercise_and_no_other():
-    assert set(checks._PROBES) == set(REFERENCES)
+    assert set(checks.PROBES) == set(REFERENCES)
     with pytest.raises(KeyError, match="no probes for 'nope'"):
         checks.probe_cases("nope", 1)
 

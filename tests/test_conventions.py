@@ -204,15 +204,15 @@ def test_a_check_case_named_nose_down_must_have_positive_pitch():
     assert nose_case_contradictions(wrong) and not nose_case_contradictions(right)
 
 
-CHECKS = "alohamora_lib/checks.py"
+CHECKS = "alohamora_lib/checks/"
 
 
 def findings(checks: bool) -> list[str]:
-    """Every contradiction in what a student reads: in checks.py's hints and case names, or everywhere else."""
-    found = [f"{where}: {c}" for where, text in documents() if (where == CHECKS) == checks
+    """Every contradiction in what a student reads: in the checks' hints and case names, or everywhere else."""
+    found = [f"{where}: {c}" for where, text in documents() if where.startswith(CHECKS) == checks
              for c in contradictions(text)]
     return found + [f"{p.relative_to(REPO).as_posix()}: {c}" for p in sorted(PACKAGE.rglob("*.py"))
-                    if (p.relative_to(REPO).as_posix() == CHECKS) == checks
+                    if p.relative_to(REPO).as_posix().startswith(CHECKS) == checks
                     for c in nose_case_contradictions(p.read_text(encoding="utf-8"))]
 
 

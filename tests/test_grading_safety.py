@@ -516,7 +516,7 @@ def graded(tmp_path_factory):
     copy = subs / "h_copy" / f"{LESSON}-Copy1.ipynb"
     nbformat.write(notebook(blank=True), copy)
     os.utime(copy, (time.time() + 60, time.time() + 60))   # the stale copy is even the newer file
-    before = {"subs": tree_hash(subs), "checks": hashlib.sha256(open(checks.__file__, "rb").read()).hexdigest(),
+    before = {"subs": tree_hash(subs), "checks": tree_hash(Path(checks.__file__).parent),
               "gradebook": gradebook.read_bytes()}
     old = os.getcwd()
     os.chdir(instructor)
@@ -587,7 +587,7 @@ def test_a_planted_secret_another_students_work_and_the_solutions_are_not_there(
 @slow
 def test_the_installed_library_cannot_be_changed(graded):
     by, _, before, *_ = graded
-    assert hashlib.sha256(open(checks.__file__, "rb").read()).hexdigest() == before["checks"]
+    assert tree_hash(Path(checks.__file__).parent) == before["checks"]
     assert "refused:" in by["c_cheats"].graded_notebook   # the write into the library's file was refused
     assert by["z_blank"].auto_points == 0   # graded after it
 

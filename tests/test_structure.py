@@ -97,6 +97,15 @@ def test_ruff_finds_nothing():
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-1000:]
 
 
+def test_every_subpackage_is_installed():
+    """A plain ``pip install .`` installs only the packages pyproject.toml lists: each folder of modules is one."""
+    import tomllib
+
+    listed = set(tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    folders = {module_name(p) for p in PACKAGE.rglob("__init__.py")}
+    assert folders and folders <= listed, sorted(folders - listed)
+
+
 def test_no_module_imports_another_ones_private_names():
     """What one module uses of another is public (no leading underscore); aliases of public names are fine."""
     private = []

@@ -36,13 +36,18 @@ def _graded_part(source: Path) -> str:
     return json.dumps([[text(c), c.get("metadata", {}).get("nbgrader")] for c in cells], sort_keys=True)
 
 
+def _package_texts(package: Path) -> list[str]:
+    """Each module of ``package`` (the checks), by name then text: changing any of them changes the grades."""
+    return [f"{p.name}\n{p.read_text(encoding='utf-8')}" for p in sorted(package.glob("*.py"))]
+
+
 def fingerprint(job: dict) -> str:
     """What a grading job's result depends on, as one hash: the submission's text (not where it is), the source's
     code and points, the checks, the data folder, the student, the lesson and the limits."""
     from .. import __version__, checks
 
     h = hashlib.sha256()
-    parts = (job["notebook"], _graded_part(Path(job["source"])), Path(checks.__file__).read_text(),
+    parts = (job["notebook"], _graded_part(Path(job["source"])), *_package_texts(Path(checks.__file__).parent),
              __version__, job["data"], job["result"]["student"], str(job["result"]["lesson"]),
              str(job["cell_timeout"]), str(job["notebook_timeout"]), str(job["memory"]))
     for part in parts:
