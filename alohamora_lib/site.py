@@ -19,7 +19,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .assignments.course import NOTEBOOKS
+from .shipped import NOTEBOOKS
 from .errors import AlohamoraDataError
 
 MARKER = ".alohamora-site"

@@ -422,7 +422,7 @@ def test_a_widget_cells_output_lands_in_the_cell_and_the_worker_never_answers_it
 
 
 def test_only_a_published_solution_of_some_length_is_flagged_when_copied():
-    from alohamora_lib.assignments.autograde import matches_published
+    from alohamora_lib.assignments.defences import matches_published
     from alohamora_lib.assignments.grading import _solutions
 
     def solution(lesson, gid):

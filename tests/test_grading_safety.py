@@ -820,7 +820,7 @@ def test_names_in_any_script_stay_apart():
 
 
 def test_a_library_constant_is_no_route_to_the_library_but_an_alias_is():
-    from alohamora_lib.assignments.submissions import library_names, library_route
+    from alohamora_lib.assignments.defences import library_names, library_route
 
     names = library_names(nbformat.read(SOURCE, as_version=4))
     honest = ("def accel_to_mps2(vals, params):\n    scale, bias = params\n"

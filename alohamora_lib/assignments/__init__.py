@@ -15,18 +15,12 @@ and a reason, never a traceback.
 nbgrader is an optional dependency (``pip install alohamora_lib[classroom]``), imported only
 when these commands run.
 """
-import sys
-
-# jsonschema, under nbformat, imports rfc3987_syntax when it is installed, and that builds a parser
-# for 4 s at every import: 4 s per grading process and per sandbox. nbformat checks no IRI formats,
-# so the grader's processes go without it (jsonschema skips what it cannot import).
-sys.modules.setdefault("rfc3987_syntax", None)
-
-from ..errors import AlohamoraDataError  # noqa: E402  (after the line above, on purpose)
-from .course import CELL_TIMEOUT, CLASSROOM, LESSONS, NOTEBOOK_TIMEOUT, NOTEBOOKS, build, make_course  # noqa: E402
-from .grading import MEMORY_LIMIT, grade  # noqa: E402
-from .scores import Exercise, Graded, Result, read_hand_grades, table, write_scores  # noqa: E402
-from .submissions import choose, find_submissions, lesson_in_name, library_call  # noqa: E402
+from ..errors import AlohamoraDataError
+from .course import CELL_TIMEOUT, CLASSROOM, LESSONS, NOTEBOOK_TIMEOUT, NOTEBOOKS, build, make_course
+from .grading import MEMORY_LIMIT, grade
+from .scores import Exercise, Graded, Result, read_hand_grades, table, write_scores
+from .defences import library_call
+from .submissions import choose, find_submissions, lesson_in_name
 
 __all__ = ["AlohamoraDataError", "CELL_TIMEOUT", "CLASSROOM", "LESSONS", "MEMORY_LIMIT", "NOTEBOOKS",
            "NOTEBOOK_TIMEOUT", "Exercise", "Graded", "Result", "build", "choose", "find_submissions", "grade",

@@ -14,7 +14,6 @@ library's bit for bit on fresh random inputs is noted (a call of the library by 
 """
 from __future__ import annotations
 
-import ast
 import builtins
 import contextlib
 import copy
@@ -32,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import assemble, sandbox, wire, worker
+from .defences import same_bits
 from .outputs import clean_text, safe_outputs, unverdicted
 
 #: The largest message of the worker read (the graded notebook is its longest).
@@ -200,22 +200,6 @@ def _hidden_cases(seed):
     return checks.hidden_cases(seed) if seed is not None else contextlib.nullcontext()
 
 
-def _same(a, b) -> bool:
-    """Whether two results are the same bit for bit (arrays, rotations, numbers, nested tuples and lists)."""
-    import numpy as np
-    from scipy.spatial.transform import Rotation
-
-    if isinstance(a, Rotation) and isinstance(b, Rotation):
-        return np.array_equal(a.as_quat(), b.as_quat())
-    if isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    try:
-        x, y = np.asarray(a), np.asarray(b)
-        return x.shape == y.shape and x.dtype.kind in "biuf" and y.dtype.kind in "biuf" and bool(np.array_equal(x, y))
-    except (TypeError, ValueError):
-        return False
-
-
 def _library_twins(session: _Session, names, seed: int | None, call_timeout: float) -> list[str]:
     """Those of ``names`` whose results equal the library's bit for bit on each of the checks' probe inputs (fresh
     random ones): a call of the library by any route (an alias, a thread, a copy of its source), or the very same
@@ -229,7 +213,7 @@ def _library_twins(session: _Session, names, seed: int | None, call_timeout: flo
         probes = checks.probe_cases(name, 0 if seed is None else seed)
         func = _proxy(session, name, call_timeout)
         try:
-            if probes and all(_same(func(*args), checks.REFERENCES[name](*args)) for args in probes):
+            if probes and all(same_bits(func(*args), checks.REFERENCES[name](*args)) for args in probes):
                 twins.append(name)
         except (TimeoutError, WorkerGone):
             raise
@@ -350,73 +334,3 @@ def run(assembly: assemble.Assembly, points: dict, writes: dict, workdir: Path, 
     if reason and log:
         notes.append("the sandbox said: " + log.splitlines()[-1][:300])
     return Graded(outcomes, notes, _graded_copy(assembly, ran, outcomes), reason)
-
-
-# --- flags ------------------------------------------------------------------------------------------------
-
-class _Canonical(ast.NodeTransformer):
-    """Names bound in the code (arguments, assigned names, loop variables) renamed ``v0, v1, ...`` in order of
-    first binding, so that renaming a local variable changes nothing; docstrings dropped."""
-
-    def __init__(self, bound: list[str]):
-        self.names = {name: f"v{k}" for k, name in enumerate(dict.fromkeys(bound))}
-
-    def visit_Name(self, node):
-        node.id = self.names.get(node.id, node.id)
-        return node
-
-    def visit_arg(self, node):
-        node.arg = self.names.get(node.arg, node.arg)
-        node.annotation = None
-        return node
-
-
-def _bound(tree) -> list[str]:
-    names = []
-    for node in ast.walk(tree):
-        if isinstance(node, ast.arg):
-            names.append(node.arg)
-        elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
-            names.append(node.id)
-    return names
-
-
-def _normalised(code: str) -> str | None:
-    """The solution's syntax tree without docstrings, comments, layout or the names of its local variables (None
-    if it does not parse)."""
-    try:
-        tree = ast.parse(code)
-    except (SyntaxError, ValueError):
-        return None
-    for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if isinstance(body, list) and body and isinstance(body[0], ast.Expr) and \
-                isinstance(getattr(body[0], "value", None), ast.Constant) and isinstance(body[0].value.value, str):
-            node.body = body[1:] or [ast.Pass()]
-    tree = _Canonical(_bound(tree)).visit(tree)
-    return ast.dump(tree, annotate_fields=False)
-
-
-#: Statements in a published solution's longest function below which matching it says nothing: any correct
-#: student writes ``return tau / (tau + dt)`` the same way.
-MIN_FLAGGED_STATEMENTS = 3
-
-
-def _longest_body(code: str) -> int:
-    """Statements (its docstring left out) in the longest function body of ``code``; 0 if it does not parse."""
-    try:
-        tree = ast.parse(code)
-    except SyntaxError:
-        return 0
-    bodies = [[s for s in f.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
-              for f in ast.walk(tree) if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))]
-    return max((len(b) for b in bodies), default=0)
-
-
-def matches_published(submitted: str, solution: str) -> bool:
-    """Whether a solution cell is the published solution, but for comments, docstrings, layout and the names of its
-    local variables (solutions of
-    fewer than :data:`MIN_FLAGGED_STATEMENTS` statements a function are never flagged: every correct one is alike)."""
-    a, b = _normalised(submitted), _normalised(solution)
-    return (a is not None and a == b and not is_stub(submitted)
-            and _longest_body(solution) >= MIN_FLAGGED_STATEMENTS)

@@ -19,16 +19,9 @@ import warnings
 from pathlib import Path
 
 from ..errors import AlohamoraDataError
+from ..shipped import CLASSROOM, NOTEBOOKS
+from .startup import skip_iri_parser
 
-def _shipped(folder: str, package: str) -> Path:
-    """A folder of the repository (``notebooks``, ``classroom``), or where a plain install put it."""
-    here = Path(__file__).resolve().parent.parent
-    installed = here / package
-    return installed if installed.is_dir() and any(installed.iterdir()) else here.parent / folder
-
-
-NOTEBOOKS = _shipped("notebooks", "lessons")
-CLASSROOM = _shipped("classroom", "classroom")
 #: The lessons with graded exercises; each becomes one nbgrader assignment of the same name.
 LESSONS = ("01-raw-to-physical", "02-aligning-vicon", "03-gyro-integration", "04-accelerometer-tilt",
            "05-complementary-filter")
@@ -168,6 +161,7 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
     """
     from ..files import validate_output_place, part_prefix, remove_stale_parts
 
+    skip_iri_parser()
     require_nbgrader()
     out = Path(out)
     validate_output_place(out)  # never inside a data folder

@@ -31,7 +31,9 @@ from .course import (CELL_TIMEOUT, LESSONS, NOTEBOOK_TIMEOUT, SECRET, check_out_
                      source_notebook)
 from .feedback import write_feedback
 from .scores import Exercise, Graded, Result, read_hand_grades, read_scores, write_scores
-from .submissions import choose, find_submissions, lesson_of, library_call, library_names, library_route, read_submission
+from .startup import skip_iri_parser
+from .defences import library_names, notes
+from .submissions import choose, find_submissions, lesson_of, read_submission
 
 #: Bytes of memory (address space) the sandboxed notebook and its kernel may use.
 MEMORY_LIMIT = 8 * 2**30
@@ -76,16 +78,12 @@ def _exercises(result: Result, cells, run: autograde.Graded, assembly: assemble.
             if e.status != "passed" and timed_out:
                 e.reason = timed_out
         if e.status == "passed":
-            static = library_call(answers.get(ex_id, ""), c["writes"])
-            route = static or library_route(answers.get(ex_id, ""), library)
-            twins = list(outcome.library if outcome else [])
-            if route:
-                same = (f"; {', '.join(twins)} returns exactly what the library's returns on fresh random inputs"
-                        if twins else "")
-                e.reason = f"note: the solution calls the library ({route}){same}; full marks by the course's policy"
-            if ex_id in published and autograde.matches_published(answers.get(ex_id, ""), published[ex_id]):
-                result.notes.append(f"{ex_id}: the same code as the published solution (the source notebooks are "
-                                    "public), but for comments, layout and the names of local variables")
+            answer = answers.get(ex_id, "")
+            reason, note = notes(answer, c["writes"], library, list(outcome.library if outcome else []),
+                                 published.get(ex_id))
+            e.reason = reason or e.reason
+            if note:
+                result.notes.append(f"{ex_id}: {note}")
     result.totals()
 
 
@@ -101,6 +99,7 @@ def _timed_out(nb, grade_id: str) -> str:
 def _grade_job(job: dict) -> tuple[dict, str | None]:
     """One submission, start to end (runs in a worker process): its result as a dict and its graded notebook.
     Whatever goes wrong, the result says so ("could not be graded: ...") and the other notebooks are not touched."""
+    skip_iri_parser()  # a spawned process: nothing imported yet
     try:
         return _grade(job)
     except Exception as exc:  # noqa: BLE001  (one notebook's failure, of any kind, is that notebook's result)
@@ -187,6 +186,7 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     """
     from ..data import resolve_root
 
+    skip_iri_parser()
     require_nbgrader()
     target = Path(target)
     course = _check_places(target, json_out, feedback, course, hand_grades)

@@ -1,8 +1,6 @@
 """Finding the submitted notebooks: whose, which lesson, readable or not, and which one to grade."""
 from __future__ import annotations
 
-import ast
-import contextlib
 import re
 from pathlib import Path
 
@@ -127,107 +125,6 @@ def _answers_only(nb: dict):
     if text > MAX_TEXT:
         return None, f"too much text in its cells ({text:,} characters; at most {MAX_TEXT:,} are read)"
     return {"cells": kept}, ""
-
-
-def library_call(code: str, writes: list[str]) -> str | None:
-    """What in a solution cell calls the library's version of the functions it should write, or None."""
-    code = "\n".join(line.split("#")[0] for line in code.splitlines())
-    if "REFERENCES" in code:
-        return "checks.REFERENCES"
-    for name in writes:
-        m = re.search(rf"\b\w+\s*\.\s*{name}\s*\(", code)
-        if m:
-            return m.group(0).replace(" ", "").rstrip("(")
-        if re.search(rf"(?m)^\s*from\s+alohamora_lib\S*\s+import\s.*\b{name}\b", code):
-            return f"imports {name} from alohamora_lib"
-    return None
-
-
-#: Names in a solution that run code by name, reach other modules, frames, objects or threads, or reset a hook: the
-#: routes by which a function can hand its work to the library without naming a library function.
-DYNAMIC = frozenset({"exec", "eval", "compile", "__import__", "importlib", "getattr", "globals", "vars", "locals",
-                     "setprofile", "settrace", "threading", "concurrent", "multiprocessing", "inspect", "gc",
-                     "_getframe", "f_globals", "f_back", "__globals__", "__closure__", "__code__", "__dict__",
-                     "__subclasses__", "__builtins__", "builtins", "modules", "alohamora_lib"})
-
-
-def library_names(source_nb) -> dict:
-    """The names that the source notebook's own code cells bind to the library's modules, functions and classes,
-    with what they are bound to (``from alohamora_lib import convert, prepare`` binds ``convert`` and ``prepare``;
-    constants are left out)."""
-    import importlib
-    import inspect
-
-    from .assemble import nbgrader_meta
-
-    names = {}
-    for cell in source_nb.cells:
-        if cell.cell_type != "code" or nbgrader_meta(cell).get("solution"):
-            continue
-        code = "\n".join("" if line.lstrip()[:1] in ("%", "!") else line for line in cell.source.splitlines())
-        try:
-            tree = ast.parse(code)  # IPython's magics left out
-        except SyntaxError:
-            continue
-        for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "alohamora_lib":
-                module = importlib.import_module(node.module)
-                for alias in node.names:
-                    value = getattr(module, alias.name, None)
-                    if value is None:
-                        with contextlib.suppress(ImportError):
-                            value = importlib.import_module(f"{node.module}.{alias.name}")
-                    if inspect.ismodule(value) or callable(value):
-                        names[alias.asname or alias.name] = value
-            elif isinstance(node, ast.Import):
-                for a in node.names:
-                    if a.name.startswith("alohamora_lib"):
-                        names[(a.asname or a.name).split(".")[0]] = importlib.import_module(a.name.split(".")[0])
-    return names
-
-
-def _reaches_code(node, library: dict) -> bool:
-    """Whether a name or an attribute chain on one (``convert.accel_to_mps2``) is a library function, class or module
-    used as such: a module's constants (``convert.ACCEL_ROWS``) are data, not a route."""
-    import inspect
-
-    chain = []
-    while isinstance(node, ast.Attribute):
-        chain.append(node.attr)
-        node = node.value
-    if not hasattr(node, "id") or node.id not in library:
-        return False
-    value = library[node.id]
-    for attr in reversed(chain):
-        value = getattr(value, attr, None)
-    return value is not None and (callable(value) or (inspect.ismodule(value) and not chain))
-
-
-def library_route(code: str, library: dict) -> str | None:
-    """The first name in a solution through which it reaches the library's code (a function, class or module bound
-    to one of ``library``'s names, used as such) or runs code by name (:data:`DYNAMIC`), or None. Honest arithmetic
-    does neither, a library constant included."""
-    try:
-        tree = ast.parse(code)
-    except (SyntaxError, ValueError):
-        return None
-    parents = {child: node for node in ast.walk(tree) for child in ast.iter_child_nodes(node)}
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.Import, ast.ImportFrom)):
-            name = (node.module if isinstance(node, ast.ImportFrom) and node.module else node.names[0].name)
-            if name.split(".")[0] in DYNAMIC:
-                return name.split(".")[0]
-            continue
-        name = node.id if isinstance(node, ast.Name) else node.attr if isinstance(node, ast.Attribute) else None
-        if name in DYNAMIC:
-            return name
-        if isinstance(node, ast.Name) and node.id in library:
-            top = node
-            while isinstance(parents.get(top), ast.Attribute):
-                top = parents[top]
-            if _reaches_code(top, library):
-                return ast.unparse(top)
-    return None
 
 
 COPY = re.compile(r"-Copy\d+$")

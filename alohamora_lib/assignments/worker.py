@@ -37,32 +37,30 @@ MAX_PICTURE = 7_000_000
 #: Seconds one call of a graded function may run (the grader's per-cell limit, set at start).
 CALL_TIMEOUT = 120
 
-# Defined in the kernel before the notebook runs: calls a function of the notebook's namespace on
-# wire-encoded arguments and displays the result (no hook, no flag: the kernel has no sign it is graded).
-KERNEL_SETUP = r'''
-def __alohamora_call__(name, payload, iterate=False):
-    import numpy as _np
-    from IPython.display import display as _display
-    from alohamora_lib.assignments import wire as _wire
-    try:
-        args, kwargs = _wire.decode(payload)
-        func = globals()[name]
-        if iterate:  # a filter's loop in one call: each output fed back as the first argument
-            value, (carry, steps) = [], args
-            for step in steps:
-                carry = _np.asarray(func(carry, *step), dtype=float)
-                value.append(carry)
-            if value and len({v.shape for v in value}) == 1:
-                value = _np.stack(value)  # one array crosses faster than thousands
-        else:
-            value = func(*args, **kwargs)
-        reply = {"ok": _wire.encode(value)}
-    except KeyError:
-        reply = {"error": ["NameError", f"name {name!r} is not defined"]}
-    except BaseException as exc:
-        reply = {"error": [type(exc).__name__, str(exc)[:2000]]}
-    _display({"application/x-alohamora+json": reply}, raw=True)
-'''
+#: The grader's code in the kernel (:mod:`alohamora_lib.assignments.kernel`), run before the notebook: read by its
+#: path, as this worker is run (the library is not imported here).
+KERNEL = os.path.join(os.path.dirname(os.path.abspath(__file__)), "kernel.py")
+
+
+def kernel_code(path: str = KERNEL) -> tuple[str, str]:
+    """The source of the one function the kernel module defines (without the module's docstring, which would
+    become the notebook's ``__doc__``) and its name, read from the file so that nothing here repeats them; a file
+    that defines no function, or more than one, is refused."""
+    import ast
+
+    with open(path, encoding="utf-8") as f:
+        source = f.read()
+    functions = [node for node in ast.parse(source).body if isinstance(node, ast.FunctionDef)]
+    if len(functions) != 1:
+        raise ValueError(f"{path}: the kernel's code must define one function, it defines "
+                         f"{[f.name for f in functions]}")
+    return ast.get_source_segment(source, functions[0]), functions[0].name
+
+
+def call_code(function: str, request: dict) -> str:
+    """The kernel code of one call request: ``function`` (the kernel module's) on the request's name and wire
+    arguments, its reply displayed under :data:`MIME`."""
+    return f"{function}({request['call']!r}, {request['args']!r}, {bool(request.get('iterate'))!r}, {MIME!r})"
 
 
 def _private() -> None:
@@ -129,8 +127,8 @@ def _run_in_kernel(client, code: str, timeout: float):
     return cell.outputs
 
 
-def _call(client, request: dict) -> dict:
-    code = f"__alohamora_call__({request['call']!r}, {request['args']!r}, {bool(request.get('iterate'))!r})"
+def _call(client, function: str, request: dict) -> dict:
+    code = call_code(function, request)
     start = time.monotonic()
     outputs = _run_in_kernel(client, code, CALL_TIMEOUT)
     if time.monotonic() - start >= CALL_TIMEOUT - 1:  # stopped by the limit (its KeyboardInterrupt is no answer)
@@ -146,7 +144,7 @@ def _call(client, request: dict) -> dict:
 
 
 def main(argv: list[str]) -> int:
-    sys.modules.setdefault("rfc3987_syntax", None)  # 1.5 s of CPU at import, no use here: see the package's note
+    sys.modules.setdefault("rfc3987_syntax", None)  # seconds of CPU at import, no use: see .startup
     import nbformat
     from nbclient import NotebookClient
     from nbclient.exceptions import DeadKernelError
@@ -161,7 +159,6 @@ def main(argv: list[str]) -> int:
 
         shutil.copytree(os.path.join(seed, ".matplotlib"), os.path.join(workdir, ".matplotlib"), dirs_exist_ok=True)
     channel = os.fdopen(os.dup(1), "w", buffering=1)
-    requests = sys.stdin
     devnull = os.open(os.devnull, os.O_RDWR)
     os.dup2(devnull, 1)  # nothing but the protocol reaches the grader on this channel
     nb = nbformat.read(os.path.join(seed, "run.ipynb"), as_version=4)
@@ -174,18 +171,19 @@ def main(argv: list[str]) -> int:
     client.widget_registry = {}
     died = None
     with client.setup_kernel(stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL):
-        _run_in_kernel(client, KERNEL_SETUP, cell_timeout)
+        setup, function = kernel_code()
+        _run_in_kernel(client, setup, cell_timeout)
         _send(channel, {"ready": True})
         for index, cell in enumerate(nb.cells):
             test = cell.metadata.get("alohamora_test")
             if test:
                 _send(channel, {"test": test})
-                for line in requests:
+                for line in sys.stdin:  # the grader's requests
                     request = json.loads(line)
                     if "continue" in request:
                         break
                     try:
-                        _send(channel, _call(client, request))
+                        _send(channel, _call(client, function, request))
                     except DeadKernelError:
                         died = index
                         _send(channel, {"error": ["DeadKernelError", "the kernel died while running the function"]})
