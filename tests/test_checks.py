@@ -1,16 +1,18 @@
 """The graded exercises' self-checks: the library's versions pass, the usual mistakes fail with their hint."""
 import inspect
-import subprocess
-import sys
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from alohamora_lib import checks
+from alohamora_lib import GRAVITY, checks
+from alohamora_lib.assignments.course import LESSONS
 from alohamora_lib.checks import HINTS, REFERENCES, CheckFailed, NotAttempted
-from paths import DEFAULT_DATA
+from alohamora_lib.constants import ADC_FULL_SCALE, COURSE_DT
+from alohamora_lib.convert import DEFAULT_BIAS_SAMPLES
+from paths import DEFAULT_DATA, REPO
 
 K = 3300 / 1023 * np.pi / 180 * 0.3
 
@@ -34,11 +36,36 @@ CHECKS = {
 }
 
 
-@pytest.mark.parametrize("thorough", [False, True], ids=["visible", "hidden"])
+def published_solutions() -> dict:
+    """The lessons' published solutions (their source notebooks' solution cells) by function name: each written
+    from its formula with NumPy and scipy and the course's constants, none calling the library, so that the checks,
+    which compare with the library, are held to an answer they do not share."""
+    namespace = {"np": np, "Rotation": Rotation, "GRAVITY": GRAVITY, "ADC_FULL_SCALE": ADC_FULL_SCALE,
+                 "DEFAULT_BIAS_SAMPLES": DEFAULT_BIAS_SAMPLES, "COURSE_DT": COURSE_DT}
+    given = set(namespace)
+    for lesson in LESSONS:
+        cells = json.loads((REPO / "notebooks" / f"{lesson}.ipynb").read_text(encoding="utf-8"))["cells"]
+        for cell in cells:
+            meta = cell["metadata"].get("nbgrader", {})
+            if meta.get("solution") and not meta.get("grade"):
+                exec(compile("".join(cell["source"]), f"{lesson} {meta['grade_id']}", "exec"), namespace)
+    return {name: f for name, f in namespace.items() if name not in given and callable(f)}
+
+
+SOLUTIONS = published_solutions()
+
+
+def test_the_published_solutions_are_every_exercise_and_call_no_library_code():
+    assert set(SOLUTIONS) == set(REFERENCES)
+    used = {name for f in SOLUTIONS.values() for name in inspect.getclosurevars(f).globals}
+    assert used <= {"np", "Rotation", "GRAVITY", "ADC_FULL_SCALE", *SOLUTIONS}, used
+
+
 @pytest.mark.parametrize("exercise", sorted(CHECKS))
-def test_the_library_version_passes_in_one_line(exercise, thorough, capsys):
+def test_the_published_solution_passes_every_case_in_one_line(exercise, capsys):
+    """The hidden tests' cases (the visible ones, random ones, every data set): a superset of the visible check's."""
     check, names = CHECKS[exercise]
-    check(*[REFERENCES[n] for n in names], thorough=thorough)
+    check(*[SOLUTIONS[n] for n in names], thorough=True)
     out = capsys.readouterr().out.splitlines()
     assert len(out) == 1 and "passed" in out[0], out
 
@@ -284,12 +311,6 @@ def test_after_a_failed_check_the_rest_of_the_lesson_runs_on_the_library_and_say
 def test_a_crashing_function_is_reported_in_one_message():
     with pytest.raises(CheckFailed, match=r"raised ZeroDivisionError"):
         checks.check_overlap_mask(lambda a, b: 1 / 0)
-
-
-def test_importing_the_library_does_not_import_nbgrader():
-    code = "import sys, alohamora_lib, alohamora_lib.cli, alohamora_lib.checks; print('nbgrader' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "False"
 
 
 def test_a_filter_loop_reaches_the_grader_as_one_call_per_set_with_the_same_verdicts():

@@ -102,13 +102,16 @@ def test_the_notes_say_the_route_the_twins_and_the_published_copy():
     assert defences.notes("def slerp(R, ts, t):\n    return R\n", ["slerp"], {}, [], None) == ("", "")
 
 
-def test_no_import_edits_sys_modules_and_the_site_finds_the_lessons_without_the_grader():
+def test_no_import_edits_sys_modules_or_imports_nbgrader_and_the_site_finds_the_lessons_without_the_grader():
+    """One process (an interpreter's start is most of the time): the site, then the library's commands and checks,
+    then the classroom package, each imported as a student's or an instructor's code would."""
     code = ("import sys, alohamora_lib.site\n"
             "print('alohamora_lib.assignments' in sys.modules)\n"
-            "import alohamora_lib.assignments as a\n"
+            "import alohamora_lib.cli, alohamora_lib.checks, alohamora_lib.assignments as a\n"
+            "print('nbgrader' in sys.modules)\n"
             "print('rfc3987_syntax' in sys.modules and sys.modules['rfc3987_syntax'] is None)\n"
             "from alohamora_lib.assignments.startup import skip_iri_parser\n"
             "skip_iri_parser()\n"
             "print(sys.modules['rfc3987_syntax'] is None, a.NOTEBOOKS == alohamora_lib.site.NOTEBOOKS)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out == ["False", "False", "True", "True"], out
+    assert out == ["False", "False", "False", "True", "True"], out
