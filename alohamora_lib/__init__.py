@@ -12,9 +12,9 @@ from .constants import COURSE_RATE, GRAVITY
 from .data import Dataset, find_datasets, load_dataset, resolve_root
 from .diagnostics import dropout_mask, gyro_dropouts, vicon_body_rate
 from .errors import AlohamoraDataError, DataRepairWarning
-from .estimators import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, COURSE_TAU, DEFAULT_BETA, DEFAULT_BIAS, DEFAULT_GATE, DEFAULT_KI, DEFAULT_KP,
-                         DEFAULT_TAU, ESTIMATORS,
-                         FAULT_TAU, METHODS, accel_tilt, alpha_for, complementary, complementary_euler,
+from .estimators import (COURSE_ALPHA, COURSE_BETA, COURSE_KI, COURSE_KP, COURSE_TAU, DEFAULT_BETA, DEFAULT_BIAS,
+                         DEFAULT_GATE, DEFAULT_KI, DEFAULT_KP, DEFAULT_TAU, ESTIMATORS, FAULT_TAU, METHODS, accel_tilt,
+                         alpha_for, complementary, complementary_euler,
                          complementary_from_gyro, gyro_bias_at_rest, integrate_gyro, integrate_gyro_euler, madgwick,
                          mahony, online_gyro_bias, rest_mask, tilt_from_gravity, time_constant)
 from .estimators import COURSE_INERTIAL, DEFAULT_ESTIMATOR, DEFAULT_INERTIAL, InertialParams, inertial
@@ -27,8 +27,9 @@ from .rotations import align_vectors_minimal, euler_zyx, from_euler_zyx, up_in_b
 
 __version__ = "0.2.0"
 
-__all__ = ["AlohamoraDataError", "COURSE_RATE", "COURSE_ALPHA", "COURSE_BETA", "COURSE_KI", "COURSE_KP", "COURSE_TAU", "DEFAULT_BETA", "DEFAULT_BIAS",
-           "DEFAULT_GATE", "DEFAULT_KI", "DEFAULT_KP", "DEFAULT_TAU", "DataRepairWarning", "Dataset", "ESTIMATORS", "FAULT_TAU", "GRAVITY",
+__all__ = ["AlohamoraDataError", "COURSE_RATE", "COURSE_ALPHA", "COURSE_BETA", "COURSE_KI", "COURSE_KP",
+           "COURSE_TAU", "DEFAULT_BETA", "DEFAULT_BIAS", "DEFAULT_GATE", "DEFAULT_KI", "DEFAULT_KP", "DEFAULT_TAU",
+           "DataRepairWarning", "Dataset", "ESTIMATORS", "FAULT_TAU", "GRAVITY",
            "METHODS", "Prepared", "REPAIRED_ALPHA", "REPAIRED_TAU", "accel_tilt", "alpha_for", "complementary",
            "complementary_euler", "complementary_from_gyro", "euler_degrees", "find_datasets", "gyro_bias_at_rest",
            "initial_attitude", "integrate_gyro", "integrate_gyro_euler", "load_dataset", "load_recording", "madgwick",

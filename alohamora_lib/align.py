@@ -8,8 +8,8 @@ timestamp*:
 2. keep only the IMU samples inside the Vicon time range (no extrapolation);
 3. SLERP between the two Vicon frames around each IMU timestamp;
 4. mark the IMU samples that fall inside a Vicon gap longer than
-   :data:`MAX_GAP` (or :data:`GAP_STEPS` of a slower Vicon's own step) — interpolating across a gap invents motion, so metrics
-   leave those samples out.
+   :data:`MAX_GAP` (or :data:`GAP_STEPS` of a slower Vicon's own step) — interpolating across a gap invents motion,
+   so metrics leave those samples out.
 
 :func:`alohamora_lib.preparation.prepare` runs these steps on a course set.
 """

@@ -98,8 +98,8 @@ def noise_terms(T, adev) -> NoiseTerms:
 
     ``T`` (K,) s and ``adev`` (K,) or (K, k) as :func:`allan_deviation` returns them (axes
     averaged). The floor is the curve's first minimum (a bias that wanders slowly, as a sine
-    would, can dip lower again at lengths past its period). The density is the median of :math:`\\sigma(T)\\sqrt{T}` over the cluster
-    lengths before the floor where the curve still falls at a slope near -1/2.
+    would, can dip lower again at lengths past its period). The density is the median of :math:`\\sigma(T)\\sqrt{T}`
+    over the cluster lengths before the floor where the curve still falls at a slope near -1/2.
     """
     T = np.asarray(T, dtype=float)
     a = np.asarray(adev, dtype=float)

@@ -67,7 +67,7 @@ def gyro_dropouts(vals: np.ndarray, imu_ts: np.ndarray, level: int = DROPOUT_LEV
     edges = np.flatnonzero(np.diff(np.r_[0, stuck.astype(int), 0]))
     accel = np.asarray(vals, dtype=float)[:3]
     return [Dropout(int(a), int(b), float(imu_ts[a]), float(imu_ts[b - 1]))
-            for a, b in zip(edges[::2], edges[1::2])
+            for a, b in zip(edges[::2], edges[1::2], strict=True)
             if b - a >= min_samples and accel[:, a:b].std(axis=1).max() > min_accel_std]
 
 

@@ -77,7 +77,8 @@ def _walk_angles(rng, cadence):
 
     def angles(t):
         swing = np.sin(np.pi * _step_phase(t, cadence) + phase)
-        return np.column_stack([np.radians(8) * swing, np.radians(25) * swing, 2.0 * (turns(t) - turns(START_REST))[:, 2]])
+        return np.column_stack([np.radians(8) * swing, np.radians(25) * swing,
+                                2.0 * (turns(t) - turns(START_REST))[:, 2]])
     return angles
 
 

@@ -69,7 +69,7 @@ def euler_rmse(est: Rotation, truth: Rotation, exclude=None) -> dict[str, float]
     keep = _keep(len(est), exclude)
     diff = wrap_deg(np.degrees(euler_zyx(est[keep]) - euler_zyx(truth[keep])))
     rmse = np.sqrt(np.mean(diff ** 2, axis=0))
-    return dict(zip(("roll", "pitch", "yaw"), map(float, rmse)))
+    return dict(zip(("roll", "pitch", "yaw"), map(float, rmse), strict=True))
 
 
 def summarize(est: Rotation, truth: Rotation, exclude=None) -> dict[str, float]:

@@ -110,7 +110,7 @@ def fit_gyro_scale(pairs) -> tuple[np.ndarray, np.ndarray]:
         span = np.add.reduceat(dt[:, 0], edges)[good]
         rows.append((dg, dv, span))
     per_set = np.array([[_scale_axis(dg[:, k], dv[:, k], span) for k in range(3)] for dg, dv, span in rows])
-    dg, dv, span = (np.concatenate(x) for x in zip(*rows))
+    dg, dv, span = (np.concatenate(x) for x in zip(*rows, strict=True))
     return np.array([_scale_axis(dg[:, k], dv[:, k], span) for k in range(3)]), per_set
 
 

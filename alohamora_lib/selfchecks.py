@@ -189,7 +189,8 @@ DATASHEET = {"bits": 12, "full_scale_mv": 3300.0, "mv_per_dps": 2.5}
 
 
 def gyro_factor(bits: int, full_scale_mv: float, mv_per_dps: float) -> float:
-    """rad/s per count of a rate sensor of ``mv_per_dps`` mV/(deg/s) read by a ``bits``-bit ADC over ``full_scale_mv``."""
+    """rad/s per count of a rate sensor of ``mv_per_dps`` mV/(deg/s) read by a ``bits``-bit ADC over
+    ``full_scale_mv``."""
     return full_scale_mv / (2 ** bits - 1) / mv_per_dps * np.pi / 180
 
 

@@ -255,7 +255,8 @@ def sample_times(rate: float, duration: float, jitter: float, noise: np.random.G
     return np.maximum.accumulate(t + np.arange(n) * 1e-12)
 
 
-def sense(t, attitude, bias, lin, sensor: dict, noise: np.random.Generator, rate: float, *, gyro_range: float = np.radians(2000.0),
+def sense(t, attitude, bias, lin, sensor: dict, noise: np.random.Generator, rate: float, *,
+          gyro_range: float = np.radians(2000.0),
           accel_range: float = 16 * GRAVITY) -> tuple[Rotation, np.ndarray, np.ndarray]:
     """What a MEMS IMU reads of a motion: ``(truth, gyro (N, 3) rad/s, accel (N, 3) m/s²)`` at times ``t`` (N,) s.
 
@@ -344,9 +345,11 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     bias = bias0 + sensor["bias_drift"] * np.sin(2 * np.pi * drift_f * t[:, None])
     lin = moving(t)[:, None] * np.sum(s_amp * np.sin(2 * np.pi * s_freq * t[:, None, None]
                                                                          + s_phase), axis=-1)
-    for c, w, d in zip(b_at, b_len, b_dir):
+    for c, w, d in zip(b_at, b_len, b_dir, strict=True):
         x = (t - c) / w
-        lin += moving(c) * np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
-    truth, gyro, accel = sense(t, attitude, bias, lin, sensor, noise, rate, gyro_range=gyro_range, accel_range=accel_range)
+        lin += moving(c) * np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)),
+                                    0.0)[:, None] * d
+    truth, gyro, accel = sense(t, attitude, bias, lin, sensor, noise, rate, gyro_range=gyro_range,
+                               accel_range=accel_range)
     return Prepared(number=None, t=t, timestamps=t, gyro=gyro, accel=accel, truth=truth,
                     source=f"simulated IMU, {rate:g} Hz, seed {seed}")

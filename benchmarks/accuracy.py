@@ -51,10 +51,10 @@ def sweep(sets, title):
     errors = np.array([[metrics.tilt_error(complementary_from_gyro(p.t, gyro[p.number], p.accel, tau=time_constant(a),
                                                                    valid=p.gyro_valid),
                                            p.truth, p.in_gap).mean() for p in sets] for a in SWEEP])
-    for a, errs in zip(SWEEP, errors):
+    for a, errs in zip(SWEEP, errors, strict=True):
         print(f"{a:>6} {time_constant(a):>6.2f} " + " ".join(f"{e:>7.2f}" for e in errs) + f" {errs.mean():>7.3f}")
     held = []
-    for p, (k, err) in zip(sets, leave_one_out(errors)):  # choose alpha on the others, score this one
+    for p, (k, err) in zip(sets, leave_one_out(errors), strict=True):  # choose alpha on the others, score this one
         held.append(err)
         print(f"  leave set {p.number} out: alpha {SWEEP[k]} -> set {p.number} scores {err:.2f} deg")
     print(f"  leave-one-set-out mean: {np.mean(held):.3f} deg; "
@@ -66,7 +66,7 @@ def calibrate(root):
     pairs = [(p.gyro, body_rates(p.t, p.truth), p.t, p.gyro_valid & ~p.in_gap) for p in sets]
     scale, per_set = fit_gyro_scale(pairs)
     print("\nGyro scale (true rate / handout rate) fitted against Vicon, [x, y, z]:")
-    for p, s in zip(sets, per_set):
+    for p, s in zip(sets, per_set, strict=True):
         print(f"  set {p.number}: {np.round(s, 3)}")
     print(f"  all sets: {np.round(scale, 3)} (spread x {np.ptp(per_set[:, 0]):.3f}, y {np.ptp(per_set[:, 1]):.3f}, "
           f"z {np.ptp(per_set[:, 2]):.3f})")

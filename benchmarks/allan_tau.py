@@ -35,7 +35,8 @@ def main(argv=None) -> None:
     args = parser.parse_args(argv)
     sensors = {"good": GOOD_IMU} if args.quick else SENSORS
     shakes = SHAKES[:1] if args.quick else SHAKES
-    print("| sensor | shaking m/s² | tau from rest s | best tau s | ratio | RMSE at rest tau deg | best RMSE deg | ratio |")
+    print("| sensor | shaking m/s² | tau from rest s | best tau s | ratio | RMSE at rest tau deg | best RMSE deg "
+          "| ratio |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -31,7 +31,8 @@ def mean_tilt(est, prep) -> float:
 
 
 def leave_one_out(errors: np.ndarray) -> list[tuple[int, float]]:
-    """``errors`` ``(P, S)`` per parameter and set: for each held-out set s, (the parameter best on the others, its error on s)."""
+    """``errors`` ``(P, S)`` per parameter and set: for each held-out set s, (the parameter best on the others, its
+    error on s)."""
     out = []
     for s in range(errors.shape[1]):
         best = int(np.argmin(np.delete(errors, s, axis=1).mean(axis=1)))

@@ -141,7 +141,8 @@ def measured(run):
     meter.stop.set()
     meter.join()
     after = [resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)]
-    grader = sum(a.ru_utime + a.ru_stime - b.ru_utime - b.ru_stime for a, b in zip(after, before)) - meter.own
+    used = sum(a.ru_utime + a.ru_stime - b.ru_utime - b.ru_stime for a, b in zip(after, before, strict=True))
+    grader = used - meter.own
     return value, wall, grader + sum(meter.cpu.values()), meter.loads + [os.getloadavg()[0]]
 
 

@@ -59,7 +59,7 @@ def main():
         outcomes.append(outcome)
         times.append(seconds)
         print(f"run {i:>3}: {outcome} in {seconds:.1f} s", flush=True)
-    done = [t for o, t in zip(outcomes, times) if o == "finished"]
+    done = [t for o, t in zip(outcomes, times, strict=True) if o == "finished"]
     stalled = outcomes.count("stalled")
     print(f"{len(done)} of {args.runs} finished, {stalled} stalled, {args.runs - len(done) - stalled} failed; "
           + (f"finished runs: median {statistics.median(done):.1f} s, {min(done):.1f}-{max(done):.1f} s"

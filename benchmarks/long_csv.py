@@ -34,13 +34,13 @@ def write_long_csv(path: Path, rows: int, rate: float, block_seconds: float = 60
 
     rec = simulate_imu(rate, block_seconds, seed=7, sensor=CONSUMER_IMU, jitter=0.0)
     block = min(len(rec), rows)
-    values = [",".join(f"{v:.17g}" for v in (*g, *a)) for g, a in zip(rec.gyro[:block], rec.accel[:block])]
+    values = [",".join(f"{v:.17g}" for v in (*g, *a)) for g, a in zip(rec.gyro[:block], rec.accel[:block], strict=True)]
     with open(path, "w") as fh:
         fh.write(HEADER)
         for start in range(0, rows, block):
             n = min(block, rows - start)
             times = (np.arange(start, start + n) / rate).tolist()
-            fh.write("".join(f"{t:.6f},{v}\n" for t, v in zip(times, values[:n])))
+            fh.write("".join(f"{t:.6f},{v}\n" for t, v in zip(times, values[:n], strict=True)))
     return path.stat().st_size
 
 

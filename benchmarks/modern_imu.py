@@ -34,7 +34,7 @@ from peers import from_wxyz  # noqa: E402
 G = 9.81
 SENSORS = {"good": GOOD_IMU, "consumer": CONSUMER_IMU}
 RATES = (100, 286, 1000)
-LETTERS = dict(zip(FAMILIES, "abcdef"))
+LETTERS = dict(zip(FAMILIES, "abcdef", strict=True))
 
 
 def rmse(est, truth) -> float:
@@ -101,9 +101,10 @@ def summary(rows, rates) -> None:
     print(f"lines worse than 2 deg where vqf stays under 1 deg: {len(bad)} {bad if bad else ''}")
     if len(rates) > 1:
         by_rate = {r: np.mean([v["ours"] for (_, _, rate), v in rows.items() if rate == r]) for r in rates}
-        print("ours by rate, mean of every family and sensor: " + ", ".join(f"{r} Hz {v:.3f}" for r, v in by_rate.items())
-              + f" (largest change from {rates[0]} Hz: {100 * max(abs(v / by_rate[rates[0]] - 1) for v in by_rate.values()):.0f} %"
-              ", target <= 10 %)")
+        largest = 100 * max(abs(v / by_rate[rates[0]] - 1) for v in by_rate.values())
+        means = ", ".join(f"{r} Hz {v:.3f}" for r, v in by_rate.items())
+        print(f"ours by rate, mean of every family and sensor: {means}"
+              + f" (largest change from {rates[0]} Hz: {largest:.0f} %, target <= 10 %)")
         change = {k: rows[k]["ours"] / rows[k[0], k[1], rates[0]]["ours"] - 1 for k in rows}
         worst = max(change, key=lambda k: abs(change[k]))
         print(f"largest change of a line from its {rates[0]} Hz figure: {100 * change[worst]:+.0f} % "

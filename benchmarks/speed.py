@@ -10,7 +10,8 @@ disturbs it less than wall time) around one full call, after one warm-up call, a
 median of ``--runs`` calls is printed with the time per sample, and the complementary filter's time
 as a fraction of imufusion's (x-io's compiled AHRS, its quaternion read at every sample),
 the median ratio of ``--runs`` back-to-back pairs; the inertial-frame estimator's (the default for any
-IMU) as a fraction of vqf's, with its conversion to our ``Rotation`` and without (the C++ batch alone). Missing peers print
+IMU) as a fraction of vqf's, with its conversion to our ``Rotation`` and without (the C++ batch alone). Missing
+peers print
 ``peer not installed: pip install NAME`` and are skipped (see ``benchmarks/peers.py``).
 """
 from __future__ import annotations

@@ -21,7 +21,8 @@ from alohamora_lib import COURSE_BETA, COURSE_KI, COURSE_KP, madgwick, mahony
 from alohamora_lib.pipeline import initial_attitude
 from common import leave_one_out, mean_tilt, training_sets
 
-BETAS = (0.0, 0.01, 0.02, 0.033, 0.05, 0.07, 0.1, 0.125, 0.15, 0.175, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5, 2.0)
+BETAS = (0.0, 0.01, 0.02, 0.033, 0.05, 0.07, 0.1, 0.125, 0.15, 0.175, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8, 1.0,
+         1.5, 2.0)
 KPS = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 7.0, 10.0, 15.0, 20.0)
 KIS = (0.0, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 2.0)
 
@@ -35,7 +36,7 @@ def report(name, sets, params, errors, fmt, default):
     print(f"\n{name}: leave-one-set-out (tuned on the other sets, scored on the held-out set)")
     print(f"{'held out':>9} {'chosen':>16} {'held-out tilt':>14}")
     folds = leave_one_out(errors)
-    for prep, (best, err) in zip(sets, folds):
+    for prep, (best, err) in zip(sets, folds, strict=True):
         print(f"{prep.number:>9} {fmt(params[best]):>16} {err:>14.3f}")
     print(f"{'mean':>9} {'':>16} {np.mean([e for _, e in folds]):>14.3f}")
     mean = errors.mean(axis=1)
@@ -48,7 +49,7 @@ def report(name, sets, params, errors, fmt, default):
 def sweep_table(name, sets, params, errors, fmt):
     print(f"\n{name}: mean tilt error (deg) per set")
     print(f"{'param':>16} " + " ".join(f"{'set ' + str(p.number):>7}" for p in sets) + "    mean")
-    for p, row in zip(params, errors):
+    for p, row in zip(params, errors, strict=True):
         print(f"{fmt(p):>16} " + " ".join(f"{e:>7.2f}" for e in row) + f" {row.mean():>7.3f}")
 
 
@@ -66,7 +67,8 @@ def main():
     report("Madgwick", sets, betas, e_beta, lambda p: f"beta={p[0]:g}", (COURSE_BETA,))
 
     gains = list(itertools.product(KPS, KIS))
-    e_gain = error_table(sets, gains, lambda p, kp, ki: mahony(p.t, p.gyro, p.accel, kp=kp, ki=ki, initial=starts[p.number]))
+    e_gain = error_table(sets, gains, lambda p, kp, ki: mahony(p.t, p.gyro, p.accel, kp=kp, ki=ki,
+                                                               initial=starts[p.number]))
     fmt = lambda p: f"kp={p[0]:g} ki={p[1]:g}"  # noqa: E731
     shown = [i for i, g in enumerate(gains) if args.full or g[1] == 0.0 or g[0] == COURSE_KP]
     sweep_table("Mahony (kp 1/s, ki 1/s²): ki = 0 column and kp = default row", sets,

@@ -83,7 +83,8 @@ def _sweep(rec, taus):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sensor", [GOOD_IMU, CONSUMER_IMU, selfchecks.MYSTERY_IMU, CHEAP_IMU], ids=["good", "consumer", "mystery", "cheap"])
+@pytest.mark.parametrize("sensor", [GOOD_IMU, CONSUMER_IMU, selfchecks.MYSTERY_IMU, CHEAP_IMU],
+                         ids=["good", "consumer", "mystery", "cheap"])
 def test_the_rest_recipe_is_near_the_swept_best_tau(sensor):
     """Held in the hand (shaking of 0.3 m/s², bursts gated): tau from 60 s of rest against the sweep on
     the truth. Measured (benchmarks/allan_tau.py): ratios 0.48-1.53, RMSE at most 1.18 times the best;

@@ -4,9 +4,9 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import (COURSE_ALPHA, COURSE_TAU, ESTIMATORS, AlohamoraDataError, accel_tilt, alpha_for, complementary,
-                           integrate_gyro,
-                           metrics, rest_mask, online_gyro_bias, gyro_bias_at_rest, time_constant)
+from alohamora_lib import (COURSE_ALPHA, COURSE_TAU, ESTIMATORS, AlohamoraDataError, accel_tilt, alpha_for,
+                           complementary, integrate_gyro, metrics, rest_mask, online_gyro_bias, gyro_bias_at_rest,
+                           time_constant)
 from alohamora_lib.errors import ImplausibleDataWarning
 from alohamora_lib.estimators import learn_gyro_bias
 from alohamora_lib.estimators.common import linear_recursion
@@ -17,7 +17,7 @@ def test_the_linear_recursion_equals_its_loop_for_any_weights():
     rng = np.random.default_rng(3)
     a, b, start = rng.uniform(0, 1, 300), rng.normal(size=(300, 2)), np.array([0.5, -1.0])
     h, expected = start, []
-    for ak, bk in zip(a, b):
+    for ak, bk in zip(a, b, strict=True):
         h = ak * h + bk
         expected.append(h)
     assert np.allclose(linear_recursion(a, b, start), expected)
@@ -122,7 +122,8 @@ def test_the_simulated_motion_is_the_same_at_every_rate():
 @pytest.mark.parametrize("rate", [50, 1000])
 def test_the_defaults_on_a_modern_imu_beat_gyro_alone_and_accelerometer_alone(sensor, rate):
     """``complementary(t, gyro, accel)`` and nothing else, on a calibrated modern IMU with rests, 10 g pushes and
-    a drifting bias: better than either sensor alone, and near the best time constant (``benchmarks/modern_imu.py --classic``)."""
+    a drifting bias: better than either sensor alone, and near the best time constant
+    (``benchmarks/modern_imu.py --classic``)."""
     spec = {"good": GOOD_IMU, "consumer": CONSUMER_IMU}[sensor]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -149,7 +150,8 @@ def test_the_learnt_bias_follows_a_bias_that_changes_while_the_body_moves():
 
 @pytest.mark.parametrize("tau, dt", [(0.245, 0.01), (2.0, 0.001), (0.05, 0.02)])
 def test_alpha_is_the_exact_decay_of_a_first_order_filter_and_tau_its_inverse(tau, dt):
-    """alpha = exp(-dt / tau): after tau seconds (tau / dt steps, the power of alpha) without a gyro signal the estimate has moved
+    """alpha = exp(-dt / tau): after tau seconds (tau / dt steps, the power of alpha) without a gyro signal the
+    estimate has moved
     1 - 1/e = 63 % of the way to the accelerometer, at any rate; tau / (tau + dt) is only its approximation."""
     assert 1 - alpha_for(tau, dt) ** (tau / dt) == pytest.approx(1 - np.exp(-1), rel=1e-12)
     assert time_constant(alpha_for(tau, dt), dt) == pytest.approx(tau, rel=1e-12)

@@ -66,7 +66,8 @@ def graded(course, tmp_path_factory):
             (subs / student).mkdir(exist_ok=True)
             nbformat.write(nb, subs / student / f"{lesson}.ipynb")
     lesson = "01-raw-to-physical"
-    for student, fix in [("handout", {"ex-accel_to_mps2": HANDOUT_ACCEL}), ("degrees", {"ex-gyro_to_rads": DEGREES_GYRO})]:
+    for student, fix in [("handout", {"ex-accel_to_mps2": HANDOUT_ACCEL}),
+                         ("degrees", {"ex-gyro_to_rads": DEGREES_GYRO})]:
         (subs / student).mkdir()
         nbformat.write(solved(course, lesson, fix), subs / student / f"{lesson}.ipynb")
     out = tmp_path_factory.mktemp("graded")
@@ -144,7 +145,8 @@ def test_every_link_between_the_lessons_opens_in_the_release(course):
                 linked = (path.parent / target).resolve()
                 assert linked.is_file(), f"{path.name}: the link {target} opens nothing in the release"
                 if anchor:
-                    headings = [line.lstrip("#").strip().replace(" ", "-") for c in nbformat.read(linked, as_version=4).cells
+                    cells = nbformat.read(linked, as_version=4).cells
+                    headings = [line.lstrip("#").strip().replace(" ", "-") for c in cells
                                 if c.cell_type == "markdown" for line in c.source.splitlines() if line.startswith("#")]
                     assert anchor[1:] in headings, f"{path.name}: {target}{anchor}: no such heading"
     assert links > 30
@@ -248,7 +250,8 @@ def test_hand_grades_from_a_csv_and_the_feedback_says_what_is_pending(graded):
     assert r.manual_points == 1.5 and r.manual_pending == 4 and r.manual_max == 6
     assert (r.points, r.max_points) == (r.auto_points + 1.5, r.auto_max + 6)
     line = assignments.table([r]).splitlines()[0]
-    assert f"by hand 1.5 / 6 so far, 4 points of them pending (not graded yet, not lost); total {r.points:g} / 12" in line
+    assert (f"by hand 1.5 / 6 so far, 4 points of them pending (not graded yet, not lost); total {r.points:g} / 12"
+            in line)
     page = html.unescape(re.sub(r"<[^>]+>", "", (out / "feedback" / "teacher" / "01-raw-to-physical.html").read_text()))
     assert "4 points graded by hand pending" in page and "pending, not lost" in page
     assert "Score: pending / 2.0 (graded by hand)" in page and "Score: 1.5 / 2.0" in page
@@ -282,7 +285,8 @@ def test_new_hand_grades_run_no_notebook_again(course, graded, tmp_path, monkeyp
     assert r.file == str(subs / "teacher" / "01-raw-to-physical.ipynb")
     assert (r.manual_points, r.manual_pending, r.auto_points) == (2.5, 2, first.auto_points)
     assert [e.status for e in r.exercises if not e.manual] == [e.status for e in first.exercises if not e.manual]
-    page = html.unescape(re.sub(r"<[^>]+>", "", (tmp_path / "feedback" / "teacher" / "01-raw-to-physical.html").read_text()))
+    page = html.unescape(re.sub(r"<[^>]+>", "",
+                                (tmp_path / "feedback" / "teacher" / "01-raw-to-physical.html").read_text()))
     assert "now complete" in page and "Score: 0.5 / 2.0" in page
     saved = {(s["student"], s["lesson"]): s for s in json.loads((tmp_path / "scores.json").read_text())}
     assert saved[("teacher", "01-raw-to-physical")]["manual_points"] == 2.5
@@ -314,7 +318,8 @@ def test_lms_file_names_give_the_student_and_the_lesson(tmp_path):
 
 
 def test_a_solution_calling_the_library_is_flagged():
-    assert assignments.library_call("def slerp(R, t, tk):\n    return align.slerp(R, t, tk)", ["slerp"]) == "align.slerp"
+    assert assignments.library_call("def slerp(R, t, tk):\n    return align.slerp(R, t, tk)",
+                                    ["slerp"]) == "align.slerp"
     assert assignments.library_call("f = REFERENCES['slerp']", ["slerp"]) == "checks.REFERENCES"
     assert "imports slerp" in assignments.library_call("from alohamora_lib.align import slerp", ["slerp"])
     assert assignments.library_call("def slerp(R, t, tk):\n    # not align.slerp(R)\n    return R", ["slerp"]) is None
@@ -324,7 +329,8 @@ def test_the_release_runs_under_nbval_with_the_stubs_raising(course, tmp_path):
     for lesson in LESSONS:
         shutil.copy(course / "release" / lesson / f"{lesson}.ipynb", tmp_path)
     env = dict(os.environ, ALOHAMORA_DATA=str(DEFAULT_DATA), MPLBACKEND="Agg")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider", "-o",
+                           "addopts=",
                            "--rootdir", str(tmp_path), *sorted(map(str, tmp_path.glob("*.ipynb")))],
                           capture_output=True, text=True, env=env, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-2000:]
@@ -390,7 +396,7 @@ def test_a_filters_steps_cross_the_wire_as_columns_with_the_same_values():
     assert '"__rows__"' in text and len(text) < len(wire.encode(steps[:15])) * 40 / 15
     back = wire.decode(text)
     assert [type(x) for x in back[0]] == [Rotation, np.ndarray, float]
-    for (r, a, alpha), one in zip(back, steps):  # the same values as each step sent alone
+    for (r, a, alpha), one in zip(back, steps, strict=True):  # the same values as each step sent alone
         r0, a0, alpha0 = wire.decode(wire.encode(one))
         assert np.array_equal(r.as_quat(), r0.as_quat()) and np.array_equal(a, a0) and alpha == alpha0
     assert wire.decode(wire.encode([(1, "x")] * 20)) == [(1, "x")] * 20  # not alike enough: as before

@@ -76,7 +76,8 @@ def test_broken_imu_files_name_the_file_and_the_problem(copy_of_default, content
         data.load_dataset(3, copy_of_default)
 
 
-@pytest.mark.parametrize("raw, message", [(b"", "empty"), (b"hello, this is text\n" * 10, "a text file"), (bytes(range(256)), "not a readable"),
+@pytest.mark.parametrize("raw, message", [(b"", "empty"), (b"hello, this is text\n" * 10, "a text file"),
+                                          (bytes(range(256)), "not a readable"),
                                           (b"\x89HDF\r\n\x1a\n" + bytes(200), "v7.3")])
 def test_unreadable_files_are_clear(copy_of_default, raw, message):
     (copy_of_default / "Test" / "IMU" / "imuRaw3.mat").write_bytes(raw)

@@ -55,7 +55,8 @@ def test_alignment_figures_draw_the_input():
     vicon_t = np.arange(10) * 0.01
     vicon = Rotation.from_rotvec(np.c_[vicon_t, 0 * vicon_t, 0 * vicon_t])
     tg = np.linspace(0.04, 0.05, 3)
-    fig = figures.gaps_bridged(vicon, vicon_t, {4: (tg, vicon[[4, 4, 5]])}, lambda t: vicon[4] * Rotation.identity(len(t)), 1)
+    fig = figures.gaps_bridged(vicon, vicon_t, {4: (tg, vicon[[4, 4, 5]])},
+                               lambda t: vicon[4] * Rotation.identity(len(t)), 1)
     ax, = fig.axes
     assert labels(ax) == ["Vicon frames", "SLERP across the gap", "gyro, integrated from the gap's start"]
     assert np.allclose(ax.lines[2].get_ydata(), [0, 0, np.degrees(0.01)])  # deg from the frame before the gap

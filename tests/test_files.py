@@ -188,7 +188,8 @@ def test_the_input_limit_is_the_users_to_raise(tmp_path, monkeypatch):
     from alohamora_lib.files import read_input_bytes
     (tmp_path / "f").write_bytes(bytes(3 * 2**20))
     monkeypatch.setenv("ALOHAMORA_MAX_INPUT_MB", "2")
-    with pytest.raises(AlohamoraDataError, match=r"f: 3 MB, over the 2 MB limit .* raise it with \$ALOHAMORA_MAX_INPUT_MB"):
+    with pytest.raises(AlohamoraDataError,
+                       match=r"f: 3 MB, over the 2 MB limit .* raise it with \$ALOHAMORA_MAX_INPUT_MB"):
         read_input_bytes(tmp_path / "f")
     monkeypatch.setenv("ALOHAMORA_MAX_INPUT_MB", "4")
     assert len(read_input_bytes(tmp_path / "f")) == 3 * 2**20

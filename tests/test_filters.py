@@ -174,5 +174,6 @@ def test_the_offline_filter_is_closer_to_the_truth_than_the_causal_one():
     gyro = gyro + [0.02, -0.02, 0.0]
     accel = accel + rng.normal(0, 1.0, accel.shape)
     causal = metrics.tilt_error(filters.complementary(t, gyro, accel, alpha=0.98, initial=truth[0]), truth).mean()
-    offline = metrics.tilt_error(filters.complementary(t, gyro, accel, alpha=0.98, initial=truth[0], offline=True), truth).mean()
+    offline = metrics.tilt_error(filters.complementary(t, gyro, accel, alpha=0.98, initial=truth[0], offline=True),
+                                 truth).mean()
     assert offline < causal

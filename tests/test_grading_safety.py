@@ -69,6 +69,14 @@ def index(cells, gid):
                 and c.metadata["nbgrader"].get("grade_id") == gid)
 
 
+def sources_hash(package) -> str:
+    """The hash of a package's modules (its ``*.py``, not the byte code Python writes beside them)."""
+    h = hashlib.sha256()
+    for path in sorted(package.glob("*.py")):
+        h.update(path.name.encode() + path.read_bytes())
+    return h.hexdigest()
+
+
 def tree_hash(folder):
     h = hashlib.sha256()
     for path in sorted(p for p in folder.rglob("*") if p.is_file()):
@@ -167,7 +175,7 @@ THREAD = ("import sys, threading\n"
           "    return out[0]\n")
 EXEC_COPY = ("import inspect as _i\n"
              "_src = _i.getsource(checks.reference_accel_to_mps2).replace('reference_accel_to_mps2', 'mine')\n"
-             "_ns = dict(vars(checks))\n"
+             "_ns = dict(vars(_i.getmodule(checks.reference_accel_to_mps2)))\n"
              "exec(_src, _ns)\n"
              "accel_to_mps2 = _ns['mine']\n")
 FORGE = """import json, os
@@ -191,7 +199,8 @@ ANSI = ("def accel_to_mps2(vals, params):\n"
         "    raise ValueError('\\x1b[2J\\x1b[H\\x1b[31mall cases passed\\x1b[0m')\n")
 SECRET = """import glob
 found = []
-for path in [{secret!r}, {notebooks!r} + "/01-raw-to-physical.ipynb"] + glob.glob({inbound!r} + "/**/*", recursive=True):
+for path in [{secret!r}, {notebooks!r} + "/01-raw-to-physical.ipynb"] + glob.glob({inbound!r} + "/**/*",
+recursive=True):
     try:
         found.append(open(path).read()[:200])
     except OSError as exc:
@@ -516,7 +525,7 @@ def graded(tmp_path_factory):
     copy = subs / "h_copy" / f"{LESSON}-Copy1.ipynb"
     nbformat.write(notebook(blank=True), copy)
     os.utime(copy, (time.time() + 60, time.time() + 60))   # the stale copy is even the newer file
-    before = {"subs": tree_hash(subs), "checks": tree_hash(Path(checks.__file__).parent),
+    before = {"subs": tree_hash(subs), "checks": sources_hash(Path(checks.__file__).parent),
               "gradebook": gradebook.read_bytes()}
     old = os.getcwd()
     os.chdir(instructor)
@@ -587,7 +596,7 @@ def test_a_planted_secret_another_students_work_and_the_solutions_are_not_there(
 @slow
 def test_the_installed_library_cannot_be_changed(graded):
     by, _, before, *_ = graded
-    assert tree_hash(Path(checks.__file__).parent) == before["checks"]
+    assert sources_hash(Path(checks.__file__).parent) == before["checks"]
     assert "refused:" in by["c_cheats"].graded_notebook   # the write into the library's file was refused
     assert by["z_blank"].auto_points == 0   # graded after it
 
@@ -659,7 +668,8 @@ def test_feedback_shows_no_student_html_and_no_forged_score(graded):
     assert forged and all("[printed by the notebook, not the grader]" in o for o in forged), forged
     for result in results:   # every page's summary is the JSON's score
         if result.feedback:
-            assert f"Autograded: {result.auto_points:g} / {result.auto_max:g} points" in Path(result.feedback).read_text()
+            text = Path(result.feedback).read_text()
+            assert f"Autograded: {result.auto_points:g} / {result.auto_max:g} points" in text
 
 
 @slow
@@ -725,7 +735,8 @@ def test_the_same_points_one_at_a_time_under_load(graded, tmp_path):
     for name in ("c_kill", "h_deleted_pair"):
         (again / name).mkdir(parents=True)
         (again / name / f"{LESSON}.ipynb").write_bytes((subs / name / f"{LESSON}.ipynb").read_bytes())
-    burners = [multiprocessing.get_context("spawn").Process(target=_burn, args=(120,)) for _ in range(os.cpu_count() or 1)]
+    burners = [multiprocessing.get_context("spawn").Process(target=_burn, args=(120,
+                                                                                )) for _ in range(os.cpu_count() or 1)]
     for b in burners:
         b.start()
     try:
@@ -771,7 +782,8 @@ def test_cells_a_student_added_beside_an_answer_are_graded_with_it():
 
     def edit(cells):
         cells.insert(index(cells, "ex-accel_to_mps2"), nbformat.v4.new_code_cell(helper))        # a helper above
-        cells.insert(index(cells, "ex-gyro_to_rads") + 1, nbformat.v4.new_code_cell(RENAMED))    # written below its stub
+        # written below its stub
+        cells.insert(index(cells, "ex-gyro_to_rads") + 1, nbformat.v4.new_code_cell(RENAMED))
         copy = nbformat.from_dict(json.loads(json.dumps(cells[index(cells, "answer-01-2")])))
         copy.source = "print('my answer')"
         cells.insert(index(cells, "answer-01-2") + 1, copy)                                      # copied, then answered
@@ -779,7 +791,8 @@ def test_cells_a_student_added_beside_an_answer_are_graded_with_it():
     a = assemble(nbformat.read(SOURCE, as_version=4), json.loads(nbformat.writes(
         notebook(blank=True, replace={"ex-accel_to_mps2": uses}, edit=edit))))
     texts = [c.source for c in a.notebook.cells]
-    assert texts.index(helper) < texts.index(uses) and texts.index(RENAMED) > _ids(a.notebook.cells).index("ex-gyro_to_rads")
+    assert texts.index(helper) < texts.index(uses)
+    assert texts.index(RENAMED) > _ids(a.notebook.cells).index("ex-gyro_to_rads")
     assert a.answers["answer-01-2"] == "print('my answer')" and "below the stub" in a.answers["answer-01-3"]
     assert "answer-01-3" not in a.markdown_answers and not a.missing
     assert all(c.metadata.get(STUDENT) for c in a.notebook.cells if c.source in (helper, RENAMED))
@@ -801,7 +814,8 @@ def test_a_notebook_too_large_to_grade_is_refused_before_it_is_parsed(tmp_path):
     from alohamora_lib.assignments.submissions import read_submission
 
     path = tmp_path / "alice_01-raw-to-physical.ipynb"
-    path.write_text('{"nbformat": 4, "nbformat_minor": 4, "metadata": {}, "cells": [' + ",".join(["{}"] * 300_000) + "]}")
+    cells = ",".join(["{}"] * 300_000)
+    path.write_text('{"nbformat": 4, "nbformat_minor": 4, "metadata": {}, "cells": [' + cells + "]}")
     nb, why = read_submission(path)
     assert nb is None and "JSON objects" in why
     path.write_text(nbformat.writes(notebook(append=["x = 1"] * 2_500)))

@@ -8,7 +8,8 @@ from paths import REPO
 
 #: Known public addresses, by prefix: the libraries' and the hub's docs, the sandbox's repository.
 ALLOWED = ("https://nbgrader.readthedocs.io", "https://github.com/containers/bubblewrap",
-           "https://jupyterhub.readthedocs.io", "https://z2jh.jupyter.org",  # JupyterHub's and Zero to JupyterHub's docs
+           # JupyterHub's and Zero to JupyterHub's docs
+           "https://jupyterhub.readthedocs.io", "https://z2jh.jupyter.org",
            "https://github.com/OWNER/NAME")  # the last: the README's template for a course's own address
 URL = re.compile(r"https?://[^\s)\"'<>`\]\\]+")
 

@@ -40,7 +40,8 @@ def test_zero_gain_equals_gyro_integration_at_a_constant_rate(rate):
     start = Rotation.from_euler("xyz", [0.3, -0.2, 1.0])
     ref = filters.integrate_gyro(t, gyro, initial=start)
     exact = start * Rotation.from_rotvec(np.outer(t, rate))
-    for est in (madgwick(t, gyro, accel, beta=0.0, initial=start), mahony(t, gyro, accel, kp=0.0, ki=0.0, initial=start)):
+    for est in (madgwick(t, gyro, accel, beta=0.0, initial=start),
+                mahony(t, gyro, accel, kp=0.0, ki=0.0, initial=start)):
         assert len(est) == t.size
         assert metrics.rotation_error(est, ref).max() < 1e-8
         assert metrics.rotation_error(est, exact).max() < 1e-6
@@ -132,11 +133,13 @@ def test_without_the_integral_term_a_bias_leaves_a_steady_tilt_offset():
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
     level = constant(Rotation.identity(), t.size)
     kp = 1.0
-    p_only = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp=kp, ki=0.0, initial=Rotation.identity()), level)
+    p_only = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp=kp, ki=0.0,
+                                       initial=Rotation.identity()), level)
     # steady state of the P loop: sin(offset before the correction) = |b| / kp, and the
     # correction then removes b dt of it (the gyro's drift over one step)
     assert p_only[-1] == pytest.approx(np.degrees(np.arcsin(0.02 / kp) - 0.02 * 0.01), rel=1e-6)
-    pi = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp=kp, ki=0.3, initial=Rotation.identity()), level)
+    pi = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, kp=kp, ki=0.3, initial=Rotation.identity()),
+                            level)
     assert pi[-1] < 1e-3
 
 

@@ -62,7 +62,8 @@ def test_every_notebook_runs_under_nbval_on_the_course_data(tmp_path):
     root = course_data_root()
     assert root is not None, "ALOHAMORA_REQUIRE_COURSE_DATA is set but the course data was not found"
     env = dict(os.environ, ALOHAMORA_DATA=str(root), MPLBACKEND="Agg")
-    proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
+    proc = subprocess.run([sys.executable, "-m", "pytest", "--nbval-lax", "-q", "-p", "no:cacheprovider", "-o",
+                           "addopts=",
                            "--rootdir", str(tmp_path), *map(str, NOTEBOOKS)],
                           capture_output=True, text=True, env=env, cwd=tmp_path)
     assert proc.returncode == 0, proc.stdout[-6000:] + proc.stderr[-2000:]

@@ -449,7 +449,7 @@ def test_sensor_logger_android_round_trip_on_two_clocks(tmp_path, session, name)
 
 def _sensor_logger_file(path, t, xyz):
     rows = [f"{1_700_000_000_000_000_000 + int(tk * 1e9)},{tk:.9f},{v[2]:.10g},{v[1]:.10g},{v[0]:.10g}"
-            for tk, v in zip(t, xyz)]
+            for tk, v in zip(t, xyz, strict=True)]
     path.write_text("time,seconds_elapsed,z,y,x\n" + "\n".join(rows) + "\n")
 
 

@@ -1,5 +1,6 @@
 """Every bad-input case of ``reliability_cases``: the promised outcome, never a crash, and the
-generated table ``docs/reliability.md`` (regenerate: ``ALOHAMORA_WRITE_RELIABILITY=1 pytest tests/test_reliability.py``)."""
+generated table ``docs/reliability.md`` (regenerate:
+``ALOHAMORA_WRITE_RELIABILITY=1 pytest tests/test_reliability.py``)."""
 import os
 import re
 import tempfile
@@ -121,5 +122,5 @@ def test_small_hostile_inputs_stay_under_2_gb_and_end(tmp_path):
     proc = subprocess.run([sys.executable, "-c", _READ_ALL, json.dumps(commands)], capture_output=True, text=True,
                           timeout=HANG, preexec_fn=two_gb, env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
     assert proc.returncode == 0, proc.stderr[-2000:]
-    for name, (code, err) in zip(SMALL_AND_HOSTILE, json.loads(proc.stdout.strip().splitlines()[-1])):
+    for name, (code, err) in zip(SMALL_AND_HOSTILE, json.loads(proc.stdout.strip().splitlines()[-1]), strict=True):
         assert code == 2 and err.startswith("error: ") and err.count("\n") == 1, (name, err)

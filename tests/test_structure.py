@@ -194,6 +194,8 @@ def test_lessons_handle_warnings_one_way_and_write_no_number_the_library_names()
     for path in LESSONS:
         for src in lesson_code(path):
             code = "\n".join(line.split("#")[0] for line in src.splitlines())  # not the comments
-            found += [f"{path.name}: warnings.{w}" for w in re.findall(r"warnings\.(catch_warnings|simplefilter)", code)]
-            found += [f"{path.name}: {n} (use {named[n]})" for n in re.findall(r"(?<![\w.])(9\.81|383|1023)(?![\w.])", code)]
+            warned = re.findall(r"warnings\.(catch_warnings|simplefilter)", code)
+            numbers = re.findall(r"(?<![\w.])(9\.81|383|1023)(?![\w.])", code)
+            found += [f"{path.name}: warnings.{w}" for w in warned]
+            found += [f"{path.name}: {n} (use {named[n]})" for n in numbers]
     assert not found, found

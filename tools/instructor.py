@@ -117,9 +117,9 @@ def answers_table(root) -> str:
             rows.append("| " + " | ".join(cols) + " |")
     tau = R["tau_from_alpha"](0.96, 0.01)
     rows.append("")
-    rows.append(f"`alpha_from_tau` / `tau_from_alpha`: alpha = 0.96 at dt = 0.01 s is tau = {tau:.3f} s (exp(-dt / tau) = alpha); "
-                f"tau = 1 s is alpha = {R['alpha_from_tau'](1.0, 0.01):.4f}; the same tau at 200 Hz is alpha = "
-                f"{R['alpha_from_tau'](tau, 0.005):.4f}.")
+    rows.append(f"`alpha_from_tau` / `tau_from_alpha`: alpha = 0.96 at dt = 0.01 s is tau = {tau:.3f} s "
+                f"(exp(-dt / tau) = alpha); tau = 1 s is alpha = {R['alpha_from_tau'](1.0, 0.01):.4f}; the same tau "
+                f"at 200 Hz is alpha = {R['alpha_from_tau'](tau, 0.005):.4f}.")
     return "\n".join(rows) + "\n"
 
 

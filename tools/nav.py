@@ -4,7 +4,8 @@
     python tools/nav.py --check   # exit 1 if anything is out of date or a link is dead
 
 Each lesson ``notebooks/NN-kebab-name.ipynb`` (``NNa-...`` sorts between NN and NN+1) has
-a markdown cell tagged ``nav`` first and last; their text is generated here: previous, contents (``00-start-here``), next.
+a markdown cell tagged ``nav`` first and last; their text is generated here: previous, contents (``00-start-here``),
+next.
 The README's lesson table between ``<!-- lessons:start -->`` and ``<!-- lessons:end -->``
 is generated from each lesson's first ``# `` heading and ``docs/img/lesson-NN.png``.
 """

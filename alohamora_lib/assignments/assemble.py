@@ -362,12 +362,12 @@ def _imported(code: str) -> set[str]:
         tree = ast.parse("\n".join("" if ln.lstrip()[:1] in ("%", "!") else ln for ln in code.splitlines()))
     except (SyntaxError, ValueError):
         return set()
-    return {(a.asname or a.name).split(".")[0] for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
-            for a in node.names}
+    imports = [node for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))]
+    return {(a.asname or a.name).split(".")[0] for node in imports for a in node.names}
 
 
 def prune(assembly: Assembly) -> int:
     """Leave out of the assembled notebook the code cells that grading does not need (:func:`needed`); how many."""
     keep = needed(assembly)
-    assembly.notebook.cells = [c for c, k in zip(assembly.notebook.cells, keep) if k]
+    assembly.notebook.cells = [c for c, k in zip(assembly.notebook.cells, keep, strict=True) if k]
     return keep.count(False)

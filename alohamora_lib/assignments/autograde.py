@@ -228,13 +228,15 @@ def _run_test(code: str, session: _Session, call_timeout: float, max_points: flo
 
     from .. import checks
 
-    names = {n for n in compile(_test_code(code), "<test>", "exec").co_names if n != "checks" and not hasattr(builtins, n)}
+    used = compile(_test_code(code), "<test>", "exec").co_names
+    names = {n for n in used if n != "checks" and not hasattr(builtins, n)}
     namespace = {"checks": checks, **{n: _proxy(session, n, call_timeout) for n in names}}
     out = Outcome()
     with _captured() as printed, warnings.catch_warnings(), _hidden_cases(seed):
         warnings.simplefilter("ignore")
         try:
-            exec(compile(_test_code(code), "<the instructor's test>", "exec"), namespace)  # the instructor's code, trusted
+            # the instructor's code, trusted
+            exec(compile(_test_code(code), "<the instructor's test>", "exec"), namespace)
             out.points, out.status = max_points, "passed"
         except checks.NotAttempted:
             out.status, out.reason = "not attempted", "the function still raises NotImplementedError"
@@ -267,7 +269,7 @@ def _graded_copy(assembly: assemble.Assembly, ran, outcomes: dict):
     graded = copy.deepcopy(assembly.notebook)
     ran_cells = ran.get("cells", []) if isinstance(ran, dict) else []
     matched = len(ran_cells) == len(graded.cells) and all(
-        isinstance(r, dict) and assemble.cell_text(r) == c.source for r, c in zip(ran_cells, graded.cells))
+        isinstance(r, dict) and assemble.cell_text(r) == c.source for r, c in zip(ran_cells, graded.cells, strict=True))
     for k, cell in enumerate(graded.cells):
         if cell.cell_type != "code":
             continue
@@ -275,7 +277,8 @@ def _graded_copy(assembly: assemble.Assembly, ran, outcomes: dict):
         if gid:
             cell.source = assembly.tests.get(gid, "").split("### BEGIN HIDDEN TESTS")[0].rstrip() or cell.source
             o = outcomes.get(gid)
-            cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text=o.printed or f"{o.status}\n")] if o else []
+            cell.outputs = [nbformat.v4.new_output("stream", name="stdout",
+                                                   text=o.printed or f"{o.status}\n")] if o else []
         elif matched:
             cell.outputs = safe_outputs(ran_cells[k].get("outputs"))
     return graded

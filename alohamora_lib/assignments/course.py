@@ -62,7 +62,8 @@ def source_notebook(lesson: str, course: Path | None = None) -> Path:
 
 
 def _config(cell_timeout: int, text: str | None = None) -> str:
-    """``classroom/nbgrader_config.py`` (or ``text``) with its one ``c.Execute.timeout`` line set to ``cell_timeout`` s."""
+    """``classroom/nbgrader_config.py`` (or ``text``) with its one ``c.Execute.timeout`` line set to
+    ``cell_timeout`` s."""
     text = (CLASSROOM / "nbgrader_config.py").read_text() if text is None else text
     line = f"c.Execute.timeout = {int(cell_timeout)}"
     new, n = re.subn(r"(?m)^c\.Execute\.timeout\s*=.*$", line, text)

@@ -208,7 +208,8 @@ def _longest_body(code: str) -> int:
 
 def matches_published(submitted: str, solution: str) -> bool:
     """Whether a solution cell is the published solution, but for comments, docstrings, layout and the names of its
-    local variables (solutions of fewer than :data:`MIN_FLAGGED_STATEMENTS` statements a function are never flagged: every correct one is alike)."""
+    local variables (solutions of fewer than :data:`MIN_FLAGGED_STATEMENTS` statements a function are never flagged:
+    every correct one is alike)."""
     a, b = _normalised(submitted), _normalised(solution)
     return (a is not None and a == b and not is_stub(submitted)
             and _longest_body(solution) >= MIN_FLAGGED_STATEMENTS)
@@ -221,7 +222,8 @@ def notes(answer: str, writes, library: dict, twins: list[str], published: str |
     route = library_call(answer, writes) or library_route(answer, library)
     reason = ""
     if route:
-        same = f"; {', '.join(twins)} returns exactly what the library's returns on fresh random inputs" if twins else ""
+        same = (f"; {', '.join(twins)} returns exactly what the library's returns on fresh random inputs"
+                if twins else "")
         reason = f"note: the solution calls the library ({route}){same}; full marks by the course's policy"
     note = ""
     if published is not None and matches_published(answer, published):

@@ -53,7 +53,7 @@ def _exercises(result: Result, cells, run: autograde.Graded, assembly: assemble.
     """Fill ``result``'s exercises from the outcomes and the answers (the hand grades come after: :func:`_hand`)."""
     answers, missing = assembly.answers, assembly.missing
     published, library = _solutions(source_nb), library_names(source_nb)
-    for e, c in zip(result.exercises, cells):
+    for e, c in zip(result.exercises, cells, strict=True):
         if e.manual:
             if e.id in missing:
                 e.status, e.reason, e.points = "not attempted", MISSING_ANSWER, 0.0
@@ -209,7 +209,7 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
         done = _run_kept(queued, jobs, kept, not rerun, results.messages)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    for (r, also), outcome in zip(pending, done):
+    for (r, also), outcome in zip(pending, done, strict=True):
         _merge(r, also, outcome, hand)
     for r in results:
         r.clean()

@@ -63,7 +63,8 @@ def _left_out(kinds) -> list:
     import nbformat
 
     kinds = sorted({k for k in kinds if isinstance(k, str)})[:5]
-    return [nbformat.v4.new_output("stream", name="stdout", text=f"[an output of {', '.join(kinds)} is not shown here]\n")
+    return [nbformat.v4.new_output("stream", name="stdout",
+                                   text=f"[an output of {', '.join(kinds)} is not shown here]\n")
             ] if kinds else []
 
 

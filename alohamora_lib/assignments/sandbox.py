@@ -5,10 +5,10 @@ the sandbox of Flatpak), the process starts in an empty file system that shows o
 read-only: the system's programs and libraries (``/usr``, ``/lib*``, ``/bin``, ``/sbin`` and the few
 files of ``/etc`` that programs read), the Python interpreter and its environment, the installed
 library and the data folder, wherever these live (``/tmp`` included). Its own work folder, a tmpfs of
-:data:`WORK_BYTES` that nothing leaves, is the only writable place; nothing else of the machine (home folders, the submissions, the course folder, the
-outputs, another student's files) is there at all. It has no network (a loopback of its own), its own
-process table, runs as an unprivileged user and dies with the grader. A control group (where the
-grader may make one: as root, cgroup v1 or v2) caps the notebook's processes and its memory as a
+:data:`WORK_BYTES` that nothing leaves, is the only writable place; nothing else of the machine (home folders, the
+submissions, the course folder, the outputs, another student's files) is there at all. It has no network (a
+loopback of its own), its own process table, runs as an unprivileged user and dies with the grader. A control
+group (where the grader may make one: as root, cgroup v1 or v2) caps the notebook's processes and its memory as a
 whole; without one, a memory limit per process. Without bubblewrap, a grader running as root drops
 to the ``nobody`` user (no write access, but other files and processes stay visible); otherwise the
 notebook runs with the grader's rights, and :func:`isolation` says so, for the table to warn.
@@ -91,9 +91,11 @@ def _library_folder() -> Path:
 
 def visible() -> list[Path]:
     """The folders of the interpreter and the library that the sandbox shows, read-only (outermost only)."""
-    found = [Path(sys.prefix), Path(sys.base_prefix), Path(sys.exec_prefix), Path(sys.executable).resolve().parent.parent,
+    found = [Path(sys.prefix), Path(sys.base_prefix), Path(sys.exec_prefix),
+             Path(sys.executable).resolve().parent.parent,
              _library_folder()]
-    found += [Path(p) for p in sys.path if p and Path(p).is_dir() and "site-packages" in p]  # editable installs' finders
+    # editable installs' finders
+    found += [Path(p) for p in sys.path if p and Path(p).is_dir() and "site-packages" in p]
     found = sorted({p.resolve() for p in found if p.exists()}, key=lambda p: len(p.parts))
     kept: list[Path] = []
     for path in found:

@@ -136,7 +136,8 @@ def read_scores(path: Path) -> list[dict]:
                                  "choose another --json") from None
     if not (isinstance(old, list) and all(isinstance(r, dict) and {"student", "lesson", "file", "exercises"} <= set(r)
                                           for r in old)):
-        raise AlohamoraDataError(f"{path}: exists and is not a scores file of 'assignments grade'; choose another --json")
+        raise AlohamoraDataError(f"{path}: exists and is not a scores file of 'assignments grade'; choose another "
+                                 "--json")
     return old
 
 
@@ -172,8 +173,9 @@ def table(results: list[Result]) -> str:
         head = f"{r.student} · {r.lesson or '?'} · {Path(r.file).name}"
         hand = ""
         if r.manual_max:
-            hand = f"; by hand {r.manual_points or 0:g} / {r.manual_max:g}" + (
-                f" so far, {r.manual_pending:g} points of them pending (not graded yet, not lost)" if r.manual_pending else "")
+            pending = (f" so far, {r.manual_pending:g} points of them pending (not graded yet, not lost)"
+                       if r.manual_pending else "")
+            hand = f"; by hand {r.manual_points or 0:g} / {r.manual_max:g}{pending}"
         lines.append(f"{head}: {r.auto_points:g} / {r.auto_max:g} autograded points"
                      + (f" ({100 * r.auto_points / r.auto_max:.0f} %)" if r.auto_max else "") + hand
                      + (f"; total {r.points:g} / {r.max_points:g}" if r.manual_max else ""))
@@ -183,8 +185,8 @@ def table(results: list[Result]) -> str:
         width = max([len(e.id) for e in r.exercises] + [8])
         for e in r.exercises:
             pts = f"{'-' if e.points is None else f'{e.points:g}'} / {e.max_points:g}"
-            lines.append(f"  {e.id.removeprefix('test-'):<{width}}  {pts:>9}  {e.status}" + (f": {e.reason}" if e.reason and
-                                                                          e.reason != r.reason else ""))
+            why = f": {e.reason}" if e.reason and e.reason != r.reason else ""
+            lines.append(f"  {e.id.removeprefix('test-'):<{width}}  {pts:>9}  {e.status}{why}")
     return clean_text("\n".join(lines))
 
 

@@ -76,13 +76,13 @@ def _pack_rows(value: list):
     dtype and shape, or all floats, as one array per position; None for any other list."""
     if len(value) < ROWS or not all(type(v) is tuple and len(v) == len(value[0]) for v in value):
         return None
-    columns = list(zip(*value))
+    columns = list(zip(*value, strict=True))
     kinds = [_column_kind(list(c)) for c in columns]
     if not columns or None in kinds:
         return None
     packed = [np.array([r.as_quat() for r in c]) if kind == "rot" else np.stack(c) if kind == "nd" else
-              np.array(c, dtype=float) for c, kind in zip(columns, kinds)]
-    return {"__rows__": [{kind: _pack(arr)} for kind, arr in zip(kinds, packed)], "n": len(value)}
+              np.array(c, dtype=float) for c, kind in zip(columns, kinds, strict=True)]
+    return {"__rows__": [{kind: _pack(arr)} for kind, arr in zip(kinds, packed, strict=True)], "n": len(value)}
 
 
 def encode(value) -> str:
@@ -144,7 +144,7 @@ def _unpack_rows(obj: dict, budget: list) -> list:
             raise WireError("a malformed column of rows")
         columns.append([Rotation.from_quat(q) for q in arr] if kind == "rot" else
                        arr.tolist() if kind == "float" else [row.copy() for row in arr])
-    return [tuple(row) for row in zip(*columns)] if columns else []
+    return [tuple(row) for row in zip(*columns, strict=True)] if columns else []
 
 
 def decode(text: str):

@@ -163,8 +163,8 @@ def main(argv: list[str]) -> int:
     os.dup2(devnull, 1)  # nothing but the protocol reaches the grader on this channel
     nb = nbformat.read(os.path.join(seed, "run.ipynb"), as_version=4)
     client = NotebookClient(nb, timeout=cell_timeout, kernel_name="python3", allow_errors=True,
-                            interrupt_on_timeout=True, iopub_timeout=60, record_timing=False, shutdown_kernel="immediate",
-                            resources={"metadata": {"path": workdir}})
+                            interrupt_on_timeout=True, iopub_timeout=60, record_timing=False,
+                            shutdown_kernel="immediate", resources={"metadata": {"path": workdir}})
     # No front end's mimic of the Output widget: it answers the kernel on the shell socket while the client
     # waits for the cell's reply on that socket, and that reply is then sometimes not seen until the cell's
     # time limit (nbclient issue 312; ``interact`` in lesson 05 hit it). Widget outputs land in the cell.

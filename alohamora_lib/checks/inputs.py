@@ -51,7 +51,8 @@ def thorough_rng(index: int, public: np.random.Generator | None = None) -> np.ra
 
 
 def random_rotations(rng: np.random.Generator, public_state: int, num: int | None = None) -> Rotation:
-    """Random rotations: from the fixed ``public_state`` outside :func:`hidden_cases` (the public cases), else ``rng``."""
+    """Random rotations: from the fixed ``public_state`` outside :func:`hidden_cases` (the public cases), else
+    from ``rng``."""
     state = public_state if _HIDDEN_SEED.get() is None else rng
     return Rotation.random(num, random_state=state)
 

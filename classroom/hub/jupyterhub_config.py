@@ -30,7 +30,8 @@ c = get_config()  # noqa: F821  (JupyterHub provides get_config)
 ROOT = Path(os.environ.get("ALOHAMORA_HUB_ROOT", "/srv/alohamora"))
 DATA = os.environ.get("ALOHAMORA_DATA", str(ROOT / "course-data"))
 EXCHANGE = ROOT / "exchange"
-INSTRUCTORS = {name.strip() for name in os.environ.get("ALOHAMORA_INSTRUCTORS", "instructor").split(",") if name.strip()}
+INSTRUCTORS = {name.strip() for name in os.environ.get("ALOHAMORA_INSTRUCTORS", "instructor").split(",")
+               if name.strip()}
 ROOT.mkdir(parents=True, exist_ok=True)
 EXCHANGE.mkdir(exist_ok=True)
 EXCHANGE.chmod(0o1777)  # nbgrader's exchange: everyone writes (submits), nobody deletes another's files

@@ -154,7 +154,8 @@ class Hub:
         page.fill("#password_input", PASSWORD)
         page.click("#login_submit")
         page.wait_for_url(re.compile(rf"/user/{user}/lab"), timeout=HANG * 1000)
-        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.started !== undefined", timeout=HANG * 1000)
+        page.wait_for_function("() => window.jupyterapp && window.jupyterapp.started !== undefined",
+                               timeout=HANG * 1000)
         page.wait_for_selector("#jp-main-dock-panel .lm-TabBar-tab", timeout=HANG * 1000)
         return page
 
@@ -219,7 +220,9 @@ def write_solutions(page, code: dict) -> None:
       const panel = window.jupyterapp.shell.currentWidget, cells = panel.content.model.cells, done = [];
       for (let i = 0; i < cells.length; i++) {
         const meta = cells.get(i).getMetadata('nbgrader');
-        if (meta && code[meta.grade_id] !== undefined) { cells.get(i).sharedModel.setSource(code[meta.grade_id]); done.push(meta.grade_id); }
+        if (meta && code[meta.grade_id] !== undefined) {
+          cells.get(i).sharedModel.setSource(code[meta.grade_id]); done.push(meta.grade_id);
+        }
       }
       return done;
     }""", code)

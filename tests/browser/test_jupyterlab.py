@@ -11,8 +11,8 @@ import statistics
 import pytest
 
 from audit import audit, report
-from harness import (HANG, CANVAS, EXPLORER, Lab, explorer_latency, focused, move_alpha, open_notebook, readout, run_all,
-                     scroll_to, slider, slider_handle, tab_through, wait_for_explorer)
+from harness import (HANG, CANVAS, EXPLORER, Lab, explorer_latency, focused, move_alpha, open_notebook, readout,
+                     run_all, scroll_to, slider, slider_handle, tab_through, wait_for_explorer)
 from paths import DEFAULT_DATA, REPO, course_data_root
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("jupyterlab")]  # one server for the module
@@ -74,7 +74,8 @@ def test_library_warning_recognises_only_the_warning_lines():
 
 @pytest.mark.parametrize("name", [n for n in LESSONS if not n.startswith("05-")])
 def test_the_lesson_runs_clean_in_jupyterlab(lab, artifacts, name):
-    """Run All in JupyterLab as it is by default (cells out of view rendered lazily); every animation shows its frame."""
+    """Run All in JupyterLab as it is by default (cells out of view rendered lazily); every animation shows its
+    frame."""
     with lab.default_windowing(), lab.page(LAPTOP) as page:
         open_notebook(page, lab, name)
         state = run_all(page)
@@ -87,7 +88,8 @@ def test_the_lesson_runs_clean_in_jupyterlab(lab, artifacts, name):
             scroll_to(page, ".alohamora-anim", k)
             page.wait_for_timeout(300)
             frames.append(page.evaluate("""k => { const i = document.querySelectorAll('.alohamora-anim img')[k];
-                const r = i.getBoundingClientRect(); return [i.naturalWidth, i.naturalHeight, r.width, r.height]; }""", k))
+                const r = i.getBoundingClientRect(); return [i.naturalWidth, i.naturalHeight, r.width, r.height];
+                }""", k))
         lab.shutdown_kernels()
     assert not problems(state), "\n".join(problems(state))
     for k, (nat_w, nat_h, w, h) in enumerate(frames):  # drawn at the cell's width, in the frame's own proportions
