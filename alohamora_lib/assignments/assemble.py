@@ -24,12 +24,15 @@ import copy
 import re
 from dataclasses import dataclass, field
 
+from . import worker
+
 STUB_LINES = {"raise NotImplementedError()", "YOUR ANSWER HERE"}
 #: Cell metadata marking a cell of the assembled notebook whose text is the student's (a markdown answer is
 #: then shown as plain text in the feedback, never rendered).
 STUDENT = "alohamora_student"
-#: Cell metadata of a test cell in the assembled notebook: the grader runs the test while the notebook pauses.
-TEST = "alohamora_test"
+#: Cell metadata of a test cell in the assembled notebook: the grader runs the test while the notebook pauses
+#: (the worker's, which reads it: one name, defined where the library is not imported).
+TEST = worker.TEST
 
 
 @dataclass

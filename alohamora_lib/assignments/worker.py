@@ -37,6 +37,10 @@ MAX_PICTURE = 7_000_000
 #: Seconds one call of a graded function may run (the grader's per-cell limit, set at start).
 CALL_TIMEOUT = 120
 
+#: Cell metadata of a test cell in the notebook to run, its grade id as value (:mod:`.assemble` marks them): here the
+#: worker pauses and the grader runs the test.
+TEST = "alohamora_test"
+
 #: The grader's code in the kernel (:mod:`alohamora_lib.assignments.kernel`), run before the notebook: read by its
 #: path, as this worker is run (the library is not imported here).
 KERNEL = os.path.join(os.path.dirname(os.path.abspath(__file__)), "kernel.py")
@@ -175,7 +179,7 @@ def main(argv: list[str]) -> int:
         _run_in_kernel(client, setup, cell_timeout)
         _send(channel, {"ready": True})
         for index, cell in enumerate(nb.cells):
-            test = cell.metadata.get("alohamora_test")
+            test = cell.metadata.get(TEST)
             if test:
                 _send(channel, {"test": test})
                 for line in sys.stdin:  # the grader's requests
