@@ -275,8 +275,19 @@ def white_noise(t: np.ndarray, rate: float, density: np.ndarray, rng: np.random.
     return at * rate * density
 
 
-def sense(t, attitude, bias, lin, sensor: dict, noise: np.random.Generator, rate: float, *, gyro_range: float = np.radians(2000.0),
-          accel_range: float = 16 * GRAVITY, same_noise: np.random.Generator | None = None) -> tuple[Rotation, np.ndarray, np.ndarray]:
+def sense(
+    t,
+    attitude,
+    bias,
+    lin,
+    sensor: dict,
+    noise: np.random.Generator,
+    rate: float,
+    *,
+    gyro_range: float = np.radians(2000.0),
+    accel_range: float = 16 * GRAVITY,
+    same_noise: np.random.Generator | None = None,
+) -> tuple[Rotation, np.ndarray, np.ndarray]:
     """What a MEMS IMU reads of a motion: ``(truth, gyro (N, 3) rad/s, accel (N, 3) m/s²)`` at times ``t`` (N,) s.
 
     ``attitude(t) -> Rotation`` is the true body-to-world attitude, ``bias`` ``(N, 3)`` the gyro
@@ -372,10 +383,24 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
     bias = bias0 + sensor["bias_drift"] * np.sin(2 * np.pi * drift_f * t[:, None])
     lin = moving(t)[:, None] * np.sum(s_amp * np.sin(2 * np.pi * s_freq * t[:, None, None]
                                                                          + s_phase), axis=-1)
-    for c, w, d in zip(b_at, b_len, b_dir):
+    for c, w, d in zip(b_at, b_len, b_dir, strict=True):
         x = (t - c) / w
-        lin += moving(c) * np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)), 0.0)[:, None] * d
-    truth, gyro, accel = sense(t, attitude, bias, lin, sensor, noise, rate, gyro_range=gyro_range, accel_range=accel_range,
-                               same_noise=np.random.default_rng([seed, 11]) if same_noise else None)
+        lin += (
+            moving(c)
+            * np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)), 0.0)[:, None]
+            * d
+        )
+    truth, gyro, accel = sense(
+        t,
+        attitude,
+        bias,
+        lin,
+        sensor,
+        noise,
+        rate,
+        gyro_range=gyro_range,
+        accel_range=accel_range,
+        same_noise=np.random.default_rng([seed, 11]) if same_noise else None,
+    )
     return Prepared(number=None, t=t, timestamps=t, gyro=gyro, accel=accel, truth=truth,
                     source=f"simulated IMU, {rate:g} Hz, seed {seed}")

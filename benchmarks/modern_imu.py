@@ -9,7 +9,8 @@ Recordings from :func:`alohamora_lib.families.simulate_family`, one line per mot
 (f) ``rests``: the rotation with flips, bursts and rests of ``simulate_imu`` — at 100, 286
 and 1000 Hz, for ``GOOD_IMU`` and ``CONSUMER_IMU``, the same motion and the same sensor noise at
 every rate (``same_noise``: with a noise drawn per rate, a line moves by up to 12 % between rates on
-two seeds by the draw alone). None of the methods is given the start attitude. Methods: ours at its defaults (``inertial(t, gyro, accel)``, the estimator for any
+two seeds by the draw alone). None of the methods is given the start attitude. Methods: ours at its
+defaults (``inertial(t, gyro, accel)``, the estimator for any
 IMU), vqf's defaults (``vqf.VQF``, online, C++ batch), imufusion's defaults (``imufusion.Ahrs``)
 and, for reference, our classic complementary filter at its defaults. The figure is the
 inclination RMSE, deg (the RMS angle between the estimated and the true gravity direction),
@@ -35,7 +36,7 @@ from peers import from_wxyz  # noqa: E402
 G = 9.81
 SENSORS = {"good": GOOD_IMU, "consumer": CONSUMER_IMU}
 RATES = (100, 286, 1000)
-LETTERS = dict(zip(FAMILIES, "abcdef"))
+LETTERS = dict(zip(FAMILIES, "abcdef", strict=True))
 
 
 def rmse(est, truth) -> float:
@@ -102,9 +103,10 @@ def summary(rows, rates) -> None:
     print(f"lines worse than 2 deg where vqf stays under 1 deg: {len(bad)} {bad if bad else ''}")
     if len(rates) > 1:
         by_rate = {r: np.mean([v["ours"] for (_, _, rate), v in rows.items() if rate == r]) for r in rates}
-        print("ours by rate, mean of every family and sensor: " + ", ".join(f"{r} Hz {v:.3f}" for r, v in by_rate.items())
-              + f" (largest change from {rates[0]} Hz: {100 * max(abs(v / by_rate[rates[0]] - 1) for v in by_rate.values()):.0f} %"
-              ", target <= 10 %)")
+        largest = 100 * max(abs(v / by_rate[rates[0]] - 1) for v in by_rate.values())
+        means = ", ".join(f"{r} Hz {v:.3f}" for r, v in by_rate.items())
+        print(f"ours by rate, mean of every family and sensor: {means}"
+              + f" (largest change from {rates[0]} Hz: {largest:.0f} %, target <= 10 %)")
         change = {k: rows[k]["ours"] / rows[k[0], k[1], rates[0]]["ours"] - 1 for k in rows}
         worst = max(change, key=lambda k: abs(change[k]))
         print(f"largest change of a line from its {rates[0]} Hz figure: {100 * change[worst]:+.0f} % "
@@ -160,8 +162,10 @@ def classic(duration: float, seeds, rates) -> None:
                 start = time.perf_counter()
                 row[method] = rmse(run(rec), rec.truth)
                 timing[method] = timing.get(method, 0.0) + time.perf_counter() - start
-            sweep = {tau: rmse(complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(tau=tau)), rec.truth)
-                     for tau in TAUS}
+            sweep = {
+                tau: rmse(complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(tau=tau)), rec.truth)
+                for tau in TAUS
+            }
             best = min(sweep, key=sweep.get)
             row["ours best tau"], row["best tau"] = sweep[best], best
             rows.append(row)

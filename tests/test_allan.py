@@ -84,7 +84,8 @@ def _sweep(rec, taus):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sensor", [GOOD_IMU, CONSUMER_IMU, selfchecks.MYSTERY_IMU, CHEAP_IMU], ids=["good", "consumer", "mystery", "cheap"])
+@pytest.mark.parametrize("sensor", [GOOD_IMU, CONSUMER_IMU, selfchecks.MYSTERY_IMU, CHEAP_IMU],
+                         ids=["good", "consumer", "mystery", "cheap"])
 def test_the_rest_recipe_is_near_the_swept_best_tau(sensor):
     """Held in the hand (shaking of 0.3 m/s², bursts gated): tau from 60 s of rest against the sweep on
     the truth. Measured (benchmarks/allan_tau.py): ratios 0.48-1.53, RMSE at most 1.18 times the best;
@@ -117,9 +118,18 @@ def test_the_course_sets_rests_give_the_tau_swept_against_vicon(course_root):
         preps.append(p)
 
     def mean_tilt(tau):
-        return np.mean([metrics.summarize(complementary(p.t, p.gyro, p.accel, params=COURSE_PARAMS.replace(tau=float(tau)),
-                                                        initial=p.truth[0]), p.truth, p.in_gap)["tilt_mean"]
-                        for p in preps])
+        return np.mean(
+            [
+                metrics.summarize(
+                    complementary(
+                        p.t, p.gyro, p.accel, params=COURSE_PARAMS.replace(tau=float(tau)), initial=p.truth[0]
+                    ),
+                    p.truth,
+                    p.in_gap,
+                )["tilt_mean"]
+                for p in preps
+            ]
+        )
     tau = float(np.median(taus_rest))
     grid = np.geomspace(0.05, 3, 14)
     errs = np.array([mean_tilt(x) for x in grid])

@@ -4,9 +4,23 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import (COURSE_ALPHA, COURSE_PARAMS, COURSE_TAU, DEFAULT_PARAMS, ESTIMATORS, AlohamoraDataError, accel_tilt, alpha_for, complementary,
-                           integrate_gyro,
-                           metrics, rest_mask, online_gyro_bias, gyro_bias_at_rest, time_constant)
+from alohamora_lib import (
+    COURSE_ALPHA,
+    COURSE_PARAMS,
+    COURSE_TAU,
+    DEFAULT_PARAMS,
+    ESTIMATORS,
+    AlohamoraDataError,
+    accel_tilt,
+    alpha_for,
+    complementary,
+    integrate_gyro,
+    metrics,
+    rest_mask,
+    online_gyro_bias,
+    gyro_bias_at_rest,
+    time_constant,
+)
 from alohamora_lib.errors import ImplausibleDataWarning
 from alohamora_lib.estimators import learn_gyro_bias
 from alohamora_lib.estimators.common import linear_recursion
@@ -17,7 +31,7 @@ def test_the_linear_recursion_equals_its_loop_for_any_weights():
     rng = np.random.default_rng(3)
     a, b, start = rng.uniform(0, 1, 300), rng.normal(size=(300, 2)), np.array([0.5, -1.0])
     h, expected = start, []
-    for ak, bk in zip(a, b):
+    for ak, bk in zip(a, b, strict=True):
         h = ak * h + bk
         expected.append(h)
     assert np.allclose(linear_recursion(a, b, start), expected)
@@ -137,7 +151,8 @@ def test_the_same_noise_at_every_rate_is_a_sensor_s_noise_averaged_over_each_per
 @pytest.mark.parametrize("rate", [50, 1000])
 def test_the_defaults_on_a_modern_imu_beat_gyro_alone_and_accelerometer_alone(sensor, rate):
     """``complementary(t, gyro, accel)`` and nothing else, on a calibrated modern IMU with rests, 10 g pushes and
-    a drifting bias: better than either sensor alone, and near the best time constant (``benchmarks/modern_imu.py --classic``)."""
+    a drifting bias: better than either sensor alone, and near the best time constant
+    (``benchmarks/modern_imu.py --classic``)."""
     spec = {"good": GOOD_IMU, "consumer": CONSUMER_IMU}[sensor]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -145,8 +160,8 @@ def test_the_defaults_on_a_modern_imu_beat_gyro_alone_and_accelerometer_alone(se
         default = metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel), rec.truth).mean()
         gyro = metrics.tilt_error(integrate_gyro(rec.t, rec.gyro, initial=rec.truth[0]), rec.truth).mean()
         accel = metrics.tilt_error(accel_tilt(rec.t, rec.gyro, rec.accel), rec.truth).mean()
-        unlearnt = metrics.tilt_error(complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(bias="none")),
-                                       rec.truth).mean()
+        unlearnt = metrics.tilt_error(
+            complementary(rec.t, rec.gyro, rec.accel, params=DEFAULT_PARAMS.replace(bias="none")), rec.truth).mean()
     assert default < 0.5 * gyro and default < 0.8 * accel, (default, gyro, accel)
     assert default < 0.6 * unlearnt, (default, unlearnt)   # learning the 1.1 deg/s bias is what makes tau 2 s work
 
@@ -165,8 +180,9 @@ def test_the_learnt_bias_follows_a_bias_that_changes_while_the_body_moves():
 
 @pytest.mark.parametrize("tau, dt", [(0.245, 0.01), (2.0, 0.001), (0.05, 0.02)])
 def test_alpha_is_the_exact_decay_of_a_first_order_filter_and_tau_its_inverse(tau, dt):
-    """alpha = exp(-dt / tau): after tau seconds (tau / dt steps, the power of alpha) without a gyro signal the estimate has moved
-    1 - 1/e = 63 % of the way to the accelerometer, at any rate; tau / (tau + dt) is only its approximation."""
+    """alpha = exp(-dt / tau): after tau seconds (tau / dt steps, the power of alpha) without a gyro signal the
+    estimate has moved 1 - 1/e = 63 % of the way to the accelerometer, at any rate; tau / (tau + dt) is only its
+    approximation."""
     assert 1 - alpha_for(tau, dt) ** (tau / dt) == pytest.approx(1 - np.exp(-1), rel=1e-12)
     assert time_constant(alpha_for(tau, dt), dt) == pytest.approx(tau, rel=1e-12)
     assert alpha_for(tau, dt) != pytest.approx(tau / (tau + dt), abs=1e-9)

@@ -61,8 +61,13 @@ def repaired(course_root):
 
 def test_with_repairs_the_complementary_filter_reaches_1_1_degrees(repaired):
     from alohamora_lib.repair import REPAIRED_ALPHA
-    tilt = [metrics.tilt_error(run_estimators(p, params=COURSE_PARAMS.with_alpha(REPAIRED_ALPHA))["complementary"], p.truth, p.in_gap).mean()
-            for p in repaired.values()]
+
+    tilt = [
+        metrics.tilt_error(
+            run_estimators(p, params=COURSE_PARAMS.with_alpha(REPAIRED_ALPHA))["complementary"], p.truth, p.in_gap
+        ).mean()
+        for p in repaired.values()
+    ]
     assert np.mean(tilt) <= 1.10, tilt
 
 
@@ -72,7 +77,8 @@ def test_repairs_halve_the_rotation_error_on_the_sets_with_dropouts(prepared, re
     before = metrics.rotation_error(run_estimators(prepared[number])["complementary"], prepared[number].truth,
                                     prepared[number].in_gap).mean()
     p = repaired[number]
-    after = metrics.rotation_error(run_estimators(p, params=COURSE_PARAMS.with_alpha(REPAIRED_ALPHA))["complementary"], p.truth, p.in_gap).mean()
+    est = run_estimators(p, params=COURSE_PARAMS.with_alpha(REPAIRED_ALPHA))["complementary"]
+    after = metrics.rotation_error(est, p.truth, p.in_gap).mean()
     assert after < 0.5 * before, (before, after)
     assert p.repairs["gyro_dropout"] > 100
 

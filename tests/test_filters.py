@@ -176,8 +176,9 @@ def test_the_offline_filter_is_closer_to_the_truth_than_the_causal_one():
     rng = np.random.default_rng(5)
     gyro = gyro + [0.02, -0.02, 0.0]
     accel = accel + rng.normal(0, 1.0, accel.shape)
-    causal = metrics.tilt_error(filters.complementary(t, gyro, accel, params=DEFAULT.with_alpha(0.98), initial=truth[0]),
-                                    truth).mean()
+    causal = metrics.tilt_error(
+        filters.complementary(t, gyro, accel, params=DEFAULT.with_alpha(0.98), initial=truth[0]), truth
+    ).mean()
     offline = metrics.tilt_error(filters.complementary_offline(t, gyro, accel, params=DEFAULT.with_alpha(0.98),
                                                                initial=truth[0]), truth).mean()
     assert offline < causal

@@ -25,7 +25,9 @@ def run_madgwick(t, gyro, accel, initial=None, **kw):
 
 
 def run_mahony(t, gyro, accel, initial=None, **kw):
-    return mahony(t, gyro, accel, params=P.replace(kp=kw.get("kp", COURSE_KP), ki=kw.get("ki", COURSE_KI)), initial=initial)
+    return mahony(
+        t, gyro, accel, params=P.replace(kp=kw.get("kp", COURSE_KP), ki=kw.get("ki", COURSE_KI)), initial=initial
+    )
 
 
 FILTERS = {"madgwick": run_madgwick, "mahony": run_mahony}
@@ -107,8 +109,8 @@ def test_mahony_learns_a_constant_gyro_bias_on_a_level_static_rig():
     t = np.arange(12000) * 0.01  # 120 s at 100 Hz
     bias = np.array([0.02, -0.015, 0.01])  # rad/s; z lies along gravity and cannot be seen
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
-    est, learnt = mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=1.0, ki=0.3), initial=Rotation.identity(),
-                         return_bias=True)
+    est, learnt = mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=1.0, ki=0.3),
+                         initial=Rotation.identity(), return_bias=True)
     assert learnt.shape == (t.size, 3)
     assert np.allclose(learnt[0], 0.0)
     assert np.abs(learnt[-1, :2] - bias[:2]).max() < 1e-5       # within 1e-5 rad/s (0.0006 deg/s)
@@ -134,11 +136,13 @@ def test_without_the_integral_term_a_bias_leaves_a_steady_tilt_offset():
     accel = np.tile([0.0, 0.0, G], (t.size, 1))
     level = constant(Rotation.identity(), t.size)
     kp = 1.0
-    p_only = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=kp, ki=0.0), initial=Rotation.identity()), level)
+    p_only = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=kp, ki=0.0),
+                                       initial=Rotation.identity()), level)
     # steady state of the P loop: sin(offset before the correction) = |b| / kp, and the
     # correction then removes b dt of it (the gyro's drift over one step)
     assert p_only[-1] == pytest.approx(np.degrees(np.arcsin(0.02 / kp) - 0.02 * 0.01), rel=1e-6)
-    pi = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=kp, ki=0.3), initial=Rotation.identity()), level)
+    pi = metrics.tilt_error(mahony(t, np.tile(bias, (t.size, 1)), accel, params=P.replace(kp=kp, ki=0.3),
+                                   initial=Rotation.identity()), level)
     assert pi[-1] < 1e-3
 
 
@@ -215,11 +219,16 @@ def test_both_beat_gyro_integration_on_the_default_data(default_root):
             warnings.simplefilter("ignore")
             prep = prepare(data.load_dataset(n, default_root))
         start = prep.truth[0]
-        tilt = {name: metrics.tilt_error(est, prep.truth, prep.in_gap).mean() for name, est in {
-            "gyro": filters.integrate_gyro(prep.t, prep.gyro, initial=start),
-            "madgwick": madgwick(prep.t, prep.gyro, prep.accel, params=P.replace(beta=COURSE_BETA), initial=start),
-            "mahony": mahony(prep.t, prep.gyro, prep.accel, params=P.replace(kp=COURSE_KP, ki=COURSE_KI), initial=start),
-        }.items()}   # the default data is the course rig's: its gains
+        tilt = {
+            name: metrics.tilt_error(est, prep.truth, prep.in_gap).mean()
+            for name, est in {
+                "gyro": filters.integrate_gyro(prep.t, prep.gyro, initial=start),
+                "madgwick": madgwick(prep.t, prep.gyro, prep.accel, params=P.replace(beta=COURSE_BETA), initial=start),
+                "mahony": mahony(
+                    prep.t, prep.gyro, prep.accel, params=P.replace(kp=COURSE_KP, ki=COURSE_KI), initial=start
+                ),
+            }.items()
+        }   # the default data is the course rig's: its gains
         assert tilt["madgwick"] < 0.5 * tilt["gyro"], (n, tilt)
         assert tilt["mahony"] < 0.5 * tilt["gyro"], (n, tilt)
 

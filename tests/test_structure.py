@@ -97,6 +97,15 @@ def test_ruff_finds_nothing():
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-1000:]
 
 
+def test_every_subpackage_is_installed():
+    """A plain ``pip install .`` installs only the packages pyproject.toml lists: each folder of modules is one."""
+    import tomllib
+
+    listed = set(tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    folders = {module_name(p) for p in PACKAGE.rglob("__init__.py")}
+    assert folders and folders <= listed, sorted(folders - listed)
+
+
 def test_no_module_imports_another_ones_private_names():
     """What one module uses of another is public (no leading underscore); aliases of public names are fine."""
     private = []
@@ -185,6 +194,8 @@ def test_lessons_handle_warnings_one_way_and_write_no_number_the_library_names()
     for path in LESSONS:
         for src in lesson_code(path):
             code = "\n".join(line.split("#")[0] for line in src.splitlines())  # not the comments
-            found += [f"{path.name}: warnings.{w}" for w in re.findall(r"warnings\.(catch_warnings|simplefilter)", code)]
-            found += [f"{path.name}: {n} (use {named[n]})" for n in re.findall(r"(?<![\w.])(9\.81|383|1023)(?![\w.])", code)]
+            warned = re.findall(r"warnings\.(catch_warnings|simplefilter)", code)
+            numbers = re.findall(r"(?<![\w.])(9\.81|383|1023)(?![\w.])", code)
+            found += [f"{path.name}: warnings.{w}" for w in warned]
+            found += [f"{path.name}: {n} (use {named[n]})" for n in numbers]
     assert not found, found

@@ -19,16 +19,9 @@ import warnings
 from pathlib import Path
 
 from ..errors import AlohamoraDataError
+from ..shipped import CLASSROOM, NOTEBOOKS
+from .startup import skip_iri_parser
 
-def _shipped(folder: str, package: str) -> Path:
-    """A folder of the repository (``notebooks``, ``classroom``), or where a plain install put it."""
-    here = Path(__file__).resolve().parent.parent
-    installed = here / package
-    return installed if installed.is_dir() and any(installed.iterdir()) else here.parent / folder
-
-
-NOTEBOOKS = _shipped("notebooks", "lessons")
-CLASSROOM = _shipped("classroom", "classroom")
 #: The lessons with graded exercises; each becomes one nbgrader assignment of the same name.
 LESSONS = ("01-raw-to-physical", "02-aligning-vicon", "03-gyro-integration", "04-accelerometer-tilt",
            "05-complementary-filter")
@@ -69,7 +62,8 @@ def source_notebook(lesson: str, course: Path | None = None) -> Path:
 
 
 def _config(cell_timeout: int, text: str | None = None) -> str:
-    """``classroom/nbgrader_config.py`` (or ``text``) with its one ``c.Execute.timeout`` line set to ``cell_timeout`` s."""
+    """``classroom/nbgrader_config.py`` (or ``text``) with its one ``c.Execute.timeout`` line set to
+    ``cell_timeout`` s."""
     text = (CLASSROOM / "nbgrader_config.py").read_text() if text is None else text
     line = f"c.Execute.timeout = {int(cell_timeout)}"
     new, n = re.subn(r"(?m)^c\.Execute\.timeout\s*=.*$", line, text)
@@ -168,6 +162,7 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
     """
     from ..files import validate_output_place, part_prefix, remove_stale_parts
 
+    skip_iri_parser()
     require_nbgrader()
     out = Path(out)
     validate_output_place(out)  # never inside a data folder

@@ -23,7 +23,7 @@ class Estimator:
     """One estimator: ``run(t, gyro, accel, *, initial=None, valid=None[, params]) -> Rotation``.
 
     ``tuned`` says whether it has tunables (then it takes ``params=``, an
-    :class:`~.params.EstimatorParams`); ``realtime`` is False for a filter that needs the whole record.
+    :class:`~.params.EstimatorParams`).
     """
 
     name: str
@@ -33,7 +33,6 @@ class Estimator:
     marker: str
     run: Callable[..., Rotation] = field(repr=False)
     tuned: bool = True
-    realtime: bool = True
 
 
 ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
@@ -43,7 +42,7 @@ ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
     Estimator("madgwick", "Madgwick filter", "#ca5cb0", "-.", "D", madgwick),
     Estimator("mahony", "Mahony filter", "#4893fb", (0, (5, 1, 1, 1, 1, 1)), "v", mahony),
     Estimator("complementary_offline", "complementary, offline (zero-phase)", "#b24700", (0, (1, 1)), "P",
-              complementary_offline, realtime=False),
+              complementary_offline),
     Estimator("complementary_euler", "complementary (Euler form)", "#7b3478", (0, (6, 2)), "X", complementary_euler),
     Estimator("gyro_euler", "naive Euler-rate integration", "#82958e", (0, (3, 1, 1, 1)), "*",
               integrate_gyro_euler, tuned=False),
