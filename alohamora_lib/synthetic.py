@@ -275,19 +275,9 @@ def white_noise(t: np.ndarray, rate: float, density: np.ndarray, rng: np.random.
     return at * rate * density
 
 
-def sense(
-    t,
-    attitude,
-    bias,
-    lin,
-    sensor: dict,
-    noise: np.random.Generator,
-    rate: float,
-    *,
-    gyro_range: float = np.radians(2000.0),
-    accel_range: float = 16 * GRAVITY,
-    same_noise: np.random.Generator | None = None,
-) -> tuple[Rotation, np.ndarray, np.ndarray]:
+def sense(t, attitude, bias, lin, sensor: dict, noise: np.random.Generator, rate: float, *,
+          gyro_range: float = np.radians(2000.0), accel_range: float = 16 * GRAVITY,
+          same_noise: np.random.Generator | None = None) -> tuple[Rotation, np.ndarray, np.ndarray]:
     """What a MEMS IMU reads of a motion: ``(truth, gyro (N, 3) rad/s, accel (N, 3) m/s²)`` at times ``t`` (N,) s.
 
     ``attitude(t) -> Rotation`` is the true body-to-world attitude, ``bias`` ``(N, 3)`` the gyro
@@ -368,8 +358,8 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
         """1 while the board moves, 0 while it rests (the start and the pauses), smooth between."""
         env = smooth_step(tt, rest, ramp=2.0)
         for c in rests:
-            env = env * (1.0 - smooth_step(tt, c - pause / 2 - 1.0, ramp=1.0) * (1.0 - smooth_step(tt, c + pause / 2,
-                                                                                                ramp=1.0)))
+            env = env * (1.0 - smooth_step(tt, c - pause / 2 - 1.0, ramp=1.0)
+                         * (1.0 - smooth_step(tt, c + pause / 2, ramp=1.0)))
         return env
 
     def attitude(tt):
@@ -385,22 +375,10 @@ def simulate_imu(rate: float = 100.0, duration: float = 60.0, *, seed: int = DEF
                                                                          + s_phase), axis=-1)
     for c, w, d in zip(b_at, b_len, b_dir, strict=True):
         x = (t - c) / w
-        lin += (
-            moving(c)
-            * np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)), 0.0)[:, None]
-            * d
-        )
-    truth, gyro, accel = sense(
-        t,
-        attitude,
-        bias,
-        lin,
-        sensor,
-        noise,
-        rate,
-        gyro_range=gyro_range,
-        accel_range=accel_range,
-        same_noise=np.random.default_rng([seed, 11]) if same_noise else None,
-    )
+        push = np.where((x >= 0) & (x <= 1), np.sin((2 if stops else 1) * np.pi * np.clip(x, 0, 1)), 0.0)
+        lin += moving(c) * push[:, None] * d
+    truth, gyro, accel = sense(t, attitude, bias, lin, sensor, noise, rate, gyro_range=gyro_range,
+                               accel_range=accel_range,
+                               same_noise=np.random.default_rng([seed, 11]) if same_noise else None)
     return Prepared(number=None, t=t, timestamps=t, gyro=gyro, accel=accel, truth=truth,
                     source=f"simulated IMU, {rate:g} Hz, seed {seed}")

@@ -21,29 +21,8 @@ from alohamora_lib import COURSE_BETA, COURSE_KI, COURSE_KP, DEFAULT_PARAMS, mad
 from alohamora_lib.pipeline import initial_attitude
 from common import leave_one_out, mean_tilt, training_sets
 
-BETAS = (
-    0.0,
-    0.01,
-    0.02,
-    0.033,
-    0.05,
-    0.07,
-    0.1,
-    0.125,
-    0.15,
-    0.175,
-    0.2,
-    0.25,
-    0.3,
-    0.35,
-    0.4,
-    0.5,
-    0.6,
-    0.8,
-    1.0,
-    1.5,
-    2.0,
-)
+BETAS = (0.0, 0.01, 0.02, 0.033, 0.05, 0.07, 0.1, 0.125, 0.15, 0.175, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6, 0.8,
+         1.0, 1.5, 2.0)
 KPS = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 7.0, 10.0, 15.0, 20.0)
 KIS = (0.0, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 2.0)
 

@@ -118,18 +118,9 @@ def test_the_course_sets_rests_give_the_tau_swept_against_vicon(course_root):
         preps.append(p)
 
     def mean_tilt(tau):
-        return np.mean(
-            [
-                metrics.summarize(
-                    complementary(
-                        p.t, p.gyro, p.accel, params=COURSE_PARAMS.replace(tau=float(tau)), initial=p.truth[0]
-                    ),
-                    p.truth,
-                    p.in_gap,
-                )["tilt_mean"]
-                for p in preps
-            ]
-        )
+        params = COURSE_PARAMS.replace(tau=float(tau))
+        return np.mean([metrics.summarize(complementary(p.t, p.gyro, p.accel, params=params, initial=p.truth[0]),
+                                          p.truth, p.in_gap)["tilt_mean"] for p in preps])
     tau = float(np.median(taus_rest))
     grid = np.geomspace(0.05, 3, 14)
     errs = np.array([mean_tilt(x) for x in grid])

@@ -4,23 +4,9 @@ import warnings
 import numpy as np
 import pytest
 
-from alohamora_lib import (
-    COURSE_ALPHA,
-    COURSE_PARAMS,
-    COURSE_TAU,
-    DEFAULT_PARAMS,
-    ESTIMATORS,
-    AlohamoraDataError,
-    accel_tilt,
-    alpha_for,
-    complementary,
-    integrate_gyro,
-    metrics,
-    rest_mask,
-    online_gyro_bias,
-    gyro_bias_at_rest,
-    time_constant,
-)
+from alohamora_lib import (COURSE_ALPHA, COURSE_PARAMS, COURSE_TAU, DEFAULT_PARAMS, ESTIMATORS, AlohamoraDataError,
+                           accel_tilt, alpha_for, complementary, integrate_gyro, metrics, rest_mask, online_gyro_bias,
+                           gyro_bias_at_rest, time_constant)
 from alohamora_lib.errors import ImplausibleDataWarning
 from alohamora_lib.estimators import learn_gyro_bias
 from alohamora_lib.estimators.common import linear_recursion

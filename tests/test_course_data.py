@@ -61,13 +61,9 @@ def repaired(course_root):
 
 def test_with_repairs_the_complementary_filter_reaches_1_1_degrees(repaired):
     from alohamora_lib.repair import REPAIRED_ALPHA
-
-    tilt = [
-        metrics.tilt_error(
-            run_estimators(p, params=COURSE_PARAMS.with_alpha(REPAIRED_ALPHA))["complementary"], p.truth, p.in_gap
-        ).mean()
-        for p in repaired.values()
-    ]
+    params = COURSE_PARAMS.with_alpha(REPAIRED_ALPHA)
+    tilt = [metrics.tilt_error(run_estimators(p, params=params)["complementary"], p.truth, p.in_gap).mean()
+            for p in repaired.values()]
     assert np.mean(tilt) <= 1.10, tilt
 
 
