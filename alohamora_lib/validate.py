@@ -111,18 +111,23 @@ def keep_samples(where, what: str, keep: np.ndarray, repairs: dict, key: str, wh
 
 def drop_repeated(where, t: np.ndarray, arrays: list, repairs: dict, key: str, stacklevel: int = 5):
     """``t, arrays, kept indices`` without the samples whose timestamp repeats (:func:`not_repeated`,
-    :func:`keep_samples`); a clock coarser than the sampling is named."""
+    :func:`keep_samples`); a clock coarser than the sampling is named.
+
+    The checks run in this order: fewer than two distinct timestamps is refused first (nothing
+    to estimate: no step, no clock to name), then the repeats are counted and announced."""
     keep = not_repeated(t)
     if keep.all() and keep.size >= 2:
         repairs[key] = repairs.get(key, 0)
         return t, arrays, np.arange(t.size)  # nothing to drop: no copies
+    if keep.sum() < 2:
+        held = ("no samples" if t.size == 0 else "one sample" if t.size == 1
+                else f"{t.size} samples, all at one timestamp ({float(t[0]):.13g} s)")
+        raise AlohamoraDataError(f"{where}: {held}; at least two samples with distinct timestamps are needed")
     hint = ""
     if np.sum(~keep) > COARSE_CLOCK_FRACTION * keep.size:  # many repeats: the clock's resolution, not a glitch
-        hint = (f"; the time column moves in steps of {float(np.diff(np.unique(t)).min()):.3g} s, coarser than the "
+        hint = (f"; the time column moves in steps of {float(np.diff(t[keep]).min()):.3g} s, coarser than the "
                 "sensor samples: export finer timestamps (µs, or s with more decimals)")
     keep_samples(where, "samples", keep, repairs, key, "repeated timestamps", hint, stacklevel)
-    if keep.sum() < 2:
-        raise AlohamoraDataError(f"{where}: fewer than two samples")
     return t[keep], [None if a is None else a[keep] for a in arrays], np.flatnonzero(keep)
 
 

@@ -1,5 +1,6 @@
 """Any recording: our CSV and NPZ, phyphox's export on two clocks, units stated never guessed, one-line errors."""
 import json
+import re
 import warnings
 import zipfile
 
@@ -220,6 +221,27 @@ def test_a_time_column_coarser_than_the_samples_is_named_as_the_cause(tmp_path, 
     path = write_recording(s, tmp_path / "coarse.csv")
     with pytest.warns(DataRepairWarning, match="moves in steps of 0.02 s, coarser than the sensor samples"):
         load_recording(path)
+
+
+@pytest.mark.parametrize("times, says", [
+    ([5.0] * 50, "50 samples, all at one timestamp (5 s); at least two samples with distinct timestamps"),
+    ([5.0], "one sample; at least two samples with distinct timestamps are needed"),
+    ([5.0, 5.0], "2 samples, all at one timestamp (5 s)"),
+])
+def test_fewer_than_two_distinct_timestamps_are_refused_before_the_clock_is_named(tmp_path, times, says):
+    """The order of the checks: too few distinct timestamps first, then the repeats and their clock."""
+    path = _csv(tmp_path, rows=[f"{t},0.1,0.2,0.3,0.0,0.0,9.81" for t in times])
+    with pytest.raises(AlohamoraDataError, match=re.escape(f"{path}: {says}")):
+        load_recording(path)
+
+
+def test_two_distinct_timestamps_pass_the_repeat_check(tmp_path):
+    from alohamora_lib import validate
+
+    repairs = {}
+    with pytest.warns(DataRepairWarning, match="dropped 1 of 3 samples"):
+        t, (values,), kept = validate.drop_repeated("x", np.array([1.0, 1.0, 1.01]), [np.arange(3.0)], repairs, "k")
+    assert t.tolist() == [1.0, 1.01] and values.tolist() == [0.0, 2.0] and kept.tolist() == [0, 2]
 
 
 def test_an_empty_cell_says_a_sensor_may_run_on_another_clock(tmp_path):
