@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from .errors import AlohamoraDataError, DataRootWarning, printable
+from .errors import AlohamoraDataError, DataRootWarning, clipped, escaped, printable
 from .estimators import COURSE_ALPHA, COURSE_TAU, DEFAULT_TAU
 from .repair import REPAIRED_ALPHA
 
@@ -115,6 +115,17 @@ def _alpha(text: str) -> float:
     return value
 
 
+def jobs(text: str) -> int:
+    """``--jobs``: a whole number of at least 1 (argparse's type)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--jobs must be a whole number of at least 1, got {clipped(text)!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"--jobs must be a whole number of at least 1, got {value}")
+    return value
+
+
 def _tau(text: str) -> float:
     value = float(text)
     if not (value > 0 and value < float("inf")):
@@ -126,7 +137,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse, with its usage errors in one line, like every other error of the command line."""
 
     def error(self, message):
-        self.exit(2, f"error: {message} (see '{self.prog} --help')\n")
+        self.exit(2, printable(f"error: {escaped(message)} (see '{self.prog} --help')", sys.stderr) + "\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -179,7 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     site = sub.add_parser("site", help="the lessons, executed, as a static HTML site (no server, no network)")
     site.add_argument("--out", required=True, help="output folder (new, or made by an earlier 'site')")
     site.add_argument("--data", help="data folder the lessons run on (default: the generated default data)")
-    site.add_argument("--jobs", type=int, default=1, help="lessons run at a time (default 1)")
+    site.add_argument("--jobs", type=jobs, default=1, help="lessons run at a time (default 1)")
     site.set_defaults(run=_site)
 
     syn = sub.add_parser("synthesize", help="regenerate the default data in the course's file format")
@@ -216,7 +227,7 @@ def main(argv=None) -> int:
         shown = set()  # one line per warning, however many estimators raise it
 
         def show(msg, *args, **kwargs):
-            line = printable(_as_flags(f"warning: {msg}"), sys.stderr)
+            line = printable(_as_flags(f"warning: {escaped(msg)}"), sys.stderr)
             if line not in shown:
                 shown.add(line)
                 tqdm.write(line, file=sys.stderr)
@@ -225,19 +236,19 @@ def main(argv=None) -> int:
         try:
             args.run(args)
         except AlohamoraDataError as exc:
-            say(_as_flags(f"error: {exc}"), sys.stderr)
+            say(_as_flags(f"error: {escaped(exc)}"), sys.stderr)
             return 2
         except DataRootWarning as exc:  # the lessons fall back to the default data; the command line refuses
             problem = str(exc).split("; using the generated default data instead")[0]
-            say(f"error: {problem}; fix it, or unset it to use the default data", sys.stderr)
+            say(f"error: {escaped(problem)}; fix it, or unset it to use the default data", sys.stderr)
             return 2
         except OSError as exc:  # what could not be checked beforehand: a disk full, a file vanished
             where = f"{exc.filename}: " if exc.filename else ""
-            say(f"error: {where}{exc.strerror or exc}", sys.stderr)
+            say(f"error: {escaped(where)}{exc.strerror or exc}", sys.stderr)
             return 2
         except RuntimeError as exc:
             if "symlink loop" not in str(exc).lower():
                 raise
-            say(f"error: {exc}: a symbolic link that loops back on itself", sys.stderr)
+            say(f"error: {escaped(exc)}: a symbolic link that loops back on itself", sys.stderr)
             return 2
     return 0

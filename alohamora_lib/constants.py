@@ -34,6 +34,9 @@ COARSE_CLOCK_FRACTION = 0.05
 #: Estimators' time with at least this many samples is a recording: a median step past
 #: ``SAMPLE_PERIOD_RANGE`` warns of ms or µs.
 MIN_RECORDING_SAMPLES = 10
+#: A recording shorter than this (s) is estimated with a warning: the filters settle over a few of their
+#: time constants (the default 2 s) and the gyro bias is learnt over the first seconds.
+SHORT_RECORDING = 5.0
 #: At rest the accelerometer reads 1 g (pointing up): its mean magnitude over the rest period must lie
 #: within this fraction of :data:`GRAVITY` (the course sets read 0.986-1.0 g; the default data 1.0 g).
 REST_GRAVITY_TOLERANCE = 0.25

@@ -27,7 +27,7 @@ import scipy.io
 
 from . import validate
 from .errors import AlohamoraDataError, DataRootWarning, printable
-from .files import input_problem, link_problem as _link_problem, open_input
+from .files import input_problem, is_data_layout, kind_of, link_problem as _link_problem, open_input
 
 ENV_VAR = "ALOHAMORA_DATA"
 
@@ -175,10 +175,10 @@ def _layout_problem(path: Path) -> str | None:
     if link:
         return link
     if path.exists() and not path.is_dir():
-        return "is a file, not a folder"
+        return f"is {kind_of(path)}, not a folder"
     if not path.is_dir():
         return "does not exist"
-    if not ((path / "Train" / "IMU").is_dir() or (path / "Test" / "IMU").is_dir()):
+    if not is_data_layout(path):
         try:
             held = _listing(path)
         except AlohamoraDataError:

@@ -21,6 +21,10 @@ class ImplausibleDataWarning(UserWarning):
     """The data is physically possible but unlikely (a rate past any MEMS gyro's range): probably wrong units."""
 
 
+class ShortRecordingWarning(UserWarning):
+    """The recording is too short for the estimators to settle: its attitudes are computed, but poorly."""
+
+
 def printable(text: str, stream=None) -> str:
     """``text`` safe to print to ``stream`` (default stdout): bytes it cannot encode become ``\\xNN`` escapes.
 
@@ -32,3 +36,19 @@ def printable(text: str, stream=None) -> str:
     raw = text.encode("utf-8", "surrogateescape")  # a path's undecodable bytes back as bytes ...
     shown = raw.decode("utf-8", "backslashreplace")  # ... shown as \xNN escapes
     return shown.encode(encoding, "backslashreplace").decode(encoding, "replace")
+
+
+#: Characters that would break a one-line message or act on a terminal: C0 and C1 controls, DEL, line separators.
+_ODD = {c: f"\\x{c:02x}" for c in [*range(32), 127, *range(0x80, 0xa0)]} | {
+    ord("\n"): "\\n", ord("\r"): "\\r", ord("\t"): "\\t", 0x2028: "\\u2028", 0x2029: "\\u2029"}
+
+
+def escaped(text: str) -> str:
+    """``text`` on one line: newlines, tabs, escape sequences and other control characters as ``\\n``, ``\\x1b``."""
+    return str(text).translate(_ODD)
+
+
+def clipped(value, limit: int = 60) -> str:
+    """``value`` as text on one line (:func:`escaped`), cut to ``limit`` characters with its length said."""
+    text = escaped(value)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text):,} characters)"

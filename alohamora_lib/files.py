@@ -121,22 +121,29 @@ def open_input(path, what: str = "a file", limit: int | None = None):
         raise AlohamoraDataError(f"{path}: is {_kind(info.st_mode)}, not a regular file; expected {what}")
     if hasattr(os, "set_blocking"):
         os.set_blocking(fd, True)
+    advice = _over_limit(limit, what)
     limit = max_input_bytes() if limit is None else limit
     if info.st_size > limit:
         os.close(fd)
-        raise AlohamoraDataError(f"{path}: {size_text(info.st_size)}, over the {size_text(limit)} limit for "
-                                 f"{what}; raise it with ${MAX_INPUT_ENV} (MB) if the file is right")
+        raise AlohamoraDataError(f"{path}: {size_text(info.st_size)}, over the {advice}")
     return os.fdopen(fd, "rb")
+
+
+def _over_limit(limit: int | None, what: str) -> str:
+    """The end of a message on a file too large: the user's limit (``limit`` None) can be raised, a fixed one not."""
+    if limit is None:
+        return (f"{size_text(max_input_bytes())} limit for {what}; raise it with ${MAX_INPUT_ENV} (MB) if the file "
+                "is right")
+    return f"fixed {size_text(limit)} limit for {what} (${MAX_INPUT_ENV} does not change it)"
 
 
 def read_input_bytes(path, what: str = "a file", limit: int | None = None) -> bytes:
     """All bytes of ``path`` (checked by :func:`open_input`), never more than the limit."""
-    limit = max_input_bytes() if limit is None else limit
+    advice = _over_limit(limit, what)
     with open_input(path, what, limit) as fh:
-        raw = fh.read(limit + 1)
-    if len(raw) > limit:  # grew while read
-        raise AlohamoraDataError(f"{path}: over the {size_text(limit)} limit for {what}; raise it with "
-                                 f"${MAX_INPUT_ENV} (MB) if the file is right")
+        raw = fh.read((max_input_bytes() if limit is None else limit) + 1)
+    if len(raw) > (max_input_bytes() if limit is None else limit):  # grew while read
+        raise AlohamoraDataError(f"{path}: over the {advice}")
     return raw
 
 
@@ -233,8 +240,16 @@ def _real(path) -> Path:
     return Path(os.path.realpath(os.path.abspath(path)))
 
 
-def _data_layout(folder: Path) -> bool:
+def is_data_layout(folder: Path) -> bool:
+    """Whether ``folder`` is in the course's data layout (a ``Train/IMU`` or a ``Test/IMU`` in it)."""
     return (folder / "Train" / "IMU").is_dir() or (folder / "Test" / "IMU").is_dir()
+
+
+def kind_of(path: Path) -> str:
+    """What ``path`` is, for a message: ``"a regular file"``, ``"a socket"``, ``"a named pipe (FIFO)"``, ...
+    (links followed)."""
+    mode = os.stat(path).st_mode
+    return "a regular file" if stat.S_ISREG(mode) else _kind(mode)
 
 
 def validate_output_place(out, inputs=(), roots=(), regenerate: bool = False) -> None:
@@ -256,9 +271,11 @@ def validate_output_place(out, inputs=(), roots=(), regenerate: bool = False) ->
             raise AlohamoraDataError(f"{out}: inside the {'input' if root in inputs else 'data'} folder {real}; "
                                      "write the output somewhere else")
     for folder in [target, *target.parents]:
-        if folder.is_dir() and _data_layout(folder):
-            if regenerate and folder == target and (folder / ".alohamora-generated").is_file():
-                continue
+        if folder.is_dir() and is_data_layout(folder):
+            if regenerate and folder == target:
+                from .synthetic import MARKER  # the default data's own marker: a folder synthesize made
+                if (folder / MARKER).is_file():
+                    continue
             raise AlohamoraDataError(f"{out}: inside the data folder {folder}; write the output somewhere else")
 
 
@@ -313,7 +330,10 @@ def write_atomic(path: Path, write, exclusive: bool = False, binary: bool = True
     """
     path = Path(path)
     remove_stale_parts(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f"{part_prefix(path)}", suffix=".part")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f"{part_prefix(path)}", suffix=".part")
+    except OSError as exc:  # a read-only folder, a missing one: the output named, not the hidden file
+        raise AlohamoraDataError(f"{path}: cannot write it ({exc.strerror or exc})") from None
     try:
         try:
             with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})) as fh:
@@ -492,6 +512,7 @@ def claimed_folder(out: Path, marker: str, command: str, force: bool = False):
     """
     out = Path(out)
     validate_output_folder(out)
+    made = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     with FolderLock(out):
         if not force and not (out / marker).is_file():
@@ -500,7 +521,49 @@ def claimed_folder(out: Path, marker: str, command: str, force: bool = False):
                                          "or pass --force")
         _remove_leftovers(out)
         write_text(out / marker, f"Written by 'python -m alohamora_lib {command}'; safe to overwrite.\n")
-        yield out
+        try:
+            yield out
+        except BaseException:
+            if made and {p.name for p in out.iterdir()} <= {marker, FolderLock.NAME}:
+                (out / marker).unlink()  # a folder made for a run that failed: not left behind, empty
+                os.unlink(out / FolderLock.NAME)
+                os.rmdir(out)
+            raise
+
+
+def move_in(staging: Path, out: Path) -> None:
+    """The entries of ``staging`` (a complete output, beside ``out`` on its disk) replace all of ``out``'s
+    but its lock, one rename each: a reader sees each file old or new, never half-written.
+
+    Called under ``out``'s lock (:func:`claimed_folder`); ``staging`` is removed."""
+    import shutil
+
+    try:
+        new = {p.name for p in staging.iterdir()}
+        for entry in sorted(out.iterdir()):
+            if entry.name != FolderLock.NAME and entry.name not in new:
+                _remove(entry)
+        for name in sorted(new):
+            target = out / name
+            if target.is_dir() and not target.is_symlink():
+                old = out / f"{part_prefix(target)}old.part"
+                os.replace(target, old)  # a folder cannot be renamed onto a full one: the old one aside first
+                os.replace(staging / name, target)
+                shutil.rmtree(old, ignore_errors=True)
+            else:
+                os.replace(staging / name, target)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def staging_folder(out: Path) -> Path:
+    """A new hidden folder beside ``out`` (``.NAME.PID.part``, on its disk), to be filled and moved in."""
+    out = Path(os.path.abspath(out))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_parts(out)
+    staging = out.parent / f"{part_prefix(out)}part"
+    staging.mkdir()
+    return staging
 
 
 def _remove_leftovers(out: Path) -> None:

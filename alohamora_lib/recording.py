@@ -202,6 +202,7 @@ def load_recording(path: str | os.PathLike, *, time_unit: str | None = None, gyr
     accel = -accel if accel_sign == -1 else accel
     validate.validate_units(path, t, gyro, accel, _how)
     validate.report_time_jumps(path, t, repairs)
+    validate.warn_short(path, t)
     return Prepared(number=None, t=t - t[0], timestamps=t, gyro=gyro, accel=accel, truth=truth, imu_index=index,
                     repairs=repairs, source=str(path))
 
@@ -714,8 +715,9 @@ def write_recording(source, path: str | os.PathLike, format: str | None = None, 
         Overwrite an existing file or phyphox folder; never a recording it was read from (``source``'s or
         ``accel_source``'s) nor a file inside a data folder, whatever ``force`` says (as the commands).
 
-    Truth is written to CSV and NPZ; the phone apps' files have no place for it. A CSV, NPZ or zip
-    appears whole or not at all (written beside it, then renamed: a full disk leaves nothing).
+    Truth is written to CSV and NPZ; the phone apps' files have no place for it. Every format, a
+    phone app's folder too, appears whole or not at all (written beside it, then renamed: a full disk
+    or a file-size limit leaves nothing); a folder that cannot be written is named in one line.
     """
     path = Path(path)
     format = format or {".csv": "csv", ".npz": "npz", "": "phyphox", ".zip": "phyphox"}.get(path.suffix.lower())
@@ -802,10 +804,39 @@ def _write_phone(path: Path, format: str, t, gyro, accel, accel_source) -> Path:
                     info.compress_type = zipfile.ZIP_DEFLATED
                     z.writestr(info, text)
         return write_atomic(path, archive)
-    for name, text in files.items():
-        target = path / name
-        target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_text(text)
+    return _write_folder(path, files)
+
+
+def _write_folder(path: Path, files: dict[str, str]) -> Path:
+    """The export folder ``path`` holding ``files`` (name: text), whole or not at all: written into a hidden
+    folder beside it, then renamed into place (an older ``path`` replaced only then)."""
+    import shutil
+
+    from .files import staging_folder
+
+    try:
+        staging = staging_folder(path)
+    except OSError as exc:
+        raise AlohamoraDataError(f"{path}: cannot write it ({exc.strerror or exc})") from None
+    try:
+        for name, text in files.items():
+            target = staging / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with open(target, "w", encoding="utf-8") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+        old = path.parent / f"{staging.name}.old" if path.exists() else None
+        if old is not None:
+            os.replace(path, old)  # force: the old export aside, then the new one in
+        os.replace(staging, path)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except OSError as exc:  # a full disk, a file-size limit: nothing half-written is left
+        raise AlohamoraDataError(f"{path}: cannot write it ({exc.strerror or exc}); nothing half-written was "
+                                 "left") from None
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
     return path
 
 

@@ -50,8 +50,8 @@ from scipy.spatial.transform import Rotation
 from .constants import (ADC_FULL_SCALE, COARSE_CLOCK_FRACTION, GRAVITY, GRAVITY_BAND, IMPLAUSIBLE_RATE, MAX_DROPPED_FRACTION,
                         MAX_IMU_STEP, MAX_SENSOR_ACCEL, MAX_SENSOR_RATE, MIN_OVERLAP, MIN_RATE_AGREEMENT,
                         MIN_RECORDING_SAMPLES, MINUS_G_COSINE, REST_GRAVITY_TOLERANCE, REST_START, SAMPLE_PERIOD_RANGE,
-                        STUCK_SAMPLES)
-from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
+                        SHORT_RECORDING, STUCK_SAMPLES)
+from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning, ShortRecordingWarning
 
 #: Row names of the raw ``vals`` array, in the file's order.
 CHANNELS = ("ax", "ay", "az", "wz", "wx", "wy")
@@ -129,6 +129,16 @@ def drop_repeated(where, t: np.ndarray, arrays: list, repairs: dict, key: str, s
                 "sensor samples: export finer timestamps (µs, or s with more decimals)")
     keep_samples(where, "samples", keep, repairs, key, "repeated timestamps", hint, stacklevel)
     return t[keep], [None if a is None else a[keep] for a in arrays], np.flatnonzero(keep)
+
+
+def warn_short(where, t: np.ndarray, stacklevel: int = 3) -> None:
+    """Warn (:class:`~alohamora_lib.errors.ShortRecordingWarning`) of a recording ``t`` (N,) s shorter than
+    :data:`~alohamora_lib.constants.SHORT_RECORDING`: it is estimated, but the filters have not settled."""
+    span = float(t[-1] - t[0])
+    if span < SHORT_RECORDING:
+        warnings.warn(f"{where}: {t.size} samples over {span:.3g} s, shorter than the {SHORT_RECORDING:g} s the "
+                      "estimators need to settle (the filters' time constants, the gyro bias at rest): its "
+                      "attitudes are computed, but poorly; record longer", ShortRecordingWarning, stacklevel=stacklevel)
 
 
 def report_time_jumps(where, t: np.ndarray, repairs: dict, stacklevel: int = 3) -> None:

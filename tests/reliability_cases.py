@@ -18,7 +18,8 @@ import scipy.io
 
 from alohamora_lib import data, estimators as filters, prepare
 from alohamora_lib.cli import main
-from alohamora_lib.errors import AlohamoraDataError, DataRepairWarning, DataRootWarning, ImplausibleDataWarning
+from alohamora_lib.errors import (AlohamoraDataError, DataRepairWarning, DataRootWarning, ImplausibleDataWarning,
+                                  ShortRecordingWarning)
 
 from paths import DEFAULT_DATA
 
@@ -83,7 +84,7 @@ def observe(action) -> Outcome:
             return Outcome("error", str(exc))
     repairs = [str(w.message) for w in caught if issubclass(w.category, DataRepairWarning)]
     fallbacks = [str(w.message) for w in caught if issubclass(w.category, DataRootWarning)]
-    doubts = [str(w.message) for w in caught if issubclass(w.category, ImplausibleDataWarning)]
+    doubts = [str(w.message) for w in caught if issubclass(w.category, (ImplausibleDataWarning, ShortRecordingWarning))]
     if isinstance(result, tuple) and result and result[0] == "exit":
         code, stderr = result[1], result[2]
         return Outcome("error" if code == 2 else f"exit {code}", stderr.strip().removeprefix("error: "))

@@ -106,6 +106,74 @@ def test_write_recording_onto_a_full_disk_leaves_nothing(tmp_path, session, monk
     assert list(tmp_path.iterdir()) == []
 
 
+#: Writes every format of a 600-sample recording under a 16 kB file-size limit (``ulimit -f``) in one process.
+_UNDER_LIMIT = """
+import json, resource, sys
+import numpy as np
+from alohamora_lib.errors import AlohamoraDataError
+from alohamora_lib.recording import write_recording
+s = {k: np.asarray(v) for k, v in json.loads(sys.argv[1]).items()}
+resource.setrlimit(resource.RLIMIT_FSIZE, (16384, 16384))
+for name, fmt in (("r.csv", None), ("r.npz", None), ("p", "phyphox"), ("p.zip", None), ("sl", "sensorlogger")):
+    try:
+        write_recording(s, sys.argv[2] + "/" + name, fmt)
+        print("written", name)
+    except AlohamoraDataError as exc:
+        print(exc)
+"""
+
+
+def test_every_format_past_a_file_size_limit_leaves_nothing(tmp_path, session):
+    import subprocess
+    import sys
+
+    plain = {k: np.asarray(v).tolist() for k, v in session.items() if k != "truth"}
+    proc = subprocess.run([sys.executable, "-c", _UNDER_LIMIT, json.dumps(plain), str(tmp_path)],
+                          capture_output=True, text=True, timeout=120)
+    lines = proc.stdout.splitlines()
+    assert proc.returncode == 0 and len(lines) == 5, proc.stderr[-2000:]
+    for line, name in zip(lines, ("r.csv", "r.npz", "p", "p.zip", "sl")):
+        assert line == f"{tmp_path / name}: cannot write it (File too large); nothing half-written was left", line
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("fmt", ["phyphox", "sensorlogger"])
+def test_a_phone_folder_on_a_full_disk_leaves_nothing_and_keeps_the_old_one(tmp_path, session, monkeypatch, fmt):
+    import errno
+    import os
+
+    old = write_recording(session, tmp_path / "export", fmt)
+    before = sorted((p.relative_to(tmp_path), p.read_bytes()) for p in tmp_path.rglob("*") if p.is_file())
+    calls = []
+
+    def full(fd):
+        calls.append(fd)
+        if len(calls) == 2:  # the second file: the first is whole, the second cut
+            raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(AlohamoraDataError, match=r"export: cannot write it \(No space left on device\); nothing"):
+        write_recording(dict(session, gyro=session["gyro"] * 2), old, fmt, force=True)
+    assert sorted((p.relative_to(tmp_path), p.read_bytes()) for p in tmp_path.rglob("*") if p.is_file()) == before
+
+
+@pytest.mark.parametrize("name", ["r.csv", "r.npz", "r.zip", "export"])
+def test_a_read_only_folder_is_named_not_the_hidden_file(tmp_path, session, monkeypatch, name):
+    """The operating system refuses the hidden file beside the output (a read-only folder; faked, so that it
+    binds root too): the message names the output."""
+    import os
+    import tempfile
+
+    def refuse(path, *args, **kwargs):
+        raise PermissionError(13, "Permission denied", str(path))
+    hidden = lambda *args, dir=None, prefix="", **kwargs: refuse(os.path.join(dir, prefix + "x.part"))  # noqa: E731
+    monkeypatch.setattr(tempfile, "mkstemp", hidden)
+    monkeypatch.setattr(os, "mkdir", refuse)
+    with pytest.raises(AlohamoraDataError) as err:
+        write_recording(session, tmp_path / name)
+    assert str(err.value) == f"{tmp_path / name}: cannot write it (Permission denied)"
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_phyphox_two_clocks_are_resampled_onto_the_gyros(tmp_path):
     """Gyro at ~400 Hz, accelerometer at ~250 Hz starting later: accel interpolated at the gyro's instants."""
     rng = np.random.default_rng(5)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..cli import jobs
 from .course import CELL_TIMEOUT, LESSONS, NOTEBOOK_TIMEOUT, NOTES, build
 from .grading import grade
 from .scores import table
@@ -61,7 +62,7 @@ def register(subparsers) -> None:
     g.add_argument("--cell-timeout", type=int, default=CELL_TIMEOUT, help=f"s per cell (default {CELL_TIMEOUT})")
     g.add_argument("--timeout", type=int, default=NOTEBOOK_TIMEOUT,
                    help=f"s per notebook, all its cells and tests (default {NOTEBOOK_TIMEOUT})")
-    g.add_argument("--jobs", type=int, default=None, help="notebooks graded at once (default: the machine's cores)")
+    g.add_argument("--jobs", type=jobs, default=None, help="notebooks graded at once (default: the machine's cores)")
     g.add_argument("--memory-limit", type=float, default=8,
                    help="GB of memory per notebook, its kernel included (default 8; 0: no limit)")
     g.set_defaults(run=_grade_cmd)

@@ -166,7 +166,7 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
     Everything is built in a hidden folder beside ``out`` and moved in once complete (a full disk leaves
     no half-built course); such a folder left by a killed build is removed by the next.
     """
-    from ..files import validate_output_place, part_prefix, remove_stale_parts
+    from ..files import claimed_folder, validate_output_place, part_prefix, remove_stale_parts
 
     require_nbgrader()
     out = Path(out)
@@ -174,19 +174,20 @@ def build(out, cell_timeout: int | None = None, messages: list | None = None) ->
     check_out_folder(out)
     messages = [] if messages is None else messages
     whole = Path(os.path.abspath(out))  # "." too has a name and a folder beside which to build
-    remove_stale_parts(whole)
-    staging = whole.parent / f"{part_prefix(whole)}part"
-    try:
-        staging.mkdir(parents=True)
-        with warnings.catch_warnings():  # the lessons are nbformat 4.4, which has no cell ids: nothing is wrong
-            warnings.filterwarnings("ignore", message="Cell is missing an id field")
-            _build_into(staging, out, cell_timeout, messages)
-        _move_in(staging, out)
-    except OSError as exc:  # a full disk, a quota: said in one line, nothing half-built left (the finally)
-        raise AlohamoraDataError(f"{out}: cannot build the course folder ({exc.strerror or exc}); nothing "
-                                 "half-built was left") from None
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    with claimed_folder(out, MARKER, "assignments"):  # the one output guard: its lock held while building
+        remove_stale_parts(whole)
+        staging = whole.parent / f"{part_prefix(whole)}part"
+        try:
+            staging.mkdir(parents=True)
+            with warnings.catch_warnings():  # the lessons are nbformat 4.4, which have no cell ids: nothing wrong
+                warnings.filterwarnings("ignore", message="Cell is missing an id field")
+                _build_into(staging, out, cell_timeout, messages)
+            _move_in(staging, out)
+        except OSError as exc:  # a full disk, a quota: said in one line, nothing half-built left (the finally)
+            raise AlohamoraDataError(f"{out}: cannot build the course folder ({exc.strerror or exc}); nothing "
+                                     "half-built was left") from None
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
     return out / "release"
 
 

@@ -217,7 +217,11 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     if json_out is not None:  # the scores first: no page can keep them from being written
         results.messages.append(write_scores(json_out, results))
     if feedback is not None:
-        results.messages += write_feedback(results, Path(feedback))
+        from ..files import claimed_folder
+        from .course import MARKER
+
+        with claimed_folder(Path(feedback), MARKER, "assignments"):  # the one output guard: its lock held
+            results.messages += write_feedback(results, Path(feedback))
         if json_out is not None:  # the pages' paths, now that they exist
             write_scores(json_out, results)
     return results

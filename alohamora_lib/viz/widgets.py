@@ -167,6 +167,8 @@ def scale_from_address(default: float = 1.0) -> float:
     import os
     from urllib.parse import parse_qs
 
+    from ..errors import clipped
+
     given = parse_qs(os.environ.get("QUERY_STRING", "")).get("scale")
     if not given:
         return default
@@ -176,7 +178,7 @@ def scale_from_address(default: float = 1.0) -> float:
         scale = float("nan")
     if not SCALES[0] <= scale <= SCALES[1]:
         raise ValueError(f"the page address's scale must be a number from {SCALES[0]} to {SCALES[1]}, "
-                         f"not {given[-1]!r}")
+                         f"not {clipped(given[-1])!r}")
     return scale
 
 
