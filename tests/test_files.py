@@ -247,3 +247,44 @@ def test_an_animation_stopped_by_a_full_disk_is_one_line_and_leaves_no_part(tmp_
     assert err[-1].endswith("set3-rotplot.mp4: the animation could not be written (ffmpeg: no space left on the "
                             "device); nothing half-written was left; --no-animation skips the animations"), err
     assert not [p for p in (tmp_path / "r").iterdir() if ".part" in p.name]
+
+
+def _held_by_another_process(folder: Path, marker: str):
+    """``folder``, made by its command (``marker``), locked by a live process of its own (a ``sleep``)."""
+    folder.mkdir()
+    (folder / marker).write_text("made by it")
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
+    (folder / FolderLock.NAME).write_text(str(holder.pid))
+    return holder
+
+
+def _writers(tmp_path):
+    from alohamora_lib import report, site, synthetic
+    from alohamora_lib.assignments import course, grade
+
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (subs / "bob_01-raw-to-physical.ipynb").write_text('{"cells": [')  # a broken notebook: graded at once
+    return {
+        "report": (report.MARKER, lambda out: report.make_report(out, animation=False, numbers=[3], progress=False)),
+        "synthesize": (synthetic.MARKER, lambda out: synthetic.write_default_data(out)),
+        "site": (site.MARKER, lambda out: site.build_site(out)),
+        "assignments build": (course.MARKER, lambda out: course.build(out)),
+        "feedback": (course.MARKER, lambda out: grade(subs, feedback=out)),
+    }
+
+
+@pytest.mark.parametrize("command", ["report", "synthesize", "site", "assignments build", "feedback"])
+def test_every_command_that_writes_a_folder_is_refused_while_another_process_holds_its_lock(tmp_path, command):
+    """The one output guard (files.claimed_folder): a lock held by a live process refuses each writer, and
+    nothing in the folder is touched."""
+    marker, write = _writers(tmp_path)[command]
+    out = tmp_path / "out"
+    holder = _held_by_another_process(out, marker)
+    try:
+        with pytest.raises(AlohamoraDataError, match=rf"out: another run \(process {holder.pid}\) is writing into"):
+            write(out)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert sorted(p.name for p in out.iterdir()) == sorted([marker, FolderLock.NAME])

@@ -257,6 +257,11 @@ def _check_places(target: Path, json_out, feedback, course, hand_grades) -> Path
     if feedback is not None:
         validate_output_place(Path(feedback), inputs=inputs, roots=roots)
         check_out_folder(Path(feedback))
+        if Path(feedback).is_dir():
+            from ..files import FolderLock
+
+            with FolderLock(Path(feedback)):  # another run writing there: refused now, not after the grading
+                pass
     if json_out is not None:
         validate_output_place(Path(json_out), inputs=inputs, roots=roots)
         read_scores(Path(json_out))  # refuse a foreign file before grading, not after
