@@ -693,13 +693,50 @@ import atexit  # noqa: E402
 atexit.register(_cleanup)
 
 
+#: Runs a command as the user 'nobody' (uid and gid 65534, no groups).
+AS_NOBODY = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+
+
+class NobodyCannotRun(Exception):
+    """The user 'nobody' cannot run this interpreter with the library: the case cannot be run as it means."""
+
+
+def nobody_problem(interpreter) -> str | None:
+    """Why the user 'nobody' cannot run ``interpreter`` and import the library (one line), or None.
+
+    Root running the suite from a private home folder (mode 700, a Docker container's /root) is the usual
+    cause: 'nobody' cannot reach the interpreter or the library inside it."""
+    import subprocess
+
+    try:
+        proc = subprocess.run([*AS_NOBODY, str(interpreter), "-c", "import alohamora_lib"], capture_output=True,
+                              cwd="/", timeout=120)
+    except OSError as exc:
+        return f"the permission cases run as the user 'nobody', and {AS_NOBODY[0]} cannot start ({exc.strerror})"
+    if proc.returncode == 0:
+        return None
+    said = [line for line in proc.stderr.decode("utf-8", "backslashreplace").splitlines() if line.strip()]
+    return (f"the permission cases run as the user 'nobody', who cannot run {interpreter} with the library "
+            f"({said[-1].strip() if said else f'exit {proc.returncode}'}): a private home folder (mode 700)? "
+            "Run the suite from a folder others can read, or as a user other than root")
+
+
+_NOBODY: dict = {}
+
+
 def cli_as_user(cwd, *args, as_nobody=True):
-    """The command line in a fresh process, as 'nobody' when run by root (so that permissions bind)."""
+    """The command line in a fresh process, as 'nobody' when run by root (so that permissions bind); raises
+    :class:`NobodyCannotRun`, saying why, where 'nobody' cannot run this interpreter."""
     import os
     import subprocess
     import sys
 
-    drop = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] if as_nobody and os.geteuid() == 0 else []
+    drop = AS_NOBODY if as_nobody and os.geteuid() == 0 else []
+    if drop:
+        if sys.executable not in _NOBODY:
+            _NOBODY[sys.executable] = nobody_problem(sys.executable)
+        if _NOBODY[sys.executable]:
+            raise NobodyCannotRun(_NOBODY[sys.executable])
     env = {**os.environ, "PYTHONIOENCODING": "utf-8", "MPLCONFIGDIR": str(writable(Path(cwd) / "mpl"))}
     proc = subprocess.run([*drop, sys.executable, "-m", "alohamora_lib", *map(str, args)], capture_output=True,
                           cwd=cwd, env=env)

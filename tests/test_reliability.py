@@ -2,13 +2,14 @@
 generated table ``docs/reliability.md`` (regenerate: ``ALOHAMORA_WRITE_RELIABILITY=1 pytest tests/test_reliability.py``)."""
 import os
 import re
+import shutil
 import tempfile
 
 import pytest
 
 from limits import HANG, within
 from paths import REPO
-from reliability_cases import CASES, observe
+from reliability_cases import AS_NOBODY, CASES, NobodyCannotRun, nobody_problem, observe
 
 #: The longest any case may run, s: each input is under 1 MB but a few, and none may hang.
 CASE_LIMIT = 60
@@ -17,8 +18,25 @@ TABLE = REPO / "docs" / "reliability.md"
 
 
 def outcome_of(case, tmp_path):
-    with within(CASE_LIMIT):
-        return observe(case.run(tmp_path))
+    """The case's outcome; skipped, with the reason in one line, where it cannot run as it means to."""
+    try:
+        with within(CASE_LIMIT):
+            return observe(case.run(tmp_path))
+    except NobodyCannotRun as exc:
+        pytest.skip(f"{case.name}: {exc}")
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or not shutil.which(AS_NOBODY[0]), reason="only root drops to 'nobody'")
+def test_an_interpreter_nobody_cannot_reach_is_said_in_one_line(tmp_path):
+    """Root's private home folder (mode 700): 'nobody' cannot run an interpreter in it; the reason is one line."""
+    import sys
+
+    private = tmp_path / "home"
+    private.mkdir(mode=0o700)
+    (private / "python").symlink_to(sys.executable)
+    said = nobody_problem(private / "python")
+    assert said and "\n" not in said and f"who cannot run {private / 'python'} with the library" in said, said
+    assert "a private home folder (mode 700)?" in said and nobody_problem(sys.executable) is None, said
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c.name)
