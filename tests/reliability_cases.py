@@ -1353,3 +1353,176 @@ def _(tmp):
         return f"scored {len(prep) - int(prep.in_gap.sum())} of {len(prep)} samples; complementary tilt " \
                f"{errors['complementary']['tilt_mean']:.1f} deg"
     return action
+
+
+# -- the site, the recording writer, the messages (the fourth round) ----------------------------------
+def recording_rows(tmp: Path, times) -> Path:
+    path = tmp / "rec.csv"
+    path.write_text("t[s],gx[rad/s],gy[rad/s],gz[rad/s],ax[m/s^2],ay[m/s^2],az[m/s^2]\n"
+                    + "".join(f"{t:.6f},0.01,0.02,0.03,0.1,0.2,9.8\n" for t in times))
+    return path
+
+
+def usage(*args):
+    """The command line (:func:`cli`), its usage errors (argparse's exit) included."""
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        try:
+            code = main(list(map(str, args)))
+        except SystemExit as exc:
+            code = exc.code
+    return ("exit", code, err.getvalue())
+
+
+@case("site, writers and messages", "recording whose 1,000 timestamps are all equal", "error")
+def _(tmp):
+    from alohamora_lib.recording import load_recording
+    path = recording_rows(tmp, [12.5] * 1000)
+    return lambda: load_recording(path)
+
+
+@case("site, writers and messages", "recording of one row", "error")
+def _(tmp):
+    path = recording_rows(tmp, [12.5])
+    return lambda: cli("estimate", "--recording", path, "--out", tmp / "x.npz")
+
+
+@case("site, writers and messages", "recording of three rows (too short to estimate well)", "warned")
+def _(tmp):
+    from alohamora_lib.recording import load_recording
+    path = recording_rows(tmp, [0.0, 0.01, 0.02])
+    return lambda: load_recording(path)
+
+
+@case("site, writers and messages", "site --data a folder without the course layout", "error")
+def _(tmp):
+    (tmp / "data").mkdir()
+    (tmp / "data" / "notes.txt").write_text("x")
+    return lambda: cli("site", "--data", tmp / "data", "--out", tmp / "site")
+
+
+@case("site, writers and messages", "site --jobs 0", "error")
+def _(tmp):
+    return lambda: usage("site", "--jobs", 0, "--out", tmp / "site")
+
+
+@case("site, writers and messages", "assignments grade --jobs -1", "error")
+def _(tmp):
+    (tmp / "subs").mkdir()
+    return lambda: usage("assignments", "grade", tmp / "subs", "--jobs", -1)
+
+
+@case("site, writers and messages", "build_site(jobs=-1) from Python", "error")
+def _(tmp):
+    from alohamora_lib.site import build_site
+    return lambda: build_site(tmp / "site", jobs=-1)
+
+
+def _faked_disk(tmp: Path, fail):
+    """``fail(call)`` says which call of ``os.fsync`` meets a full disk."""
+    import errno
+    import os
+    saved, calls = os.fsync, []
+
+    def fsync(fd):
+        calls.append(fd)
+        if fail(len(calls)):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return saved(fd)
+    return saved, fsync
+
+
+@case("site, writers and messages", "write_recording of a phyphox folder onto a full disk", "error")
+def _(tmp):
+    import os
+
+    from alohamora_lib.recording import write_recording
+    from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+    rec = simulate_imu(100, 10, seed=4, sensor=GOOD_IMU)
+
+    def action():
+        saved, full = _faked_disk(tmp, lambda n: n == 2)  # Accelerometer.csv written whole, Gyroscope.csv cut
+        os.fsync = full
+        try:
+            write_recording({"t": rec.t, "gyro": rec.gyro, "accel": rec.accel}, tmp / "export", "phyphox")
+        except AlohamoraDataError as exc:
+            return ("exit", 2, f"{exc} [left: {sorted(p.name for p in tmp.iterdir())}]")
+        finally:
+            os.fsync = saved
+    return action
+
+
+@case("site, writers and messages", "write_recording into a folder the system refuses", "error")
+def _(tmp):
+    import tempfile
+
+    from alohamora_lib.recording import write_recording
+    from alohamora_lib.synthetic import GOOD_IMU, simulate_imu
+    rec = simulate_imu(100, 10, seed=4, sensor=GOOD_IMU)
+
+    def action():  # permissions do not bind root: the refusal of the hidden file is the system's, faked
+        saved = tempfile.mkstemp
+
+        def refuse(*args, dir=None, prefix="", **kwargs):
+            raise PermissionError(13, "Permission denied", f"{dir}/{prefix}x.part")
+        tempfile.mkstemp = refuse
+        try:
+            return write_recording({"t": rec.t, "gyro": rec.gyro, "accel": rec.accel}, tmp / "rec.csv")
+        finally:
+            tempfile.mkstemp = saved
+    return action
+
+
+@case("site, writers and messages", "a notebook over the fixed 40 MB limit (a sparse 41 MB file)", "ok")
+def _(tmp):
+    from alohamora_lib.assignments.submissions import read_submission
+    path = tmp / "bob_01-raw-to-physical.ipynb"
+    with open(path, "wb") as fh:
+        fh.truncate(41 * 2**20)
+    return lambda: read_submission(path)[1]
+
+
+@case("site, writers and messages", "the explorer's ?scale= followed by 100,000 digits", "ok")
+def _(tmp):
+    import os
+
+    from alohamora_lib.viz.widgets import scale_from_address
+
+    def action():
+        old = os.environ.get("QUERY_STRING")
+        os.environ["QUERY_STRING"] = "scale=" + "9" * 100_000
+        try:
+            scale_from_address()
+        except ValueError as exc:
+            return f"ValueError: {exc}"
+        finally:
+            os.environ.pop("QUERY_STRING") if old is None else os.environ.__setitem__("QUERY_STRING", old)
+    return action
+
+
+@case("site, writers and messages", "ALOHAMORA_DATA a socket", "fallback")
+def _(tmp):
+    import os
+    import socket
+    import tempfile
+    short = Path(tempfile.mkdtemp(prefix="alohamora-"))  # a socket's path must be short
+    _CLEANUP.append(short)
+    sock = socket.socket(socket.AF_UNIX)
+    sock.bind(str(short / "data.sock"))
+
+    def action():
+        old = os.environ.get(data.ENV_VAR)
+        os.environ[data.ENV_VAR] = str(short / "data.sock")
+        try:
+            return data.resolve_root(report=False)
+        finally:
+            sock.close()
+            os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
+    return action
+
+
+@case("site, writers and messages", "a data path holding a newline and an escape sequence", "error")
+def _(tmp):
+    folder = tmp / "two\nlines\x1b[31m"
+    folder.mkdir()
+    return lambda: cli("estimate", "--data", folder, "--set", 1, "--out", tmp / "x.npz")
