@@ -194,6 +194,41 @@ def test_the_input_limit_is_the_users_to_raise(tmp_path, monkeypatch):
     assert len(read_input_bytes(tmp_path / "f")) == 3 * 2**20
 
 
+def test_a_fixed_limit_is_named_as_fixed_not_as_the_users_to_raise(tmp_path, monkeypatch):
+    from alohamora_lib.files import read_input_bytes
+    (tmp_path / "f").write_bytes(bytes(3 * 2**20))
+    monkeypatch.setenv("ALOHAMORA_MAX_INPUT_MB", "100")
+    with pytest.raises(AlohamoraDataError) as err:
+        read_input_bytes(tmp_path / "f", "a notebook (.ipynb)", 2**20)
+    assert str(err.value) == (f"{tmp_path / 'f'}: 3 MB, over the fixed 1 MB limit for a notebook (.ipynb) "
+                              "($ALOHAMORA_MAX_INPUT_MB does not change it)")
+
+
+def test_messages_are_one_line_and_long_values_cut():
+    from alohamora_lib.errors import clipped, escaped
+
+    assert escaped("/data/two\nlines\r\x1b[31m\u2028end") == "/data/two\\nlines\\r\\x1b[31m\\u2028end"
+    assert escaped("café, ü, 日本") == "café, ü, 日本"  # printable letters stay as they are
+    assert clipped("9" * 100_000) == "9" * 60 + "... (100,000 characters)" and clipped("1.7") == "1.7"
+
+
+def test_a_socket_as_the_data_folder_is_called_a_socket(tmp_path, monkeypatch):
+    import socket
+    import tempfile
+    import warnings
+
+    from alohamora_lib import data
+    from alohamora_lib.errors import DataRootWarning
+
+    with tempfile.TemporaryDirectory() as short, socket.socket(socket.AF_UNIX) as sock:  # a socket's path is short
+        sock.bind(f"{short}/s")
+        monkeypatch.setenv(data.ENV_VAR, f"{short}/s")
+        with warnings.catch_warnings(record=True) as said:
+            warnings.simplefilter("always")
+            data.resolve_root(report=False)
+    assert [w.category for w in said] == [DataRootWarning] and "is a socket, not a folder" in str(said[0].message)
+
+
 # -- outputs: never into the data, never onto an input; leftovers of killed runs ---------------------------
 def test_an_output_reached_through_a_linked_folder_is_still_inside_the_data(tmp_path):
     from alohamora_lib.files import validate_output_place

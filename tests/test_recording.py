@@ -303,6 +303,19 @@ def test_fewer_than_two_distinct_timestamps_are_refused_before_the_clock_is_name
         load_recording(path)
 
 
+def test_a_recording_too_short_to_estimate_well_warns(tmp_path, session):
+    from alohamora_lib.constants import SHORT_RECORDING
+    from alohamora_lib.errors import ShortRecordingWarning
+
+    path = _csv(tmp_path, rows=[f"{0.01 * i},0.1,0.2,0.3,0.0,0.0,9.81" for i in range(3)])
+    with pytest.warns(ShortRecordingWarning, match=r"bad.csv: 3 samples over 0.02 s, shorter than the 5 s"):
+        assert len(load_recording(path)) == 3
+    assert session["t"][-1] - session["t"][0] > SHORT_RECORDING
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ShortRecordingWarning)
+        load_recording(write_recording(session, tmp_path / "long.csv"))  # 6 s: no warning
+
+
 def test_two_distinct_timestamps_pass_the_repeat_check(tmp_path):
     from alohamora_lib import validate
 
