@@ -18,8 +18,10 @@
   ``exclusive`` it claims the final name with a hard link, which fails if another run created
   it meanwhile;
 * :class:`FolderLock` keeps two runs from writing into one folder at once;
-* :func:`claimed_folder` makes (or reuses) a command's output folder under that lock, refusing
-  a non-empty folder the command did not make.
+* :func:`claimed_folder` is the one output guard of every command that writes a folder
+  (``report``, ``synthesize``, ``site``, ``assignments build``, the feedback pages): it makes (or
+  reuses) the folder under that lock, refusing a non-empty folder the command did not make;
+  :func:`staging_folder` and :func:`move_in` fill a hidden folder beside it and move the result in.
 """
 from __future__ import annotations
 

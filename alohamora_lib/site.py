@@ -97,12 +97,13 @@ def _source(src: Path, data_label: str) -> None:
 #: What ``conf.py`` adds so that a lesson that fails is named: myst-nb's executor wrapped, its first failure
 #: (the lesson, the cell, the lesson's own error) written as JSON to ``$ALOHAMORA_SITE_FAILURE``.
 FAILURE_HOOK = '''
-import json as _json, os as _os
+import json as _json, os as _os, sys as _sys
 import myst_nb.core.execute.direct as _direct
 _run = _direct.single_nb_execution
 
 
 def _named_failure(nb, *args, **kwargs):
+    client = _sys._getframe(1).f_locals.get("self")  # myst-nb's client, which knows the lesson's file
     result = _run(nb, *args, **kwargs)
     if result.err is not None and not _os.path.exists(_os.environ["ALOHAMORA_SITE_FAILURE"]):
         code = [c for c in nb.cells if c.cell_type == "code"]
@@ -112,7 +113,8 @@ def _named_failure(nb, *args, **kwargs):
         what = (f"{getattr(err, 'ename', '')}: {getattr(err, 'evalue', '')}" if getattr(err, "ename", None)
                 else f"{type(err).__name__}: {err}")
         with open(_os.environ["ALOHAMORA_SITE_FAILURE"], "w", encoding="utf-8") as fh:
-            _json.dump({"cell": None if failed is None else failed + 1,
+            _json.dump({"lesson": _os.path.basename(str(getattr(client, "path", ""))),
+                        "cell": None if failed is None else failed + 1,
                         "source": "" if failed is None else code[failed].source, "error": what}, fh)
     return result
 
@@ -187,6 +189,8 @@ def _failure_text(failure: Path, output: str) -> str:
     where = f"lesson {lesson}" if lesson else "a lesson"
     if failure.is_file():
         found = json.loads(failure.read_text(encoding="utf-8"))
+        if found.get("lesson", "").endswith(".ipynb"):  # the hook saw which lesson: two may run at once
+            where = f"lesson {found['lesson'].removesuffix('.ipynb')}"
         first = next((line for line in found["source"].splitlines() if line.strip()), "")
         cell = f", cell {found['cell']} ({clipped(first, 80)})" if found["cell"] else ""
         return f"the site could not be built: {where} failed{cell}: {clipped(found['error'], SHOWN)}"
