@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -182,8 +183,6 @@ def build_site(out, data=None, jobs: int = 1, quiet: bool = True) -> Path:
 def _failure_text(failure: Path, output: str) -> str:
     """The site's build failure in one line: the lesson, its cell and its own error (Sphinx's crash text left out)."""
     from .errors import clipped
-
-    import re
 
     lesson = next(iter(re.findall(r"(\d\d-[\w-]+)\.ipynb", output)), None)
     where = f"lesson {lesson}" if lesson else "a lesson"

@@ -38,7 +38,8 @@ Every limit is a named constant of :mod:`alohamora_lib.constants`. The checks of
 
 :func:`alohamora_lib.data.load_dataset` runs the timestamp, counts and sample-period checks,
 :func:`alohamora_lib.preparation.prepare` the next four, :func:`alohamora_lib.recording.load_recording`
-the timestamp, range, unit and gyro-against-gravity checks, every estimator the ``as_*``.
+the timestamp, range, unit and gyro-against-gravity checks (and warns of a recording too short to estimate
+well, :func:`warn_short`), every estimator the ``as_*``.
 """
 from __future__ import annotations
 
