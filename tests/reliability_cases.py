@@ -7,6 +7,7 @@ them all, checks each outcome, and regenerates ``docs/reliability.md`` from them
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import shutil
 import warnings
@@ -701,6 +702,7 @@ class NobodyCannotRun(Exception):
     """The user 'nobody' cannot run this interpreter with the library: the case cannot be run as it means."""
 
 
+@functools.cache
 def nobody_problem(interpreter) -> str | None:
     """Why the user 'nobody' cannot run ``interpreter`` and import the library (one line), or None.
 
@@ -721,9 +723,6 @@ def nobody_problem(interpreter) -> str | None:
             "Run the suite from a folder others can read, or as a user other than root")
 
 
-_NOBODY: dict = {}
-
-
 def cli_as_user(cwd, *args, as_nobody=True):
     """The command line in a fresh process, as 'nobody' when run by root (so that permissions bind); raises
     :class:`NobodyCannotRun`, saying why, where 'nobody' cannot run this interpreter."""
@@ -732,11 +731,8 @@ def cli_as_user(cwd, *args, as_nobody=True):
     import sys
 
     drop = AS_NOBODY if as_nobody and os.geteuid() == 0 else []
-    if drop:
-        if sys.executable not in _NOBODY:
-            _NOBODY[sys.executable] = nobody_problem(sys.executable)
-        if _NOBODY[sys.executable]:
-            raise NobodyCannotRun(_NOBODY[sys.executable])
+    if drop and nobody_problem(sys.executable):
+        raise NobodyCannotRun(nobody_problem(sys.executable))
     env = {**os.environ, "PYTHONIOENCODING": "utf-8", "MPLCONFIGDIR": str(writable(Path(cwd) / "mpl"))}
     proc = subprocess.run([*drop, sys.executable, "-m", "alohamora_lib", *map(str, args)], capture_output=True,
                           cwd=cwd, env=env)
