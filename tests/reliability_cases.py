@@ -711,8 +711,11 @@ def nobody_problem(interpreter) -> str | None:
     import subprocess
 
     try:
-        proc = subprocess.run([*AS_NOBODY, str(interpreter), "-c", "import alohamora_lib"], capture_output=True,
-                              cwd="/", timeout=120)
+        find = ("import importlib.util as u, sys\n"  # found and readable, not imported: a tenth of the time
+                "for m in ('numpy', 'alohamora_lib'):\n"
+                "    spec = u.find_spec(m)\n"
+                "    sys.exit(f'No module named {m}') if spec is None else open(spec.origin, 'rb').close()\n")
+        proc = subprocess.run([*AS_NOBODY, str(interpreter), "-c", find], capture_output=True, cwd="/", timeout=120)
     except OSError as exc:
         return f"the permission cases run as the user 'nobody', and {AS_NOBODY[0]} cannot start ({exc.strerror})"
     if proc.returncode == 0:

@@ -17,13 +17,23 @@ CASE_LIMIT = 60
 TABLE = REPO / "docs" / "reliability.md"
 
 
+#: One worker runs the module: the table reuses the outcomes its cases just had (each case runs once).
+pytestmark = pytest.mark.xdist_group("reliability")
+
+#: Each case's outcome, its folder's path as ``<folder>``, by case name: what the table is made of.
+OUTCOMES: dict = {}
+
+
 def outcome_of(case, tmp_path):
-    """The case's outcome; skipped, with the reason in one line, where it cannot run as it means to."""
+    """The case's outcome (kept, sanitised, in :data:`OUTCOMES`); skipped, with the reason in one line, where
+    it cannot run as it means to."""
     try:
         with within(CASE_LIMIT):
-            return observe(case.run(tmp_path))
+            outcome = observe(case.run(tmp_path))
     except NobodyCannotRun as exc:
         pytest.skip(f"{case.name}: {exc}")
+    OUTCOMES[case.name] = type(outcome)(outcome.kind, sanitise(outcome.message, tmp_path))
+    return outcome
 
 
 @pytest.mark.skipif(os.geteuid() != 0 or not shutil.which(AS_NOBODY[0]), reason="only root drops to 'nobody'")
@@ -78,13 +88,14 @@ def sanitise(text, tmp):
 
 
 def test_the_reliability_table_is_generated_and_current(tmp_path):
+    """The table of every case's outcome; a case not run yet in this process (``-k``, another worker) runs now."""
     rows = []
     for i, case in enumerate(CASES):
-        folder = tmp_path / f"c{i}"
-        folder.mkdir()
-        outcome = outcome_of(case, folder)
-        outcome.message = sanitise(outcome.message, folder)
-        rows.append((case, outcome))
+        if case.name not in OUTCOMES:
+            folder = tmp_path / f"c{i}"
+            folder.mkdir()
+            outcome_of(case, folder)
+        rows.append((case, OUTCOMES[case.name]))
     text = render(rows)
     if os.environ.get("ALOHAMORA_WRITE_RELIABILITY"):
         TABLE.write_text(text)
