@@ -5,8 +5,12 @@ class AlohamoraDataError(ValueError):
     """A data file or an input array is missing, malformed or inconsistent.
 
     The message names the file (when there is one), what is wrong and what
-    was expected. The command line prints it as one line and exits with 2.
+    was expected, on one line: a newline or a control character in it (a path's)
+    is escaped (:func:`escaped`). The command line prints it and exits with 2.
     """
+
+    def __init__(self, *args):
+        super().__init__(*(escaped(a) if isinstance(a, str) else a for a in args))
 
 
 class DataRepairWarning(UserWarning):

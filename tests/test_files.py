@@ -210,6 +210,7 @@ def test_messages_are_one_line_and_long_values_cut():
     assert escaped("/data/two\nlines\r\x1b[31m\u2028end") == "/data/two\\nlines\\r\\x1b[31m\\u2028end"
     assert escaped("café, ü, 日本") == "café, ü, 日本"  # printable letters stay as they are
     assert clipped("9" * 100_000) == "9" * 60 + "... (100,000 characters)" and clipped("1.7") == "1.7"
+    assert str(AlohamoraDataError("/data/a\nb: does not exist")) == "/data/a\\nb: does not exist"
 
 
 def test_a_socket_as_the_data_folder_is_called_a_socket(tmp_path, monkeypatch):
