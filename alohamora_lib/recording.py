@@ -818,6 +818,7 @@ def _write_folder(path: Path, files: dict[str, str]) -> Path:
         staging = staging_folder(path)
     except OSError as exc:
         raise AlohamoraDataError(f"{path}: cannot write it ({exc.strerror or exc})") from None
+    old = None
     try:
         for name, text in files.items():
             target = staging / name
@@ -831,8 +832,10 @@ def _write_folder(path: Path, files: dict[str, str]) -> Path:
             os.replace(path, old)  # force: the old export aside, then the new one in
         os.replace(staging, path)
         if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            shutil.rmtree(old) if old.is_dir() and not old.is_symlink() else old.unlink()
     except OSError as exc:  # a full disk, a file-size limit: nothing half-written is left
+        if old is not None and old.exists() and not path.exists():
+            os.replace(old, path)  # the old export back in its place
         raise AlohamoraDataError(f"{path}: cannot write it ({exc.strerror or exc}); nothing half-written was "
                                  "left") from None
     finally:

@@ -156,6 +156,14 @@ def test_a_phone_folder_on_a_full_disk_leaves_nothing_and_keeps_the_old_one(tmp_
     assert sorted((p.relative_to(tmp_path), p.read_bytes()) for p in tmp_path.rglob("*") if p.is_file()) == before
 
 
+def test_force_replaces_a_whole_export_folder_at_once(tmp_path, session):
+    path = write_recording(session, tmp_path / "export", "phyphox")
+    write_recording(session, path, "sensorlogger", force=True)
+    assert sorted(p.name for p in path.rglob("*")) == ["Gyroscope.csv", "TotalAcceleration.csv"]  # no phyphox file
+    assert [p.name for p in tmp_path.iterdir()] == ["export"]  # no hidden folder left beside it
+    assert len(load_recording(path, accel_sign=1)) == len(session["t"])
+
+
 @pytest.mark.parametrize("name", ["r.csv", "r.npz", "r.zip", "export"])
 def test_a_read_only_folder_is_named_not_the_hidden_file(tmp_path, session, monkeypatch, name):
     """The operating system refuses the hidden file beside the output (a read-only folder; faked, so that it
