@@ -120,9 +120,9 @@ def jobs(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--jobs must be a whole number of at least 1, got {clipped(text)!r}") from None
+        raise argparse.ArgumentTypeError(f"must be a whole number of at least 1, got {clipped(text)!r}") from None
     if value < 1:
-        raise argparse.ArgumentTypeError(f"--jobs must be a whole number of at least 1, got {value}")
+        raise argparse.ArgumentTypeError(f"must be a whole number of at least 1, got {value}")
     return value
 
 

@@ -142,7 +142,7 @@ def build_site(out, data=None, jobs: int = 1, quiet: bool = True) -> Path:
     from .files import claimed_folder, move_in, staging_folder
 
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise AlohamoraDataError(f"--jobs must be a whole number of lessons of at least 1, got {clipped(jobs)}")
+        raise AlohamoraDataError(f"jobs (--jobs) must be a whole number of lessons, at least 1, got {clipped(jobs)}")
     out = Path(out)
     if data is not None:
         root = resolve_root(data, report=False).path

@@ -54,6 +54,6 @@ def test_site_data_must_be_a_course_data_folder_and_jobs_at_least_1(tmp_path):
     with pytest.raises(AlohamoraDataError, match="no data sets in .*data: expected Train/IMU/imuRawN.mat"):
         build_site(tmp_path / "site", tmp_path / "data")
     for jobs in (0, -1, 1.5, True):
-        with pytest.raises(AlohamoraDataError, match="--jobs must be a whole number of lessons of at least 1"):
+        with pytest.raises(AlohamoraDataError, match=r"jobs \(--jobs\) must be a whole number of lessons, at least 1"):
             build_site(tmp_path / "site", jobs=jobs)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["data"]  # no site folder left behind
