@@ -38,7 +38,8 @@ Every limit is a named constant of :mod:`alohamora_lib.constants`. The checks of
 
 :func:`alohamora_lib.data.load_dataset` runs the timestamp, counts and sample-period checks,
 :func:`alohamora_lib.preparation.prepare` the next four, :func:`alohamora_lib.recording.load_recording`
-the timestamp, range, unit and gyro-against-gravity checks, every estimator the ``as_*``.
+the timestamp, range, unit and gyro-against-gravity checks (and warns of a recording too short to estimate
+well, :func:`warn_short`), every estimator the ``as_*``.
 """
 from __future__ import annotations
 
@@ -50,8 +51,8 @@ from scipy.spatial.transform import Rotation
 from .constants import (ADC_FULL_SCALE, COARSE_CLOCK_FRACTION, GRAVITY, GRAVITY_BAND, IMPLAUSIBLE_RATE, MAX_DROPPED_FRACTION,
                         MAX_IMU_STEP, MAX_SENSOR_ACCEL, MAX_SENSOR_RATE, MIN_OVERLAP, MIN_RATE_AGREEMENT,
                         MIN_RECORDING_SAMPLES, MINUS_G_COSINE, REST_GRAVITY_TOLERANCE, REST_START, SAMPLE_PERIOD_RANGE,
-                        STUCK_SAMPLES)
-from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning
+                        SHORT_RECORDING, STUCK_SAMPLES)
+from .errors import AlohamoraDataError, DataRepairWarning, ImplausibleDataWarning, ShortRecordingWarning
 
 #: Row names of the raw ``vals`` array, in the file's order.
 CHANNELS = ("ax", "ay", "az", "wz", "wx", "wy")
@@ -111,19 +112,34 @@ def keep_samples(where, what: str, keep: np.ndarray, repairs: dict, key: str, wh
 
 def drop_repeated(where, t: np.ndarray, arrays: list, repairs: dict, key: str, stacklevel: int = 5):
     """``t, arrays, kept indices`` without the samples whose timestamp repeats (:func:`not_repeated`,
-    :func:`keep_samples`); a clock coarser than the sampling is named."""
+    :func:`keep_samples`); a clock coarser than the sampling is named.
+
+    The checks run in this order: fewer than two distinct timestamps is refused first (nothing
+    to estimate: no step, no clock to name), then the repeats are counted and announced."""
     keep = not_repeated(t)
     if keep.all() and keep.size >= 2:
         repairs[key] = repairs.get(key, 0)
         return t, arrays, np.arange(t.size)  # nothing to drop: no copies
+    if keep.sum() < 2:
+        held = ("no samples" if t.size == 0 else "one sample" if t.size == 1
+                else f"{t.size} samples, all at one timestamp ({float(t[0]):.13g} s)")
+        raise AlohamoraDataError(f"{where}: {held}; at least two samples with distinct timestamps are needed")
     hint = ""
     if np.sum(~keep) > COARSE_CLOCK_FRACTION * keep.size:  # many repeats: the clock's resolution, not a glitch
-        hint = (f"; the time column moves in steps of {float(np.diff(np.unique(t)).min()):.3g} s, coarser than the "
+        hint = (f"; the time column moves in steps of {float(np.diff(t[keep]).min()):.3g} s, coarser than the "
                 "sensor samples: export finer timestamps (µs, or s with more decimals)")
     keep_samples(where, "samples", keep, repairs, key, "repeated timestamps", hint, stacklevel)
-    if keep.sum() < 2:
-        raise AlohamoraDataError(f"{where}: fewer than two samples")
     return t[keep], [None if a is None else a[keep] for a in arrays], np.flatnonzero(keep)
+
+
+def warn_short(where, t: np.ndarray, stacklevel: int = 3) -> None:
+    """Warn (:class:`~alohamora_lib.errors.ShortRecordingWarning`) of a recording ``t`` (N,) s shorter than
+    :data:`~alohamora_lib.constants.SHORT_RECORDING`: it is estimated, but the filters have not settled."""
+    span = float(t[-1] - t[0])
+    if span < SHORT_RECORDING:
+        warnings.warn(f"{where}: {t.size} samples over {span:.3g} s, shorter than the {SHORT_RECORDING:g} s the "
+                      "estimators need to settle (the filters' time constants, the gyro bias at rest): its "
+                      "attitudes are computed, but poorly; record longer", ShortRecordingWarning, stacklevel=stacklevel)
 
 
 def report_time_jumps(where, t: np.ndarray, repairs: dict, stacklevel: int = 3) -> None:

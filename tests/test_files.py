@@ -195,6 +195,42 @@ def test_the_input_limit_is_the_users_to_raise(tmp_path, monkeypatch):
     assert len(read_input_bytes(tmp_path / "f")) == 3 * 2**20
 
 
+def test_a_fixed_limit_is_named_as_fixed_not_as_the_users_to_raise(tmp_path, monkeypatch):
+    from alohamora_lib.files import read_input_bytes
+    (tmp_path / "f").write_bytes(bytes(3 * 2**20))
+    monkeypatch.setenv("ALOHAMORA_MAX_INPUT_MB", "100")
+    with pytest.raises(AlohamoraDataError) as err:
+        read_input_bytes(tmp_path / "f", "a notebook (.ipynb)", 2**20)
+    assert str(err.value) == (f"{tmp_path / 'f'}: 3 MB, over the fixed 1 MB limit for a notebook (.ipynb) "
+                              "($ALOHAMORA_MAX_INPUT_MB does not change it)")
+
+
+def test_messages_are_one_line_and_long_values_cut():
+    from alohamora_lib.errors import clipped, escaped
+
+    assert escaped("/data/two\nlines\r\x1b[31m\u2028end") == "/data/two\\nlines\\r\\x1b[31m\\u2028end"
+    assert escaped("café, ü, 日本") == "café, ü, 日本"  # printable letters stay as they are
+    assert clipped("9" * 100_000) == "9" * 60 + "... (100,000 characters)" and clipped("1.7") == "1.7"
+    assert str(AlohamoraDataError("/data/a\nb: does not exist")) == "/data/a\\nb: does not exist"
+
+
+def test_a_socket_as_the_data_folder_is_called_a_socket(tmp_path, monkeypatch):
+    import socket
+    import tempfile
+    import warnings
+
+    from alohamora_lib import data
+    from alohamora_lib.errors import DataRootWarning
+
+    with tempfile.TemporaryDirectory() as short, socket.socket(socket.AF_UNIX) as sock:  # a socket's path is short
+        sock.bind(f"{short}/s")
+        monkeypatch.setenv(data.ENV_VAR, f"{short}/s")
+        with warnings.catch_warnings(record=True) as said:
+            warnings.simplefilter("always")
+            data.resolve_root(report=False)
+    assert [w.category for w in said] == [DataRootWarning] and "is a socket, not a folder" in str(said[0].message)
+
+
 # -- outputs: never into the data, never onto an input; leftovers of killed runs ---------------------------
 def test_an_output_reached_through_a_linked_folder_is_still_inside_the_data(tmp_path):
     from alohamora_lib.files import validate_output_place
@@ -248,3 +284,44 @@ def test_an_animation_stopped_by_a_full_disk_is_one_line_and_leaves_no_part(tmp_
     assert err[-1].endswith("set3-rotplot.mp4: the animation could not be written (ffmpeg: no space left on the "
                             "device); nothing half-written was left; --no-animation skips the animations"), err
     assert not [p for p in (tmp_path / "r").iterdir() if ".part" in p.name]
+
+
+def _held_by_another_process(folder: Path, marker: str):
+    """``folder``, made by its command (``marker``), locked by a live process of its own (a ``sleep``)."""
+    folder.mkdir()
+    (folder / marker).write_text("made by it")
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"])
+    (folder / FolderLock.NAME).write_text(str(holder.pid))
+    return holder
+
+
+def _writers(tmp_path):
+    from alohamora_lib import report, site, synthetic
+    from alohamora_lib.assignments import course, grade
+
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (subs / "bob_01-raw-to-physical.ipynb").write_text('{"cells": [')  # a broken notebook: graded at once
+    return {
+        "report": (report.MARKER, lambda out: report.make_report(out, animation=False, numbers=[3], progress=False)),
+        "synthesize": (synthetic.MARKER, lambda out: synthetic.write_default_data(out)),
+        "site": (site.MARKER, lambda out: site.build_site(out)),
+        "assignments build": (course.MARKER, lambda out: course.build(out)),
+        "feedback": (course.MARKER, lambda out: grade(subs, feedback=out)),
+    }
+
+
+@pytest.mark.parametrize("command", ["report", "synthesize", "site", "assignments build", "feedback"])
+def test_every_command_that_writes_a_folder_is_refused_while_another_process_holds_its_lock(tmp_path, command):
+    """The one output guard (files.claimed_folder): a lock held by a live process refuses each writer, and
+    nothing in the folder is touched."""
+    marker, write = _writers(tmp_path)[command]
+    out = tmp_path / "out"
+    holder = _held_by_another_process(out, marker)
+    try:
+        with pytest.raises(AlohamoraDataError, match=rf"out: another run \(process {holder.pid}\) is writing into"):
+            write(out)
+    finally:
+        holder.kill()
+        holder.wait()
+    assert sorted(p.name for p in out.iterdir()) == sorted([marker, FolderLock.NAME])

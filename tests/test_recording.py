@@ -1,5 +1,6 @@
 """Any recording: our CSV and NPZ, phyphox's export on two clocks, units stated never guessed, one-line errors."""
 import json
+import re
 import warnings
 import zipfile
 
@@ -102,6 +103,82 @@ def test_write_recording_onto_a_full_disk_leaves_nothing(tmp_path, session, monk
     monkeypatch.setattr(np, "savez", full)
     with pytest.raises(AlohamoraDataError, match=r"rec.npz: cannot write it \(No space left on device\); nothing"):
         write_recording(session, tmp_path / "rec.npz")
+    assert list(tmp_path.iterdir()) == []
+
+
+#: Writes every format of a 600-sample recording under a 16 kB file-size limit (``ulimit -f``) in one process.
+_UNDER_LIMIT = """
+import json, resource, sys
+import numpy as np
+from alohamora_lib.errors import AlohamoraDataError
+from alohamora_lib.recording import write_recording
+s = {k: np.asarray(v) for k, v in json.loads(sys.argv[1]).items()}
+resource.setrlimit(resource.RLIMIT_FSIZE, (16384, 16384))
+for name, fmt in (("r.csv", None), ("r.npz", None), ("p", "phyphox"), ("p.zip", None), ("sl", "sensorlogger")):
+    try:
+        write_recording(s, sys.argv[2] + "/" + name, fmt)
+        print("written", name)
+    except AlohamoraDataError as exc:
+        print(exc)
+"""
+
+
+def test_every_format_past_a_file_size_limit_leaves_nothing(tmp_path, session):
+    import subprocess
+    import sys
+
+    plain = {k: np.asarray(v).tolist() for k, v in session.items() if k != "truth"}
+    proc = subprocess.run([sys.executable, "-c", _UNDER_LIMIT, json.dumps(plain), str(tmp_path)],
+                          capture_output=True, text=True, timeout=120)
+    lines = proc.stdout.splitlines()
+    assert proc.returncode == 0 and len(lines) == 5, proc.stderr[-2000:]
+    for line, name in zip(lines, ("r.csv", "r.npz", "p", "p.zip", "sl"), strict=True):
+        assert line == f"{tmp_path / name}: cannot write it (File too large); nothing half-written was left", line
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("fmt", ["phyphox", "sensorlogger"])
+def test_a_phone_folder_on_a_full_disk_leaves_nothing_and_keeps_the_old_one(tmp_path, session, monkeypatch, fmt):
+    import errno
+    import os
+
+    old = write_recording(session, tmp_path / "export", fmt)
+    before = sorted((p.relative_to(tmp_path), p.read_bytes()) for p in tmp_path.rglob("*") if p.is_file())
+    calls = []
+
+    def full(fd):
+        calls.append(fd)
+        if len(calls) == 2:  # the second file: the first is whole, the second cut
+            raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(AlohamoraDataError, match=r"export: cannot write it \(No space left on device\); nothing"):
+        write_recording(dict(session, gyro=session["gyro"] * 2), old, fmt, force=True)
+    assert sorted((p.relative_to(tmp_path), p.read_bytes()) for p in tmp_path.rglob("*") if p.is_file()) == before
+
+
+def test_force_replaces_a_whole_export_folder_at_once(tmp_path, session):
+    path = write_recording(session, tmp_path / "export", "phyphox")
+    write_recording(session, path, "sensorlogger", force=True)
+    assert sorted(p.name for p in path.rglob("*")) == ["Gyroscope.csv", "TotalAcceleration.csv"]  # no phyphox file
+    assert [p.name for p in tmp_path.iterdir()] == ["export"]  # no hidden folder left beside it
+    assert len(load_recording(path, accel_sign=1)) == len(session["t"])
+
+
+@pytest.mark.parametrize("name", ["r.csv", "r.npz", "r.zip", "export"])
+def test_a_read_only_folder_is_named_not_the_hidden_file(tmp_path, session, monkeypatch, name):
+    """The operating system refuses the hidden file beside the output (a read-only folder; faked, so that it
+    binds root too): the message names the output."""
+    import os
+    import tempfile
+
+    def refuse(path, *args, **kwargs):
+        raise PermissionError(13, "Permission denied", str(path))
+    hidden = lambda *args, dir=None, prefix="", **kwargs: refuse(os.path.join(dir, prefix + "x.part"))  # noqa: E731
+    monkeypatch.setattr(tempfile, "mkstemp", hidden)
+    monkeypatch.setattr(os, "mkdir", refuse)
+    with pytest.raises(AlohamoraDataError) as err:
+        write_recording(session, tmp_path / name)
+    assert str(err.value) == f"{tmp_path / name}: cannot write it (Permission denied)"
     assert list(tmp_path.iterdir()) == []
 
 
@@ -220,6 +297,40 @@ def test_a_time_column_coarser_than_the_samples_is_named_as_the_cause(tmp_path, 
     path = write_recording(s, tmp_path / "coarse.csv")
     with pytest.warns(DataRepairWarning, match="moves in steps of 0.02 s, coarser than the sensor samples"):
         load_recording(path)
+
+
+@pytest.mark.parametrize("times, says", [
+    ([5.0] * 50, "50 samples, all at one timestamp (5 s); at least two samples with distinct timestamps"),
+    ([5.0], "one sample; at least two samples with distinct timestamps are needed"),
+    ([5.0, 5.0], "2 samples, all at one timestamp (5 s)"),
+])
+def test_fewer_than_two_distinct_timestamps_are_refused_before_the_clock_is_named(tmp_path, times, says):
+    """The order of the checks: too few distinct timestamps first, then the repeats and their clock."""
+    path = _csv(tmp_path, rows=[f"{t},0.1,0.2,0.3,0.0,0.0,9.81" for t in times])
+    with pytest.raises(AlohamoraDataError, match=re.escape(f"{path}: {says}")):
+        load_recording(path)
+
+
+def test_a_recording_too_short_to_estimate_well_warns(tmp_path, session):
+    from alohamora_lib.constants import SHORT_RECORDING
+    from alohamora_lib.errors import ShortRecordingWarning
+
+    path = _csv(tmp_path, rows=[f"{0.01 * i},0.1,0.2,0.3,0.0,0.0,9.81" for i in range(3)])
+    with pytest.warns(ShortRecordingWarning, match=r"bad.csv: 3 samples over 0.02 s, shorter than the 5 s"):
+        assert len(load_recording(path)) == 3
+    assert session["t"][-1] - session["t"][0] > SHORT_RECORDING
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ShortRecordingWarning)
+        load_recording(write_recording(session, tmp_path / "long.csv"))  # 6 s: no warning
+
+
+def test_two_distinct_timestamps_pass_the_repeat_check(tmp_path):
+    from alohamora_lib import validate
+
+    repairs = {}
+    with pytest.warns(DataRepairWarning, match="dropped 1 of 3 samples"):
+        t, (values,), kept = validate.drop_repeated("x", np.array([1.0, 1.0, 1.01]), [np.arange(3.0)], repairs, "k")
+    assert t.tolist() == [1.0, 1.01] and values.tolist() == [0.0, 2.0] and kept.tolist() == [0, 2]
 
 
 def test_an_empty_cell_says_a_sensor_may_run_on_another_clock(tmp_path):

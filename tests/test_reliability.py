@@ -3,13 +3,14 @@ generated table ``docs/reliability.md`` (regenerate:
 ``ALOHAMORA_WRITE_RELIABILITY=1 pytest tests/test_reliability.py``)."""
 import os
 import re
+import shutil
 import tempfile
 
 import pytest
 
 from limits import HANG, within
 from paths import REPO
-from reliability_cases import CASES, observe
+from reliability_cases import AS_NOBODY, CASES, NobodyCannotRun, nobody_problem, observe
 
 #: The longest any case may run, s: each input is under 1 MB but a few, and none may hang.
 CASE_LIMIT = 60
@@ -17,9 +18,36 @@ CASE_LIMIT = 60
 TABLE = REPO / "docs" / "reliability.md"
 
 
+#: One worker runs the module: the table reuses the outcomes its cases just had (each case runs once).
+pytestmark = pytest.mark.xdist_group("reliability")
+
+#: Each case's outcome, its folder's path as ``<folder>``, by case name: what the table is made of.
+OUTCOMES: dict = {}
+
+
 def outcome_of(case, tmp_path):
-    with within(CASE_LIMIT):
-        return observe(case.run(tmp_path))
+    """The case's outcome (kept, sanitised, in :data:`OUTCOMES`); skipped, with the reason in one line, where
+    it cannot run as it means to."""
+    try:
+        with within(CASE_LIMIT):
+            outcome = observe(case.run(tmp_path))
+    except NobodyCannotRun as exc:
+        pytest.skip(f"{case.name}: {exc}")
+    OUTCOMES[case.name] = type(outcome)(outcome.kind, sanitise(outcome.message, tmp_path))
+    return outcome
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or not shutil.which(AS_NOBODY[0]), reason="only root drops to 'nobody'")
+def test_an_interpreter_nobody_cannot_reach_is_said_in_one_line(tmp_path):
+    """Root's private home folder (mode 700): 'nobody' cannot run an interpreter in it; the reason is one line."""
+    import sys
+
+    private = tmp_path / "home"
+    private.mkdir(mode=0o700)
+    (private / "python").symlink_to(sys.executable)
+    said = nobody_problem(private / "python")
+    assert said and "\n" not in said and f"who cannot run {private / 'python'} with the library" in said, said
+    assert "a private home folder (mode 700)?" in said and nobody_problem(sys.executable) is None, said
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: c.name)
@@ -37,7 +65,8 @@ def render(rows):
              "(one `AlohamoraDataError`, exit code 2 on the command line), **repaired** (done, with a",
              "`DataRepairWarning` that counts the repair), **fallback** (the default data, with a warning),",
              "**ok** (a valid result). No case crashes or corrupts silently. The permission cases run the",
-             "command line as the user `nobody` when the tests run as root, whom permissions do not bind.", "",
+             "command line as the user `nobody` when the tests run as root, whom permissions do not bind (skipped,",
+             "with the reason in one line, where `nobody` cannot reach the interpreter: a private home folder).", "",
              "Every input is checked before it is opened (a regular file, not a pipe, a device or a link to one) and",
              "read within a limit (`$ALOHAMORA_MAX_INPUT_MB`, default 4096); archives are inflated within limits on",
              "each member's size and compression ratio, checked from their headers. No output is ever written into",
@@ -61,13 +90,14 @@ def sanitise(text, tmp):
 
 
 def test_the_reliability_table_is_generated_and_current(tmp_path):
+    """The table of every case's outcome; a case not run yet in this process (``-k``, another worker) runs now."""
     rows = []
     for i, case in enumerate(CASES):
-        folder = tmp_path / f"c{i}"
-        folder.mkdir()
-        outcome = outcome_of(case, folder)
-        outcome.message = sanitise(outcome.message, folder)
-        rows.append((case, outcome))
+        if case.name not in OUTCOMES:
+            folder = tmp_path / f"c{i}"
+            folder.mkdir()
+            outcome_of(case, folder)
+        rows.append((case, OUTCOMES[case.name]))
     text = render(rows)
     if os.environ.get("ALOHAMORA_WRITE_RELIABILITY"):
         TABLE.write_text(text)

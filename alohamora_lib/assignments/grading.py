@@ -217,7 +217,11 @@ def grade(target, json_out=None, feedback=None, cell_timeout: int = CELL_TIMEOUT
     if json_out is not None:  # the scores first: no page can keep them from being written
         results.messages.append(write_scores(json_out, results))
     if feedback is not None:
-        results.messages += write_feedback(results, Path(feedback))
+        from ..files import claimed_folder
+        from .course import MARKER
+
+        with claimed_folder(Path(feedback), MARKER, "assignments"):  # the one output guard: its lock held
+            results.messages += write_feedback(results, Path(feedback))
         if json_out is not None:  # the pages' paths, now that they exist
             write_scores(json_out, results)
     return results
@@ -253,6 +257,11 @@ def _check_places(target: Path, json_out, feedback, course, hand_grades) -> Path
     if feedback is not None:
         validate_output_place(Path(feedback), inputs=inputs, roots=roots)
         check_out_folder(Path(feedback))
+        if Path(feedback).is_dir():
+            from ..files import FolderLock
+
+            with FolderLock(Path(feedback)):  # another run writing there: refused now, not after the grading
+                pass
     if json_out is not None:
         validate_output_place(Path(json_out), inputs=inputs, roots=roots)
         read_scores(Path(json_out))  # refuse a foreign file before grading, not after
