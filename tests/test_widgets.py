@@ -30,6 +30,40 @@ def test_the_widget_holds_the_controls_and_one_live_canvas(explorer):
     assert explorer.set_select.options == (("set 1", 1), ("set 2", 2))
 
 
+def test_a_notebook_gets_the_static_view_and_the_live_widget_as_two_outputs(explorer, monkeypatch):
+    """Reopened without its kernel, a widget's output shows an error, whatever else it carries: the static view
+    is an output of its own, with the CSS that shows it until the live explorer is drawn."""
+    import html
+
+    import IPython.display
+
+    from alohamora_lib.viz import a11y
+
+    shown = []
+    monkeypatch.setattr(IPython.display, "display", lambda bundle, raw=False: shown.append(bundle))
+    explorer.widget._ipython_display_()
+    static, live = shown
+    assert set(static) == {"text/html", "text/plain"} and static["text/html"].startswith(a11y.STATIC_STYLE)
+    assert f'alt="{html.escape(explorer.alt)}"' in static["text/html"] and "alohamora-explorer-static" in static["text/html"]
+    assert f'class="{a11y.STATIC}"' in static["text/html"] and a11y.LIVE in explorer.widget._dom_classes
+    assert live["application/vnd.jupyter.widget-view+json"]["model_id"] == explorer.widget.model_id
+    assert live["text/html"] == live["text/plain"] == ""  # a page without widgets shows the static view once
+
+
+def test_the_script_knows_the_values_of_the_alpha_and_tau_boxes(explorer):
+    """A number typed into a selection slider's box is matched to these labels (in the browser)."""
+    import json
+    import re
+
+    from alohamora_lib.viz import a11y
+
+    code = explorer.widget.children[0].children[-1].outputs[0]["data"]["application/javascript"]
+    assert code == a11y.script(explorer._choices())
+    choices = json.loads(re.search(r"const CHOICES = (\{.*?\});", code).group(1))
+    assert choices["alpha (gyro weight)"] == [label for label, _ in explorer.alpha_slider.options]
+    assert choices["tau"][explorer.tau_slider.index] == explorer.tau_slider.label == "0.245 s"
+
+
 def test_it_opens_on_the_set_without_gimbal_lock(explorer):
     from alohamora_lib.viz.widgets import opening_set
     pitch = {n: c.max_pitch for n, c in explorer.sets.items()}
@@ -102,9 +136,9 @@ def test_playing_advances_time_and_pausing_keeps_it(explorer):
     explorer.play.value += 5                                 # five ticks of the browser's Play
     assert explorer.time_slider.value == pytest.approx(3.5)
     explorer.play_button.value = True
-    assert explorer.play_button.description == "■ pause"
+    assert explorer.play_button.description == "pause"     # its name says what a press does (▶ ■ by CSS)
     explorer.play_button.value = False                       # pause: time stays where it is
-    assert explorer.play_button.description == "▶ play" and explorer.time_slider.value == pytest.approx(3.5)
+    assert explorer.play_button.description == "play" and explorer.time_slider.value == pytest.approx(3.5)
 
 
 def test_every_estimate_box_carries_vicon_as_a_ghost(explorer):
@@ -180,8 +214,9 @@ def test_a_larger_scale_draws_the_same_figure_bigger_and_the_page_address_gives_
             scale_from_address()
 
 
-def test_a_slider_figure_redraws_its_image_without_an_output_widget():
+def test_a_slider_figure_redraws_its_image_without_an_output_widget(monkeypatch):
     """Lesson 05's toy: the slider's observer redraws an HTML image (nbclient can stall on Output widgets)."""
+    import IPython.display
     import ipywidgets as w
     import matplotlib.pyplot as plt
     from alohamora_lib.viz.widgets import slider_figure
@@ -203,6 +238,11 @@ def test_a_slider_figure_redraws_its_image_without_an_output_widget():
     assert not any(isinstance(c, w.Output) for c in box.children)
     bundle = box._repr_mimebundle_()
     assert bundle["text/html"] == box.children[1].value and "rising to 4" in bundle["text/plain"]
+    shown = []
+    monkeypatch.setattr(IPython.display, "display", lambda bundle, raw=False: shown.append(bundle))
+    box._ipython_display_()  # in a notebook: the image on its own, then the live widget (as the explorer)
+    assert box.children[1].value in shown[0]["text/html"] and set(shown[1]) == {
+        "application/vnd.jupyter.widget-view+json", "text/html", "text/plain"} and not shown[1]["text/html"]
     assert set(plt.get_fignums()) == open_before  # each redraw closes its figure
 
 

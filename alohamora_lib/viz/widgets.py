@@ -43,7 +43,7 @@ from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
 from . import a11y
-from .notebook import figure_html
+from .notebook import figure_html, show_live
 from .plotting import ANGLES, COLORS, LABELS, break_at_wraps, style
 from .rotplot import HALF_SIZE, CORNERS, draw_box, update_box
 
@@ -113,6 +113,10 @@ class _ExplorerBox(w.VBox):
         bundle["text/html"] = self.explorer.static_html()
         return bundle
 
+    def _ipython_display_(self):
+        """In a notebook: the static view, then the live explorer (:func:`.notebook.show_live`)."""
+        show_live(self, self.explorer.static_html(), f"<Figure: {self.explorer.alt}>")
+
 
 class _FigureBox(w.VBox):
     """A slider and its figure (:func:`slider_figure`); where widgets cannot be shown (a static page), the figure."""
@@ -124,6 +128,10 @@ class _FigureBox(w.VBox):
         bundle["text/html"] = self.children[-1].value
         bundle["text/plain"] = f"<Figure: {self.alt}>"
         return bundle
+
+    def _ipython_display_(self):
+        """In a notebook: the figure as an image, then the live slider and figure (:func:`.notebook.show_live`)."""
+        show_live(self, self.children[-1].value, f"<Figure: {self.alt}>")
 
 
 def slider_figure(slider: w.ValueWidget, draw) -> w.VBox:
@@ -235,8 +243,10 @@ class Explorer:
         # The Play widget ticks in the browser; its own stop button would rewind, so it stays
         # hidden and one toggle button (linked in the browser) plays and pauses where it is.
         self.play = w.Play(value=0, min=0, max=1, step=1, interval=PLAY_INTERVAL, layout=w.Layout(display="none"))
-        self.play_button = w.ToggleButton(value=False, description="▶ play", tooltip="play / pause",
+        # the button's name says what a press does; its symbol (▶, ■) is drawn by CSS, not read (a11y.STYLE)
+        self.play_button = w.ToggleButton(value=False, description="play", tooltip="play / pause",
                                           layout=w.Layout(width="90px"))
+        self.play_button.add_class(a11y.PLAY)
         w.jslink((self.play_button, "value"), (self.play, "playing"))
         self.readout = w.HTML(layout=narrow)
         self._outputs = {}
@@ -249,16 +259,21 @@ class Explorer:
         self.time_slider.observe(lambda change: self._time_moved(change["new"]), names="value")
         self.play.observe(lambda change: self._play_ticked(change["new"]), names="value")
         self.play_button.observe(lambda change: setattr(self.play_button, "description",
-                                                        "■ pause" if change["new"] else "▶ play"), names="value")
+                                                        "pause" if change["new"] else "play"), names="value")
         self.show_set(first)
         controls = w.VBox([w.HBox([self.set_select, self.alpha_slider, self.tau_slider]),
-                           w.HBox([self.play_button, self.time_slider, self.play]), self.readout, *a11y.helpers()],
+                           w.HBox([self.play_button, self.time_slider, self.play]), self.readout,
+                           a11y.message_line(), *a11y.helpers(self._choices())],
                           layout=w.Layout(margin="0 0 2px 0"))
         # An ipympl canvas draws when the browser shows it (a draw before that breaks its first
         # image); any other canvas shows a static image, drawn now.
         self.widget = _ExplorerBox([controls, self._view(self.fig)])
         self.widget.explorer = self
         self.widget.add_class("alohamora-explorer")  # a handle for pages and tests
+
+    def _choices(self) -> dict:
+        """The selection sliders' values as the page shows them: what a number typed into their boxes is matched to."""
+        return {s.description: [label for label, _ in s.options] for s in (self.alpha_slider, self.tau_slider)}
 
     # -- static view ------------------------------------------------------------------------
     @property
@@ -281,7 +296,7 @@ class Explorer:
             self._background, self._with_alpha = kept
         readout = self.readout.value.replace("white-space:nowrap", "white-space:normal")  # the page's width
         return (f'<div class="alohamora-explorer-static"><p>{readout}</p>{image}'
-                "<p>Open the notebook in JupyterLab to move alpha and time.</p></div>")
+                "<p>Run the notebook (in JupyterLab) to move alpha and time.</p></div>")
 
     # -- figure ----------------------------------------------------------------------------
     def _build_figure(self):

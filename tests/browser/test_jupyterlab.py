@@ -129,7 +129,10 @@ def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(l
         page.screenshot(path=str(artifacts / "explorer-1366x768-after.png"))
         violations = audit(page, include=[".jp-Notebook .jp-OutputArea-output"])  # the lesson's outputs, not Lab
         tour = keyboard_tour(page)
+        page.evaluate("window.jupyterapp.commands.execute('docmanager:save')")
+        page.wait_for_function("() => !window.jupyterapp.shell.currentWidget.context.model.dirty")
         lab.shutdown_kernels()
+    reopened = reopen(lab, "05-complementary-filter.ipynb", artifacts)
     print(report("lesson 05 in JupyterLab, its outputs and the explorer", violations))
     assert not violations
     (artifacts / "explorer-latency.json").write_text(json.dumps(
@@ -143,26 +146,53 @@ def test_lesson_05_runs_clean_and_its_explorer_fits_a_laptop_and_answers_alpha(l
     assert "alpha = 0.960" in before_text and after_text != before_text and "alpha = 0.990" in after_text
     assert after_png != before_png
     check_keyboard_tour(tour)
+    print("lesson 05 saved and reopened:", reopened)
+    assert not reopened["errors"], reopened  # no "Error displaying widget: model not found"
+    assert reopened["static"] and "complementary-filter explorer on set" in reopened["alt"], reopened
+
+
+def reopen(lab, name: str, artifacts) -> dict:
+    """Open a saved notebook again, without running it: the widget errors shown, and the explorer's static view."""
+    with lab.page(LAPTOP) as page:
+        open_notebook(page, lab, name)
+        static = page.locator(".alohamora-explorer-static img").first
+        static.wait_for(timeout=HANG * 1000)
+        scroll_to(page, ".alohamora-explorer-static")
+        page.wait_for_timeout(1500)  # the widget manager gives up on the models it cannot find
+        page.screenshot(path=str(artifacts / "lesson-05-reopened.png"))
+        errors = [e.inner_text() for e in page.get_by_text("Error displaying widget").all() if e.is_visible()]
+        found = {"errors": errors, "static": static.is_visible(), "alt": static.get_attribute("alt") or ""}
+        lab.shutdown_kernels()
+    return found
 
 
 #: The explorer's controls in Tab order, by accessible name (each slider's readout, a text box, follows it).
-CONTROLS = ["data", "alpha (gyro weight)", "tau", "▶ play", "time (s)"]
+CONTROLS = ["data", "alpha (gyro weight)", "tau", "play", "time (s)"]
+CHANGED = "t => ![...document.querySelectorAll('.alohamora-explorer .widget-html-content')].some(e => e.innerText === t)"
 
 
 def keyboard_tour(page) -> dict:
-    """The explorer from the keyboard alone: Tab through it, alpha by arrow keys, play and pause by
-    Space, another data set by Space, ArrowUp, Enter; what was focused and what changed."""
+    """The explorer from the keyboard alone: Tab through it and out past the figure, Shift+Tab back; alpha by
+    arrow keys, play and pause by Space, another data set by an arrow key on the list (no Space, no Enter:
+    the arrows alone, which JupyterLab's notebook must not take); a value typed into each number box."""
     first = f"{EXPLORER} select"
-    stops = tab_through(page, first, 8)
-    tour = {"stops": stops}
+    stops = tab_through(page, first, 9)  # 8 stops in the explorer (three readouts), then out
+    back = []
+    for _ in range(4):  # Shift+Tab: back from the page (the next cell) to the figure, then on to the time box
+        page.keyboard.press("Shift+Tab")
+        back.append(focused(page))
+        if back[-1]["explorer"]:
+            break
+    page.keyboard.press("Shift+Tab")
+    back.append(focused(page))
+    tour = {"stops": stops, "back": back}
     page.locator(first).first.focus()
     for _ in range(CONTROLS.index("alpha (gyro weight)")):
         page.keyboard.press("Tab")
     before = readout(page)
     tour["alpha_focus"] = focused(page)["name"]
     page.keyboard.press("ArrowLeft")
-    page.wait_for_function("t => ![...document.querySelectorAll('.alohamora-explorer .widget-html-content')]"
-                           ".some(e => e.innerText === t)", arg=before, timeout=HANG * 1000)
+    page.wait_for_function(CHANGED, arg=before, timeout=HANG * 1000)
     tour["alpha"] = (before, readout(page))
     for _ in range(6):  # on with Tab (alpha's readout, tau, tau's readout) to the play button
         page.keyboard.press("Tab")
@@ -177,28 +207,65 @@ def keyboard_tour(page) -> dict:
     tour["play"] = (playing, focused(page)["name"])
     before = readout(page)
     page.locator(first).first.focus()
-    page.keyboard.press("Space")  # opens the list; the arrow picks, Enter chooses
-    page.wait_for_timeout(300)
     page.keyboard.press("ArrowUp" if page.locator(first).first.evaluate("s => s.selectedIndex") > 0 else "ArrowDown")
-    page.keyboard.press("Enter")
-    page.wait_for_function("t => ![...document.querySelectorAll('.alohamora-explorer .widget-html-content')]"
-                           ".some(e => e.innerText === t)", arg=before, timeout=HANG * 1000)
-    tour["set"] = (before, readout(page))
+    page.wait_for_function(CHANGED, arg=before, timeout=HANG * 1000)
+    tour["set"] = (before, readout(page), focused(page))
+    tour["typed"] = type_into_boxes(page)
     return tour
 
 
+def type_into(page, description: str, text: str) -> dict:
+    """Type ``text`` into the number box of the slider ``description`` and press Enter: the box, the slider's
+    value text, the readout and the explorer's message, once the readout (or the message) has changed."""
+    before = readout(page)
+    box = slider(page, description).locator(".widget-readout")
+    box.focus()
+    page.keyboard.press("Control+A")
+    page.keyboard.type(text)
+    page.keyboard.press("Enter")
+    message = page.locator(f"{EXPLORER} .alohamora-message")
+    for _ in range(100):  # the readout (alpha, tau) or the box (time) shows the new value, or the message speaks
+        if message.inner_text() or readout(page) != before or (description == "time" and box.inner_text() != text):
+            break
+        page.wait_for_timeout(100)
+    page.wait_for_timeout(500)
+    return {"box": box.inner_text().strip(), "value": slider_handle(page, description).get_attribute("aria-valuetext"),
+            "readout": readout(page), "message": message.inner_text()}
+
+
+def type_into_boxes(page) -> list[tuple[str, str, dict]]:
+    """A value in range, one between the slider's values and one out of range or not a number, into each box."""
+    cases = [("alpha", "0.99"), ("alpha", "1.5"), ("tau", "2"), ("tau", "ten"), ("time", "12"), ("time", "999")]
+    return [(d, text, type_into(page, d, text)) for d, text in cases]
+
+
 def check_keyboard_tour(tour: dict) -> None:
-    names = [s["name"] for s in tour["stops"]]
-    print("explorer, Tab order:", " → ".join(f"{s['name'][:30]} ({s['role'] or s['tag']})" for s in tour["stops"]))
+    stops, names = tour["stops"], [s["name"] for s in tour["stops"]]
+    print("explorer, Tab order:", " → ".join(f"{s['name'][:30]} ({s['role'] or s['tag']})" for s in stops))
     assert [n for n in names if n in CONTROLS] == CONTROLS, names  # every control reached, in order
-    for stop in tour["stops"]:
-        assert stop["explorer"] and stop["name"], stop  # inside the explorer, each with an accessible name
+    inside = [s for s in stops if s["explorer"]]
+    assert stops[:len(inside)] == inside and inside[-1]["role"] == "img", names  # the figure last, then out
+    assert not stops[len(inside)]["explorer"], stops[len(inside)]  # Tab leaves the figure: no keyboard trap
+    assert tour["back"][-2]["role"] == "img" and tour["back"][-1]["name"].startswith("time (s)"), tour["back"]
+    for stop in inside:
+        assert stop["name"], stop  # each with an accessible name
         assert stop["outline"] not in ("none", "") and stop["outlineWidth"] >= 2, stop  # a visible focus
-    sliders = [s for s in tour["stops"] if s["role"] == "slider"]
+    sliders = [s for s in stops if s["role"] == "slider"]
     assert [s["value"] for s in sliders][:2] == ["0.990", "0.995 s"], sliders  # values, not indices
     assert tour["alpha_focus"] == "alpha (gyro weight)" and "alpha = 0.985" in tour["alpha"][1], tour["alpha"]
-    assert tour["play_focus"] == "▶ play" and tour["play"] == ("■ pause", "▶ play"), tour["play"]
-    assert tour["set"][0] != tour["set"][1], tour["set"]
+    assert tour["play_focus"] == "play" and tour["play"] == ("pause", "play"), tour["play"]
+    before, after, where = tour["set"]
+    assert before != after and where["tag"] == "select" and where["explorer"], tour["set"]  # the arrow changed it
+    (a1, a2, t1, t2, s1, s2) = [result for _, _, result in tour["typed"]]
+    print("explorer, typed:", "; ".join(f"{d} {text!r}: {r['box']} {r['message']!r}" for d, text, r in tour["typed"]))
+    assert "alpha = 0.990" in a1["readout"] and a1["box"] == a1["value"] == "0.990" and not a1["message"], a1
+    assert a2["readout"] == a1["readout"] and a2["box"] == a2["value"] == "0.990", a2  # refused, in words:
+    assert '"1.5" refused: type a number from 0.500 to 0.999' in a2["message"], a2
+    assert "tau = 1.99 s" in t1["readout"] and t1["box"] == t1["value"] == "1.99 s", t1  # the nearest value
+    assert "nearest value, 1.99 s" in t1["message"], t1
+    assert t2["box"] == t2["value"] == "1.99 s" and '"ten" refused' in t2["message"], t2
+    assert s1["box"] == s1["value"] == "12.00" and not s1["message"], s1
+    assert s2["box"] == s2["value"] == "12.00" and '"999" refused: type a number from 0 to' in s2["message"], s2
 
 
 KERNEL_JS = """async (code) => { const kernel = window.jupyterapp.shell.currentWidget.sessionContext.session.kernel;
