@@ -183,6 +183,27 @@ def test_the_browser_gets_whole_frames_so_a_skipped_one_leaves_nothing_behind(ex
     explorer.alpha_slider.value = COURSE_ALPHA
 
 
+def test_steps_redraw_only_their_axes_and_leave_the_picture_a_full_draw_makes(explorer, monkeypatch):
+    """Alpha and time steps redraw only the axes they change (:mod:`alohamora_lib.viz.layers`), in small frames."""
+    import io
+
+    from PIL import Image
+
+    from alohamora_lib.viz.frames import frame_png
+
+    sent = []
+    monkeypatch.setattr(explorer.fig.canvas, "send_binary", lambda data: sent.append(data))
+    for seconds, alpha in ((12.0, 0.99), (20.0, 0.9), (3.0, 0.5)):  # the last an alpha step: the filter's box too
+        explorer.time_slider.value = seconds
+        explorer.alpha_slider.value = alpha
+    blitted, steps = np.asarray(explorer.fig.canvas.buffer_rgba()).astype(int), len(sent)
+    assert steps == 6 and max(map(len, sent)) < 80_000, [len(d) for d in sent]  # ipympl's own: ~160 kB
+    assert np.abs(blitted - canvas_png(explorer.fig)).max() == 0  # stale pixels left by a region would show
+    shown = np.asarray(Image.open(io.BytesIO(frame_png(blitted.astype(np.uint8)))).convert("RGBA")).astype(int)
+    assert (np.abs(shown - blitted).max(axis=2) > 40).mean() < 1e-4  # what the browser gets is the figure
+    explorer.alpha_slider.value = COURSE_ALPHA
+
+
 def test_at_alpha_near_1_the_error_dot_stays_on_its_panel(explorer):
     explorer.alpha_slider.value = 0.999
     (y,), top = explorer.curve_dot.get_ydata(), explorer.curve_ax.get_ylim()[1]

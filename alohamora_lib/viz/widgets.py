@@ -43,6 +43,8 @@ from ..estimators import COURSE_ALPHA, complementary_from_gyro, time_constant
 from ..pipeline import euler_degrees, run_estimators
 from ..preparation import prepare
 from . import a11y
+from .frames import send_small_frames
+from .layers import Layers
 from .notebook import figure_html, show_live
 from .plotting import ANGLES, COLORS, LABELS, break_at_wraps, style
 from .rotplot import HALF_SIZE, CORNERS, draw_box, update_box
@@ -252,7 +254,6 @@ class Explorer:
         self._outputs = {}
         self._syncing_time = False
         self._layout_frozen = False
-        self._background = None
         self._build_figure()
         self.set_select.observe(lambda change: self.show_set(change["new"]), names="value")
         self.alpha_slider.observe(lambda change: self.set_alpha(change["new"]), names="value")
@@ -289,11 +290,11 @@ class Explorer:
         """The explorer without a kernel: its readout and its figure as an image with :attr:`alt`."""
         from .notebook import figure_html
 
-        kept = self._background, self._with_alpha
+        kept = self.layers.kept()
         try:  # a draw for the image: the blitting backgrounds of the live canvas stay as they were
             image = figure_html(self.fig, self.alt, tight=False)
         finally:
-            self._background, self._with_alpha = kept
+            self.layers.restore(kept)
         readout = self.readout.value.replace("white-space:nowrap", "white-space:normal")  # the page's width
         return (f'<div class="alohamora-explorer-static"><p>{readout}</p>{image}'
                 "<p>Run the notebook (in JupyterLab) to move alpha and time.</p></div>")
@@ -318,17 +319,18 @@ class Explorer:
         self.lines = {}
         for i, (ax, angle) in enumerate(zip(self.axes, ANGLES)):
             for name in PANELS:
-                self.lines[name, i] = ax.plot([], [], **style(name), lw=1.8 if name == "vicon" else 0.9,
-                                              alpha=0.55 if name == "vicon" else 0.9)[0]
+                # opaque: the palette's colours as drawn (a line at 90 % fell below 3:1 on white)
+                self.lines[name, i] = ax.plot([], [], **style(name), lw=1.6 if name == "vicon" else 0.9,
+                                              zorder=1.9 if name == "vicon" else 2)[0]
             ax.set_ylabel(f"{angle} (°)", fontsize=SMALL, labelpad=1)
             ax.tick_params(labelsize=SMALL, labelbottom=False, pad=1)
         tilt_ax = self.axes[3]
-        self.default_line, = tilt_ax.plot([], [], color="0.35", lw=0.9, ls=(0, (2, 1.5)),
+        # black, dashed: Vicon's colour, which the palette keeps apart from every estimate's (no Vicon line here)
+        self.default_line, = tilt_ax.plot([], [], color=COLORS["vicon"], lw=0.9, ls=(0, (2, 1.5)),
                                           label=f"complementary at alpha = {COURSE_ALPHA}")
         for name in ESTIMATES:
             self.lines[name, "tilt"] = tilt_ax.plot([], [], **style(name, markers=False),  # noisy: line styles only
-                                                    lw=1.3 if name == "complementary" else 0.7,
-                                                    alpha=1.0 if name == "complementary" else 0.55)[0]
+                                                    lw=1.3 if name == "complementary" else 0.7)[0]
         tilt_ax.set_ylabel("tilt error (°)", fontsize=SMALL, labelpad=1)
         tilt_ax.set_xlabel("time (s)", fontsize=SMALL, labelpad=1)
         tilt_ax.tick_params(labelsize=SMALL, pad=1)
@@ -344,7 +346,7 @@ class Explorer:
         """Right, below: the mean tilt error against alpha (tau) of every set, the current one marked."""
         self.curve_ax.grid(alpha=0.3)
         taus = np.array(TAU_GRID)
-        self.curve_lines = {n: self.curve_ax.plot(taus, c.curve, color="0.75", lw=1)[0]
+        self.curve_lines = {n: self.curve_ax.plot(taus, c.curve, color="0.55", lw=0.9)[0]
                             for n, c in self.sets.items()}
         self.curve_ax.set_xscale("log")
         ticks = [a for a in (0.5, 0.8, 0.96, 0.99, 0.998) if a in ALPHA_GRID]
@@ -377,14 +379,16 @@ class Explorer:
                                       ha="center", va="bottom", fontsize=7.5, color="0.3")
 
     def _prepare_blitting(self):
-        # what alpha and time move is drawn over cached backgrounds (blitting): no full redraw.
-        # Two layers: the figure without what moves, and with what alpha moves (for time steps).
-        self.alpha_artists = [self.lines["complementary", i] for i in (0, 1, 2, "tilt")]
-        self.alpha_artists += [self.curve_marker, self.curve_dot]
-        self.time_artists = [*self.cursors, *self.boxes.values(), *self.ghosts.values()]
-        for artist in self.alpha_artists + self.time_artists:
-            artist.set_animated(True)
-        self._with_alpha = None
+        """What alpha and time move is drawn over cached backgrounds, axes by axes (:mod:`.layers`)."""
+        slow = {ax: [self.lines["complementary", i]] for ax, i in zip(self.axes, (0, 1, 2, "tilt"))}
+        slow[self.curve_ax] = [self.curve_marker, self.curve_dot]
+        fast = {ax: [cursor] for ax, cursor in zip(self.axes, self.cursors)}
+        for name, ax in self.box_axes.items():
+            fast[ax] = [self.boxes[name]] + ([self.ghosts[name]] if name in self.ghosts else [])
+        self.layers = Layers(self.fig, slow, fast)
+        #: the axes an alpha step redraws (the complementary filter's box turns with it) and a time step's
+        self._steps = {"alpha": ([*self.axes, self.curve_ax], [self.box_axes["complementary"]]),
+                       "time": ([], [*self.axes, *self.box_axes.values()])}
         self.fig.canvas.mpl_connect("draw_event", self._on_draw)
         # pyplot redraws a stale figure in full when interactive (as under %matplotlib widget): a
         # second, full draw after every blit. The explorer redraws itself; a view change (dragging
@@ -398,6 +402,7 @@ class Explorer:
             canvas.toolbar_visible = False
             canvas.resizable = False
             canvas.footer_visible = False
+            send_small_frames(canvas)
             return canvas
         out = w.Output()  # any other backend: show a static image, re-displayed on change
         self._outputs[fig] = out
@@ -412,18 +417,6 @@ class Explorer:
         with out:
             display(fig)
 
-    def _draw_animated(self, what="alpha"):
-        """Draw what alpha moves (and keep that layer), then what time moves; or (``"time"``) only the latter."""
-        canvas = self.fig.canvas
-        if what == "alpha":
-            for artist in self.alpha_artists:
-                self.fig.draw_artist(artist)
-            self._with_alpha = canvas.copy_from_bbox(self.fig.bbox)
-        for artist in self.time_artists:
-            if hasattr(artist, "do_3d_projection"):  # 3-D artists project with their axes' last view first
-                artist.do_3d_projection()
-            self.fig.draw_artist(artist)
-
     def _on_draw(self, event):
         """After every full draw: keep the background, then draw the moving artists on it.
 
@@ -433,8 +426,7 @@ class Explorer:
         if not self._layout_frozen:
             self.fig.set_layout_engine("none")
             self._layout_frozen = True
-        self._background = self.fig.canvas.copy_from_bbox(self.fig.bbox)
-        self._draw_animated("alpha")
+        self.layers.after_full_draw()
 
     def _redraw(self, fast=None):
         """Full draw, or (``fast`` = ``"alpha"`` or ``"time"``) restore a background and redraw only what moves.
@@ -443,23 +435,15 @@ class Explorer:
         ipympl's page replaces an image that has not finished loading by the next one, so under
         play (frames faster than the page decodes them) a difference was drawn over a frame it
         never showed, leaving stale time cursors and box faces, and a set change drawn over them
-        showed two sets at once. A whole frame costs the kernel one PNG of the figure (about
-        twice a difference's encoding time).
+        showed two sets at once. Whole frames are sent small (:mod:`.frames`).
         """
         fig = self.fig
         if getattr(fig.canvas, "syncing_data_url", False):
             # an ipympl canvas whose browser view has not started yet (or never will, as under
             # nbval): drawing now would break its first image; the view asks for a draw itself
             return
-        if hasattr(fig.canvas, "_force_full"):  # matplotlib's web canvas (ipympl): send a full frame
-            fig.canvas._force_full = True
-        if fast and self._background is not None and fig not in self._outputs:
-            if fast == "time" and self._with_alpha is not None:
-                fig.canvas.restore_region(self._with_alpha)
-            else:
-                fig.canvas.restore_region(self._background)
-                fast = "alpha"
-            self._draw_animated(fast)
+        if fast and self.layers.ready and fig not in self._outputs:
+            self.layers.step(*self._steps[fast])
             fig.canvas.blit(fig.bbox)
             # drawn: else pyplot's post-execute hook (run after every widget message) draws it in full again
             fig.stale = False
@@ -511,7 +495,7 @@ class Explorer:
         top = max(2.5 * np.nanpercentile(cache.default_tilt, 95), np.nanpercentile(cache.tilt["accel"], 75), 2.0)
         self.axes[3].set_ylim(0, top)
         for n, line in self.curve_lines.items():
-            line.set_color(COLORS["complementary"] if n == number else "0.8")
+            line.set_color(COLORS["complementary"] if n == number else "0.55")
             line.set_linewidth(1.8 if n == number else 0.9)
             line.set_zorder(3 if n == number else 2)
         self.curve_ax.relim()
@@ -525,7 +509,7 @@ class Explorer:
         self.time_slider.value = min(self.time_slider.value, duration)
         self._syncing_time = False
         self.set_alpha(self.alpha, redraw=False)
-        self._background = None
+        self.layers.forget()
         if hasattr(self, "widget"):
             self._redraw()
 
