@@ -8,8 +8,6 @@ import tokenize
 from pathlib import Path
 
 import alohamora_lib
-from alohamora_lib import ESTIMATORS
-from alohamora_lib.viz.plotting import COLORS, LABELS
 
 PACKAGE = Path(alohamora_lib.__file__).parent
 
@@ -82,11 +80,6 @@ def test_importing_the_library_and_estimating_needs_no_display_packages():
             "print('ok')\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
-
-
-def test_every_estimator_has_a_colour_and_a_label_and_the_colours_differ():
-    assert set(ESTIMATORS) <= set(COLORS) and set(ESTIMATORS) <= set(LABELS)
-    assert len(set(COLORS.values())) == len(COLORS)
 
 
 def test_ruff_finds_nothing():

@@ -40,21 +40,21 @@ class Estimator:
 
 
 ESTIMATORS: dict[str, Estimator] = {e.name: e for e in (
-    Estimator("gyro", "gyro integration", "#0044d1", "--", "s", integrate_gyro),
-    Estimator("accel", "accelerometer tilt", "#ad9300", ":", "^", accel_tilt),
-    Estimator("complementary", "complementary filter", "#00864f", "-", "o", complementary, time_constant=True,
+    Estimator("gyro", "gyro integration", "#2912ba", "--", "s", integrate_gyro),
+    Estimator("accel", "accelerometer tilt", "#d77e00", ":", "^", accel_tilt),
+    Estimator("complementary", "complementary filter", "#327748", "-", "o", complementary, time_constant=True,
               course={"bias": None}),
-    Estimator("madgwick", "Madgwick filter", "#ca5cb0", "-.", "D", madgwick, course={"beta": COURSE_BETA}),
-    Estimator("mahony", "Mahony filter", "#4893fb", (0, (5, 1, 1, 1, 1, 1)), "v", mahony,
+    Estimator("madgwick", "Madgwick filter", "#1a4020", "-.", "D", madgwick, course={"beta": COURSE_BETA}),
+    Estimator("mahony", "Mahony filter", "#684c5b", (0, (5, 1, 1, 1, 1, 1)), "v", mahony,
               course={"kp": COURSE_KP, "ki": COURSE_KI}),
-    Estimator("complementary_offline", "complementary, offline (zero-phase)", "#b24700", (0, (1, 1)), "P",
+    Estimator("complementary_offline", "complementary, offline (zero-phase)", "#9e8ab2", (0, (1, 1)), "P",
               partial(complementary, offline=True), time_constant=True, realtime=False,
               course={"bias": None}),
-    Estimator("complementary_euler", "complementary (Euler form)", "#7b3478", (0, (6, 2)), "X", complementary_euler,
+    Estimator("complementary_euler", "complementary (Euler form)", "#c50dff", (0, (6, 2)), "X", complementary_euler,
               time_constant=True),
-    Estimator("gyro_euler", "naive Euler-rate integration", "#82958e", (0, (3, 1, 1, 1)), "*",
+    Estimator("gyro_euler", "naive Euler-rate integration", "#819388", (0, (3, 1, 1, 1)), "*",
               integrate_gyro_euler),
-    Estimator("inertial", "inertial-frame low-pass (VQF's idea)", "#7d1100", (0, (4, 1, 1, 1)), "h", inertial,
+    Estimator("inertial", "inertial-frame low-pass (VQF's idea)", "#2e003a", (0, (4, 1, 1, 1)), "h", inertial,
               course={"params": COURSE_INERTIAL}),
 )}
 

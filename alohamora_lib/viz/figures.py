@@ -257,7 +257,7 @@ def dropout(dataset, prep, run, vicon_rate, estimate=None, around: float = 2.5):
 def yaw_held(t, truth_yaw, accel_yaw, number: int):
     """Yaw (deg) of the truth and of accelerometer tilt (which holds it), ``t`` (N,) s, the gap shaded."""
     fig, ax = _panels(size=(11, 3.2))
-    ax.plot(t, truth_yaw, color=COLORS["vicon"], lw=2, alpha=0.7, label=LABELS["vicon"])
+    ax.plot(t, truth_yaw, color=COLORS["vicon"], lw=2, zorder=1.9, label=LABELS["vicon"])
     ax.plot(t, accel_yaw, color=COLORS["accel"], label=LABELS["accel"] + " (yaw held)")
     ax.fill_between(t, truth_yaw, accel_yaw, color=COLORS["accel"], alpha=0.12, label="yaw error")
     ax.set(xlabel="time (s)", ylabel="yaw (deg)", title=f"Set {number}: gravity knows nothing about yaw")
@@ -298,7 +298,7 @@ def gimbal_lock(t, truth_deg, accel_deg, tilt_err, yz_g, t_peak: float, number: 
     ``t_peak`` s, and the tilt error (deg) with √(a_y² + a_z²) / g (``yz_g`` (N,)) on its own axis."""
     fig, axes = _panels(4, 1, size=(11, 7), sharex=True)
     for i, name in enumerate(["roll", "pitch", "yaw"]):
-        axes[i].plot(*break_at_wraps(t, truth_deg[:, i]), color=COLORS["vicon"], lw=2, alpha=0.7,
+        axes[i].plot(*break_at_wraps(t, truth_deg[:, i]), color=COLORS["vicon"], lw=2, zorder=1.9,
                      label=LABELS["vicon"])  # a wrap at ±180° is a gap
         axes[i].plot(*break_at_wraps(t, accel_deg[:, i]), color=COLORS["accel"], lw=1, label=LABELS["accel"])
         axes[i].set_ylabel(f"{name} (deg)" + ("\naccel: held" if i == 2 else ""))
@@ -323,7 +323,7 @@ def smoothing_tradeoff(t, truth_pitch, raw_pitch, smooth_pitch, windows, errors:
     average, ``t`` (N,) s; right: mean tilt error (deg) against the window (samples), per kind
     of average (``errors``: "trailing" / "centred" -> one per window)."""
     fig, (left, right) = _panels(1, 2, size=(12, 3.8), width_ratios=[2, 1])
-    left.plot(t, truth_pitch, color=COLORS["vicon"], lw=2, alpha=0.7, label=LABELS["vicon"])
+    left.plot(t, truth_pitch, color=COLORS["vicon"], lw=2, zorder=1.9, label=LABELS["vicon"])
     left.plot(t, raw_pitch, color=COLORS["accel"], lw=0.8, label="accel tilt, raw")
     left.plot(t, smooth_pitch, color="tab:brown", lw=1.5, label="accel tilt, trailing 30-sample average")
     left.set(xlabel="time (s)", ylabel="pitch (deg)", title=f"Set {number}: smoother, but late")
@@ -342,7 +342,7 @@ def toy_fusion(t, truth, accel, gyro_only, fused, alpha: float, title: str, shak
     integrated and the ``fused`` estimate at ``alpha``, the ``shaken`` stretch (s) shaded.
     9 in wide: 900 px even once a lesson has switched to ``%matplotlib widget``."""
     fig, ax = _panels(size=(9, 3.6))
-    ax.plot(t, accel, color=COLORS["accel"], lw=0.6, alpha=0.6, label="accelerometer angle")
+    ax.plot(t, accel, color=COLORS["accel"], lw=0.6, label="accelerometer angle")
     ax.plot(t, gyro_only, color=COLORS["gyro"], lw=1.2, label="gyro, integrated (α = 1)")
     ax.plot(t, truth, color=COLORS["vicon"], lw=2, label="truth")
     ax.plot(t, fused, color=COLORS["complementary"], lw=1.5, label=f"fused, α = {alpha:g}")
@@ -448,7 +448,7 @@ def body_rates(t, vicon_dps, gyro_dps, title: str):
     """Body rates about x, y and z (deg/s; ``vicon_dps``, ``gyro_dps`` (N, 3)) against ``t`` (N,) s."""
     fig, axes = _panels(3, 1, size=(11, 6), sharex=True)
     for i, (ax, name) in enumerate(zip(axes, "xyz")):
-        ax.plot(t, vicon_dps[:, i], color=COLORS["vicon"], lw=2, alpha=0.7, label="Vicon-derived")
+        ax.plot(t, vicon_dps[:, i], color=COLORS["vicon"], lw=2, zorder=1.9, label="Vicon-derived")
         ax.plot(t, gyro_dps[:, i], color=COLORS["gyro"], lw=1, label="gyro (handout scale)")
         ax.set_ylabel(f"$\\omega_{name}$ (deg/s)")
         ax.grid(alpha=0.3)

@@ -80,7 +80,7 @@ def plot_euler(t, series: dict, title: str = "", fig=None):
     for i, (ax, angle) in enumerate(zip(axes, ANGLES)):
         for name, deg in series.items():
             ax.plot(*break_at_wraps(t, deg[:, i]), **style(name),
-                    lw=2.2 if name == "vicon" else 1.2, alpha=0.7 if name == "vicon" else 0.9)
+                    lw=2.0 if name == "vicon" else 1.2, zorder=1.9 if name == "vicon" else 2)  # opaque: as the palette
         ax.set_ylabel(f"{angle} (deg)")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")
