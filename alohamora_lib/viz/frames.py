@@ -22,9 +22,9 @@ ZLIB_LEVEL = 1
 
 
 def frame_png(rgba: np.ndarray) -> bytes:
-    """``(H, W, 4)`` uint8 pixels (opaque) as a palette PNG of at most :data:`COLOURS` colours."""
-    rgb = Image.fromarray(np.ascontiguousarray(np.asarray(rgba)[..., :3]))
-    image = rgb.quantize(COLOURS, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+    """``(H, W, 4)`` uint8 pixels as a palette PNG of at most :data:`COLOURS` colours."""
+    pixels = Image.fromarray(np.ascontiguousarray(rgba, dtype=np.uint8))  # RGBA: no copy into RGB first
+    image = pixels.quantize(COLOURS, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
     with io.BytesIO() as out:
         image.save(out, format="png", compress_level=ZLIB_LEVEL)
         return out.getvalue()

@@ -3,7 +3,7 @@ explorer alone, and its alpha slider redraws the figure and the readout."""
 import pytest
 
 from audit import audit, report
-from harness import HANG, CANVAS, EXPLORER, Lab, move_alpha, readout, slider, wait_for_explorer
+from harness import HANG, CANVAS, EXPLORER, Lab, move_alpha, readout, slider, tab_through, wait_for_explorer
 from paths import DEFAULT_DATA
 
 PROJECTOR = (1280, 720)
@@ -29,6 +29,8 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
         assert box["y"] + box["height"] <= PROJECTOR[1], box
         page.screenshot(path=str(artifacts / "voila-1280x720-before.png"))
         violations = audit(page)  # the whole page: Voilà renders only the dashboard's outputs
+        stops = tab_through(page, f"{EXPLORER} select", 9)  # the keyboard alone: through the explorer and out
+        title, heading = page.title(), page.locator("h1").first.inner_text()
         before_text, before_png = readout(page), figure.evaluate("c => c.toDataURL()")
         move_alpha(page, "ArrowLeft", 3)
         after_text, after_png = readout(page), figure.evaluate("c => c.toDataURL()")
@@ -47,6 +49,10 @@ def test_the_dashboard_shows_the_explorer_under_voila_and_it_answers_alpha(voila
         playing_png = figure.evaluate("c => c.toDataURL()")
     print(report("the explorer dashboard under Voilà", violations))
     assert not violations
+    print("Voilà, Tab order:", " → ".join(f"{s['name'][:24]} ({s['role'] or s['tag']})" for s in stops))
+    inside = [s for s in stops if s["explorer"]]
+    assert len(inside) == 9 and inside[-1]["role"] == "img" and not stops[9]["explorer"], stops  # no trap
+    assert title == heading == "The complementary-filter explorer", (title, heading)
     assert "alpha = 0.960" in before_text and "alpha = 0.930" in after_text
     assert after_png != before_png
     assert paused > 0.5 and still == paused, (paused, still)
