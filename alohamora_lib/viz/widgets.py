@@ -263,8 +263,8 @@ class Explorer:
                                                         "pause" if change["new"] else "play"), names="value")
         self.show_set(first)
         controls = w.VBox([w.HBox([self.set_select, self.alpha_slider, self.tau_slider]),
-                           w.HBox([self.play_button, self.time_slider, self.play]), self.readout,
-                           a11y.message_line(), *a11y.helpers(self._choices())],
+                           w.HBox([self.play_button, self.time_slider, self.play, a11y.message_line()]),
+                           self.readout, *a11y.helpers(self._choices())],
                           layout=w.Layout(margin="0 0 2px 0"))
         # An ipympl canvas draws when the browser shows it (a draw before that breaks its first
         # image); any other canvas shows a static image, drawn now.
