@@ -43,6 +43,9 @@ def test_a_notebook_gets_the_static_view_and_the_live_widget_as_two_outputs(expl
     monkeypatch.setattr(IPython.display, "display", lambda bundle, raw=False: shown.append(bundle))
     explorer.widget._ipython_display_()
     static, live = shown
+    monkeypatch.setenv("SERVER_SOFTWARE", "voila/0.5.13")  # a Voilà page, never saved: the live widget alone
+    explorer.widget._ipython_display_()
+    assert shown[2:] == [live]
     assert set(static) == {"text/html", "text/plain"} and static["text/html"].startswith(a11y.STATIC_STYLE)
     assert f'alt="{html.escape(explorer.alt)}"' in static["text/html"] and "alohamora-explorer-static" in static["text/html"]
     assert f'class="{a11y.STATIC}"' in static["text/html"] and a11y.LIVE in explorer.widget._dom_classes

@@ -61,21 +61,31 @@ def show_figure(fig=None, alt: str | None = None) -> None:
     plt.close(fig)
 
 
-def show_live(widget, static_html: str, plain: str) -> None:
-    """Show ``widget`` in a notebook as two outputs: its static view (``static_html``), then the widget itself.
+def under_voila() -> bool:
+    """Whether this kernel runs a Voilà page (which tells its kernels ``SERVER_SOFTWARE=voila/...``)."""
+    import os
+
+    return os.environ.get("SERVER_SOFTWARE", "").startswith("voila/")
+
+
+def show_live(widget, static_html, plain: str) -> None:
+    """Show ``widget`` in a notebook as two outputs: its static view (``static_html()``), then the widget itself.
 
     A front end that shows a widget view prefers it to any other form of the same output, even when
     the widget's model is gone: a saved notebook reopened without its kernel shows "Error displaying
     widget: model not found" there. Apart, the static view stays, and the CSS it carries
     (:data:`.a11y.STATIC_STYLE`) shows one of the two: the live widget once it is drawn, else the
     static view. The widget's own output carries no other form that a page (the site) would show.
+    A Voilà page is never saved: it gets the widget alone (the static view's drawing would only delay
+    its first picture).
     """
     from IPython.display import display
 
     from . import a11y
 
     widget.add_class(a11y.LIVE)
-    display({"text/html": f'{a11y.STATIC_STYLE}<div class="{a11y.STATIC}">{static_html}</div>',
-             "text/plain": plain}, raw=True)
+    if not under_voila():
+        display({"text/html": f'{a11y.STATIC_STYLE}<div class="{a11y.STATIC}">{static_html()}</div>',
+                 "text/plain": plain}, raw=True)
     view = widget._repr_mimebundle_()["application/vnd.jupyter.widget-view+json"]
     display({"application/vnd.jupyter.widget-view+json": view, "text/html": "", "text/plain": ""}, raw=True)

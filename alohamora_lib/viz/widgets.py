@@ -117,7 +117,7 @@ class _ExplorerBox(w.VBox):
 
     def _ipython_display_(self):
         """In a notebook: the static view, then the live explorer (:func:`.notebook.show_live`)."""
-        show_live(self, self.explorer.static_html(), f"<Figure: {self.explorer.alt}>")
+        show_live(self, self.explorer.static_html, f"<Figure: {self.explorer.alt}>")
 
 
 class _FigureBox(w.VBox):
@@ -133,7 +133,7 @@ class _FigureBox(w.VBox):
 
     def _ipython_display_(self):
         """In a notebook: the figure as an image, then the live slider and figure (:func:`.notebook.show_live`)."""
-        show_live(self, self.children[-1].value, f"<Figure: {self.alt}>")
+        show_live(self, lambda: self.children[-1].value, f"<Figure: {self.alt}>")
 
 
 def slider_figure(slider: w.ValueWidget, draw) -> w.VBox:
