@@ -161,13 +161,21 @@ def line_colours(fig) -> list[tuple[str, str, np.ndarray]]:
     return found
 
 
-def drawn_lines(default_root):
-    """The explorer's figure and the report's Euler and tilt-error figures, every estimator in them."""
+@pytest.fixture(scope="module")
+def explorer(default_root):
+    import matplotlib.pyplot as plt
+
     matplotlib.use("Agg")
-    from alohamora_lib.viz.plotting import plot_euler, plot_tilt_error
     from alohamora_lib.viz.widgets import Explorer
 
-    explorer = Explorer(default_root, numbers=[1, 2])
+    yield Explorer(default_root)
+    plt.close("all")
+
+
+def drawn_lines(explorer):
+    """The explorer's figure and the report's Euler and tilt-error figures, every estimator in them."""
+    from alohamora_lib.viz.plotting import plot_euler, plot_tilt_error
+
     t = np.linspace(0, 10, 200)
     series = {name: np.column_stack([np.sin(t + k)] * 3) for k, name in enumerate(COLORS)}
     figures = {"explorer": explorer.fig, "plot_euler": plot_euler(t, series),
@@ -175,13 +183,8 @@ def drawn_lines(default_root):
     return {name: line_colours(fig) for name, fig in figures.items()}
 
 
-def test_lines_as_drawn_opacity_included_stand_out_and_stay_apart(default_root):
-    import matplotlib.pyplot as plt
-
-    try:
-        figures = drawn_lines(default_root)
-    finally:
-        plt.close("all")
+def test_lines_as_drawn_opacity_included_stand_out_and_stay_apart(explorer):
+    figures = drawn_lines(explorer)
     low, close = [], []
     for figure, lines in figures.items():
         for where, label, colour in lines:
@@ -219,9 +222,7 @@ def test_contrast_ratio_matches_wcag_examples():
     assert contrast(drawn("black", 0.5)) == pytest.approx(contrast("#808080"), abs=0.05)  # opacity counts
 
 
-def test_text_colours_the_explorer_readout_sets_pass_aa(default_root):
-    from alohamora_lib.viz.widgets import Explorer
-
-    readout = Explorer(default_root).readout.value
+def test_text_colours_the_explorer_readout_sets_pass_aa(explorer):
+    readout = explorer.readout.value
     colours = re.findall(r"color:\s*(#[0-9a-fA-F]{6})", readout)
     assert all(contrast(c) >= 4.5 for c in colours), colours

@@ -33,21 +33,21 @@ def test_the_widget_holds_the_controls_and_one_live_canvas(explorer):
 def test_a_notebook_gets_the_static_view_and_the_live_widget_as_two_outputs(explorer, monkeypatch):
     """Reopened without its kernel, a widget's output shows an error, whatever else it carries: the static view
     is an output of its own, with the CSS that shows it until the live explorer is drawn."""
-    import html
-
     import IPython.display
 
     from alohamora_lib.viz import a11y
 
     shown = []
     monkeypatch.setattr(IPython.display, "display", lambda bundle, raw=False: shown.append(bundle))
+    # the static view itself (its image and alt) is tests/test_accessibility.py's: here, where it goes
+    monkeypatch.setattr(explorer, "static_html", lambda: f'<div class="alohamora-explorer-static">{explorer.alt}</div>')
     explorer.widget._ipython_display_()
     static, live = shown
     monkeypatch.setenv("SERVER_SOFTWARE", "voila/0.5.13")  # a Voilà page, never saved: the live widget alone
     explorer.widget._ipython_display_()
     assert shown[2:] == [live]
     assert set(static) == {"text/html", "text/plain"} and static["text/html"].startswith(a11y.STATIC_STYLE)
-    assert f'alt="{html.escape(explorer.alt)}"' in static["text/html"] and "alohamora-explorer-static" in static["text/html"]
+    assert explorer.alt in static["text/html"] and "alohamora-explorer-static" in static["text/html"]
     assert f'class="{a11y.STATIC}"' in static["text/html"] and a11y.LIVE in explorer.widget._dom_classes
     assert live["application/vnd.jupyter.widget-view+json"]["model_id"] == explorer.widget.model_id
     assert live["text/html"] == live["text/plain"] == ""  # a page without widgets shows the static view once
