@@ -1202,3 +1202,5 @@ CHECKS = {"accel_to_mps2": check_accel_to_mps2, "gyro_to_rads": check_gyro_to_ra
           "complementary_step": check_complementary_step,
           "alpha_from_tau": lambda f: check_alpha_tau(f, reference_tau_from_alpha),
           "tau_from_alpha": lambda f: check_alpha_tau(reference_alpha_from_tau, f)}
+from .checks_lesson09 import check_choose_tau, check_mahony_step, register  # noqa: E402,F401  (lesson 09)
+register(REFERENCES, _PROBES, CHECKS)

@@ -1,6 +1,6 @@
 """Grading throughput at class scale: notebooks per minute with 1 and 2 jobs, CPU per notebook, the overhead.
 
-Makes a class of synthetic submissions for all five graded lessons (per lesson and per kind:
+Makes a class of synthetic submissions for all six graded lessons (per lesson and per kind:
 correct, a wrong function, blank, a kernel that dies, a file that is not a notebook), grades it
 with ``assignments grade --jobs 1`` and ``--jobs 2``, and runs the same notebooks once with
 nbclient alone, one after the other (their own Run-All, kernel start included). Prints, for each:
@@ -179,7 +179,7 @@ def main(argv=None) -> None:
     parser.add_argument("--data", help="data folder (default: as the library resolves it)")
     parser.add_argument("--jobs", type=int, nargs="+", default=[1, 2], help="job counts to time (default 1 2)")
     parser.add_argument("--lessons", nargs="+", choices=assignments.LESSONS, default=list(assignments.LESSONS),
-                        metavar="LESSON", help="graded lessons to submit (default: all five)")
+                        metavar="LESSON", help="graded lessons to submit (default: all six)")
     parser.add_argument("--no-own", action="store_true", help="skip the own Run-All (grading times only)")
     args = parser.parse_args(argv)
     if sandbox.isolation() != "bubblewrap":

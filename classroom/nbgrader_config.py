@@ -1,6 +1,6 @@
 """nbgrader configuration of an Alohamora course folder.
 
-A course folder holds ``source/<lesson>/<lesson>.ipynb`` (the lessons 01-05 as stored in the
+A course folder holds ``source/<lesson>/<lesson>.ipynb`` (the lessons 01-05 and 09 as stored in the
 repository's ``notebooks/``), and nbgrader writes ``release/``, ``submitted/``, ``autograded/``,
 ``feedback/`` and ``gradebook.db`` beside them. ``python -m alohamora_lib assignments build``
 makes such a folder with this file in it; on a JupyterHub, put it in the course folder that

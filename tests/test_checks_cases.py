@@ -149,6 +149,7 @@ SYNTHETIC = {  # exercise: check, exercise functions; the digest of its thorough
     "gravity_in_body": (checks.check_gravity_in_body, ["gravity_in_body"], "5c913254d7026fcd"),
     "complementary_step": (checks.check_complementary_step, ["complementary_step"], "3e5a3abcacde0c2e"),
     "alpha_tau": (checks.check_alpha_tau, ["alpha_from_tau", "tau_from_alpha"], None),  # its cases are changing
+    "mahony_step": (checks.check_mahony_step, ["mahony_step"], "bd81879f1ae4013f"),  # lesson 09 (checks_lesson09.py)
 }
 
 
@@ -224,6 +225,8 @@ def test_hidden_cases_refuse_a_seed_that_is_not_a_natural_number(seed):
 # --- probes ----------------------------------------------------------------------------------------------------------
 
 def _finite(value) -> bool:
+    if isinstance(value, tuple):  # a filter's step: (attitude, bias)
+        return all(_finite(v) for v in value)
     arr = value.as_quat() if isinstance(value, Rotation) else np.asarray(value)
     return arr.size > 0 and bool(np.all(np.isfinite(arr.astype(float))))
 

@@ -139,9 +139,9 @@ def _squeezed(text: str) -> str:
 
 
 def _solution_sources() -> list[str]:
-    """The published solution cells of lessons 01-05 and the reference functions' source."""
+    """The published solution cells of the graded lessons and the reference functions' source."""
     sources = [textwrap.dedent(inspect.getsource(f)) for f in REFERENCES.values()]
-    for path in sorted((REPO / "notebooks").glob("0[1-5]-*.ipynb")):
+    for path in sorted((REPO / "notebooks").glob("0[1-59]-*.ipynb")):
         for cell in nbformat.read(path, as_version=4).cells:
             if cell.metadata.get("nbgrader", {}).get("grade_id", "").startswith("ex-"):
                 sources.append(cell.source)
@@ -213,7 +213,8 @@ PROMPTS = {"01-raw-to-physical": ["task-accel_to_mps2", "task-gyro_to_rads"],
            "02-aligning-vicon": ["task-overlap_mask", "task-slerp"],
            "03-gyro-integration": ["task-gyro_step", "task-integrate"],
            "04-accelerometer-tilt": ["task-gravity_in_body", "task-roll_pitch"],
-           "05-complementary-filter": ["task-alpha_tau", "task-complementary_step"]}
+           "05-complementary-filter": ["task-alpha_tau", "task-complementary_step"],
+           "09-choosing-tau": ["task-choose_tau", "task-mahony_step"]}
 
 
 def _prompts() -> dict[str, str]:

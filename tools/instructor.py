@@ -27,7 +27,7 @@ from markers import splice
 REPO = Path(__file__).resolve().parent.parent
 GUIDE = REPO / "INSTRUCTOR.md"
 LESSONS = ("01-raw-to-physical", "02-aligning-vicon", "03-gyro-integration", "04-accelerometer-tilt",
-           "05-complementary-filter")
+           "05-complementary-filter", "09-choosing-tau")
 #: Rates behind the time estimates (stated in the guide): words of lesson text per minute, lines of code per minute.
 WORDS_PER_MINUTE = 100
 CODE_LINES_PER_MINUTE = 6

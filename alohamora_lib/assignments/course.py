@@ -4,7 +4,7 @@
 (``source/``, ``release/``, ``gradebook.db``, ``nbgrader_config.py``) from the graded lessons
 and runs nbgrader's own ``generate_assignment`` in it: solutions become
 ``raise NotImplementedError()`` stubs, hidden tests are removed, outputs are cleared.
-Building again into such a folder rewrites ``source/`` and ``release/`` of the five lessons
+Building again into such a folder rewrites ``source/`` and ``release/`` of the graded lessons
 and keeps ``gradebook.db`` (its students and grades) and the instructor's ``nbgrader_config.py``.
 The lessons and the classroom files come from the repository, or from a plain install's copy.
 """
@@ -31,11 +31,11 @@ NOTEBOOKS = _shipped("notebooks", "lessons")
 CLASSROOM = _shipped("classroom", "classroom")
 #: The lessons with graded exercises; each becomes one nbgrader assignment of the same name.
 LESSONS = ("01-raw-to-physical", "02-aligning-vicon", "03-gyro-integration", "04-accelerometer-tilt",
-           "05-complementary-filter")
+           "05-complementary-filter", "09-choosing-tau")
 #: The other notebooks (start page, primer, results, beyond, own IMU, explorer): released together, ungraded,
 #: as the assignment :data:`NOTES`, so that every link between the lessons opens in the release too.
 UNGRADED = ("00-start-here", "00a-rotations-primer", "06-results-all-sets", "07-beyond", "08-your-own-imu",
-            "09-choosing-tau", "10-hand-held-motion", "explorer-dashboard")
+            "10-hand-held-motion", "explorer-dashboard")
 NOTES = "lessons"
 MARKER = ".alohamora-assignments"
 #: Seconds a single cell may run before nbgrader stops it (a loop), and a whole notebook.

@@ -299,7 +299,7 @@ def _queue(groups: dict, cells: dict, course, tmp: Path, settings: dict, data: s
                         f"{rule})" for k, (other, _, _) in enumerate(found) if k != pick]
         results.append(result)
         if nb is not None and lesson is None:
-            problem = "not one of the graded lessons (no graded cells of lessons 01-05, no lesson file name)"
+            problem = "not one of the graded lessons (no graded cells of lessons 01-05 or 09, no lesson file name)"
         try:
             if lesson is not None:
                 if not cells[lesson]:
