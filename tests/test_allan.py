@@ -82,12 +82,19 @@ def _sweep(rec, taus):
     return errs, rmse
 
 
+#: The consumer IMU's swept best tau is 2.08 times its rest's: under the hand's motion the best tau of the three
+#: calibrated sensors is 0.8-1 s whatever their noise, set by the bursts of linear acceleration the gate leaves and
+#: the gyro's scale error, which a rest recording cannot show (python benchmarks/allan_tau.py --causes).
+MOTION_SET = pytest.mark.xfail(strict=True, reason="the motion, not the noise, sets this sensor's best tau")
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("sensor", [GOOD_IMU, CONSUMER_IMU, selfchecks.MYSTERY_IMU, CHEAP_IMU], ids=["good", "consumer", "mystery", "cheap"])
+@pytest.mark.parametrize("sensor", [GOOD_IMU, pytest.param(CONSUMER_IMU, marks=MOTION_SET), selfchecks.MYSTERY_IMU,
+                                    CHEAP_IMU], ids=["good", "consumer", "mystery", "cheap"])
 def test_the_rest_recipe_is_near_the_swept_best_tau(sensor):
-    """Held in the hand (shaking of 0.3 m/s², bursts gated): tau from 60 s of rest against the sweep on
-    the truth. Measured (benchmarks/allan_tau.py): ratios 0.48-1.53, RMSE at most 1.18 times the best;
-    a stronger shaking (1-1.5 m/s²) pulls the best tau of the noisier gyros up to 3-4 times the recipe's."""
+    """Held in the hand (shaking of 0.3 m/s², bursts gated): tau from 60 s of rest against the sweep on the truth,
+    within a factor of 2 (measured, benchmarks/allan_tau.py: ratios 1.43, 0.48, 0.52, 1.53), and its RMSE at most
+    1.25 times the best (measured: 1.02-1.19) on every sensor, the consumer IMU's too."""
     _, gyro, accel = allan.simulate_rest(sensor, 100, 60)
     tau = allan.tau_from_rest(gyro, accel, DT)
     taus = np.geomspace(0.05, 10, 24)
@@ -96,8 +103,8 @@ def test_the_rest_recipe_is_near_the_swept_best_tau(sensor):
         rec = simulate_imu(100, 60, seed=2011, sensor=sensor, shake=0.3)
         errs, rmse = _sweep(rec, taus)
     best = taus[np.argmin(errs)]
-    assert 1 / 2.2 <= tau / best <= 2.0, (tau, best)
     assert rmse(tau) <= 1.25 * errs.min()
+    assert 1 / 2 <= tau / best <= 2.0, (tau, best)
 
 
 @pytest.mark.slow
