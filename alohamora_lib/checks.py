@@ -1202,5 +1202,6 @@ CHECKS = {"accel_to_mps2": check_accel_to_mps2, "gyro_to_rads": check_gyro_to_ra
           "complementary_step": check_complementary_step,
           "alpha_from_tau": lambda f: check_alpha_tau(f, reference_tau_from_alpha),
           "tau_from_alpha": lambda f: check_alpha_tau(reference_alpha_from_tau, f)}
-from .checks_lesson09 import check_choose_tau, check_mahony_step, register  # noqa: E402,F401  (lesson 09)
-register(REFERENCES, _PROBES, CHECKS)
+import sys  # noqa: E402  (lesson 09's graded checks, a module of their own, entered in the tables above)
+from . import checks_lesson09  # noqa: E402
+check_mahony_step, check_choose_tau = checks_lesson09.register(sys.modules[__name__])

@@ -12,12 +12,13 @@ cases, drawn from the grader's seed under :func:`~alohamora_lib.checks.hidden_ca
 - :func:`check_choose_tau`: ``choose_tau(gyro, accel, dt) -> tau`` (s) against the rest's answer
   (:func:`~alohamora_lib.selfchecks.check_tau`), on the mystery IMU's rest and on other sensors'.
 
-:func:`register` enters the Mahony step in the tables of :mod:`~alohamora_lib.checks` (the library's
-versions, the grader's probes, the checks by name), which imports this module.
+:mod:`~alohamora_lib.checks` imports this module and hands itself over to :func:`register`, which enters
+the Mahony step in its tables (the library's versions, the grader's probes, the checks by name).
 """
 from __future__ import annotations
 
 import contextlib
+import importlib
 import io
 
 import numpy as np
@@ -28,6 +29,16 @@ from .constants import GRAVITY
 from .estimators.mahony import mahony
 
 UP = np.array([0.0, 0.0, 1.0])
+#: :mod:`alohamora_lib.checks` (its exceptions and helpers), handed over by :func:`register`: checks imports this
+#: module, not the other way round.
+_BASE: list = []
+
+
+def _checks():
+    """:mod:`alohamora_lib.checks`, imported (and so registered) on first use if it is not yet."""
+    if not _BASE:
+        importlib.import_module(".checks", __package__)
+    return _BASE[0]
 
 
 # --- one step of Mahony's filter -----------------------------------------------------------------------------
@@ -133,8 +144,7 @@ def _mahony_result(checks, case, out):
 def check_mahony_step(mahony_step, thorough: bool = False) -> None:
     """Check ``mahony_step(R, b, w, a, dt, kp, ki) -> (R_new, b_new)`` against the library's Mahony filter."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
-    from . import checks
-
+    checks = _checks()
     func = checks._unwrap(mahony_step)
     cases = list(MAHONY_CASES.items())
     if thorough:
@@ -176,8 +186,9 @@ def _random_sensor(rng) -> dict:
 def _rest_cases(thorough: bool):
     """``(name, gyro, accel, dt)`` rest recordings: the mystery IMU's, two of the library's sensors and (thorough) two
     random ones."""
-    from . import checks
     from .synthetic import CHEAP_IMU, GOOD_IMU
+
+    checks = _checks()
 
     _, gyro, accel = selfchecks.mystery_rest()
     cases = [("the mystery IMU's two minutes of rest", gyro, accel, 0.01)]
@@ -196,8 +207,7 @@ def _rest_cases(thorough: bool):
 def check_choose_tau(choose_tau, thorough: bool = False) -> None:
     """Check ``choose_tau(gyro, accel, dt) -> tau`` (s) on rest recordings: within 30 % of the rest's answer."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
-    from . import checks
-
+    checks = _checks()
     func = checks._unwrap(choose_tau)
     cases = _rest_cases(thorough)
     for case, gyro, accel, dt in cases:
@@ -215,10 +225,12 @@ def check_choose_tau(choose_tau, thorough: bool = False) -> None:
 
 # --- the tables of alohamora_lib.checks ------------------------------------------------------------------------
 
-def register(references: dict, probes: dict, checks_by_name: dict) -> None:
-    """Enter the Mahony step in :mod:`~alohamora_lib.checks`' tables (called there, once): the library's version,
-    the grader's probes, its check. ``choose_tau`` stays out: a rest recording is far too large for a probe, and
-    its answer is judged within 30 %, not bit for bit."""
-    references["mahony_step"] = reference_mahony_step
-    probes["mahony_step"] = _probe_mahony
-    checks_by_name["mahony_step"] = check_mahony_step
+def register(checks) -> tuple:
+    """Enter the Mahony step in the tables of :mod:`alohamora_lib.checks` (``checks``, which calls this once): the
+    library's version, the grader's probes, its check; ``choose_tau`` stays out (a rest recording is far too large
+    for a probe, and its answer is judged within 30 %, not bit for bit). Returns the two checks."""
+    _BASE[:] = [checks]
+    checks.REFERENCES["mahony_step"] = reference_mahony_step
+    checks._PROBES["mahony_step"] = _probe_mahony
+    checks.CHECKS["mahony_step"] = check_mahony_step
+    return check_mahony_step, check_choose_tau

@@ -179,7 +179,8 @@ def test_grading_against_a_course_folder_honours_its_points_and_merges_the_score
     assert [(s["student"], s["lesson"]) for s in merged] == [(s["student"], s["lesson"]) for s in first]
     entry = next(s for s in merged if (s["student"], s["lesson"]) == ("teacher", "01-raw-to-physical"))
     assert entry["auto_max"] == 7 and entry["notes"]
-    assert any("merged into" in m and "1 replaced, 0 added, 11 kept" in m for m in results.messages), results.messages
+    kept = 2 * len(LESSONS) + 1  # every submission of the first grading but the one graded again
+    assert any("merged into" in m and f"1 replaced, 0 added, {kept} kept" in m for m in results.messages), results.messages
 
 
 def test_build_never_overwrites_a_folder_it_did_not_create(tmp_path):

@@ -6,7 +6,8 @@
 Each lesson ``notebooks/NN-kebab-name.ipynb`` (``NNa-...`` sorts between NN and NN+1) has
 a markdown cell tagged ``nav`` first and last; their text is generated here: previous, contents (``00-start-here``), next.
 The README's lesson table between ``<!-- lessons:start -->`` and ``<!-- lessons:end -->``
-is generated from each lesson's first ``# `` heading and ``docs/img/lesson-NN.png``.
+is generated from each lesson's first ``# `` heading and ``docs/img/lesson-NN.png``, with each lesson's
+Run All time before and now from ``docs/lesson-times.json`` (``benchmarks/lessons.py --against``).
 """
 from __future__ import annotations
 
@@ -82,8 +83,22 @@ def figure_alts() -> dict:
     return json.loads(path.read_text()) if path.is_file() else {}
 
 
+def lesson_times() -> dict:
+    """``benchmarks/lessons.py --against``'s measurement: ``{"before", "now", "load", "seconds": {NN: [s, s]}}``."""
+    path = REPO / "docs" / "lesson-times.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def _seconds(times: dict, number: str) -> str:
+    pair = times.get("seconds", {}).get(number, [None, None])
+    return " → ".join("–" if x is None else f"{x:.1f}" for x in pair)
+
+
 def render_readme(paths: list[Path]) -> str:
-    rows = ["| lesson | what it teaches | |", "|---|---|---|"]
+    times = lesson_times()
+    head = f"Run All, s ({times['before']} → {times['now']})" if times else ""
+    rows = [f"| lesson | what it teaches | {head} | |" if times else "| lesson | what it teaches | |",
+            "|---|---|---:|---|" if times else "|---|---|---|"]
     for path in paths:
         nb = json.loads(path.read_text())
         number = NAME.match(path.name).group(1)
@@ -91,7 +106,8 @@ def render_readme(paths: list[Path]) -> str:
         rest = heading(nb).partition(":")[2].strip() or heading(nb)
         alt = html.escape(figure_alts().get(number) or f"A figure of lesson {number}: {rest}", quote=True)
         fig = f'<img src="docs/img/{img.name}" alt="{alt}" width="260">' if img.is_file() else ""
-        rows.append(f"| [{short_title(path)}](notebooks/{path.name}) | {rest} | {fig} |")
+        run = f" {_seconds(times, number)} |" if times else ""
+        rows.append(f"| [{short_title(path)}](notebooks/{path.name}) | {rest} |{run} {fig} |")
     text = README.read_text()
     pattern = re.compile(r"(<!-- lessons:start -->\n).*?(<!-- lessons:end -->)", re.S)
     if not pattern.search(text):
