@@ -1,7 +1,7 @@
 """How long each lesson takes to run top to bottom, as a student's "Run All" or ``nbconvert --execute`` does.
 
     python benchmarks/lessons.py [--data ROOT] [--notebooks DIR] [--only 01 05 ...]
-    python benchmarks/lessons.py --against OTHER_CHECKOUT [--json docs/lesson-times.json]
+    python benchmarks/lessons.py --against OTHER_CHECKOUT [--repeat 2] [--json docs/lesson-times.json]
 
 Each lesson runs once in a fresh kernel with plain nbclient (kernel start included), one after the
 other, on the data the library resolves (``--data``: the course data's folder). Prints one line per
@@ -9,7 +9,8 @@ lesson with its wall time, then the total and the load average (the machine's ot
 run; compare runs made at the same load). ``--notebooks`` times another checkout's lessons (run it
 with that checkout's library first on ``PYTHONPATH``), for a before-and-after. ``--against`` does the
 before-and-after in one run: each lesson of another checkout (its own library on the kernel's
-``PYTHONPATH``) and then the same lesson here, one after the other, so that both see the same load;
+``PYTHONPATH``) and then the same lesson here, one after the other, so that both see the same load
+(``--repeat``: that many times, the order swapped each time, the faster run of each kept);
 ``--json`` writes both columns, the load and the commits for ``tools/nav.py``'s table in the README.
 """
 import argparse
@@ -58,8 +59,9 @@ def commit(checkout: Path) -> str:
                           text=True).stdout.strip() or "?"
 
 
-def against(other: Path, only, out: Path | None) -> int:
-    """Each lesson of ``other`` and then of this checkout, alternately; the two columns, printed (and written)."""
+def against(other: Path, only, out: Path | None, repeat: int = 1) -> int:
+    """Each lesson of ``other`` and of this checkout, one after the other, ``repeat`` times (the order swapped each
+    time); the faster run of each, in two columns, printed (and written)."""
     names = sorted({p.name for p in (REPO / "notebooks").glob("[0-9]*.ipynb")}
                    | {p.name for p in (other / "notebooks").glob("[0-9]*.ipynb")})
     loads, times, failed = [os.getloadavg()[0]], {}, 0
@@ -67,21 +69,23 @@ def against(other: Path, only, out: Path | None) -> int:
     for name in names:
         if only and not any(name.startswith(n) for n in only):
             continue
-        row = []
-        for checkout in (other, REPO):
-            path = checkout / "notebooks" / name
-            outcome, seconds = run_with(path, checkout) if path.is_file() else ("absent", float("nan"))
-            failed += outcome not in ("ok", "absent")
-            row.append(round(seconds, 1) if outcome == "ok" else None)
-            loads.append(os.getloadavg()[0])
+        runs = {other: [], REPO: []}
+        for k in range(repeat):
+            for checkout in (other, REPO) if k % 2 == 0 else (REPO, other):
+                path = checkout / "notebooks" / name
+                outcome, seconds = run_with(path, checkout) if path.is_file() else ("absent", float("nan"))
+                failed += outcome not in ("ok", "absent")
+                runs[checkout].append(seconds if outcome == "ok" else None)
+                loads.append(os.getloadavg()[0])
+        row = [None if None in r else round(min(r), 1) for r in runs.values()]
         times[name.split("-")[0]] = row
         print(f"{Path(name).stem:28s} " + " ".join(f"{x:9.1f}" if x is not None else f"{'-':>9s}" for x in row),
               flush=True)
     load = f"{min(loads):.1f}-{max(loads):.1f}"
     print(f"load average {load} ({os.cpu_count()} cores)")
     if out is not None:
-        out.write_text(json.dumps({"before": commit(other), "now": commit(REPO), "load": load,
-                                   "cores": os.cpu_count(), "seconds": times}, indent=1) + "\n")
+        out.write_text(json.dumps({"before": commit(other), "now": commit(REPO), "load": load, "cores": os.cpu_count(),
+                                   "repeat": repeat, "seconds": times}, indent=1) + "\n")
     return 1 if failed else 0
 
 
@@ -92,12 +96,13 @@ def main(argv=None) -> int:
     parser.add_argument("--only", nargs="+", default=[], help="lesson numbers to run (default: all)")
     parser.add_argument("--against", type=Path, help="another checkout: time its lessons and these, alternately")
     parser.add_argument("--json", type=Path, help="with --against: write the two columns to this file")
+    parser.add_argument("--repeat", type=int, default=1, help="with --against: runs of each, the faster kept")
     args = parser.parse_args(argv)
     if args.data:
         os.environ["ALOHAMORA_DATA"] = args.data
     os.environ.setdefault("MPLBACKEND", "Agg")
     if args.against:
-        return against(args.against.resolve(), args.only, args.json)
+        return against(args.against.resolve(), args.only, args.json, args.repeat)
     from alohamora_lib.data import resolve_root
 
     print(f"{resolve_root(report=False)}; load average before: {os.getloadavg()[0]:.1f}", flush=True)

@@ -108,6 +108,13 @@ def render_readme(paths: list[Path]) -> str:
         fig = f'<img src="docs/img/{img.name}" alt="{alt}" width="260">' if img.is_file() else ""
         run = f" {_seconds(times, number)} |" if times else ""
         rows.append(f"| [{short_title(path)}](notebooks/{path.name}) | {rest} |{run} {fig} |")
+    if times:
+        rows += ["", f"Run All: each lesson top to bottom in a fresh kernel on the default data, a lesson of "
+                 f"{times['before']} and then the same lesson now, one after the other on a shared "
+                 f"{times['cores']}-core machine at a load average of {times['load']} "
+                 f"(`python benchmarks/lessons.py --against CHECKOUT --repeat {times.get('repeat', 1)} --json docs/lesson-times.json`, "
+                 "the faster of the runs); "
+                 "– where the lesson did not exist."]
     text = README.read_text()
     pattern = re.compile(r"(<!-- lessons:start -->\n).*?(<!-- lessons:end -->)", re.S)
     if not pattern.search(text):
