@@ -199,7 +199,7 @@ def build_parser() -> argparse.ArgumentParser:
     syn.set_defaults(run=_synthesize)
 
     from .assignments.cli import register as register_assignments  # nbgrader itself is imported only when run
-    register_assignments(sub)
+    register_assignments(sub, jobs)
     return parser
 
 

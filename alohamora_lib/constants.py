@@ -49,3 +49,6 @@ MIN_OVERLAP = 0.5
 MIN_RATE_AGREEMENT = 0.3
 #: A raw channel that holds one value over more samples than this is stuck, not measuring.
 STUCK_SAMPLES = 500
+
+#: The file ``synthesize`` writes into the default data's folder: a folder holding it is generated data.
+SYNTHETIC_MARKER = ".alohamora-generated"

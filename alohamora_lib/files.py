@@ -35,6 +35,7 @@ import warnings
 import zipfile
 from pathlib import Path
 
+from .constants import SYNTHETIC_MARKER
 from .errors import AlohamoraDataError
 
 
@@ -275,8 +276,7 @@ def validate_output_place(out, inputs=(), roots=(), regenerate: bool = False) ->
     for folder in [target, *target.parents]:
         if folder.is_dir() and is_data_layout(folder):
             if regenerate and folder == target:
-                from .synthetic import MARKER  # the default data's own marker: a folder synthesize made
-                if (folder / MARKER).is_file():
+                if (folder / SYNTHETIC_MARKER).is_file():  # the default data's own marker: made by synthesize
                     continue
             raise AlohamoraDataError(f"{out}: inside the data folder {folder}; write the output somewhere else")
 

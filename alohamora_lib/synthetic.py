@@ -26,7 +26,7 @@ import numpy as np
 import scipy.io
 from scipy.spatial.transform import Rotation
 
-from .constants import ADC_FULL_SCALE, COURSE_DT, GRAVITY
+from .constants import ADC_FULL_SCALE, COURSE_DT, GRAVITY, SYNTHETIC_MARKER
 from .convert import GYRO_RAD_PER_COUNT
 from .prepared import Prepared
 from .errors import AlohamoraDataError
@@ -42,7 +42,7 @@ GYRO_BIAS_COUNTS = np.array([373.6, 375.4, 369.7])
 #: True rate / rate by the handout's constant, per axis: the course rig's, as fitted against Vicon.
 GYRO_SCALE_ERROR = GYRO_SCALE
 #: Marker file that says a folder was written by :func:`write_default_data`.
-MARKER = ".alohamora-generated"
+MARKER = SYNTHETIC_MARKER
 DEFAULT_SEED = 2011
 
 

@@ -55,8 +55,13 @@ def published_solutions() -> dict:
 SOLUTIONS = published_solutions()
 
 
+#: Exercises without a library version to compare with bit for bit: lesson 09's tau is judged within 30 % of the
+#: rest's answer (``checks.lesson09``), not against one number.
+NO_REFERENCE = {"choose_tau"}
+
+
 def test_the_published_solutions_are_every_exercise_and_call_no_library_code():
-    assert set(SOLUTIONS) == set(REFERENCES)
+    assert set(SOLUTIONS) == set(REFERENCES) | NO_REFERENCE
     used = {name for f in SOLUTIONS.values() for name in inspect.getclosurevars(f).globals}
     assert used <= {"np", "Rotation", "GRAVITY", "ADC_FULL_SCALE", *SOLUTIONS}, used
 

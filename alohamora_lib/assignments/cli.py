@@ -3,7 +3,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..cli import jobs
 from .course import CELL_TIMEOUT, LESSONS, NOTEBOOK_TIMEOUT, NOTES, build
 from .grading import grade
 from .scores import table
@@ -39,8 +38,9 @@ def _grade_cmd(args) -> None:
               + (f" (none for {', '.join(without)}: see their reasons above)" if without else ""))
 
 
-def register(subparsers) -> None:
-    """Add ``assignments build`` and ``assignments grade`` to the command line's subcommands."""
+def register(subparsers, jobs) -> None:
+    """Add ``assignments build`` and ``assignments grade`` to the command line's subcommands; ``jobs`` is the
+    command line's argparse type of ``--jobs`` (a whole number of at least 1)."""
     parser = subparsers.add_parser("assignments", help="graded assignments with nbgrader: build a release, grade")
     sub = parser.add_subparsers(dest="assignments_command", required=True)
     b = sub.add_parser("build", help="an nbgrader course folder and its student release (solutions stubbed)")

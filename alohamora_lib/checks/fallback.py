@@ -11,6 +11,7 @@ from .lesson02 import check_overlap_mask, check_slerp
 from .lesson03 import check_gyro_step, check_integrate
 from .lesson04 import check_gravity_in_body, check_roll_pitch
 from .lesson05 import check_alpha_tau, check_complementary_step
+from .lesson09 import check_mahony_step
 from .references import REFERENCES, reference_alpha_from_tau, reference_tau_from_alpha
 from .skeleton import checked, quietly
 
@@ -20,7 +21,8 @@ CHECKS = {"accel_to_mps2": check_accel_to_mps2, "gyro_to_rads": check_gyro_to_ra
           "integrate": check_integrate, "roll_pitch": check_roll_pitch, "gravity_in_body": check_gravity_in_body,
           "complementary_step": check_complementary_step,
           "alpha_from_tau": lambda f: check_alpha_tau(f, reference_tau_from_alpha),
-          "tau_from_alpha": lambda f: check_alpha_tau(reference_alpha_from_tau, f)}
+          "tau_from_alpha": lambda f: check_alpha_tau(reference_alpha_from_tau, f),
+          "mahony_step": check_mahony_step}
 
 def yours_or_library(func, library=None):
     """``func`` itself if it passes its check, else the library's version, so that the lesson's next cells run.

@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 from .. import GRAVITY
 from ..rotations import up_in_body
 from .inputs import PARAMS, rest_then_motion
-from .references import REFERENCES
+from .references import REFERENCES, mahony_case
 
 
 def _probe_times(rng, n: int, start: float = 0.0) -> np.ndarray:
@@ -62,6 +62,7 @@ PROBES = {
     "complementary_step": _probe_step,
     "alpha_from_tau": lambda rng: (float(rng.uniform(0.05, 2.0)), float(rng.uniform(0.002, 0.03))),
     "tau_from_alpha": lambda rng: (float(rng.uniform(0.8, 0.999)), float(rng.uniform(0.002, 0.03))),
+    "mahony_step": lambda rng: mahony_case(rng, Rotation.random(random_state=rng)),
 }
 
 #: How many probes :func:`probe_cases` gives each exercise.

@@ -10,7 +10,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .. import align, alpha_for, convert, integrate_gyro, tilt_from_gravity, time_constant
+from ..constants import GRAVITY
+from ..estimators.mahony import mahony
+from ..estimators.params import DEFAULT_PARAMS
 from ..rotations import euler_zyx, from_euler_zyx, up_in_body
+
+#: World up, the unit vector the accelerometer reads at rest (z up).
+UP = np.array([0.0, 0.0, 1.0])
 
 def reference_accel_to_mps2(vals, params):
     """``(N, 3)`` m/s² from ``(6, N)`` counts and ``(2, 3)`` IMUParams: :func:`convert.accel_to_mps2`."""
@@ -71,9 +77,32 @@ def reference_tau_from_alpha(alpha, dt=0.01):
     return time_constant(alpha, dt)
 
 
+def reference_mahony_step(R, b, w, a, dt, kp, ki):
+    """``(Rotation, (3,) rad/s)``: :func:`~alohamora_lib.mahony` run over one step (gyro and accelerometer held)."""
+    w, a = np.asarray(w, dtype=float), np.asarray(a, dtype=float)
+    rots, bias = mahony([0.0, float(dt)], np.vstack([w, w]), np.vstack([a, a]),
+                        params=DEFAULT_PARAMS.replace(kp=float(kp), ki=float(ki)), initial=R,
+                        bias0=np.asarray(b, dtype=float), return_bias=True)
+    return rots[1], bias[1]
+
+
+def angle_between(R1, R2) -> float:
+    """Degrees between two attitudes."""
+    return float(np.degrees((R1.inv() * R2).magnitude()))
+
+
+def mahony_case(rng, R: Rotation):
+    """A Mahony step's arguments at attitude ``R``: a bias, a turn, an accelerometer near up, dt, kp (above 1: its
+    square differs from it) and ki, drawn from ``rng``."""
+    accel = R.inv().apply(UP) * GRAVITY + rng.normal(0, 2.0, 3)
+    return (R, rng.normal(0, 0.03, 3), rng.normal(0, 0.8, 3), accel, float(rng.uniform(0.005, 0.05)),
+            float(rng.uniform(1.2, 5.0)), float(rng.uniform(0.1, 2.0)))
+
+
 #: The library's version of each exercise, by the exercise's name; the order is the probes' (:mod:`.probes`).
 REFERENCES = {"accel_to_mps2": reference_accel_to_mps2, "gyro_to_rads": reference_gyro_to_rads,
               "overlap_mask": reference_overlap_mask, "slerp": reference_slerp, "gyro_step": reference_gyro_step,
               "integrate": reference_integrate, "roll_pitch": reference_roll_pitch,
               "gravity_in_body": reference_gravity_in_body, "complementary_step": reference_complementary_step,
-              "alpha_from_tau": reference_alpha_from_tau, "tau_from_alpha": reference_tau_from_alpha}
+              "alpha_from_tau": reference_alpha_from_tau, "tau_from_alpha": reference_tau_from_alpha,
+              "mahony_step": reference_mahony_step}

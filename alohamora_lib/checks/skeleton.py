@@ -44,7 +44,7 @@ class Exercise:
     label: str | None = None
 
 
-def _unwrap(func):
+def unwrap(func):
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
     if not callable(func):
         raise CheckFailed(f"expected a function, got {type(func).__name__}: pass the function itself, without ()")
@@ -54,7 +54,7 @@ def _unwrap(func):
 def run(exercise: Exercise, *funcs, thorough: bool = False) -> None:
     """Judge every case of ``exercise`` on ``funcs``; print one line if all pass."""
     __tracebackhide__ = True  # IPython shows the message, not the checker's frames
-    funcs = tuple(_unwrap(f) for f in funcs)
+    funcs = tuple(unwrap(f) for f in funcs)
     public = np.random.default_rng(exercise.stream)
     cases = list(exercise.fixed(public))
     if thorough:
