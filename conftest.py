@@ -37,6 +37,10 @@ class Lesson(IPyNbFile):
                 os.environ.pop(k, None) if v is None else os.environ.__setitem__(k, v)
 
 
+#: The static site's build test: where it runs, every lesson runs in it (not a unit test of the ``site`` command).
+SITE_TEST = LESSONS.parent / "tests" / "browser" / "test_site.py"
+
+
 def pytest_collect_file(file_path, parent):
     opt = parent.config.option
     if file_path.suffix == ".ipynb" and file_path.parent == LESSONS and not (opt.nbval or opt.nbval_lax):
@@ -45,7 +49,7 @@ def pytest_collect_file(file_path, parent):
 
 @pytest.hookimpl(trylast=True)  # after the markers' deselection and the browser tests' skips
 def pytest_collection_modifyitems(config, items):
-    if not any(item.path.name == "test_site.py" and not item.get_closest_marker("skip") for item in items):
+    if not any(item.path == SITE_TEST and not item.get_closest_marker("skip") for item in items):
         return
     from alohamora_lib.site import lessons
 
