@@ -30,7 +30,6 @@ from __future__ import annotations
 import functools
 
 import numpy as np
-from scipy.signal import butter, lfilter, lfilter_zi
 from scipy.spatial.transform import Rotation
 
 from ..constants import ACCEL_NEAR_ZERO
@@ -50,6 +49,8 @@ def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = Non
     or, over the first ``head`` samples, the running mean of ``x``, then the filter started in steady
     state at that mean (a start that does not rest on one noisy sample, as VQF's).
     """
+    from scipy.signal import lfilter  # here, not at import: scipy.signal takes ~1 s to import (a Voilà page waits)
+
     b, a, zi = _butterworth(float(tau), float(dt))
     rows = np.ascontiguousarray(x.T)                                    # filter along contiguous rows: fast
     head = min(len(x), head)
@@ -66,6 +67,8 @@ def lowpass(x: np.ndarray, tau: float, dt: float, start: np.ndarray | None = Non
 @functools.lru_cache(maxsize=64)
 def _butterworth(tau: float, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(b, a, zi)`` of :func:`lowpass`'s filter: designed once per time constant and period."""
+    from scipy.signal import butter, lfilter_zi
+
     cutoff = np.sqrt(2.0) / (2.0 * np.pi * tau)
     b, a = butter(2, min(cutoff * 2.0 * dt, 0.99), btype="low")
     return b, a, lfilter_zi(b, a)
@@ -128,6 +131,8 @@ def gyro_error(gyro, q, gravity, rest, p: EstimatorParams, dt: float) -> np.ndar
     low-passed accelerometer in that frame, ``rest`` ``(N,)`` bool where the bias is known (pulled to
     zero). Learnt on blocks of ``bias_solve_every`` s (their means), each block's answer used after it.
     """
+    from scipy.signal import lfilter  # here, not at import (see lowpass)
+
     n = len(gyro)
     m = max(1, int(round(p.bias_solve_every / dt)))
     nb = n // m
