@@ -40,12 +40,16 @@ def test_a_notebook_gets_the_static_view_and_the_live_widget_as_two_outputs(expl
     shown = []
     monkeypatch.setattr(IPython.display, "display", lambda bundle, raw=False: shown.append(bundle))
     # the static view itself (its image and alt) is tests/test_accessibility.py's: here, where it goes
-    monkeypatch.setattr(explorer, "static_html", lambda: f'<div class="alohamora-explorer-static">{explorer.alt}</div>')
+    drawn = []  # each static view drawn: a figure rendered, which delays the live one
+    monkeypatch.setattr(explorer, "static_html",
+                        lambda: drawn.append(1) or f'<div class="alohamora-explorer-static">{explorer.alt}</div>')
     explorer.widget._ipython_display_()
     static, live = shown
+    assert len(drawn) == 1
     monkeypatch.setenv("SERVER_SOFTWARE", "voila/0.5.13")  # a Voilà page, never saved: the live widget alone
     explorer.widget._ipython_display_()
     assert shown[2:] == [live]
+    assert len(drawn) == 1  # and no static view drawn for it
     assert set(static) == {"text/html", "text/plain"} and static["text/html"].startswith(a11y.STATIC_STYLE)
     assert explorer.alt in static["text/html"] and "alohamora-explorer-static" in static["text/html"]
     assert f'class="{a11y.STATIC}"' in static["text/html"] and a11y.LIVE in explorer.widget._dom_classes

@@ -80,6 +80,7 @@ def show_live(widget, static_html, plain: str) -> None:
     its first picture).
     """
     from IPython.display import display
+    from ipywidgets import Widget
 
     from . import a11y
 
@@ -87,5 +88,7 @@ def show_live(widget, static_html, plain: str) -> None:
     if not under_voila():
         display({"text/html": f'{a11y.STATIC_STYLE}<div class="{a11y.STATIC}">{static_html()}</div>',
                  "text/plain": plain}, raw=True)
-    view = widget._repr_mimebundle_()["application/vnd.jupyter.widget-view+json"]
+    # the widget's view alone: the widget's own _repr_mimebundle_ draws its static view again
+    # (for a page that shows no widgets), a second figure that only delays the live one
+    view = Widget._repr_mimebundle_(widget)["application/vnd.jupyter.widget-view+json"]
     display({"application/vnd.jupyter.widget-view+json": view, "text/html": "", "text/plain": ""}, raw=True)
