@@ -13,8 +13,9 @@ recomputed, the axes it changes are redrawn (blitted) on the ipympl canvas and t
 the browser would get is encoded; a time step likewise. ``--browser`` runs lesson 05 in
 JupyterLab in headless Chromium (as ``tests/browser/test_jupyterlab.py`` does) and times,
 in the page, each arrow-key press on the alpha slider up to the canvas drawing the new
-image. ``--voila`` opens the dashboard under Voilà and times the page's request to the
-explorer's first drawn picture. Each prints the median and the 90th percentile.
+image. ``--voila`` opens the dashboard under Voilà (configured by the repository's ``voila.json``)
+and times the page's navigation start to the explorer canvas's first drawn image. Each prints
+the median and the 90th percentile.
 """
 import argparse
 import contextlib
@@ -111,10 +112,10 @@ def in_voila(args, label):
         load = os.getloadavg()[0]
         for _ in range(args.opens):
             with server.page((1280, 720)) as page:
-                start = time.perf_counter()
+                h.count_draws_from_the_start(page)
                 page.goto(f"{server.base}/voila/render/explorer-dashboard.ipynb", wait_until="commit")
+                ms.append(h.first_picture_ms(page))
                 h.wait_for_explorer(page)
-                ms.append(1e3 * (time.perf_counter() - start))
     report(f"{label} first picture (Voilà)", np.array(ms), load)
 
 

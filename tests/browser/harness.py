@@ -86,6 +86,8 @@ class Lab:
         tmp = Path(self._tmp.name)
         self.work = tmp / "work"
         shutil.copytree(REPO / "notebooks", self.work)
+        if self.voila:  # as `voila notebooks/...` run from the repository: Voilà reads voila.json in its cwd
+            shutil.copy(REPO / "voila.json", self.work)
         env = dict(os.environ, **self.extra_env)
         for name in ("JUPYTER_CONFIG_DIR", "JUPYTER_RUNTIME_DIR", "JUPYTERLAB_SETTINGS_DIR",
                      "JUPYTERLAB_WORKSPACES_DIR", "IPYTHONDIR", "MPLCONFIGDIR"):
@@ -272,6 +274,18 @@ _PATCH_JS = """() => {
   window.__keys = [];
   document.addEventListener('keydown', () => window.__keys.push(performance.now()), true);
 }"""
+
+
+def count_draws_from_the_start(page) -> None:
+    """Count the explorer canvas's draws (``window.__draws``) from the page's first script on."""
+    page.add_init_script(f"({_PATCH_JS})()")
+
+
+def first_picture_ms(page, timeout: float = HANG) -> float:
+    """ms from the page's navigation start to the explorer canvas's first drawn image
+    (after :func:`count_draws_from_the_start`): a sized canvas is not yet a picture."""
+    page.wait_for_function("() => window.__draws && window.__draws.length > 0", timeout=timeout * 1000)
+    return page.evaluate("() => window.__draws[0]")
 
 
 def wait_for_explorer(page, timeout: float = HANG):
