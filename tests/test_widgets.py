@@ -190,6 +190,26 @@ def test_the_browser_gets_whole_frames_so_a_skipped_one_leaves_nothing_behind(ex
     explorer.alpha_slider.value = COURSE_ALPHA
 
 
+def test_a_draw_the_page_asks_for_draws_the_figure_only_if_it_changed(explorer, monkeypatch):
+    """An ipympl page asks for a draw twice on opening: the second, nothing changed, resends the last frame."""
+    canvas, sent, draws = explorer.fig.canvas, [], []
+    monkeypatch.setattr(canvas, "send_binary", lambda data: sent.append(bytes(data)))
+    cid = canvas.mpl_connect("draw_event", lambda event: draws.append(1))
+    try:
+        canvas.draw()
+        canvas.manager.handle_json({"type": "draw"})  # the page's request, nothing changed
+        assert len(sent) == 2 and sent[1] == sent[0] and len(draws) == 1, (len(sent), len(draws))
+        explorer.alpha_slider.value = 0.9  # a step (blitted): the frame sent again is the new picture
+        canvas.manager.handle_json({"type": "draw"})
+        assert len(sent) == 4 and sent[3] == sent[2] != sent[1] and len(draws) == 1
+        explorer.fig.set_size_inches(*explorer.fig.get_size_inches())  # as a resize from the page: drawn again
+        canvas.manager.handle_json({"type": "draw"})
+        assert len(sent) == 5 and len(draws) == 2
+    finally:
+        canvas.mpl_disconnect(cid)
+        explorer.alpha_slider.value = COURSE_ALPHA
+
+
 def test_steps_redraw_only_their_axes_and_leave_the_picture_a_full_draw_makes(explorer, monkeypatch):
     """Alpha and time steps redraw only the axes they change (:mod:`alohamora_lib.viz.layers`), in small frames."""
     import io

@@ -37,10 +37,28 @@ def _whole_frame(canvas):
     pixels = np.asarray(canvas.get_renderer().buffer_rgba())
     canvas.set_image_mode("full")
     canvas._last_buff = pixels.view(np.uint32).squeeze(2).copy()
+    canvas._frame_key = canvas._lastKey  # the renderer (size, dpi) this frame came from
     canvas._force_full, canvas._png_is_old = False, False
     return frame_png(pixels)
 
 
+def _draw_if_changed(canvas, event):
+    """The browser's ``draw`` request: the figure drawn again only if it changed since the last frame sent.
+
+    An ipympl page asks for a draw twice when it opens (its ``refresh``, then again after the
+    figure's size reaches it): the second drew the whole figure again (about 0.3 s, 0.5 s at load 5)
+    for the same picture, keeping the kernel from the first key press. Unchanged (not stale, the
+    same renderer), the last frame is sent again instead.
+    """
+    key = (*canvas.get_width_height(physical=True), canvas.figure.dpi)
+    if canvas.figure.stale or getattr(canvas, "_frame_key", None) != key or canvas._lastKey != key:
+        canvas.draw()
+        return
+    canvas._png_is_old = True
+    canvas.manager.refresh_all()
+
+
 def send_small_frames(canvas) -> None:
-    """Make an ipympl (web) canvas send every frame whole, as :func:`frame_png`."""
+    """Make an ipympl (web) canvas send every frame whole, as :func:`frame_png`, and draw only what changed."""
     canvas.get_diff_image = types.MethodType(_whole_frame, canvas)
+    canvas.handle_draw = types.MethodType(_draw_if_changed, canvas)
