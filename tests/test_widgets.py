@@ -40,12 +40,16 @@ def test_a_notebook_gets_the_static_view_and_the_live_widget_as_two_outputs(expl
     shown = []
     monkeypatch.setattr(IPython.display, "display", lambda bundle, raw=False: shown.append(bundle))
     # the static view itself (its image and alt) is tests/test_accessibility.py's: here, where it goes
-    monkeypatch.setattr(explorer, "static_html", lambda: f'<div class="alohamora-explorer-static">{explorer.alt}</div>')
+    drawn = []  # each static view drawn: a figure rendered, which delays the live one
+    monkeypatch.setattr(explorer, "static_html",
+                        lambda: drawn.append(1) or f'<div class="alohamora-explorer-static">{explorer.alt}</div>')
     explorer.widget._ipython_display_()
     static, live = shown
+    assert len(drawn) == 1
     monkeypatch.setenv("SERVER_SOFTWARE", "voila/0.5.13")  # a Voilà page, never saved: the live widget alone
     explorer.widget._ipython_display_()
     assert shown[2:] == [live]
+    assert len(drawn) == 1  # and no static view drawn for it
     assert set(static) == {"text/html", "text/plain"} and static["text/html"].startswith(a11y.STATIC_STYLE)
     assert explorer.alt in static["text/html"] and "alohamora-explorer-static" in static["text/html"]
     assert f'class="{a11y.STATIC}"' in static["text/html"] and a11y.LIVE in explorer.widget._dom_classes
@@ -184,6 +188,26 @@ def test_the_browser_gets_whole_frames_so_a_skipped_one_leaves_nothing_behind(ex
     explorer.play.value = 3
     assert len(modes) >= 4 and set(modes) == {"full"}, modes
     explorer.alpha_slider.value = COURSE_ALPHA
+
+
+def test_a_draw_the_page_asks_for_draws_the_figure_only_if_it_changed(explorer, monkeypatch):
+    """An ipympl page asks for a draw twice on opening: the second, nothing changed, resends the last frame."""
+    canvas, sent, draws = explorer.fig.canvas, [], []
+    monkeypatch.setattr(canvas, "send_binary", lambda data: sent.append(bytes(data)))
+    cid = canvas.mpl_connect("draw_event", lambda event: draws.append(1))
+    try:
+        canvas.draw()
+        canvas.manager.handle_json({"type": "draw"})  # the page's request, nothing changed
+        assert len(sent) == 2 and sent[1] == sent[0] and len(draws) == 1, (len(sent), len(draws))
+        explorer.alpha_slider.value = 0.9  # a step (blitted): the frame sent again is the new picture
+        canvas.manager.handle_json({"type": "draw"})
+        assert len(sent) == 4 and sent[3] == sent[2] != sent[1] and len(draws) == 1
+        explorer.fig.set_size_inches(*explorer.fig.get_size_inches())  # as a resize from the page: drawn again
+        canvas.manager.handle_json({"type": "draw"})
+        assert len(sent) == 5 and len(draws) == 2
+    finally:
+        canvas.mpl_disconnect(cid)
+        explorer.alpha_slider.value = COURSE_ALPHA
 
 
 def test_steps_redraw_only_their_axes_and_leave_the_picture_a_full_draw_makes(explorer, monkeypatch):
