@@ -120,6 +120,18 @@ def _(tmp):
     return lambda: data.find_datasets(tmp / "nope")
 
 
+@contextlib.contextmanager
+def data_root_env(value: str):
+    """``$ALOHAMORA_DATA`` set to ``value`` for the block, and restored (or unset) after it."""
+    import os
+    old = os.environ.get(data.ENV_VAR)
+    os.environ[data.ENV_VAR] = value
+    try:
+        yield
+    finally:
+        os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
+
+
 @case("files", "folder without the course layout", "error")
 def _(tmp):
     (tmp / "notes.txt").write_text("x")
@@ -406,16 +418,11 @@ def _(tmp):
 
 @case("nothing lost", "ALOHAMORA_DATA pointing at a wrong folder", "fallback")
 def _(tmp):
-    import os
     (tmp / "notes.txt").write_text("x")
 
     def action():
-        old = os.environ.get(data.ENV_VAR)
-        os.environ[data.ENV_VAR] = str(tmp)
-        try:
+        with data_root_env(str(tmp)):
             return data.resolve_root(report=False)
-        finally:
-            os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
     return action
 
 
@@ -809,16 +816,11 @@ def _(tmp):
 
 @case("system", "ALOHAMORA_DATA a symbolic link that loops back on itself", "fallback")
 def _(tmp):
-    import os
     (tmp / "loop").symlink_to(tmp / "loop")
 
     def action():
-        old = os.environ.get(data.ENV_VAR)
-        os.environ[data.ENV_VAR] = str(tmp / "loop")
-        try:
+        with data_root_env(str(tmp / "loop")):
             return data.resolve_root(report=False)
-        finally:
-            os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
     return action
 
 
@@ -1177,15 +1179,10 @@ def _(tmp):
     root = copy_default(tmp)
     (tmp / "subs").mkdir()
     (tmp / "subs" / "alice_01-raw-to-physical.ipynb").write_text("{}")
-    import os
 
     def action():
-        old = os.environ.get(data.ENV_VAR)
-        os.environ[data.ENV_VAR] = str(root)
-        try:
+        with data_root_env(str(root)):
             return grade(tmp / "subs", json_out=root / "scores.json")
-        finally:
-            os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
     return action
 
 
@@ -1501,7 +1498,6 @@ def _(tmp):
 
 @case("site, writers and messages", "ALOHAMORA_DATA a socket", "fallback")
 def _(tmp):
-    import os
     import socket
     import tempfile
     short = Path(tempfile.mkdtemp(prefix="alohamora-"))  # a socket's path must be short
@@ -1510,13 +1506,11 @@ def _(tmp):
     sock.bind(str(short / "data.sock"))
 
     def action():
-        old = os.environ.get(data.ENV_VAR)
-        os.environ[data.ENV_VAR] = str(short / "data.sock")
         try:
-            return data.resolve_root(report=False)
+            with data_root_env(str(short / "data.sock")):
+                return data.resolve_root(report=False)
         finally:
             sock.close()
-            os.environ.pop(data.ENV_VAR) if old is None else os.environ.__setitem__(data.ENV_VAR, old)
     return action
 
 
